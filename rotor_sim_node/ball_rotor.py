@@ -105,6 +105,8 @@ def pack_params(params: SimParams, *, shaft_angle_rad: float = 0.0, cage_angle_r
     p[K.P_OMEGA] = omega
     p[K.P_UNB] = r.disc_mass_kg * params.unbalance.eccentricity_m * omega * omega
     p[K.P_PHIU] = params.unbalance.unbalance_phase_rad
+    p[K.P_CPHIU] = math.cos(params.unbalance.unbalance_phase_rad)
+    p[K.P_SPHIU] = math.sin(params.unbalance.unbalance_phase_rad)
     p[K.P_SHAFT0] = shaft_angle_rad
     p[K.P_CAGE0] = cage_angle_rad
     p[K.P_SPIN0] = spin_angle_rad
@@ -127,10 +129,14 @@ def pack_params(params: SimParams, *, shaft_angle_rad: float = 0.0, cage_angle_r
         p[o + K.B_SD] = math.sin(step)
         p[o + K.B_ON] = f.outer_waviness_order
         p[o + K.B_OPH] = f.outer_waviness_phase_rad
+        p[o + K.B_OPHC] = math.cos(f.outer_waviness_phase_rad)
+        p[o + K.B_OPHS] = math.sin(f.outer_waviness_phase_rad)
         p[o + K.B_OCD] = math.cos(f.outer_waviness_order * step)
         p[o + K.B_OSD] = math.sin(f.outer_waviness_order * step)
         p[o + K.B_IN] = f.inner_waviness_order
         p[o + K.B_IPH] = f.inner_waviness_phase_rad
+        p[o + K.B_IPHC] = math.cos(f.inner_waviness_phase_rad)
+        p[o + K.B_IPHS] = math.sin(f.inner_waviness_phase_rad)
         p[o + K.B_ICD] = math.cos(f.inner_waviness_order * step)
         p[o + K.B_ISD] = math.sin(f.inner_waviness_order * step)
         p[o + K.B_IROT] = 1.0 if f.inner_waviness_rotates else 0.0
@@ -142,6 +148,8 @@ def pack_params(params: SimParams, *, shaft_angle_rad: float = 0.0, cage_angle_r
         p[o + K.B_OSS] = math.sin(f.outer_spall_angle_rad)
         p[o + K.B_ISCW] = math.cos(0.5 * f.inner_spall_width_rad)
         p[o + K.B_ISPH] = f.inner_spall_angle_rad
+        p[o + K.B_ISPHC] = math.cos(f.inner_spall_angle_rad)
+        p[o + K.B_ISPHS] = math.sin(f.inner_spall_angle_rad)
         p[o + K.B_BSCW] = math.cos(0.5 * f.ball_spall_width_rad)
         p[o + K.B_BSPH] = f.ball_spall_angle_rad
         p[o + K.B_PHASES:o + K.B_PHASES + nb] = phases
@@ -159,6 +167,9 @@ def pack_params(params: SimParams, *, shaft_angle_rad: float = 0.0, cage_angle_r
         p[o + K.B_OSDEP] = f.outer_spall_depth_m
         p[o + K.B_ISDEP] = f.inner_spall_depth_m
         p[o + K.B_BSDEP] = f.ball_spall_depth_m
+    inner_fault = any(p[o + K.B_IPM] != 0.0 or p[o + K.B_ISDEP] != 0.0
+                      for o in (K.P_HEADER, K.P_HEADER + block))
+    p[K.P_NEED_SHAFT] = 1.0 if (p[K.P_UNB] != 0.0 or inner_fault) else 0.0
     left = p[K.P_HEADER:K.P_HEADER + block]
     p[K.P_SAME] = 1.0 if np.array_equal(left, p[K.P_HEADER + block:]) else 0.0
     return p

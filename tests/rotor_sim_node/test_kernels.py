@@ -221,3 +221,20 @@ def test_nonfinite_state_reports_status_not_exception():
                              10**6, 1, 0.01, np.empty(0), np.empty((1, 12)), none, none,
                              np.empty((0, 12)), np.zeros(4))
     assert status in (K.STATUS_NONFINITE, K.STATUS_STEP_TOO_SMALL)
+
+
+@pytest.mark.parametrize("n", [0, 1, 2, 7, 9, 64, 500])
+def test_integer_power_of_the_cage_phasor(n):
+    """cos/sin of n·θ from those of θ (waviness arguments without libm) to round-off."""
+    theta = np.linspace(-7.0, 7.0, 101)
+    got = np.array([K._cis_power(math.cos(t), math.sin(t), n) for t in theta])
+    assert_allclose(got[:, 0], np.cos(n * theta), atol=4e-15 * max(n, 1))
+    assert_allclose(got[:, 1], np.sin(n * theta), atol=4e-15 * max(n, 1))
+
+
+def test_small_angle_rotation_matches_libm():
+    """Stage-angle increments: Taylor branch below 1/4 rad, libm above, both to 1 ulp-ish."""
+    x = np.r_[-np.geomspace(0.3, 1e-12, 60), 0.0, np.geomspace(1e-12, 0.3, 60), 2.0, -5.0]
+    got = np.array([K._small_cis(v) for v in x])
+    assert_allclose(got[:, 0], np.cos(x), rtol=0, atol=2e-16)
+    assert_allclose(got[:, 1], np.sin(x), rtol=3e-16, atol=0)
