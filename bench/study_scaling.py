@@ -14,6 +14,12 @@ computation only (cluster start-up is reported separately); the parallel efficie
 ``points_per_min_2 / (2 · points_per_min_1)``. The 1-minute load average is printed before
 and after, since other processes may share the cores.
 
+The machine's own ceiling is measured too: the same study run serially in one plain process,
+then in two plain processes side by side (no Dask). On a virtual machine the hypervisor may
+give two busy vCPUs less than two cores' time (the *steal* column of ``/proc/stat``, printed
+per round); the ratio of the two is the best any engine could reach here, and the engine's
+efficiency divided by it is the part the engine itself loses.
+
 Last line: ``points_per_min_1: X points_per_min_2: Y efficiency: Z``.
 
 Usage: ``.venv/bin/python bench/study_scaling.py [--speeds N] [--rounds R]``
@@ -58,6 +64,53 @@ def _load() -> str:
     return " ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
+def _cpu_times() -> tuple[int, int]:
+    """(steal, total) jiffies of all CPUs from ``/proc/stat`` ((0, 0) where unavailable)."""
+    try:
+        with open("/proc/stat") as f:
+            fields = [int(v) for v in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return 0, 0
+    return (fields[7] if len(fields) > 7 else 0), sum(fields[:8])
+
+
+def _steal_since(t0: tuple[int, int]) -> str:
+    s1, n1 = _cpu_times()
+    return f"{100.0 * (s1 - t0[0]) / (n1 - t0[1]):.0f} %" if n1 > t0[1] else "n/a"
+
+
+def _plain_serial_run(text: str, out_dir: str) -> float:
+    """Run the study serially in this (child) process; return its computation time (s)."""
+    from rotorcm.study import ExecutorOptions, parse_study, run_study, warm_up
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    warm_up("ball_bearing")
+    spec = parse_study(text, base_dir=Path(out_dir))
+    return run_study(spec, options=ExecutorOptions(serial=True), progress=False).stats.elapsed_s
+
+
+def _machine_ceiling(text: str, tmp: str, rounds: int) -> float:
+    """Throughput of two plain processes side by side over two solo processes (best rounds)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = mp.get_context("spawn")
+    solo, pair = float("inf"), float("inf")
+    with ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
+        list(pool.map(_plain_serial_run, [text] * 2, [f"{tmp}/warm_{i}" for i in range(2)]))
+        for k in range(rounds):
+            t0 = _cpu_times()
+            solo = min(solo, pool.submit(_plain_serial_run, text, f"{tmp}/solo_{k}").result())
+            steal_solo = _steal_since(t0)
+            t0 = _cpu_times()
+            both = list(pool.map(_plain_serial_run, [text] * 2,
+                                 [f"{tmp}/pair_{k}_{i}" for i in range(2)]))
+            pair = min(pair, max(both))
+            print(f"plain processes, round {k + 1}: solo {solo:.2f} s (steal {steal_solo}), "
+                  f"two side by side {max(both):.2f} s (steal {_steal_since(t0)})")
+    return solo / pair
+
+
 def main() -> None:
     from distributed import LocalCluster
 
@@ -84,6 +137,8 @@ def main() -> None:
             s = run_study(spec, options=opts, progress=False)
             return s, read_results(spec.output, complete=True)
 
+        ceiling = _machine_ceiling(text, tmp, args.rounds)
+        print(f"machine ceiling (two plain processes vs one): {ceiling:.2f}")
         serial, ref = run("serial", ExecutorOptions(serial=True), 0)
         cost = ref.column("cost_s").to_numpy()
         scpu = ref.column("cpu_s").to_numpy()
@@ -103,6 +158,7 @@ def main() -> None:
         try:
             for k in range(args.rounds):
                 for n, lc in clusters.items():
+                    t_cpu = _cpu_times()
                     s, table = run(f"w{n}", ExecutorOptions(scheduler=lc.scheduler_address), k)
                     same &= same_numbers(table, ref)
                     wcost = table.column("cost_s").to_numpy().mean()
@@ -110,7 +166,7 @@ def main() -> None:
                     cpu[n].append(ccost)
                     print(f"round {k + 1}, {n} worker(s): {s.stats.elapsed_s:6.2f} s = "
                           f"{s.stats.points_per_min:7.1f} points/min (per point {wcost:.3f} s "
-                          f"wall, {ccost:.3f} s CPU; load {_load()})")
+                          f"wall, {ccost:.3f} s CPU; steal {_steal_since(t_cpu)}; load {_load()})")
                     best[n] = max(best[n], s.stats.points_per_min)
         finally:
             for lc in clusters.values():
@@ -124,6 +180,8 @@ def main() -> None:
     print(f"CPU per point (best round): 1 worker {c1:.3f} s, 2 workers {c2:.3f} s; "
           f"CPU-bound efficiency {c1 / c2:.2f} (what idle cores would give, minus idle time)")
     print(f"load average after: {_load()}")
+    print(f"engine efficiency relative to the machine ceiling {ceiling:.2f}: "
+          f"{eff / ceiling:.2f}")
     print(f"points_per_min_1: {p1:.1f} points_per_min_2: {p2:.1f} efficiency: {eff:.2f}")
 
 
