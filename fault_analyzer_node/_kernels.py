@@ -13,7 +13,16 @@ from numba import njit
 
 from rotorcm.config import FASTMATH, NUMBA_CACHE
 
-__all__ = ["determinism_ratio", "interp_cubic", "local_linearity", "zero_one_k"]
+__all__ = [
+    "band_kurtosis",
+    "block_median_floor",
+    "determinism_ratio",
+    "detrend_window",
+    "interp_cubic",
+    "local_linearity",
+    "rms_amplitude",
+    "zero_one_k",
+]
 
 
 @njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
@@ -188,4 +197,163 @@ def local_linearity(points, k, out):
         l1 = tr / 2.0 + disc
         l2 = tr / 2.0 - disc
         out[i] = l2 / l1 if l1 > 0.0 else 0.0
+    return 0
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
+def _select(buf, w, k):
+    """k-th smallest of ``buf[:w]`` (reorders ``buf``), Wirth's selection algorithm."""
+    lo = 0
+    hi = w - 1
+    while lo < hi:
+        pivot = buf[k]
+        i = lo
+        j = hi
+        while True:
+            while buf[i] < pivot:
+                i += 1
+            while pivot < buf[j]:
+                j -= 1
+            if i <= j:
+                t = buf[i]
+                buf[i] = buf[j]
+                buf[j] = t
+                i += 1
+                j -= 1
+            if i > j:
+                break
+        if j < k:
+            lo = i
+        if k < i:
+            hi = j
+    return buf[k]
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
+def block_median_floor(a, w, step, out):
+    """Medians of blocks ``a[r, s:s+w]`` (``s = 0, step, …``), interpolated linearly between
+    block centres ``s + (w−1)/2`` onto every bin (held beyond the first and last centre).
+
+    ``a``, ``out``: (rows, n) with ``n > w``. The median of an even block is the mean of its
+    two middle values (as ``numpy.median``). Writes ``out``.
+    """
+    rows, n = a.shape
+    nb = (n - w) // step + 1
+    buf = np.empty(w)
+    med = np.empty(nb)
+    half = 0.5 * (w - 1)
+    k = w // 2
+    for r in range(rows):
+        for b in range(nb):
+            s = b * step
+            for i in range(w):
+                buf[i] = a[r, s + i]
+            m = _select(buf, w, k)
+            if w % 2 == 0:  # lower middle: the largest of the k values below
+                lo = buf[0]
+                for i in range(1, k):
+                    if buf[i] > lo:
+                        lo = buf[i]
+                m = 0.5 * (lo + m)
+            med[b] = m
+        first = half
+        last = (nb - 1) * step + half
+        b = 0
+        for i in range(n):
+            x = float(i)
+            if x <= first:
+                out[r, i] = med[0]
+            elif x >= last:
+                out[r, i] = med[nb - 1]
+            else:
+                while (b + 1) * step + half < x:
+                    b += 1
+                x0 = b * step + half
+                slope = (med[b + 1] - med[b]) / step
+                out[r, i] = med[b] + slope * (x - x0)
+    return 0
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
+def detrend_window(segs, w, detrend, out):
+    """``out[r, s, :] = (segs[r, s, :] − mean) · w`` (mean removed only with ``detrend``).
+
+    ``segs``: (rows, n_seg, n) (any strides, e.g. an overlapping view); ``w``: (n,).
+    """
+    rows, n_seg, n = segs.shape
+    for r in range(rows):
+        for s in range(n_seg):
+            mean = 0.0
+            if detrend:
+                for i in range(n):
+                    mean += segs[r, s, i]
+                mean /= n
+            for i in range(n):
+                out[r, s, i] = (segs[r, s, i] - mean) * w[i]
+    return 0
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
+def rms_amplitude(spec, scale, out):
+    """``out[r, k] = scale · sqrt(mean_s |spec[r, s, k]|²)`` (RMS over Welch segments)."""
+    rows, n_seg, m = spec.shape
+    inv = 1.0 / n_seg
+    for r in range(rows):
+        for k in range(m):
+            acc = 0.0
+            for s in range(n_seg):
+                z = spec[r, s, k]
+                acc += z.real * z.real + z.imag * z.imag
+            out[r, k] = scale * np.sqrt(acc * inv)
+    return 0
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
+def band_kurtosis(c, out):
+    """Spectral kurtosis ``E|c|⁴ / (E|c|²)² − 2`` of each row of the complex envelopes ``c``
+    (0 for a row of zeros). Writes ``out`` (rows)."""
+    rows, m = c.shape
+    for r in range(rows):
+        m2 = 0.0
+        m4 = 0.0
+        for i in range(m):
+            z = c[r, i]
+            p = z.real * z.real + z.imag * z.imag
+            m2 += p
+            m4 += p * p
+        m2 /= m
+        m4 /= m
+        out[r] = m4 / (m2 * m2) - 2.0 if m2 > 0.0 else 0.0
+    return 0
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
+def squared_envelope(c, scale, normalize, out):
+    """``out[r, i] = scale² |c[r, i]|²``, divided by its row mean when ``normalize`` (and the
+    mean is > 0). ``c``: complex (rows, m). Writes ``out`` (rows, m)."""
+    rows, m = c.shape
+    s2 = scale * scale
+    for r in range(rows):
+        acc = 0.0
+        for i in range(m):
+            z = c[r, i]
+            e = s2 * (z.real * z.real + z.imag * z.imag)
+            out[r, i] = e
+            acc += e
+        mean = acc / m
+        if normalize and mean > 0.0:
+            inv = 1.0 / mean
+            for i in range(m):
+                out[r, i] *= inv
+    return 0
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
+def unit_phasors(z, out):
+    """``out = z / |z|`` (0 where ``z = 0``): the spectrum of cepstrum pre-whitening."""
+    rows, m = z.shape
+    for r in range(rows):
+        for i in range(m):
+            a = abs(z[r, i])
+            out[r, i] = z[r, i] / a if a > 0.0 else 0.0
     return 0

@@ -40,7 +40,7 @@ from enum import Enum
 
 import numpy as np
 
-from fault_analyzer_node.peaks import noise_floor
+from fault_analyzer_node.peaks import floor_prefix_length, noise_floor
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.bearings import BearingGeometry
 from rotorcm.validation import check_range
@@ -215,13 +215,18 @@ class _ViewSums:
     """Cumulative sums of A² and floor² of one spectrum, shaft-harmonic bins excluded."""
 
     def __init__(self, spectrum: Spectrum, shaft_hz: float, floor: np.ndarray | None,
-                 floor_width_hz: float | None) -> None:
+                 floor_width_hz: float | None, fmax_hz: float | None = None) -> None:
         amp = np.asarray(spectrum.amplitude, dtype=np.float64).reshape(-1)
         self.res = float(spectrum.resolution)
         self.freq = np.asarray(spectrum.freq, dtype=np.float64)
         if floor is None:
             width = floor_width_hz if floor_width_hz is not None else 2.0 * shaft_hz
-            floor = noise_floor(amp, width_bins=max(3, int(width / self.res)))
+            wb = max(3, int(width / self.res))
+            if fmax_hz is not None:  # bands end below fmax_hz: floor and sums of a prefix
+                n_use = floor_prefix_length(amp.size, int(math.ceil(fmax_hz / self.res)) + 2,
+                                            wb)
+                amp, self.freq = amp[:n_use], self.freq[:n_use]
+            floor = noise_floor(amp, width_bins=wb)
         order = self.freq / shaft_hz
         shaft = np.abs(order - np.round(order)) * shaft_hz <= 2.0 * self.res
         self.a2 = np.where(shaft, 0.0, amp * amp)
@@ -232,16 +237,27 @@ class _ViewSums:
 
     def energy(self, lines: Sequence[tuple[float, float, str]], slip: float
                ) -> tuple[float, str]:
+        """Family energy over floor (dB) and the text of its 3 strongest lines."""
         if not lines:
             return 0.0, ""
         f0 = np.array([ln[0] for ln in lines])
-        fslip = np.array([ln[1] for ln in lines])
-        tol = slip * fslip + 2.0 * self.res
+        f_slip = np.array([ln[1] for ln in lines])
+        return self.summary([ln[2] for ln in lines], *self.band_sums(f0, f_slip, slip))
+
+    def band_sums(self, f0: np.ndarray, f_slip: np.ndarray, slip: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Bins ``[lo, hi)`` of the band of each line and its sums of A² and floor²."""
+        tol = slip * f_slip + 2.0 * self.res
         lo = np.clip(np.ceil((f0 - tol) / self.res), 1, self.n).astype(int)
         hi = np.clip(np.floor((f0 + tol) / self.res) + 1, 1, self.n).astype(int)
+        return lo, hi, self.ca[hi] - self.ca[lo], self.cf[hi] - self.cf[lo]
+
+    def summary(self, labels: Sequence[str], lo: np.ndarray, hi: np.ndarray, e: np.ndarray,
+                d: np.ndarray) -> tuple[float, str]:
+        """``10 log10(Σ A² / Σ floor²)`` over the bands of one family, and its evidence."""
+        if len(labels) == 0:
+            return 0.0, ""
         ok = hi > lo
-        e = self.ca[hi] - self.ca[lo]
-        d = self.cf[hi] - self.cf[lo]
         num, den = float(e[ok].sum()), float(d[ok].sum())
         if den <= 0:
             return 0.0, ""
@@ -251,7 +267,7 @@ class _ViewSums:
         parts = []
         for i in top:
             k = lo[i] + int(np.argmax(self.a2[lo[i]:hi[i]]))
-            parts.append(f"{lines[i][2]} {self.freq[k]:.1f} Hz "
+            parts.append(f"{labels[i]} {self.freq[k]:.1f} Hz "
                          f"{10 * math.log10(max(e[i], 1e-300) / d[i]):+.1f} dB")
         return 10.0 * math.log10(max(num, 1e-300) / den), ", ".join(parts)
 
@@ -284,12 +300,23 @@ def score_defects(
 ) -> list[DefectScore]:
     """Family energies of every SES view (see module docstring)."""
     templates = _defect_templates(shaft_hz, bearing, n_harmonics)
+    res = max((v.resolution for v in views.values()), default=0.0)
+    fmax = max((f0 + slip * f_slip + 2.0 * res
+                for lines in templates.values() for f0, f_slip, _ in lines), default=0.0)
+    # all families' lines in one array: one vectorised pass per view, then per-family slices
+    all_lines = [ln for lines in templates.values() for ln in lines]
+    f0 = np.array([ln[0] for ln in all_lines])
+    f_slip = np.array([ln[1] for ln in all_lines])
+    labels = [ln[2] for ln in all_lines]
+    ends = np.cumsum([len(lines) for lines in templates.values()])
     out = []
     for view, spec in views.items():
-        sums = _ViewSums(spec, shaft_hz, None, None)
+        sums = _ViewSums(spec, shaft_hz, None, None, fmax_hz=fmax)
+        lo, hi, e, d = sums.band_sums(f0, f_slip, slip)
         energy, detail = {}, {}
-        for ftype, lines in templates.items():
-            energy[ftype], detail[ftype] = sums.energy(lines, slip)
+        for ftype, b, a in zip(templates, ends, np.r_[0, ends[:-1]], strict=True):
+            energy[ftype], detail[ftype] = sums.summary(labels[a:b], lo[a:b], hi[a:b], e[a:b],
+                                                        d[a:b])
         out.append(DefectScore(view=view, energy_db=energy, detail=detail))
     return out
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.fft as sfft
 
+from fault_analyzer_node import _kernels
 from fault_analyzer_node._input import as_float_array, check_rate
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
 from rotorcm.errors import SignalError
@@ -97,11 +98,10 @@ def _band_kurtosis(spec: np.ndarray, n_bands: int) -> np.ndarray:
     width = spec.shape[-1] // n_bands
     starts = np.arange(n_bands) * width
     idx = starts[:, None] + np.arange(m)[None, :]
-    c = sfft.ifft(spec[idx], axis=-1)
-    p = c.real**2 + c.imag**2
-    m2 = p.mean(axis=-1)
-    m4 = (p * p).mean(axis=-1)
-    return np.where(m2 > 0, m4 / np.maximum(m2, 1e-300) ** 2 - 2.0, 0.0)
+    c = sfft.ifft(spec[idx], axis=-1, overwrite_x=True)
+    out = np.empty(n_bands)
+    _kernels.band_kurtosis(c, out)
+    return out
 
 
 def fast_kurtogram(
@@ -221,8 +221,11 @@ def squared_envelope_spectrum(
 
 
 def _whitened(spec: np.ndarray) -> np.ndarray:
-    mag = np.abs(spec)
-    return np.where(mag > 0, spec / np.where(mag > 0, mag, 1.0), 0.0)
+    """``X/|X|`` (0 where ``X = 0``), any leading shape."""
+    flat = spec.reshape(-1, spec.shape[-1])
+    out = np.empty(flat.shape, dtype=complex)
+    _kernels.unit_phasors(flat, out)
+    return out.reshape(spec.shape)
 
 
 def _ses_from_spectrum(spec: np.ndarray, n: int, fs: float,
@@ -240,16 +243,22 @@ def _ses_from_spectrum(spec: np.ndarray, n: int, fs: float,
     if width < 2:
         msg = f"band {band_hz} Hz holds fewer than 2 frequency bins at n = {n}"
         raise SignalError(msg)
-    m = 2 * width
-    base = np.zeros((*spec.shape[:-1], m), dtype=complex)
-    band = spec[..., k_lo : k_hi + 1]
-    base[..., :width] = _whitened(band) if whiten else band
-    c = sfft.ifft(base, axis=-1) * (2.0 * m / n)
-    env = c.real**2 + c.imag**2
+    # any m ≥ 2·width holds the band-limited |c|² without aliasing and gives the same
+    # envelope spectrum on the bins k·fs/n; a 5-smooth m keeps the FFTs fast (2·width is
+    # often 2·prime: 3× slower)
+    m = sfft.next_fast_len(2 * width, real=False)
+    lead = spec.shape[:-1]
+    band = spec[..., k_lo : k_hi + 1].reshape(-1, width)
+    base = np.zeros((band.shape[0], m), dtype=complex)
+    if whiten:
+        _kernels.unit_phasors(band, base[:, :width])
+    else:
+        base[:, :width] = band
+    c = sfft.ifft(base, axis=-1, overwrite_x=True)
+    env = np.empty((band.shape[0], m))
+    _kernels.squared_envelope(c, 2.0 * m / n, bool(normalize), env)
+    env = env.reshape(*lead, m)
     rate = fs * m / n
-    mean = env.mean(axis=-1, keepdims=True)
-    if normalize:
-        env = env / np.where(mean > 0, mean, 1.0)
     nps = None if nperseg_s is None else max(16, min(m, round(nperseg_s * rate)))
     return amplitude_spectrum(env, rate, nperseg=nps, overlap=overlap, window=window)
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fault_analyzer_node._input import as_float_array
+from fault_analyzer_node._kernels import block_median_floor
 from fault_analyzer_node.spectra import Spectrum, Window
 from rotorcm.errors import SignalError
 from rotorcm.validation import check_int, check_range
@@ -82,15 +83,21 @@ def noise_floor(amplitude: np.ndarray, *, width_bins: int = 31) -> np.ndarray:
     n = a.shape[-1]
     if n <= w:
         return np.broadcast_to(np.median(a, axis=-1, keepdims=True), a.shape).copy()
-    step = max(1, w // 2)
-    starts = np.arange(0, n - w + 1, step)
-    view = np.lib.stride_tricks.sliding_window_view(a, w, axis=-1)[..., starts, :]
-    med = np.median(view, axis=-1)
-    centres = starts + 0.5 * (w - 1)
-    flat = med.reshape(-1, med.shape[-1])
-    grid = np.arange(n, dtype=np.float64)
-    out = np.stack([np.interp(grid, centres, row) for row in flat])  # per channel row
+    flat = np.ascontiguousarray(a.reshape(-1, n))
+    out = np.empty_like(flat)
+    block_median_floor(flat, w, max(1, w // 2), out)
     return out.reshape(a.shape)
+
+
+def floor_prefix_length(n: int, n_needed: int, width_bins: int) -> int:
+    """Bins of a spectrum of ``n`` bins to give :func:`noise_floor` so that its floor on the
+    first ``n_needed`` bins equals the floor of the whole spectrum there.
+
+    The floor at bin ``i`` is interpolated between the medians of blocks whose centres lie
+    within one block step of ``i``, so ``n_needed + 2·width + 2`` bins suffice.
+    """
+    m = n_needed + 2 * width_bins + 2
+    return n if m >= n else m
 
 
 def _hann_kernel(d: np.ndarray) -> np.ndarray:
@@ -148,10 +155,18 @@ def find_peaks(
     if amp.size < 3:
         msg = f"spectrum needs at least 3 bins, got {amp.size}"
         raise SignalError(msg)
-    fl = noise_floor(amp, width_bins=floor_width_bins) if floor is None else np.asarray(floor)
-    fl = np.maximum(fl, np.finfo(float).tiny)
     freq = np.asarray(spectrum.freq, dtype=np.float64)
     hi = freq[-1] if fmax is None else fmax
+    if floor is None:
+        # the floor at bin i depends on bins within ±width of i only: above fmax it is not
+        # needed, so it is computed on the prefix (identical values below fmax)
+        n_use = floor_prefix_length(amp.size, int(np.searchsorted(freq, hi, side="right")),
+                                    floor_width_bins)
+        amp, freq = amp[:n_use], freq[:n_use]
+        fl = noise_floor(amp, width_bins=floor_width_bins)
+    else:
+        fl = np.asarray(floor)
+    fl = np.maximum(fl, np.finfo(float).tiny)
     c = amp[1:-1]
     is_max = (c > amp[:-2]) & (c >= amp[2:]) & (c > min_snr * fl[1:-1])
     k = np.flatnonzero(is_max) + 1

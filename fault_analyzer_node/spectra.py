@@ -166,12 +166,14 @@ def amplitude_spectrum(
     check_range("overlap", overlap, 0.0, 1.0, hi_open=True)
     nps = _resolve_nperseg(xa.shape[-1], nperseg)
     segs = _segments(xa.astype(np.float64, copy=False), nps, overlap)
-    if detrend:
-        segs = segs - segs.mean(axis=-1, keepdims=True)
     w = window_values(window, nps)
-    spec = sfft.rfft(segs * w, axis=-1)
-    amp2 = np.mean(spec.real**2 + spec.imag**2, axis=-2)
-    amp = np.sqrt(amp2) * (2.0 / w.sum())
+    rows = segs.reshape(-1, *segs.shape[-2:]) if segs.ndim == 3 else segs[None]
+    tapered = np.empty(rows.shape)
+    _kernels.detrend_window(rows, w, bool(detrend), tapered)
+    spec = sfft.rfft(tapered, axis=-1, overwrite_x=True)
+    amp = np.empty((rows.shape[0], spec.shape[-1]))
+    _kernels.rms_amplitude(spec, 2.0 / w.sum(), amp)
+    amp = amp.reshape(*segs.shape[:-2], spec.shape[-1])
     amp[..., 0] *= 0.5
     if nps % 2 == 0:
         amp[..., -1] *= 0.5
