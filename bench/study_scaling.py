@@ -8,11 +8,11 @@ The same ball-bearing study (JIS 6306, 20 speeds × 2 radial gaps, SPEC §5 wind
   one with 2, through the engine's ``scheduler=`` path (the same code as the embedded
   default cluster),
 
-in interleaved rounds (1, 2, 1, 2, ...), so a change of the machine load hits both
-configurations alike; each configuration's best round counts. Throughput is over the
-computation only (cluster start-up is reported separately); the parallel efficiency is
-``points_per_min_2 / (2 · points_per_min_1)``. The 1-minute load average is printed before
-and after, since other processes may share the cores.
+in interleaved rounds (plain processes, 1 worker, 2 workers, ...), so a change of the
+machine load hits every configuration alike; each configuration's best round counts.
+Throughput is over the computation only (cluster start-up is reported separately); the
+parallel efficiency is ``points_per_min_2 / (2 · points_per_min_1)``. The 1-minute load
+average is printed before and after, since other processes may share the cores.
 
 The machine's own ceiling is measured too: the same study run serially in one plain process,
 then in two plain processes side by side (no Dask). On a virtual machine the hypervisor may
@@ -33,6 +33,8 @@ import os
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 STUDY = """\
 name: bench-scaling
@@ -89,26 +91,32 @@ def _plain_serial_run(text: str, out_dir: str) -> float:
     return run_study(spec, options=ExecutorOptions(serial=True), progress=False).stats.elapsed_s
 
 
-def _machine_ceiling(text: str, tmp: str, rounds: int) -> float:
-    """Throughput of two plain processes side by side over two solo processes (best rounds)."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
+class _PlainPair:
+    """Two spawned plain processes (no Dask) running the study serially: the ceiling."""
 
-    ctx = mp.get_context("spawn")
-    solo, pair = float("inf"), float("inf")
-    with ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
-        list(pool.map(_plain_serial_run, [text] * 2, [f"{tmp}/warm_{i}" for i in range(2)]))
-        for k in range(rounds):
-            t0 = _cpu_times()
-            solo = min(solo, pool.submit(_plain_serial_run, text, f"{tmp}/solo_{k}").result())
-            steal_solo = _steal_since(t0)
-            t0 = _cpu_times()
-            both = list(pool.map(_plain_serial_run, [text] * 2,
-                                 [f"{tmp}/pair_{k}_{i}" for i in range(2)]))
-            pair = min(pair, max(both))
-            print(f"plain processes, round {k + 1}: solo {solo:.2f} s (steal {steal_solo}), "
-                  f"two side by side {max(both):.2f} s (steal {_steal_since(t0)})")
-    return solo / pair
+    def __init__(self, text: str, tmp: str) -> None:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.text, self.tmp = text, tmp
+        self.pool = ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn"))
+        list(self.pool.map(_plain_serial_run, [text] * 2, [f"{tmp}/warm_{i}" for i in range(2)]))
+
+    def round(self, k: int) -> tuple[float, float]:
+        """(solo, side-by-side) computation times (s) of round ``k``; prints the steal."""
+        t0 = _cpu_times()
+        solo = self.pool.submit(_plain_serial_run, self.text, f"{self.tmp}/solo_{k}").result()
+        steal_solo = _steal_since(t0)
+        t0 = _cpu_times()
+        both = max(self.pool.map(_plain_serial_run, [self.text] * 2,
+                                 [f"{self.tmp}/pair_{k}_{i}" for i in range(2)]))
+        print(f"round {k + 1}, plain processes: solo {solo:.2f} s (steal {steal_solo}), two "
+              f"side by side {both:.2f} s each (steal {_steal_since(t0)}): ceiling "
+              f"{solo / both:.2f}")
+        return solo, both
+
+    def close(self) -> None:
+        self.pool.shutdown()
 
 
 def main() -> None:
@@ -125,7 +133,7 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speeds", type=int, default=20, help="speeds (points = 2 × this)")
-    ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds per cluster")
+    ap.add_argument("--rounds", type=int, default=3, help="interleaved rounds")
     args = ap.parse_args()
     logging.getLogger("distributed").setLevel(logging.ERROR)
     text = STUDY.format(n0=args.speeds)
@@ -137,8 +145,6 @@ def main() -> None:
             s = run_study(spec, options=opts, progress=False)
             return s, read_results(spec.output, complete=True)
 
-        ceiling = _machine_ceiling(text, tmp, args.rounds)
-        print(f"machine ceiling (two plain processes vs one): {ceiling:.2f}")
         serial, ref = run("serial", ExecutorOptions(serial=True), 0)
         cost = ref.column("cost_s").to_numpy()
         scpu = ref.column("cpu_s").to_numpy()
@@ -147,16 +153,22 @@ def main() -> None:
               f"{cost.mean():.3f} s wall mean ({cost.min():.3f}–{cost.max():.3f} s), "
               f"{scpu.mean():.3f} s CPU")
         t0 = time.perf_counter()
+        plain = _PlainPair(text, tmp)
         clusters = {n: LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                     host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                     silence_logs=logging.ERROR)
                     for n in (1, 2)}
-        print(f"two local clusters (1 and 2 workers) up in {time.perf_counter() - t0:.1f} s")
+        print(f"two plain processes and two local clusters (1 and 2 workers) up in "
+              f"{time.perf_counter() - t0:.1f} s")
         best = {1: 0.0, 2: 0.0}
         cpu = {1: [], 2: []}
+        ceilings, relative = [], []
         same = True
         try:
             for k in range(args.rounds):
+                solo, both = plain.round(k)
+                ceilings.append(solo / both)
+                ppm = {}
                 for n, lc in clusters.items():
                     t_cpu = _cpu_times()
                     s, table = run(f"w{n}", ExecutorOptions(scheduler=lc.scheduler_address), k)
@@ -164,13 +176,18 @@ def main() -> None:
                     wcost = table.column("cost_s").to_numpy().mean()
                     ccost = table.column("cpu_s").to_numpy().mean()
                     cpu[n].append(ccost)
+                    ppm[n] = s.stats.points_per_min
                     print(f"round {k + 1}, {n} worker(s): {s.stats.elapsed_s:6.2f} s = "
-                          f"{s.stats.points_per_min:7.1f} points/min (per point {wcost:.3f} s "
-                          f"wall, {ccost:.3f} s CPU; steal {_steal_since(t_cpu)}; load {_load()})")
-                    best[n] = max(best[n], s.stats.points_per_min)
+                          f"{ppm[n]:7.1f} points/min (per point {wcost:.3f} s wall, "
+                          f"{ccost:.3f} s CPU; steal {_steal_since(t_cpu)}; load {_load()})")
+                    best[n] = max(best[n], ppm[n])
+                eff_k = ppm[2] / (2.0 * ppm[1])
+                relative.append(eff_k / ceilings[-1])
+                print(f"round {k + 1}: efficiency {eff_k:.2f}, of the ceiling {relative[-1]:.2f}")
         finally:
             for lc in clusters.values():
                 lc.close()
+            plain.close()
     p1, p2 = best[1], best[2]
     eff = p2 / (2.0 * p1)
     print(f"identical numbers serial / 1 worker / 2 workers: {same}")
@@ -180,8 +197,10 @@ def main() -> None:
     print(f"CPU per point (best round): 1 worker {c1:.3f} s, 2 workers {c2:.3f} s; "
           f"CPU-bound efficiency {c1 / c2:.2f} (what idle cores would give, minus idle time)")
     print(f"load average after: {_load()}")
-    print(f"engine efficiency relative to the machine ceiling {ceiling:.2f}: "
-          f"{eff / ceiling:.2f}")
+    print(f"machine ceiling (two plain processes vs one, per round): "
+          f"{', '.join(f'{c:.2f}' for c in ceilings)}; engine efficiency as a fraction of the "
+          f"same round's ceiling: {', '.join(f'{r:.2f}' for r in relative)} (median "
+          f"{float(np.median(relative)):.2f})")
     print(f"points_per_min_1: {p1:.1f} points_per_min_2: {p2:.1f} efficiency: {eff:.2f}")
 
 
