@@ -2,7 +2,8 @@
 
 Layout of ``<output>/``::
 
-    _common_metadata        Arrow schema + metadata (study file, digest, rotorcm version)
+    _common_metadata        Arrow schema + metadata (study file, digest, rotorcm version and
+                            source revision: the git commit, ``+dirty`` with local changes)
     _study.yaml             the study file as written (for people)
     part-00000000.parquet   rows of task 0 (every point of the task), with the same metadata
     part-00000001.parquet   ...
@@ -30,16 +31,18 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from rotorcm import __version__
+from rotorcm.provenance import source_revision
 from rotorcm.study.errors import StudyResultsError
 from rotorcm.study.evaluate import result_schema
 from rotorcm.study.spec import StudySpec, parse_study
 
-__all__ = ["META_DIGEST", "META_STUDY", "META_VERSION", "ResultStore", "read_results",
-           "read_study", "same_numbers"]
+__all__ = ["META_DIGEST", "META_REVISION", "META_STUDY", "META_VERSION", "ResultStore",
+           "read_results", "read_study", "same_numbers"]
 
 META_STUDY = "rotorcm.study"
 META_DIGEST = "rotorcm.study_digest"
 META_VERSION = "rotorcm.version"
+META_REVISION = "rotorcm.source_revision"
 _META_CANONICAL = "rotorcm.study_canonical"
 _META_SHAPE = "rotorcm.study_shape"
 _PART = re.compile(r"^part-(\d{8})\.parquet$")
@@ -70,7 +73,7 @@ class ResultStore:
         self.spec = spec
         self.path = Path(spec.output)
         meta = {META_STUDY: spec.source_text, META_DIGEST: spec.digest,
-                META_VERSION: __version__,
+                META_VERSION: __version__, META_REVISION: source_revision(),
                 _META_CANONICAL: json.dumps(spec.canonical(), sort_keys=True),
                 _META_SHAPE: json.dumps(list(spec.shape))}
         self.schema = result_schema(spec).with_metadata(meta)

@@ -9,6 +9,7 @@ import pytest
 from test_study_cases import TINY, tiny_study
 
 from rotorcm import __version__
+from rotorcm.provenance import source_revision
 from rotorcm.study import (
     ResultStore,
     StudyResultsError,
@@ -37,6 +38,7 @@ def test_parts_roundtrip_with_metadata(tmp_path, task_rows):
     assert table.column("poincare_disc_x").to_pylist()[2] == task_rows[1][0]["poincare_disc_x"]
     md = table.schema.metadata
     assert md[b"rotorcm.version"].decode() == __version__
+    assert md[b"rotorcm.source_revision"].decode() == source_revision()
     assert md[b"rotorcm.study_digest"].decode() == spec.digest
     assert ds.dataset(spec.output, format="parquet").to_table().num_rows == 4
     back = read_study(spec.output)
