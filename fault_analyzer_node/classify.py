@@ -208,6 +208,8 @@ def _defect_templates(shaft_hz: float, bearing: BearingGeometry, n_harmonics: in
         for s, tag in ((-1, "-FTF"), (0, ""), (1, "+FTF")):
             fb = 2 * h * f.bsf_hz
             out[FaultType.BALL_DEFECT].append((fb + s * f.ftf_hz, fb, f"{2 * h}BSF{tag}"))
+        # a spalled ball enters and leaves the load zone once per cage turn: h·FTF
+        out[FaultType.BALL_DEFECT].append((h * f.ftf_hz, h * f.ftf_hz, f"{h}FTF"))
     return out
 
 

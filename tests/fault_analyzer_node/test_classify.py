@@ -123,3 +123,23 @@ def test_dynamic_range_cut_ignores_leakage_ripples():
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.02, slip=0.0,
                              motion="period-1", th=TH)
     assert h == []
+
+
+def test_cage_rate_lines_are_ball_defect_evidence():
+    """A spalled ball enters the load zone once per cage turn: SES lines h·FTF score the ball
+    family (Randall & Antoni 2011), not the outer (h·BPFO = 8h·FTF) or inner race."""
+    from fault_analyzer_node.classify import score_defects
+
+    rng = np.random.default_rng(2)
+    fs_hz, res = 25.0, 0.1
+    fr = JIS.frequencies(fs_hz)
+    freq = np.arange(20000) * res
+    amp = np.abs(rng.standard_normal(freq.size) + 1j * rng.standard_normal(freq.size))
+    for h in range(1, 5):
+        amp[round(h * fr.ftf_hz / res)] = 100.0 / h
+    spec = Spectrum(freq=freq, amplitude=amp, resolution=res, n_averages=1, window=Window.HANN)
+    (sc,) = score_defects({"raw": spec}, shaft_hz=fs_hz, bearing=JIS, slip=0.02)
+    e = sc.energy_db
+    assert e[FaultType.BALL_DEFECT] > max(e[FaultType.OUTER_RACE_DEFECT],
+                                          e[FaultType.INNER_RACE_DEFECT]) + 6.0
+    assert "1FTF" in sc.detail[FaultType.BALL_DEFECT]

@@ -50,7 +50,6 @@ KNOWN_MISSES = {
                                "waviness combinations",
     ("ball_defect", 1500.0): "ball spall lines in displacement match inner-race waviness "
                              "combinations more strongly than the impulsive ball evidence",
-    ("ball_defect", 3000.0): "weak impulsiveness of the ball spall; ball waviness ranks first",
     ("outer_race_waviness", 1500.0): "1 µm outer waviness changes the VC harmonics by < 6 dB "
                                      "at 1500 rpm (max +5.3 dB at 9VC), below the baseline "
                                      "alarm of 6 dB (a doubling)",
