@@ -421,6 +421,17 @@ def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
     return [p for p in peaks if np.min(np.abs(freqs - p.freq_hz)) <= tol_hz]
 
 
+def _comb_members(peaks: Sequence[LabelledPeak], base_hz: float, spacing_hz: float,
+                  ks: np.ndarray, tol_hz: float) -> set[int]:
+    """The k of the comb lines ``base + k·spacing`` that a peak matches within ``tol_hz``."""
+    out = set()
+    for p in peaks:
+        d = np.abs(base_hz + ks * spacing_hz - p.freq_hz)
+        if d.min() <= tol_hz:
+            out.add(int(ks[int(np.argmin(d))]))
+    return out
+
+
 def classify_distributed(
     peaks: Sequence[LabelledPeak],
     *,
@@ -517,18 +528,28 @@ def classify_distributed(
     # ball waviness / single wavy ball: N·BSF + k·FTF (even N, |k| ≤ 4; cage modulation)
     nw_orders = np.arange(2, 21, 2)
     ks = np.arange(-4, 5)
-    best_ball: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
+    explained = [p for p in strong if _is_shaft_label(p.label) or p in vc]
+    if a1 > 0:  # with unbalance, |q f_vc ± m f_s| (m ≤ 3) are unbalance lines [SPEC §4.2]
+        qq, mm = np.meshgrid(np.arange(0, 5), np.arange(-3, 4))
+        f_unb = np.abs(qq * f_vc + mm * shaft_hz).ravel()
+        explained += [p for p in strong if _is_unbalance_label(p.label)
+                      or np.min(np.abs(f_unb - p.freq_hz)) <= tol]
+    best_ball: tuple[float, int, list[LabelledPeak], str] = (0.0, 0, [], "")
     ball_any: list[LabelledPeak] = []
     for nw in nw_orders:
         f = nw * f_b + ks * f_c
         t = tol + slip_tol * nw * f_b
-        hit = [p for p in _hits(strong, f[f > 0], t)
-               if not _is_shaft_label(p.label) and p not in vc]
+        hit = [p for p in _hits(strong, f[f > 0], t) if p not in explained]
         ball_any += hit
-        # the Yhland pair N·BSF ± FTF must be among them (SPEC §4.1)
-        core = _hits(hit, nw * f_b + np.array([-f_c, f_c]), t)
-        if len(hit) >= 2 and core and _sum2(hit) > best_ball[0]:
-            best_ball = (_sum2(hit), int(nw), hit)
+        # cage modulation must show: the Yhland pair N·BSF ± FTF (SPEC §4.1), or three
+        # comb members at consecutive k (spacing exactly f_c; VC, shaft and inner-race
+        # combinations are spaced by f_vc = Nb·f_c, f_s or N·f_s and cannot form one)
+        k_hit = _comb_members(hit, nw * f_b, f_c, ks, t)
+        why = ("N·BSF ± FTF pair" if {-1, 1} & k_hit else
+               "three lines spaced by FTF" if any({k, k + 1, k + 2} <= k_hit for k in ks)
+               else "")
+        if len(hit) >= 2 and why and _sum2(hit) > best_ball[0]:
+            best_ball = (_sum2(hit), int(nw), hit, why)
     ball_set = best_ball[2]
     if ball_set:
         frac = best_ball[0] / total
@@ -537,24 +558,30 @@ def classify_distributed(
                               confidence(10 * math.log10(1 + 20 * frac) + 3.0 * (n - 1),
                                          3.0 * (n - 1), th),
                               min(1.0, 2 * frac),
-                              f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]}: "
-                              f"{_fmt(ball_set)}", wave_order=best_ball[1]))
+                              f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]} "
+                              f"({best_ball[3]}): {_fmt(ball_set)}", wave_order=best_ball[1]))
 
     # inner-race waviness of order N: |q f_vc − N f_s| (q ≥ 1) not explained otherwise
     cand = [p for p in strong if not _is_shaft_label(p.label) and not _is_unbalance_label(p.label)
             and p not in vc and not (ball_set and p in ball_any)]
     n_min = 2
-    if a1 > 0:  # with unbalance, |q f_vc ± m f_s| (m ≤ 3) are unbalance lines [SPEC §4.2]
-        qq, mm = np.meshgrid(np.arange(0, 5), np.arange(-3, 4))
-        f_unb = np.abs(qq * f_vc + mm * shaft_hz).ravel()
+    if a1 > 0:
         cand = [p for p in cand if np.min(np.abs(f_unb - p.freq_hz)) > tol]
         n_min = 4
+    # cage harmonics k·f_c (k not a multiple of Nb: those are VC lines) come from one ball
+    # or the cage, never from a race pattern shared by all balls: a line nearer to one than
+    # to its inner-race line is not inner-race evidence (nearest family wins)
+    k_c = np.arange(1, int(max((p.freq_hz for p in cand), default=0.0) / f_c) + 2)
+    f_cage = k_c[k_c % bearing.n_balls != 0] * f_c
+    d_cage = {id(p): float(np.min(np.abs(f_cage - p.freq_hz))) for p in cand}
     best: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
     q = np.arange(1, 5)
     for order in range(n_min, 4 * bearing.n_balls + 3):
         f = np.abs(q * f_vc - order * shaft_hz)
         f = np.concatenate([f, q * f_vc + order * shaft_hz])
-        hit = _hits(cand, f[f > 0], tol + slip_tol * 4 * f_vc)
+        f = f[f > 0]
+        hit = [p for p in _hits(cand, f, tol + slip_tol * 4 * f_vc)
+               if np.min(np.abs(f - p.freq_hz)) < d_cage[id(p)]]
         if len(hit) >= 2 and _sum2(hit) > best[0]:
             best = (_sum2(hit), order, hit)
     if best[1]:

@@ -143,3 +143,44 @@ def test_cage_rate_lines_are_ball_defect_evidence():
     assert e[FaultType.BALL_DEFECT] > max(e[FaultType.OUTER_RACE_DEFECT],
                                           e[FaultType.INNER_RACE_DEFECT]) + 6.0
     assert "1FTF" in sc.detail[FaultType.BALL_DEFECT]
+
+
+def _ball_lines(ks, fs=25.0, n=2):
+    fr = JIS.frequencies(fs)
+    return [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")] + [
+        LabelledPeak(n * fr.bsf_hz + k * fr.ftf_hz, 0.2, 100.0, "") for k in ks]
+
+
+def test_ball_waviness_from_a_cage_spaced_comb_without_the_yhland_pair():
+    """One wavy ball orbits with the cage: lines N·BSF + k·FTF. Three at consecutive k (spacing
+    exactly FTF) identify it even when the pair N·BSF ± FTF is below the floor; two lines
+    2 FTF apart without the pair do not."""
+    kw = {"shaft_hz": 25.0, "bearing": JIS, "resolution_hz": 0.4, "slip": 0.02,
+          "motion": "chaotic", "th": TH}
+    h = classify_distributed(_ball_lines([2, 3, 4]), **kw)
+    top = max(h, key=lambda x: x.confidence)
+    assert top.type is FaultType.BALL_WAVINESS and top.wave_order == 2
+    assert "spaced by FTF" in top.evidence
+    h2 = classify_distributed(_ball_lines([2, 4]), **kw)
+    assert all(x.type is not FaultType.BALL_WAVINESS for x in h2)
+    h3 = classify_distributed(_ball_lines([-1, 3]), **kw)
+    assert any(x.type is FaultType.BALL_WAVINESS and "pair" in x.evidence for x in h3)
+
+
+def test_cage_harmonics_are_not_inner_race_waviness():
+    """Lines at k·FTF (k not a multiple of Nb) come from one ball or the cage. At 1500 rpm
+    2, 6 and 10 FTF lie 0.6 Hz from the N = 10 lines |q f_vc − 10 f_s| (within two bins of
+    0.4 Hz) but exactly on the cage harmonics: the nearer family explains them."""
+    fs = 25.0
+    fr = JIS.frequencies(fs)
+    pk = [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")] + [
+        LabelledPeak(k * fr.ftf_hz, 0.2, 100.0, "") for k in (2, 6, 10)]
+    kw = {"shaft_hz": fs, "bearing": JIS, "resolution_hz": 0.4167, "slip": 0.02,
+          "motion": "quasi-periodic", "th": TH}
+    assert all(x.type is not FaultType.INNER_RACE_WAVINESS
+               for x in classify_distributed(pk, **kw))
+    # the same lines placed on the N = 10 family are inner-race waviness
+    f10 = [abs(q * fr.vc_hz - 10 * fs) for q in (1, 2, 3, 4)]
+    pk10 = pk[:1] + [LabelledPeak(f, 0.2, 100.0, "") for f in f10]
+    w = [x for x in classify_distributed(pk10, **kw) if x.type is FaultType.INNER_RACE_WAVINESS]
+    assert w and w[0].wave_order == 10

@@ -46,10 +46,6 @@ KNOWN_MISSES = {
     ("unbalance", 3000.0): "at 3000 rpm the unbalance response (∝ ω²) exceeds the VC line, "
                            "which is the SPEC §4.4 clearance signature; one record cannot "
                            "separate them",
-    ("ball_waviness", 3000.0): "N·BSF ± FTF pair not resolved; lines matched as inner-race "
-                               "waviness combinations",
-    ("ball_defect", 1500.0): "ball spall lines in displacement match inner-race waviness "
-                             "combinations more strongly than the impulsive ball evidence",
     ("outer_race_waviness", 1500.0): "1 µm outer waviness changes the VC harmonics by < 6 dB "
                                      "at 1500 rpm (max +5.3 dB at 9VC), below the baseline "
                                      "alarm of 6 dB (a doubling)",
