@@ -188,6 +188,30 @@ def _rotate(c, s, cb, sb):
     return c * cb - s * sb, s * cb + c * sb
 
 
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _add_harmonic(d, nb, amp, c, s, cstep, sstep):
+    """``d[j] += amp·cos(a + j·b)`` for the balls ``j < nb``, from ``(c, s) = (cos a, sin a)``
+    and ``(cstep, sstep) = (cos b, sin b)`` by rotation (race waviness, SPEC §1.4)."""
+    for j in range(nb):
+        d[j] += amp * c
+        t = c * cstep - s * sstep
+        s = s * cstep + c * sstep
+        c = t
+
+
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _subtract_inside(d, nb, depth, c, s, cstep, sstep, cc, sc, cos_half):
+    """``d[j] −= depth`` for the balls whose angle θ_j lies within the half width of a spall
+    centred at angle ψ: ``cos(θ_j − ψ) > cos(half width)``, with ``(c, s)`` = (cos, sin) θ_0,
+    ``(cstep, sstep)`` of the ball pitch and ``(cc, sc)`` of ψ."""
+    for j in range(nb):
+        if c * cc + s * sc > cos_half:
+            d[j] -= depth
+        t = c * cstep - s * sstep
+        s = s * cstep + c * sstep
+        c = t
+
+
 @njit(cache=True, fastmath=FASTMATH)
 def bearing_pair_jit(p, o, x1, y1, x2, y2, cs, ss, c0, s0, spin, d):
     """Forces of one bearing design on two journals, SPEC §1.5 eqs. (1)–(3) with §1.4 faults.
@@ -231,13 +255,7 @@ def bearing_pair_jit(p, o, x1, y1, x2, y2, cs, ss, c0, s0, spin, d):
     if opm != 0.0:
         co, so = _cis_power(c0, s0, int(p[o + B_ON]))
         co, so = _rotate(co, so, p[o + B_OPHC], p[o + B_OPHS])
-        ocd = p[o + B_OCD]
-        osd = p[o + B_OSD]
-        for j in range(nb):
-            d[j] += opm * co
-            t = co * ocd - so * osd
-            so = so * ocd + co * osd
-            co = t
+        _add_harmonic(d, nb, opm, co, so, p[o + B_OCD], p[o + B_OSD])
     # inner-race waviness, argument N_i (θ_j − ωt) + φ_i (or N_i θ_j + φ_i)
     ipm = p[o + B_IPM]
     if ipm != 0.0:
@@ -246,13 +264,7 @@ def bearing_pair_jit(p, o, x1, y1, x2, y2, cs, ss, c0, s0, spin, d):
             cr, sr = _rotate(c0, s0, cs, -ss)
         ci, si = _cis_power(cr, sr, int(p[o + B_IN]))
         ci, si = _rotate(ci, si, p[o + B_IPHC], p[o + B_IPHS])
-        icd = p[o + B_ICD]
-        isd = p[o + B_ISD]
-        for j in range(nb):
-            d[j] += ipm * ci
-            t = ci * icd - si * isd
-            si = si * icd + ci * isd
-            ci = t
+        _add_harmonic(d, nb, ipm, ci, si, p[o + B_ICD], p[o + B_ISD])
     # ball waviness (ball 0, or every ball with its own phase)
     bpm = p[o + B_BPM]
     bp0 = p[o + B_BP0]
@@ -267,29 +279,12 @@ def bearing_pair_jit(p, o, x1, y1, x2, y2, cs, ss, c0, s0, spin, d):
     # localized spalls: a deflection loss while the ball is inside the spall's angle
     osdep = p[o + B_OSDEP]
     if osdep != 0.0:
-        c = c0
-        s = s0
-        osc = p[o + B_OSC]
-        oss = p[o + B_OSS]
-        oscw = p[o + B_OSCW]
-        for j in range(nb):
-            if c * osc + s * oss > oscw:
-                d[j] -= osdep
-            t = c * cd - s * sd
-            s = s * cd + c * sd
-            c = t
+        _subtract_inside(d, nb, osdep, c0, s0, cd, sd, p[o + B_OSC], p[o + B_OSS],
+                         p[o + B_OSCW])
     isdep = p[o + B_ISDEP]
-    if isdep != 0.0:
+    if isdep != 0.0:  # spall centre turns with the shaft
         cis, sis = _rotate(cs, ss, p[o + B_ISPHC], p[o + B_ISPHS])
-        iscw = p[o + B_ISCW]
-        c = c0
-        s = s0
-        for j in range(nb):
-            if c * cis + s * sis > iscw:
-                d[j] -= isdep
-            t = c * cd - s * sd
-            s = s * cd + c * sd
-            c = t
+        _subtract_inside(d, nb, isdep, c0, s0, cd, sd, cis, sis, p[o + B_ISCW])
     bsdep = p[o + B_BSDEP]
     if bsdep != 0.0:
         cb = math.cos(spin - p[o + B_BSPH])
