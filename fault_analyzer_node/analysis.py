@@ -32,6 +32,7 @@ from fault_analyzer_node.classify import (
     classify_defects,
     classify_distributed,
     classify_fluid_film,
+    journal_excursion_m,
     score_defects,
 )
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
@@ -89,6 +90,12 @@ class AnalyzerConfig:
         The shaft runs in a fluid-film (gas or oil journal) bearing: no rolling-element
         lines exist, only shaft harmonics and subsynchronous whirl are labelled and scored
         (:func:`~fault_analyzer_node.classify.classify_fluid_film`); ``bearing`` is ignored.
+    journal_channels : tuple of str
+        ``(x, y)`` pairs of DC-coupled displacement channels that measure the journal centre
+        from the bearing-housing centre (e.g. ``("journal_l_x", "journal_l_y",
+        "journal_r_x", "journal_r_y")`` of the simulator). When given, excessive clearance
+        is judged from the journal excursion against the nominal radial gap
+        (:func:`~fault_analyzer_node.classify.journal_excursion_m`); empty = not measured.
     """
 
     window_s: float = 1.0
@@ -103,6 +110,7 @@ class AnalyzerConfig:
     thresholds: ClassifierThresholds = field(default_factory=ClassifierThresholds)
     motion: MotionThresholds = field(default_factory=MotionThresholds)
     fluid_film: bool = False
+    journal_channels: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -118,6 +126,10 @@ class AnalyzerConfig:
         check_range("envelope_max_s", self.envelope_max_s, 0.0, 3600.0, lo_open=True)
         if not isinstance(self.fluid_film, bool):
             raise ParameterError("fluid_film", self.fluid_film, "True or False")
+        jc = self.journal_channels
+        if (not isinstance(jc, tuple) or len(jc) % 2
+                or not all(isinstance(c, str) and c for c in jc)):
+            raise ParameterError("journal_channels", jc, "a tuple of (x, y) channel-name pairs")
 
 
 @dataclass(frozen=True, slots=True)
@@ -405,9 +417,12 @@ def analyze_samples(
     if cfg.fluid_film:
         hyps = classify_fluid_film(lpeaks, shaft_hz=shaft_hz, th=th)
     elif quantity is not Quantity.ACCELERATION or cfg.envelope is False:
+        excursion = (journal_excursion_m(x, channel_names, cfg.journal_channels)
+                     if cfg.journal_channels and quantity is Quantity.DISPLACEMENT else None)
         hyps = classify_distributed(lpeaks, shaft_hz=shaft_hz, bearing=bearing,
                                     resolution_hz=amp.resolution, slip=cfg.slip,
-                                    motion=motion.label, th=th, baseline_vc=baseline_vc)
+                                    motion=motion.label, th=th, baseline_vc=baseline_vc,
+                                    journal_excursion_m=excursion)
     spectra: dict[str, Spectrum] = {"amplitude": amp}
 
     # 2. envelope views for localized defects

@@ -43,6 +43,7 @@ import numpy as np
 from fault_analyzer_node.peaks import floor_prefix_length, noise_floor
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.bearings import BearingGeometry
+from rotorcm.errors import SignalError
 from rotorcm.validation import check_range
 
 __all__ = [
@@ -57,6 +58,7 @@ __all__ = [
     "confidence",
     "family_energy_db",
     "impulsiveness",
+    "journal_excursion_m",
     "score_defects",
 ]
 
@@ -137,6 +139,11 @@ class ClassifierThresholds:
         Peaks more than this below the strongest peak are ignored by the distributed-fault
         rules (a sensor's dynamic range; noise-free simulations reach 110 dB and their
         window-leakage ripples are not machine lines) (dB).
+    clearance_ratio : float
+        Journal excursion from the housing centre over the nominal radial gap γ0 from which
+        the clearance has grown (excessive clearance): a nominal bearing lets the journal
+        reach γ0 plus the Hertz deflection of the loaded balls (SPEC §1.3: 4–6 µm at the
+        static load, ≈ 1.3 γ0 for the 6306), so 2 (the gap doubled) (–).
     """
 
     excess_scale_db: float = 3.0
@@ -148,6 +155,7 @@ class ClassifierThresholds:
     baseline_rise_db: float = 6.0
     kurtosis_scale: float = 1.0
     dynamic_range_db: float = 60.0
+    clearance_ratio: float = 2.0
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -159,6 +167,7 @@ class ClassifierThresholds:
         check_range("baseline_rise_db", self.baseline_rise_db, 0.0, 100.0)
         check_range("kurtosis_scale", self.kurtosis_scale, 0.0, 1e3, lo_open=True)
         check_range("dynamic_range_db", self.dynamic_range_db, 0.0, 400.0, lo_open=True)
+        check_range("clearance_ratio", self.clearance_ratio, 1.0, 100.0, lo_open=True)
 
 
 def confidence(excess_db: float, contrast_db: float, th: ClassifierThresholds) -> float:
@@ -379,6 +388,40 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
 # -------------------------------------------------------- distributed faults (amplitude)
 
 
+def journal_excursion_m(samples: np.ndarray, channel_names: Sequence[str],
+                        journal_channels: Sequence[str], *, quantile: float = 0.99) -> float:
+    """Largest distance of the journal centre from the bearing-housing centre (m).
+
+    ``journal_channels`` are pairs ``(x, y)`` of DC-coupled displacement channels measured
+    from the housing centre (the simulator's ``journal_l_x, journal_l_y, journal_r_x,
+    journal_r_y``; proximity probes with a calibrated centre, i.e. a shaft-centreline
+    measurement). Per pair the ``quantile`` of ``sqrt(x² + y²)`` over the record (robust
+    to single noisy samples); the largest over the pairs is returned. A journal in a
+    bearing with radial gap γ0 reaches at most γ0 plus the Hertz deflection of the loaded
+    balls (SPEC §1.3), so this measures the clearance directly.
+
+    Raises
+    ------
+    SignalError
+        Odd number of journal channels or a channel missing from the record.
+    """
+    names = list(channel_names)
+    pairs = list(journal_channels)
+    if len(pairs) % 2:
+        msg = f"journal channels come in (x, y) pairs, got {len(pairs)}: {pairs}"
+        raise SignalError(msg)
+    missing = [c for c in pairs if c not in names]
+    if missing:
+        msg = f"journal channel(s) {', '.join(missing)} not in the record ({', '.join(names)})"
+        raise SignalError(msg)
+    x = np.asarray(samples, dtype=np.float64)
+    out = 0.0
+    for cx, cy in zip(pairs[::2], pairs[1::2], strict=True):
+        r = np.hypot(x[names.index(cx)], x[names.index(cy)])
+        out = max(out, float(np.quantile(r, quantile)))
+    return out
+
+
 @dataclass(frozen=True, slots=True)
 class LabelledPeak:
     """A peak with its label: frequency (Hz), amplitude (signal unit), SNR (–), label."""
@@ -442,6 +485,7 @@ def classify_distributed(
     motion: str,
     th: ClassifierThresholds,
     baseline_vc: Mapping[int, float] | None = None,
+    journal_excursion_m: float | None = None,
 ) -> list[Hypothesis]:
     """Hypotheses for unbalance, clearance and waviness from labelled peaks (rolling bearings;
     fluid-film whirl is scored by :func:`classify_fluid_film`).
@@ -470,6 +514,11 @@ def classify_distributed(
     baseline_vc : mapping, optional
         Healthy amplitudes of the VC harmonics ``{q: amplitude}`` (needed for outer-race
         waviness).
+    journal_excursion_m : float, optional
+        Measured journal excursion from the housing centre (m, :func:`journal_excursion_m`).
+        When given, excessive clearance is decided geometrically against
+        ``clearance_ratio · bearing.radial_gap_m`` instead of by the 1X/VC ratio (which
+        also grows with unbalance and speed).
 
     Returns
     -------
@@ -498,28 +547,52 @@ def classify_distributed(
     out: list[Hypothesis] = []
     ratio_db = 20 * math.log10(a1 / avc) if a1 > 0 and avc > 0 else (40.0 if a1 > 0 else 0.0)
 
+    # clearance measured geometrically: journal excursion over the nominal gap [SPEC §1.3]
+    geometric = journal_excursion_m is not None and bearing.radial_gap_m > 0
+    gap_ratio = journal_excursion_m / bearing.radial_gap_m if geometric else 0.0
+    loose = geometric and gap_ratio >= th.clearance_ratio
+    gap_text = (f"journal excursion {journal_excursion_m * 1e6:.1f} µm = {gap_ratio:.2f} × the "
+                f"nominal gap {bearing.radial_gap_m * 1e6:.1f} µm (alarm "
+                f"{th.clearance_ratio:g} ×)" if geometric else "")
+    sub = [p for p in strong if "/" in p.label]
+    frac_sub = _sum2(sub) / total
+    irregular = motion == "chaotic" or (motion.startswith("period-") and motion != "period-1")
+    dominant = a1 > 0 and ratio_db > 20 * math.log10(th.dominant_ratio)
+    c_extra = 10 * math.log10(1 + 10 * frac_sub) + (3.0 if irregular else 0.0)
+    x1 = 0.0
+    if a1 > 0:
+        x1 = 20 * math.log10(max(p.snr for p in strong if p.label == "1X") / th.min_peak_snr)
+    # spectral clearance signature: the dominant line moves from VC to 1X [SPEC §4.3, §4.4]
+    conf_spectral = confidence(x1, ratio_db + c_extra, th) if dominant else 0.0
+    conf_loose = 0.0
+    if loose:  # the journal moves further than γ0 + Hertz deflection allows; the spectral
+        # signature, now attributable to the clearance, counts as a second view
+        conf_loose = max(conf_spectral, confidence(
+            20 * math.log10(gap_ratio / th.clearance_ratio) + 3.0,
+            20 * math.log10(gap_ratio) + c_extra, th))
+        out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_loose,
+                              min(1.0, 20 * math.log10(gap_ratio) / 20.0),
+                              f"{gap_text}; 1X {ratio_db:+.1f} dB re VC; motion {motion}; "
+                              f"subharmonics: {_fmt(sub) or 'none'}"))
+
     # unbalance: 1X with qVC ± mX combination lines [SPEC §4.2]
     unb = [p for p in strong if _is_unbalance_label(p.label)]
     if a1 > 0:
         frac = _sum2(unb) / total
-        snr1 = max(p.snr for p in strong if p.label == "1X")
-        x1 = 20 * math.log10(snr1 / th.min_peak_snr)
         conf = confidence(x1, 10 * math.log10(1 + 10 * frac), th)
-        dominant = ratio_db > 20 * math.log10(th.dominant_ratio)
-        if dominant:  # 1X above VC: the excess is attributed to clearance (SPEC §4.3)
+        text = (f"1X line and unbalance sidebands qVC±mX hold {100 * frac:.0f} % "
+                f"of the line energy: {_fmt(unb)}")
+        if loose:  # a loose bearing ranks before the unbalance response it amplifies
+            conf *= 1.0 - 0.5 * conf_loose
+        elif geometric:
+            text += f"; {gap_text}: nominal gap, the 1X level is unbalance response"
+        elif dominant:  # 1X above VC: the excess is attributed to clearance (SPEC §4.3)
             conf *= 10 ** (-ratio_db / 10)
-        out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc),
-                              f"1X line and unbalance sidebands qVC±mX hold {100 * frac:.0f} % "
-                              f"of the line energy: {_fmt(unb)}"))
+        out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc), text))
 
-        # excessive clearance: the dominant line moves from VC to 1X [SPEC §4.3, §4.4]
-        sub = [p for p in strong if "/" in p.label]
-        irregular = motion == "chaotic" or (motion.startswith("period-")
-                                            and motion != "period-1")
-        if dominant:
-            frac_sub = _sum2(sub) / total
-            c = ratio_db + 10 * math.log10(1 + 10 * frac_sub) + (3.0 if irregular else 0.0)
-            out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, confidence(x1, c, th),
+        # excessive clearance without a geometric measurement: the spectral signature alone
+        if dominant and not geometric:
+            out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_spectral,
                                   min(1.0, ratio_db / 20.0 + frac_sub),
                                   f"1X dominates VC by {ratio_db:.1f} dB ({a1:.3g} vs "
                                   f"{avc:.3g}); motion {motion}; subharmonics: "

@@ -57,8 +57,9 @@ def test_noise_is_healthy():
     assert d.faults == [] and d.healthy
 
 
-def _unbalance_block(a1):
-    """JIS 6306 at 20 Hz: VC line (2 µm) + 1X of amplitude a1 with VC ± 1X sidebands."""
+def _unbalance_block(a1, *, journal=False):
+    """JIS 6306 at 20 Hz: VC line (2 µm) + 1X of amplitude a1 with VC ± 1X sidebands
+    (``journal``: the channels are analysed as journal probes from the housing centre)."""
     fs, f_s = 2000.0, 20.0
     t = np.arange(int(20 * fs)) / fs
     fvc = JIS.frequencies(f_s).vc_hz
@@ -74,7 +75,8 @@ def _unbalance_block(a1):
                            shaft_angle_rad=0.0, interval_s=20.0)
     block = _block(np.vstack([x, y]), quantity=Quantity.DISPLACEMENT, fs=fs,
                    names=("disc_x", "disc_y"))
-    return analyze(block, bearing=JIS, shaft=shaft, config=AnalyzerConfig(window_s=10.0))
+    cfg = AnalyzerConfig(window_s=10.0, journal_channels=("disc_x", "disc_y") if journal else ())
+    return analyze(block, bearing=JIS, shaft=shaft, config=cfg)
 
 
 def test_displacement_unbalance_with_keyphasor_is_unbalance_and_quasi_periodic():
@@ -103,6 +105,16 @@ def test_config_validation_and_bad_input():
         analyze(_block(np.zeros(100)), bearing=SKF, shaft_hz=10.0)
     with pytest.raises(SignalError, match="no channel"):
         analyze(_block(np.zeros(12000)), bearing=SKF, shaft_hz=10.0, channel="FE")
+    with pytest.raises(ParameterError, match="journal_channels"):
+        AnalyzerConfig(journal_channels=("journal_l_x",))
+
+
+def test_journal_excursion_within_the_nominal_gap_keeps_a_dominant_1x_as_unbalance():
+    """The block of the clearance test with journal probes that stay near the centre (a 1X
+    orbit of 5 µm in a 20 µm gap): the gap is nominal, so the dominant 1X is unbalance."""
+    d = _unbalance_block(5e-6, journal=True)
+    assert d.faults[0].type.value == "unbalance"
+    assert all(h.type.value != "excessive_clearance" for h in d.faults)
 
 
 def test_merge_prefers_localized_defect_over_waviness_of_same_component():

@@ -184,3 +184,53 @@ def test_cage_harmonics_are_not_inner_race_waviness():
     pk10 = pk[:1] + [LabelledPeak(f, 0.2, 100.0, "") for f in f10]
     w = [x for x in classify_distributed(pk10, **kw) if x.type is FaultType.INNER_RACE_WAVINESS]
     assert w and w[0].wave_order == 10
+
+
+def test_journal_excursion_is_the_orbit_radius_from_the_housing_centre():
+    """A journal circling at 30 µm about a centre sagged by 40 µm reaches 70 µm (quantile
+    over the record); odd pairs and unknown channels are errors."""
+    from fault_analyzer_node.classify import journal_excursion_m
+    from rotorcm.errors import SignalError
+
+    t = np.linspace(0, 1, 10001)
+    x = 30e-6 * np.cos(2 * np.pi * 7 * t)
+    y = -40e-6 + 30e-6 * np.sin(2 * np.pi * 7 * t)
+    names = ("jx", "jy", "disc")
+    samples = np.vstack([x, y, 100e-6 * np.ones_like(t)])
+    assert journal_excursion_m(samples, names, ("jx", "jy"), quantile=1.0) == pytest.approx(
+        70e-6, rel=1e-4)
+    assert 60e-6 < journal_excursion_m(samples, names, ("jx", "jy")) <= 70e-6
+    with pytest.raises(SignalError, match="pairs"):
+        journal_excursion_m(samples, names, ("jx",))
+    with pytest.raises(SignalError, match="journal_r_x"):
+        journal_excursion_m(samples, names, ("journal_r_x", "jy"))
+
+
+def _unbalance_dominant_peaks(fs=50.0):
+    fr = JIS.frequencies(fs)
+    return [LabelledPeak(fs, 10.0, 1e4, "1X"), LabelledPeak(fr.vc_hz, 0.3, 300.0, "VC"),
+            LabelledPeak(fr.vc_hz + fs, 0.2, 200.0, "VC+1X"),
+            LabelledPeak(2 * fs, 2.0, 2000.0, "2X")]
+
+
+def test_clearance_is_judged_geometrically_when_the_journal_excursion_is_measured():
+    """1X 30 dB above VC is the SPEC §4.4 clearance signature, but a large unbalance at speed
+    gives it too. With the journal excursion measured: within 2 γ0 it is unbalance (no
+    clearance hypothesis); beyond, excessive clearance ranks first even when 1X does not
+    dominate VC. Without the measurement the spectral rule stands."""
+    kw = {"shaft_hz": 50.0, "bearing": JIS, "resolution_hz": 0.4, "slip": 0.02,
+          "motion": "quasi-periodic", "th": TH}
+    gap = JIS.radial_gap_m
+    spectral = {h.type: h.confidence for h in classify_distributed(_unbalance_dominant_peaks(),
+                                                                    **kw)}
+    assert max(spectral, key=spectral.get) is FaultType.EXCESSIVE_CLEARANCE
+    nominal = {h.type: h.confidence for h in classify_distributed(
+        _unbalance_dominant_peaks(), journal_excursion_m=1.45 * gap, **kw)}
+    assert FaultType.EXCESSIVE_CLEARANCE not in nominal
+    assert nominal[FaultType.UNBALANCE] > 0.9
+    fr = JIS.frequencies(50.0)
+    weak_1x = [LabelledPeak(50.0, 0.5, 500.0, "1X"), LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")]
+    loose = classify_distributed(weak_1x, journal_excursion_m=2.5 * gap, **kw)
+    top = max(loose, key=lambda h: h.confidence)
+    assert top.type is FaultType.EXCESSIVE_CLEARANCE and top.confidence > 0.5
+    assert "2.50 × the nominal gap" in top.evidence

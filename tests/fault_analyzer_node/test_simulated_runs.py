@@ -5,8 +5,11 @@ report confidence 0.2 (docs/classification.md). Distributed faults are diagnosed
 displacement record; localized spalls from displacement + acceleration (the acceleration with
 a sensor noise floor of 5 % of its RMS, seeded: the simulator's acceleration is noise free).
 Outer-race waviness creates no new lines (SPEC §4.2) and is judged against the healthy run at
-the same speed (``baseline_vc``). Known misses are marked xfail(strict) with the reason, so a
-fix shows up as XPASS. A confusion table is printed.
+the same speed (``baseline_vc``). The journal channels are given to the analyzer
+(``journal_channels``): the simulator's journal displacement is measured from the housing
+centre, so excessive clearance is judged from the journal excursion against the nominal gap.
+Known misses are marked xfail(strict) with the reason, so a fix shows up as XPASS. A
+confusion table is printed.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from rotorcm.signals import Quantity, VibrationBlock  # noqa: E402
 
 JIS = load_preset("jis6306")
 SPEEDS_RPM = (1500.0, 3000.0)
+#: the journal probes measure from the housing centre (DC-coupled): clearance is measured
+JOURNAL_CHANNELS = ("journal_l_x", "journal_l_y", "journal_r_x", "journal_r_y")
 N_REV = 120
 FS = 10_000.0
 #: case -> (simulator updates, expected top type or None for healthy, uses acceleration)
@@ -43,12 +48,10 @@ CASES = {
     "ball_defect": ({"eccentricity_m": 0.0, "ball_spall_depth_m": 5e-6}, "ball_defect", True),
 }
 KNOWN_MISSES = {
-    ("unbalance", 3000.0): "at 3000 rpm the unbalance response (∝ ω²) exceeds the VC line, "
-                           "which is the SPEC §4.4 clearance signature; one record cannot "
-                           "separate them",
     ("outer_race_waviness", 1500.0): "1 µm outer waviness changes the VC harmonics by < 6 dB "
-                                     "at 1500 rpm (max +5.3 dB at 9VC), below the baseline "
-                                     "alarm of 6 dB (a doubling)",
+                                     "at 1500 rpm (+0.6 dB at VC, +2.1 dB at 7VC; the +5.3 dB "
+                                     "of 9VC is 83 dB below VC, outside the 60 dB dynamic "
+                                     "range), below the baseline alarm of 6 dB (a doubling)",
 }
 _CACHE: dict[tuple[str, float], object] = {}
 
@@ -71,7 +74,7 @@ def _run(case: str, rpm: float):
                                      quantity=Quantity.ACCELERATION, unit="m/s^2",
                                      sample_rate_hz=FS, first_sample_index=disp.first_sample_index,
                                      channel_names=disp.channel_names, samples=a + noise))
-    cfg = AnalyzerConfig(window_s=dur / 2)
+    cfg = AnalyzerConfig(window_s=dur / 2, journal_channels=JOURNAL_CHANNELS)
     baseline = vc_amplitudes(_run("healthy", rpm)) if case == "outer_race_waviness" else None
     d = analyze(blocks, bearing=JIS, shaft=shaft, config=cfg, baseline_vc=baseline)
     _CACHE[key] = d
