@@ -4,8 +4,10 @@ Rules (SPEC §5, "Motion-type classification"):
 
 1. **period-k** (k ≤ ``max_period``): ``q95_n ‖p_{n+k} − p_n‖ < tol · s`` with ``s`` the
    size of the motion (RMS of the signal about its mean if given, else the spread of the
-   points); the smallest such k. (The 95 % quantile instead of the maximum tolerates a few
-   corrupted samples in measured data.)
+   points), and the same at 8 lags ``j k`` spread up to half the record (the return holds
+   over the record: a quasi-periodic orbit near a resonance returns close after k sections
+   but drifts over many k); the smallest such k. (The 95 % quantile instead of the maximum
+   tolerates a few corrupted samples in measured data.)
 2. Otherwise the **0–1 test for chaos** (Gottwald & Melbourne [1]_, [2]_, correlation
    method, modified mean-square displacement, median over 64 values of c in (π/5, 4π/5))
    on the section series projected on its first principal axis: K ≈ 0 regular, K ≈ 1
@@ -115,6 +117,11 @@ def zero_one_test(series: np.ndarray, *, n_c: int = 64) -> float:
     return float(np.median(k))
 
 
+def _return_residual(p: np.ndarray, lag: int) -> float:
+    """95 % quantile of ``‖p_{n+lag} − p_n‖`` over the record."""
+    return float(np.quantile(np.linalg.norm(p[lag:] - p[:-lag], axis=1), 0.95))
+
+
 def _embed(points: np.ndarray, dim: int) -> np.ndarray:
     m = points.shape[0] - dim + 1
     return np.hstack([points[i:i + m] for i in range(dim)])
@@ -157,10 +164,18 @@ def classify_motion(
     if s <= 0.0:
         return Motion(MotionKind.PERIODIC, 1, ind)
     for k in range(1, min(th.max_period, m // 3) + 1):
-        d = np.linalg.norm(p[k:] - p[:-k], axis=1)
-        if np.quantile(d, 0.95) < th.period_tol * s:
-            ind["period_residual"] = float(np.quantile(d, 0.95) / s)
-            return Motion(MotionKind.PERIODIC, k, ind)
+        res = _return_residual(p, k)
+        if res < th.period_tol * s:
+            # the return must hold over the whole record, not only after k sections: a
+            # quasi-periodic orbit near a resonance p/k (SPEC §4.2: 401/130 ≈ 37/12) comes
+            # back close after k sections but drifts away over many multiples of k; 8 lags
+            # j·k spread up to half the record
+            n_mult = max(1, (m // 2) // k)
+            mults = np.unique(np.linspace(1, n_mult, min(n_mult, 8)).round().astype(int))
+            res = max(res, *(_return_residual(p, int(j) * k) for j in mults))
+            if res < th.period_tol * s:
+                ind["period_residual"] = float(res / s)
+                return Motion(MotionKind.PERIODIC, k, ind)
     centred = p - p.mean(axis=0)
     _, _, vt = np.linalg.svd(centred, full_matrices=False)
     series = centred @ vt[0]

@@ -74,6 +74,26 @@ def test_401_over_130_is_quasi_periodic_not_period_130():
     assert m.label == "quasi-periodic"
 
 
+@pytest.mark.parametrize("vc_amplitude", [0.1, 0.03])
+def test_weak_401_over_130_line_is_not_a_near_resonant_period(vc_amplitude):
+    """A weak VC line at 401/130 of the shaft speed returns close to its start after 12 turns
+    (401·12/130 = 37.015) or 11 turns: the section must not be called period-12 or -11 —
+    the return has to hold over the whole record."""
+    t = np.arange(300 * 64) / 64.0
+    a = vc_amplitude
+    x = np.vstack([np.cos(2 * np.pi * t) + a * np.cos(2 * np.pi * 401 / 130 * t),
+                   np.sin(2 * np.pi * t) + a * np.sin(2 * np.pi * 401 / 130 * t)])
+    m = classify_motion(poincare_section(x, 64.0, period_s=1.0).points, scale=1.0)
+    assert m.label == "quasi-periodic"
+
+
+def test_noisy_period_2_keeps_its_period():
+    """Measurement noise at 0.2 % of the motion does not break a true period-2 return."""
+    rng = np.random.default_rng(11)
+    pts = np.tile([[1.0, 0.0], [-0.4, 0.7]], (100, 1)) + 2e-3 * rng.standard_normal((200, 2))
+    assert classify_motion(pts, scale=1.0).label == "period-2"
+
+
 def test_period_3_map_and_noise():
     pts = np.tile([[0.0], [1.0], [-0.5]], (40, 1))
     assert classify_motion(pts).label == "period-3"
