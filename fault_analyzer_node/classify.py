@@ -464,6 +464,11 @@ def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
     return [p for p in peaks if np.min(np.abs(freqs - p.freq_hz)) <= tol_hz]
 
 
+#: harmonics m of 2·BSF in the single-ball comb ``|m·2BSF + k·FTF|`` (as the envelope ball
+#: family ``2h·BSF``, h ≤ 4)
+BALL_COMB_HARMONICS = 4
+
+
 def _comb_members(peaks: Sequence[LabelledPeak], base_hz: float, spacing_hz: float,
                   ks: np.ndarray, tol_hz: float) -> set[int]:
     """The k of the comb lines ``base + k·spacing`` that a peak matches within ``tol_hz``."""
@@ -641,12 +646,16 @@ def classify_distributed(
     if a1 > 0:
         cand = [p for p in cand if np.min(np.abs(f_unb - p.freq_hz)) > tol]
         n_min = 4
-    # cage harmonics k·f_c (k not a multiple of Nb: those are VC lines) come from one ball
-    # or the cage, never from a race pattern shared by all balls: a line nearer to one than
-    # to its inner-race line is not inner-race evidence (nearest family wins)
+    # the single-ball comb |m·2BSF + k·FTF|: one defective ball (a spall, or waviness of any
+    # even order N, N·BSF = (N/2)·2BSF) modulated by its orbit with the cage, and for m = 0
+    # the cage harmonics (k not a multiple of Nb: those are VC lines). A race pattern shared
+    # by all balls cannot produce them: a line nearer to this comb than to its inner-race
+    # line is not inner-race evidence (nearest family wins)
     k_c = np.arange(1, int(max((p.freq_hz for p in cand), default=0.0) / f_c) + 2)
-    f_cage = k_c[k_c % bearing.n_balls != 0] * f_c
-    d_cage = {id(p): float(np.min(np.abs(f_cage - p.freq_hz))) for p in cand}
+    k_all = np.arange(-k_c[-1] - 1, k_c[-1] + 2)
+    f_ball = np.concatenate([k_c[k_c % bearing.n_balls != 0] * f_c] + [
+        np.abs(m * 2 * f_b + k_all * f_c) for m in range(1, BALL_COMB_HARMONICS + 1)])
+    d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
     best: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
     q = np.arange(1, 5)
     for order in range(n_min, 4 * bearing.n_balls + 3):
@@ -654,7 +663,7 @@ def classify_distributed(
         f = np.concatenate([f, q * f_vc + order * shaft_hz])
         f = f[f > 0]
         hit = [p for p in _hits(cand, f, tol + slip_tol * 4 * f_vc)
-               if np.min(np.abs(f - p.freq_hz)) < d_cage[id(p)]]
+               if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
         if len(hit) >= 2 and _sum2(hit) > best[0]:
             best = (_sum2(hit), order, hit)
     if best[1]:

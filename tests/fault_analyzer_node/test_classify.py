@@ -234,3 +234,25 @@ def test_clearance_is_judged_geometrically_when_the_journal_excursion_is_measure
     top = max(loose, key=lambda h: h.confidence)
     assert top.type is FaultType.EXCESSIVE_CLEARANCE and top.confidence > 0.5
     assert "2.50 × the nominal gap" in top.evidence
+
+
+def test_single_ball_comb_lines_are_not_inner_race_waviness():
+    """A spalled ball gives lines |2BSF + k·FTF| for many k. At 1800 rpm (0.5 Hz bins) four
+    of them lie within 2 bins of the N = 3 lines |q f_vc ∓ 3 f_s| (the simulated ball spall
+    was called inner-race waviness 0.91): they are nearer to the ball comb, so they are ball
+    lines; the same number of lines on the N = 3 family is inner-race waviness."""
+    fs, res = 30.0, 0.5
+    fr = JIS.frequencies(fs)
+    comb = [abs(2 * fr.bsf_hz + k * fr.ftf_hz) for k in (-19, -11, -27, 13)]
+    q = np.arange(1, 5)
+    f3 = np.concatenate([np.abs(q * fr.vc_hz - 3 * fs), q * fr.vc_hz + 3 * fs])
+    assert all(0.3 * res < np.min(np.abs(f3 - f)) <= 2 * res for f in comb)  # the premise
+    kw = {"shaft_hz": fs, "bearing": JIS, "resolution_hz": res, "slip": 0.02,
+          "motion": "quasi-periodic", "th": TH}
+    vc = [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")]
+    h = classify_distributed(vc + [LabelledPeak(f, 0.2, 100.0, "") for f in comb], **kw)
+    assert all(x.type is not FaultType.INNER_RACE_WAVINESS for x in h)
+    on3 = [f3[np.argmin(np.abs(f3 - f))] for f in comb]
+    w = [x for x in classify_distributed(vc + [LabelledPeak(f, 0.2, 100.0, "") for f in on3],
+                                         **kw) if x.type is FaultType.INNER_RACE_WAVINESS]
+    assert w and w[0].wave_order == 3
