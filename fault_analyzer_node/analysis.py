@@ -37,6 +37,7 @@ from fault_analyzer_node.classify import (
 )
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
 from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
+from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
 from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
@@ -190,9 +191,10 @@ class Diagnosis:
 
 
 def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndarray | None:
+    """Keyphasor instants relative to the block (s), lost revolutions restored."""
     if shaft is None or shaft.keyphasor_ns.size < 2:
         return None
-    return (shaft.keyphasor_ns - block.stamp_ns).astype(np.float64) * 1e-9
+    return fill_keyphasor_gaps((shaft.keyphasor_ns - block.stamp_ns).astype(np.float64) * 1e-9)
 
 
 #: localized defect ↔ distributed fault of the same component
@@ -279,7 +281,7 @@ def analyze(
     if shaft_hz is not None:
         f_s = check_range("shaft_hz", shaft_hz, 0.0, 1e5, lo_open=True)
     elif kp0 is not None:
-        f_s = float(1.0 / np.mean(np.diff(kp0)))
+        f_s = shaft_speed_from_keyphasors(kp0)
     elif shaft is not None and shaft.shaft_speed_hz > 0:
         f_s = float(shaft.shaft_speed_hz)
     else:

@@ -15,6 +15,7 @@ from collections import Counter
 from dataclasses import dataclass
 
 from fault_analyzer_node.analysis import AnalyzerConfig, Diagnosis, analyze
+from fault_analyzer_node.keyphasor import fill_keyphasor_gaps
 from fault_analyzer_node.poincare import PoincareSection, poincare_section
 from rotorcm.bearings import BearingGeometry
 from rotorcm.errors import SignalError
@@ -120,7 +121,8 @@ class LiveAnalyzer:
                                  shaft_angle_rad=0.0, interval_s=block.duration_s)
         diag = analyze(block, bearing=self.bearing, shaft=ref, shaft_hz=shaft_hz,
                        config=self.config, channel=self.channel)
-        kp_s = (kp_ns - block.stamp_ns) * 1e-9 if kp_ns.size >= 2 and shaft_hz is None else None
+        kp_s = (fill_keyphasor_gaps((kp_ns - block.stamp_ns) * 1e-9)
+                if kp_ns.size >= 2 and shaft_hz is None else None)
         try:
             section = poincare_section(block.samples, block.sample_rate_hz, keyphasor_s=kp_s,
                                        period_s=None if kp_s is not None else 1 / diag.shaft_hz)
