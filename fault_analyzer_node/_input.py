@@ -8,7 +8,7 @@ import numpy as np
 
 from rotorcm.errors import SignalError
 
-__all__ = ["as_float_array", "check_rate", "result_dtype"]
+__all__ = ["as_float_array", "channel_list", "check_rate", "result_dtype"]
 
 
 def result_dtype(x: np.ndarray) -> np.dtype:
@@ -60,3 +60,9 @@ def check_rate(sample_rate_hz: float) -> float:
         msg = f"sample_rate_hz must be finite and > 0, got {sample_rate_hz!r}"
         raise SignalError(msg)
     return fs
+
+
+def channel_list(text: str) -> tuple[str, ...]:
+    """Channel names from a comma-separated parameter value (blanks dropped): ``"a, b"`` →
+    ``("a", "b")``, ``""`` → ``()``."""
+    return tuple(name for name in (part.strip() for part in str(text).split(",")) if name)

@@ -26,6 +26,7 @@ from rotorcm_msgs.msg import (
 )
 from rotorcm_msgs.srv import IdentifyBearing
 
+from fault_analyzer_node._input import channel_list
 from fault_analyzer_node.analysis import AnalyzerConfig
 from fault_analyzer_node.excitation_buffer import ExcitationBuffer
 from fault_analyzer_node.live import LiveAnalyzer, WindowResult
@@ -64,7 +65,7 @@ class FaultAnalyzerNode(Node):
                                  SENSOR_QOS, raw=True)
         self._exc = ExcitationBuffer(
             capacity_s=self._p["identification_buffer_s"],
-            response_channels=tuple(self._p["identification_channels"].split(","))[:2])
+            response_channels=channel_list(self._p["identification_channels"])[:2])
         self.create_subscription(VibrationChunk, "excitation/force", self._on_force, SENSOR_QOS,
                                  raw=True)
         self.create_service(IdentifyBearing, "~/identify_bearing", self._on_identify)
@@ -95,7 +96,8 @@ class FaultAnalyzerNode(Node):
         return LiveAnalyzer(
             bearing=bearing, window_s=p["window_s"], hop_s=min(p["hop_s"], p["window_s"]),
             config=AnalyzerConfig(window_s=min(p["spectrum_segment_s"], p["window_s"]),
-                                  fluid_film=p["fluid_film"]),
+                                  fluid_film=p["fluid_film"],
+                                  journal_channels=channel_list(p["journal_channels"])),
             shaft_speed_hz=p["shaft_speed_rpm"] / 60.0, channel=p["channel"],
             policy=HealthPolicy(p["warn_confidence"], p["confirm_confidence"]),
             stale_timeout_s=p["stale_timeout_s"])

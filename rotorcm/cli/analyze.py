@@ -28,6 +28,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rpm", type=float, default=None,
                         help="shaft speed (rev/min) when the bag has no keyphasor")
     parser.add_argument("--channel", default=None, help="channel for the fault rules")
+    parser.add_argument("--journal-channels", default="", metavar="X,Y[,X,Y]",
+                        help="DC-coupled journal displacement channels measured from the "
+                             "housing centre (e.g. journal_l_x,journal_l_y of a simulated bag): "
+                             "excessive clearance from the journal excursion vs the nominal gap")
     parser.add_argument("--topic", default=None, help="vibration topic (default: largest)")
     parser.add_argument("--window-s", type=float, default=None,
                         help="Welch segment length (s); default 75 shaft turns (bin 0.013 f_s, "
@@ -64,12 +68,13 @@ def _bearing_name(args: argparse.Namespace, custom: dict[str, object]) -> tuple[
 
 def _default_segment_s(rec, shaft_hz: float | None) -> float:
     """75 shaft turns, at least 1 s, at most half the record (1 s if the speed is unknown)."""
-    import numpy as np
+    from fault_analyzer_node.keyphasor import shaft_speed_from_keyphasors
 
     f_s = shaft_hz
     if f_s is None and rec.shaft is not None:
         kp = rec.shaft.keyphasor_ns
-        f_s = 1e9 / float(np.mean(np.diff(kp))) if kp.size > 1 else rec.shaft.shaft_speed_hz
+        f_s = (shaft_speed_from_keyphasors(kp * 1e-9) if kp.size > 1
+               else rec.shaft.shaft_speed_hz)
     if not f_s or f_s <= 0:
         return 1.0
     return min(max(1.0, 75.0 / f_s), rec.block.duration_s / 2)
@@ -77,6 +82,7 @@ def _default_segment_s(rec, shaft_hz: float | None) -> float:
 
 def run(args: argparse.Namespace) -> int:
     """Analyze and print (text or JSON)."""
+    from fault_analyzer_node._input import channel_list
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.offline import read_bag_record
     from rotorcm.bearings import load_preset
@@ -89,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
     cfg = AnalyzerConfig(window_s=min(args.window_s or _default_segment_s(rec, shaft_hz),
                                       rec.block.duration_s),
-                         fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal")
+                         fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal",
+                         journal_channels=channel_list(args.journal_channels))
     d = analyze(rec.block, bearing=bearing, shaft=rec.shaft, shaft_hz=shaft_hz, config=cfg,
                 channel=args.channel)
     for note in rec.notes:

@@ -41,3 +41,24 @@ def test_simulated_unbalance_bag_analyzed_by_cli(tmp_path, capsys):
     assert out["faults"][0]["type"] == "unbalance"
     assert out["vc_hz"] == pytest.approx(25.0 * 3.0846154, rel=1e-6)
     assert out["bearing"]["name"] == "jis6306"
+
+
+def test_journal_channels_option_of_analyze(capsys):
+    """``--journal-channels``: the clearance judged from the journal excursion (example bag
+    bags/clearance, γ0 = 40 µm against the preset's 20 µm); an odd list is a clear error."""
+    from rotorcm.paths import repo_root
+
+    bag = str(repo_root() / "bags" / "clearance")
+    names = "journal_l_x,journal_l_y,journal_r_x,journal_r_y"
+    assert main(["analyze", bag, "--json", "--journal-channels", names]) == 0
+    top = json.loads(capsys.readouterr().out)["faults"][0]
+    assert top["type"] == "excessive_clearance" and "journal excursion" in top["evidence"]
+    assert main(["analyze", bag, "--journal-channels", "journal_l_x"]) == 1
+    assert "journal_channels" in capsys.readouterr().err
+
+
+def test_channel_list_parameter_values():
+    from fault_analyzer_node._input import channel_list
+
+    assert channel_list(" a, b ,,c ") == ("a", "b", "c")
+    assert channel_list("") == ()
