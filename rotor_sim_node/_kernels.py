@@ -460,21 +460,9 @@ def _rhs_body(u, z, zo, p, dz, do, fb, ws, cs, ss, cc, sc):
 
 @njit(cache=True, fastmath=FASTMATH)
 def rhs_jit(u, z, p, dz, fb):
-    """Right-hand side of SPEC eq. (6) (callable form of the inlined ``_rhs_body``).
-
-    Parameters
-    ----------
-    u : float
-        Local time since the start of the chunk (s).
-    z : ndarray
-        State (m, m/s), 12 or 8 entries.
-    p : ndarray
-        Parameter array.
-    dz : ndarray
-        Output derivative (m/s, m/s²).
-    fb : ndarray, shape (4,)
-        Output bearing forces on the journals (N).
-    """
+    """Right-hand side of SPEC eq. (6): :func:`_rhs_body` at local time ``u`` (s) for the
+    whole state ``z`` into ``dz`` and the bearing forces ``fb`` (N), with its own scratch
+    and the angles from libm (the callable form for tests, linearization and start-up)."""
     _rhs_ws(u, z, p, dz, fb, np.empty(scratch_size(p)))
 
 
