@@ -34,7 +34,7 @@ References
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -436,10 +436,25 @@ def _sum2(peaks: Sequence[LabelledPeak]) -> float:
     return float(sum(p.amplitude**2 for p in peaks))
 
 
-def _fmt(peaks: Sequence[LabelledPeak], n: int = 4) -> str:
+def _fmt(peaks: Sequence[LabelledPeak], n: int = 4,
+         name: Callable[[LabelledPeak], str] | None = None) -> str:
+    """The ``n`` strongest peaks as ``label f Hz (SNR dB)``; ``name`` names unlabelled ones."""
     top = sorted(peaks, key=lambda p: p.amplitude, reverse=True)[:n]
-    return ", ".join(f"{p.label or '?'} {p.freq_hz:.2f} Hz (SNR {20 * math.log10(p.snr):.0f} dB)"
-                     for p in top)
+    return ", ".join(f"{p.label or (name(p) if name else '?')} {p.freq_hz:.2f} Hz "
+                     f"(SNR {20 * math.log10(p.snr):.0f} dB)" for p in top)
+
+
+def _combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int) -> str:
+    """The member of ``|q·f_vc ∓ N·f_s|`` (q = 1…4) nearest ``freq_hz``, e.g. ``4VC−9X``."""
+    best = (math.inf, "")
+    for q in range(1, 5):
+        vc = "VC" if q == 1 else f"{q}VC"
+        diff = q * f_vc - order * shaft_hz
+        for f, text in ((abs(diff), f"{vc}−{order}X" if diff > 0 else f"{order}X−{vc}"),
+                        (q * f_vc + order * shaft_hz, f"{vc}+{order}X")):
+            if abs(f - freq_hz) < best[0]:
+                best = (abs(f - freq_hz), text)
+    return best[1]
 
 
 def _is_unbalance_label(label: str) -> bool:
@@ -675,7 +690,9 @@ def classify_distributed(
                                          3.0 * (n - 1), th),
                               min(1.0, 2 * frac),
                               f"lines |q·f_vc − N·f_s| of wave order N = {best[1]}: "
-                              f"{_fmt(best[2])}" + (f"; {best[1]}X present" if nx else ""),
+                              + _fmt(best[2], name=lambda p, order=best[1]: _combination_name(
+                                  p.freq_hz, f_vc, shaft_hz, order))
+                              + (f"; {best[1]}X present" if nx else ""),
                               wave_order=best[1]))
 
     # outer-race waviness: VC harmonics raised over the healthy baseline (no new lines)

@@ -256,3 +256,13 @@ def test_single_ball_comb_lines_are_not_inner_race_waviness():
     w = [x for x in classify_distributed(vc + [LabelledPeak(f, 0.2, 100.0, "") for f in on3],
                                          **kw) if x.type is FaultType.INNER_RACE_WAVINESS]
     assert w and w[0].wave_order == 3
+
+
+@pytest.mark.parametrize("freq, name", [(83.46, "4VC−9X"), (6.35, "3VC−9X"), (302.1, "VC+9X"),
+                                        (70.77, "9X−2VC")])
+def test_waviness_evidence_names_the_combination(freq, name):
+    """Unlabelled lines of the inner-race waviness evidence are named |q·VC ∓ N·X| (JIS 6306,
+    1500 rpm: f_vc = 77.115 Hz, N = 9)."""
+    from fault_analyzer_node.classify import _combination_name
+
+    assert _combination_name(freq, 77.115, 25.0, 9) == name
