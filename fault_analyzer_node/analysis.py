@@ -318,15 +318,26 @@ def vc_amplitudes(diagnosis: Diagnosis) -> dict[int, float]:
     return out
 
 
-def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray) -> float:
+def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
+                        harmonics_of_hz: float | None = None) -> float:
     """Fraction of the power of spectrum row ``row`` within ±2 bins of the given lines (–).
 
     Near 1 for periodic and quasi-periodic motion (all power in discrete lines), lower for
-    a broadband (chaotic or noisy) response (SPEC §5).
+    a broadband (chaotic or noisy) response (SPEC §5). With ``harmonics_of_hz`` (the section
+    frequency, e.g. the shaft speed for a once-per-turn section) the bins within 2 bins of
+    its harmonics are left out of both sums: they are constant at the section, and a strong
+    1X line would otherwise hide a broadband rest; 1 when nothing else is left.
     """
     a = np.asarray(spectrum.amplitude, dtype=np.float64)
     a = a[row] if a.ndim == 2 else a
     p = a[1:] ** 2
+    if harmonics_of_hz is not None and harmonics_of_hz > 0:
+        order = np.asarray(spectrum.freq[1:], dtype=np.float64) / harmonics_of_hz
+        sync = np.abs(order - np.round(order)) * harmonics_of_hz <= 2.0 * spectrum.resolution
+        rest = np.where(sync, 0.0, p)
+        if float(rest.sum()) <= 1e-12 * float(p.sum()):
+            return 1.0
+        p = rest
     total = float(p.sum())
     if total <= 0:
         return 1.0

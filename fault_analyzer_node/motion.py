@@ -6,7 +6,9 @@ Rules (SPEC §5, "Motion-type classification"):
    size of the motion (RMS of the signal about its mean if given, else the spread of the
    points), and the same at 8 lags ``j k`` spread up to half the record (the return holds
    over the record: a quasi-periodic orbit near a resonance returns close after k sections
-   but drifts over many k); the smallest such k. (The 95 % quantile instead of the maximum
+   but drifts over many k); for k ≥ 2 also below ``period_spread_tol`` × the spread of the
+   points (k distinct points, not a small circle drawn by a weak incommensurate line); the
+   smallest such k. (The 95 % quantile instead of the maximum
    tolerates a few corrupted samples in measured data.)
 2. Otherwise the **0–1 test for chaos** (Gottwald & Melbourne [1]_, [2]_, correlation
    method, modified mean-square displacement, median over 64 values of c in (π/5, 4π/5))
@@ -62,6 +64,7 @@ class MotionThresholds:
     """Thresholds of :func:`classify_motion` (dimensionless)."""
 
     period_tol: float = 1e-2
+    period_spread_tol: float = 0.1
     max_period: int = 16
     k_chaos: float = 0.5
     determinism_max: float = 0.3
@@ -70,6 +73,7 @@ class MotionThresholds:
 
     def __post_init__(self) -> None:
         check_range("period_tol", self.period_tol, 0.0, 1.0, lo_open=True)
+        check_range("period_spread_tol", self.period_spread_tol, 0.0, 1.0, lo_open=True)
         check_int("max_period", self.max_period, 1, 1000)
         check_range("k_chaos", self.k_chaos, 0.0, 1.0, lo_open=True, hi_open=True)
         check_range("determinism_max", self.determinism_max, 0.0, 1.0, lo_open=True)
@@ -173,7 +177,10 @@ def classify_motion(
             n_mult = max(1, (m // 2) // k)
             mults = np.unique(np.linspace(1, n_mult, min(n_mult, 8)).round().astype(int))
             res = max(res, *(_return_residual(p, int(j) * k) for j in mults))
-            if res < th.period_tol * s:
+            # k ≥ 2 distinct points: the return must also be small against their spread (a
+            # weak incommensurate line below period_tol·s drifts by a sizeable part of the
+            # small section it draws)
+            if res < th.period_tol * s and (k == 1 or res < th.period_spread_tol * spread):
                 ind["period_residual"] = float(res / s)
                 return Motion(MotionKind.PERIODIC, k, ind)
     centred = p - p.mean(axis=0)

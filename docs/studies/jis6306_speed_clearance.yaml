@@ -1,8 +1,9 @@
 # Stability map of the JIS 6306 rotor (SPEC §3, seed 002 model): shaft speed × radial gap.
 # Full seed-style map: 100 speeds × 20 gaps = 2000 points with the SPEC §5 windows
 # (200 revolutions discarded at a task's first point, 100 at the following ones, 100 kept).
-# Cost 0.11-0.3 CPU-s per point (≈ 1 s wall per worker on this loaded 2-core machine):
-# ≈ 3-16 min on 2 cores, well under a minute on a 32-core Dask cluster.
+# Measured 2026-12-13: 182.9 s on the 2 local workers (0.18 worker-s/point, 3 min 14 s wall
+# with start-up); plot: docs/studies/jis6306_speed_clearance.png. Well under a minute on a
+# 32-core Dask cluster.
 # Reduced, measured variant: jis6306_speed_clearance_small.yaml.
 #   rotorcm study run docs/studies/jis6306_speed_clearance.yaml
 #   rotorcm study plot out/studies/jis6306_speed_clearance -o map.png --amplitude disc_x_pp_m

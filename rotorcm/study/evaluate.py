@@ -188,7 +188,7 @@ def evaluate_point(spec: StudySpec, point_id: int, carry: np.ndarray | None = No
         row[f"poincare_{c}"] = states[:, k].tolist()
     fs = float(chunk.sample_rate_hz)
     if spec.keep.motion:
-        _motion(spec, ad, chunk, states, idx, n_kept, row)
+        _motion(spec, ad, params, chunk, states, idx, n_kept, row)
     if spec.keep.lines is not None:
         _lines(spec, ad, chunk, n_kept, fs, row)
     for c in spec.keep.amplitude:
@@ -203,15 +203,31 @@ def evaluate_point(spec: StudySpec, point_id: int, carry: np.ndarray | None = No
     return row, new_carry if spec.execution.continuation else None
 
 
-def _motion(spec: StudySpec, ad: ModelAdapter, chunk: Any, states: np.ndarray, idx: list[int],
-            n_kept: int, row: dict[str, Any]) -> None:
-    from fault_analyzer_node.motion import MotionKind, classify_motion
+def _section_hz(ad: ModelAdapter, params: Any, row: dict[str, Any]) -> float:
+    """Frequency of the section instants (Hz): the shaft speed, or f_vc for cage sections."""
+    if row["section"] == Section.CAGE.value:
+        return float(ad.bearing(params).frequencies(row["shaft_hz"]).vc_hz)
+    return float(row["shaft_hz"])
 
-    scales = np.array([_signal(chunk, ad, c, n_kept).std() for c in spec.keep.poincare])
+
+def _motion(spec: StudySpec, ad: ModelAdapter, params: Any, chunk: Any, states: np.ndarray,
+            idx: list[int], n_kept: int, row: dict[str, Any]) -> None:
+    from fault_analyzer_node.analysis import line_power_fraction
+    from fault_analyzer_node.motion import MotionKind, classify_motion
+    from fault_analyzer_node.peaks import find_peaks
+    from fault_analyzer_node.spectra import amplitude_spectrum
+
+    signals = [_signal(chunk, ad, c, n_kept) for c in spec.keep.poincare]
+    scales = np.array([x.std() for x in signals])
     scales = np.where(scales > 0, scales, 1.0)
     pts = states[:, idx] / scales
     try:
-        mot = classify_motion(pts, scale=math.sqrt(len(idx)))
+        # share of the power in discrete lines (as the analyzer): a short regular series
+        # with all power in lines is not chaotic even when the 0–1 test's K is high
+        amp = amplitude_spectrum(signals[0], float(chunk.sample_rate_hz))
+        fraction = line_power_fraction(amp, 0, find_peaks(amp, min_snr=4.0).freq,
+                                       harmonics_of_hz=_section_hz(ad, params, row))
+        mot = classify_motion(pts, scale=math.sqrt(len(idx)), line_fraction=fraction)
     except FAILURE_ERRORS as exc:
         row["motion"] = "unknown"
         row["message"] = f"motion: {exc}"

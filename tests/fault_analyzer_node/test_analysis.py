@@ -142,3 +142,27 @@ def test_line_power_fraction_and_vc_amplitudes():
     d = _unbalance_block(1.5e-6)
     vc = vc_amplitudes(d)
     assert vc[1] == pytest.approx(2e-6, rel=0.02)
+
+
+def test_line_fraction_without_the_section_harmonics():
+    """A strong 1X hides a broadband rest in the plain line fraction; leaving out the shaft
+    harmonics (constant at a once-per-turn section) shows it; an incommensurate line stays
+    a line."""
+    from fault_analyzer_node.analysis import line_power_fraction
+    from fault_analyzer_node.peaks import find_peaks
+    from fault_analyzer_node.spectra import amplitude_spectrum
+
+    fs, f_s = 2000.0, 25.0
+    t = np.arange(int(20 * fs)) / fs
+    rng = np.random.default_rng(3)
+    one_x = np.cos(2 * np.pi * f_s * t)
+    for rest, low in ((0.05 * rng.standard_normal(t.size), True),
+                      (0.05 * np.cos(2 * np.pi * 3.0846 * f_s * t), False)):
+        amp = amplitude_spectrum(one_x + rest, fs)
+        peaks = find_peaks(amp, min_snr=4.0).freq
+        assert line_power_fraction(amp, 0, peaks) > 0.9
+        frac = line_power_fraction(amp, 0, peaks, harmonics_of_hz=f_s)
+        assert (frac < 0.2) if low else (frac > 0.9)
+    # nothing but shaft harmonics: 1
+    amp = amplitude_spectrum(one_x + 0.3 * np.cos(4 * np.pi * f_s * t), fs)
+    assert line_power_fraction(amp, 0, find_peaks(amp).freq, harmonics_of_hz=f_s) == 1.0

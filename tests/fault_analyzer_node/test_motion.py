@@ -74,12 +74,13 @@ def test_401_over_130_is_quasi_periodic_not_period_130():
     assert m.label == "quasi-periodic"
 
 
-@pytest.mark.parametrize("vc_amplitude", [0.1, 0.03])
-def test_weak_401_over_130_line_is_not_a_near_resonant_period(vc_amplitude):
+@pytest.mark.parametrize("vc_amplitude, turns", [(0.1, 300), (0.03, 300), (0.012, 100)])
+def test_weak_401_over_130_line_is_not_a_near_resonant_period(vc_amplitude, turns):
     """A weak VC line at 401/130 of the shaft speed returns close to its start after 12 turns
     (401·12/130 = 37.015) or 11 turns: the section must not be called period-12 or -11 —
-    the return has to hold over the whole record."""
-    t = np.arange(300 * 64) / 64.0
+    the return has to hold over the whole record and be small against the section's own
+    spread (100 turns, 1.2 %: the case of the JIS 6306 stability map)."""
+    t = np.arange(turns * 64) / 64.0
     a = vc_amplitude
     x = np.vstack([np.cos(2 * np.pi * t) + a * np.cos(2 * np.pi * 401 / 130 * t),
                    np.sin(2 * np.pi * t) + a * np.sin(2 * np.pi * 401 / 130 * t)])
