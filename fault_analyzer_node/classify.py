@@ -559,7 +559,7 @@ def classify_distributed(
     avc = max((p.amplitude for p in vc1), default=0.0)
     if vc1:
         scale = max(vc1, key=lambda p: p.amplitude).freq_hz / fr.vc_hz
-        tol = 2.0 * resolution_hz
+        tol = 0.5 * resolution_hz
         slip_tol = 0.0
     else:
         scale, tol, slip_tol = 1.0, 2.0 * resolution_hz, slip
