@@ -122,3 +122,19 @@ def make_rhs(params: SimParams):
     def f(t: float, z: np.ndarray) -> np.ndarray:
         return rhs(t, z, params)
     return f
+
+
+def linear_matrices(params: SimParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """M, C, K of the linear 6-DOF model, q = [x_d, y_d, x_L, y_L, x_R, y_R] (SPEC eq. 6
+    with linear shaft halves k1 and linear bearings F_b = −k_lin q), written out by hand."""
+    r = params.rotor
+    k1, kl = r.shaft_stiffness_n_per_m, r.linear_bearing_stiffness_n_per_m
+    m = np.diag([r.disc_mass_kg] * 2 + [r.journal_mass_kg] * 4)
+    c = np.diag([r.disc_damping_n_s_per_m] * 2 + [r.journal_damping_n_s_per_m] * 4)
+    kk = np.zeros((6, 6))
+    for a in (0, 1):
+        kk[a, a] = 2 * k1
+        for j in (2 + a, 4 + a):
+            kk[a, j] = kk[j, a] = -k1
+            kk[j, j] = k1 + kl
+    return m, c, kk

@@ -8,6 +8,8 @@ checks 10–12 (static sag, disc mode).
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,33 +26,22 @@ from rotor_sim_node.params import SimParams
 from rotorcm.errors import ParameterError
 from rotorcm.signals import Quantity
 
+sys.path.insert(0, str(Path(__file__).parent))
+import naive
+
 LINEAR = dict(bearing_model="linear", cubic_stiffness_n_per_m3=0.0, rtol=1e-10, atol_m=1e-14,
               atol_m_per_s=1e-11)
 
 
-def _matrices(prm):
-    r = prm.rotor
-    k1, kl = r.shaft_stiffness_n_per_m, r.linear_bearing_stiffness_n_per_m
-    m = np.diag([r.disc_mass_kg] * 2 + [r.journal_mass_kg] * 4)
-    c = np.diag([r.disc_damping_n_s_per_m] * 2 + [r.journal_damping_n_s_per_m] * 4)
-    kk = np.zeros((6, 6))
-    for a in (0, 1):
-        kk[a, a] = 2 * k1
-        for j in (2 + a, 4 + a):
-            kk[a, j] = kk[j, a] = -k1
-            kk[j, j] = k1 + kl
-    return m, c, kk
-
-
 def _first_critical_hz(prm):
-    m, _, kk = _matrices(prm)
+    m, _, kk = naive.linear_matrices(prm)
     w2 = np.linalg.eigvals(np.linalg.solve(m, kk)).real
     return math.sqrt(w2.min()) / (2 * math.pi)
 
 
 def _analytic(prm):
     """Complex amplitudes X of q = Re(X e^{iωt}) for the unbalance force."""
-    m, c, kk = _matrices(prm)
+    m, c, kk = naive.linear_matrices(prm)
     w = 2 * math.pi * prm.speed.shaft_speed_hz
     f = np.zeros(6, complex)
     f[0] = prm.rotor.disc_mass_kg * prm.unbalance.eccentricity_m * w * w

@@ -110,17 +110,7 @@ def _linear_params(**kw):
 
 def _system_matrix(prm):
     """A of ż = A z for the linear 6-DOF model (SPEC eq. 6 with F_b = −k_lin q)."""
-    r = prm.rotor
-    k1, kl = r.shaft_stiffness_n_per_m, r.linear_bearing_stiffness_n_per_m
-    m = np.diag([r.disc_mass_kg] * 2 + [r.journal_mass_kg] * 4)
-    c = np.diag([r.disc_damping_n_s_per_m] * 2 + [r.journal_damping_n_s_per_m] * 4)
-    kk = np.zeros((6, 6))
-    for a in (0, 1):
-        d, jl, jr = a, 2 + a, 4 + a
-        kk[d, d] = 2 * k1
-        for j in (jl, jr):
-            kk[d, j] = kk[j, d] = -k1
-            kk[j, j] = k1 + kl
+    m, c, kk = naive.linear_matrices(prm)
     a_mat = np.zeros((12, 12))
     a_mat[:6, 6:] = np.eye(6)
     a_mat[6:, :6] = -np.linalg.solve(m, kk)
