@@ -71,7 +71,7 @@ P_BMODEL = 9    # 0 Hertz, 1 linear spring
 P_KLIN = 10     # linear bearing stiffness (N/m)
 P_OMEGA = 11    # shaft speed (rad/s)
 P_UNB = 12      # unbalance force amplitude m_d e ω² (N)
-P_PHIU = 13     # unbalance phase (rad)
+P_CPHIU = 13    # cos, sin (P_SPHIU) of the unbalance phase φ_u
 P_SHAFT0 = 14   # shaft angle at u = 0 (rad)
 P_CAGE0 = 15    # cage angle at u = 0 (rad)
 P_SPIN0 = 16    # ball spin angle (rel. to cage) at u = 0 (rad)
@@ -81,8 +81,7 @@ P_OFF_L = 19    # offset of the left bearing block
 P_OFF_R = 20    # offset of the right bearing block
 P_SAME = 21     # 1: both bearing blocks identical (one pass over the balls)
 P_NEED_SHAFT = 22  # 1: some term needs cos/sin of the shaft angle (unbalance, inner faults)
-P_CPHIU = 23    # cos of the unbalance phase
-P_SPHIU = 29    # sin of the unbalance phase
+P_SPHIU = 23    # sin of the unbalance phase φ_u
 P_EXC = 24      # external harmonic force (rotor_sim_node.excitation, issue 9): target
                 # code (0 none, 1 journals, 2 left, 3 right, 4 disc), A_x (N), A_y (N),
                 # Ω (rad/s), phase at u = 0 (rad); F = A cos(Ω u + phase)
@@ -97,12 +96,12 @@ B_CD = 3        # cos(2π/Nb)
 B_SD = 4        # sin(2π/Nb)
 B_OPM = 5       # outer waviness Pmax (m)
 B_ON = 6        # outer waviness order
-B_OPH = 7       # outer waviness phase (rad)
+B_OPHC = 7      # cos, sin (B_OPHS) of the outer waviness phase φ_o
 B_OCD = 8       # cos(N_o 2π/Nb)
 B_OSD = 9       # sin(N_o 2π/Nb)
 B_IPM = 10      # inner waviness Pmax (m)
 B_IN = 11       # inner waviness order
-B_IPH = 12      # inner waviness phase (rad)
+B_IPHC = 12     # cos, sin (B_IPHS) of the inner waviness phase φ_i
 B_ICD = 13      # cos(N_i 2π/Nb)
 B_ISD = 14      # sin(N_i 2π/Nb)
 B_IROT = 15     # 1: inner profile turns with the shaft
@@ -118,18 +117,15 @@ B_OSC = 24      # cos(centre angle)
 B_OSS = 25      # sin(centre angle)
 B_ISDEP = 26    # inner spall depth (m)
 B_ISCW = 27     # cos(half width)
-B_ISPH = 28     # centre angle in the shaft frame (rad)
+B_ISPHC = 28    # cos, sin (B_ISPHS) of the centre angle in the shaft frame
 B_BSDEP = 29    # ball spall depth (m), on ball 0
 B_BSCW = 30     # cos(half width)
 B_BSPH = 31     # spall position on the ball (rad)
-B_OPHC = 32     # cos, sin of the outer waviness phase
-B_OPHS = 33
-B_IPHC = 34     # cos, sin of the inner waviness phase
-B_IPHS = 35
-B_ISPHC = 36    # cos, sin of the inner spall centre angle
-B_ISPHS = 37
-B_PHASES = 38   # Nb per-ball waviness phases follow
-B_LEN_BASE = 38
+B_OPHS = 32
+B_IPHS = 33
+B_ISPHS = 34
+B_PHASES = 35   # Nb per-ball waviness phases follow
+B_LEN_BASE = 35
 
 # ---- Dormand–Prince 5(4) tableau [2] and dense-output matrix [3] --------------------------
 _C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
