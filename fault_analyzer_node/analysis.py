@@ -19,7 +19,7 @@ amplitude, label}], bearing``.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -42,6 +42,11 @@ from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, cla
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
+from fault_analyzer_node.vc_baseline import (
+    VcBaseline,
+    outer_waviness_hypothesis,
+    vc_harmonic_levels,
+)
 from rotorcm.bearings import BearingGeometry
 from rotorcm.errors import ParameterError, SignalError
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
@@ -54,7 +59,6 @@ __all__ = [
     "analyze_samples",
     "line_power_fraction",
     "merge_hypotheses",
-    "vc_amplitudes",
 ]
 
 
@@ -97,6 +101,11 @@ class AnalyzerConfig:
         "journal_r_x", "journal_r_y")`` of the simulator). When given, excessive clearance
         is judged from the journal excursion against the nominal radial gap
         (:func:`~fault_analyzer_node.classify.journal_excursion_m`); empty = not measured.
+    baseline_speed_tol : float
+        A healthy VC baseline (outer-race waviness) is used only within this relative
+        difference of shaft speed from the baseline run (–, 0–0.5): VC amplitudes follow the
+        rotor's resonances. Simulated healthy JIS 6306 rotor, 1000–3600 rpm: 1 % off moves a
+        VC harmonic by at most 3.8 dB, 2 % off by up to 5.8 dB, next to the 6 dB alarm.
     """
 
     window_s: float = 1.0
@@ -112,6 +121,7 @@ class AnalyzerConfig:
     motion: MotionThresholds = field(default_factory=MotionThresholds)
     fluid_film: bool = False
     journal_channels: tuple[str, ...] = ()
+    baseline_speed_tol: float = 0.01
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -131,6 +141,7 @@ class AnalyzerConfig:
         if (not isinstance(jc, tuple) or len(jc) % 2
                 or not all(isinstance(c, str) and c for c in jc)):
             raise ParameterError("journal_channels", jc, "a tuple of (x, y) channel-name pairs")
+        check_range("baseline_speed_tol", self.baseline_speed_tol, 0.0, 0.5)
 
 
 @dataclass(frozen=True, slots=True)
@@ -158,6 +169,14 @@ class Diagnosis:
         ``amplitude`` (all channels) and the envelope views (not in the JSON).
     all_hypotheses : list of Hypothesis
         Every hypothesis before the report threshold (for merging; not in the JSON).
+    quantity : Quantity
+        Measured quantity of the record.
+    vc_levels : dict
+        ``{channel: {q: amplitude}}`` of the ``q·f_vc`` lines of every channel
+        (:func:`~fault_analyzer_node.vc_baseline.vc_harmonic_levels`); a healthy run's make
+        a :class:`~fault_analyzer_node.vc_baseline.VcBaseline`.
+    notes : list of str
+        Why a given input was not used (e.g. a baseline at another speed).
     """
 
     shaft_hz: float
@@ -170,6 +189,9 @@ class Diagnosis:
     window_s: float
     spectra: dict[str, Spectrum] = field(default_factory=dict, repr=False)
     all_hypotheses: list[Hypothesis] = field(default_factory=list, repr=False)
+    quantity: Quantity = Quantity.DISPLACEMENT
+    vc_levels: dict[str, dict[int, float]] = field(default_factory=dict, repr=False)
+    notes: list[str] = field(default_factory=list)
 
     @property
     def healthy(self) -> bool:
@@ -197,9 +219,9 @@ def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndar
     return fill_keyphasor_gaps((shaft.keyphasor_ns - block.stamp_ns).astype(np.float64) * 1e-9)
 
 
-#: localized defect ↔ distributed fault of the same component
+#: localized defect ↔ distributed fault of the same component (outer-race waviness yields to
+#: every other fault, the outer-race defect included)
 _COMPONENT_PAIRS = ((FaultType.INNER_RACE_DEFECT, FaultType.INNER_RACE_WAVINESS),
-                    (FaultType.OUTER_RACE_DEFECT, FaultType.OUTER_RACE_WAVINESS),
                     (FaultType.BALL_DEFECT, FaultType.BALL_WAVINESS))
 
 
@@ -211,7 +233,11 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
     waviness hypothesis is scaled by ``1 − c_defect`` when the envelope analysis holds an
     (impulsiveness-gated) defect of the same component with confidence ``c_defect``; both
     faults produce the same line families in displacement, only impacts tell them apart.
-    Hypotheses below ``th.report_confidence`` are dropped.
+    Outer-race waviness is the explanation of last resort: it is seen only as VC harmonics
+    changed from the baseline, and every other fault changes them too (unbalance and
+    clearance through the nonlinear contacts, spalls through their impacts), but with lines
+    or impacts of its own. Its confidence is scaled by ``1 − c_other``, with ``c_other`` the
+    most confident other hypothesis. Hypotheses below ``th.report_confidence`` are dropped.
     """
     best: dict[FaultType, Hypothesis] = {}
     for group in groups:
@@ -225,6 +251,15 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
             best[wavy] = replace(w, confidence=w.confidence * (1.0 - c),
                                  evidence=w.evidence + f"; scaled by 1 − {c:.2f} (impacts "
                                  f"point to a localized {defect.value})")
+    wavy = best.get(FaultType.OUTER_RACE_WAVINESS)
+    other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
+                key=lambda h: h.confidence, default=None)
+    if wavy is not None and other is not None and other.confidence > 0:
+        c = other.confidence
+        best[FaultType.OUTER_RACE_WAVINESS] = replace(
+            wavy, confidence=wavy.confidence * (1.0 - c),
+            evidence=wavy.evidence + f"; scaled by 1 − {c:.2f} ({other.type.value} explains "
+            "a changed VC response with lines of its own)")
     return sorted((h for h in best.values() if h.confidence >= th.report_confidence),
                   key=lambda h: h.confidence, reverse=True)
 
@@ -237,7 +272,7 @@ def analyze(
     shaft_hz: float | None = None,
     config: AnalyzerConfig | None = None,
     channel: str | None = None,
-    baseline_vc: Mapping[int, float] | None = None,
+    baseline: VcBaseline | None = None,
 ) -> Diagnosis:
     """Diagnose one machine from one or several simultaneous vibration records.
 
@@ -258,9 +293,10 @@ def analyze(
     config : AnalyzerConfig, optional
     channel : str, optional
         Channel for the fault rules (default: the one with the largest RMS).
-    baseline_vc : mapping, optional
-        Healthy VC-harmonic amplitudes ``{q: amplitude}`` for outer-race waviness
-        (:func:`vc_amplitudes` of a healthy diagnosis).
+    baseline : VcBaseline, optional
+        VC-harmonic levels of the same machine when healthy, at the same speed
+        (``VcBaseline.from_diagnosis`` of a healthy run): enables outer-race waviness,
+        which adds no new line (SPEC §4.2).
 
     Returns
     -------
@@ -295,7 +331,7 @@ def analyze(
         diags.append(analyze_samples(b.samples, b.sample_rate_hz, quantity=b.quantity,
                                      channel_names=b.channel_names, shaft_hz=f_s,
                                      keyphasor_s=_keyphasor_s(shaft, b), bearing=bearing,
-                                     config=cfg, channel=channel, baseline_vc=baseline_vc))
+                                     config=cfg, channel=channel, baseline=baseline))
     if len(diags) == 1:
         return diags[0]
     faults = merge_hypotheses([d.all_hypotheses for d in diags], cfg.thresholds)
@@ -303,19 +339,7 @@ def analyze(
     for d in diags[1:]:
         spectra.update({k: v for k, v in d.spectra.items() if k not in spectra})
     return replace(diags[0], faults=faults, peaks=[p for d in diags for p in d.peaks],
-                   spectra=spectra)
-
-
-def vc_amplitudes(diagnosis: Diagnosis) -> dict[int, float]:
-    """``{q: amplitude}`` of the ``qVC`` lines of a diagnosis' amplitude spectrum (baseline)."""
-    out: dict[int, float] = {}
-    for p in diagnosis.peaks:
-        lab = str(p["label"])
-        if p["spectrum"] == "amplitude" and (lab == "VC" or (lab.endswith("VC")
-                                                              and lab[:-2].isdigit())):
-            q = 1 if lab == "VC" else int(lab[:-2])
-            out[q] = max(out.get(q, 0.0), float(p["amplitude"]))
-    return out
+                   spectra=spectra, notes=[n for d in diags for n in d.notes])
 
 
 def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
@@ -360,7 +384,7 @@ def analyze_samples(
     config: AnalyzerConfig,
     keyphasor_s: np.ndarray | None = None,
     channel: str | None = None,
-    baseline_vc: Mapping[int, float] | None = None,
+    baseline: VcBaseline | None = None,
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n))."""
     cfg = config
@@ -426,6 +450,16 @@ def analyze_samples(
     except SignalError:
         motion = Motion(MotionKind.UNKNOWN)
 
+    # VC harmonics of every channel (the reference a healthy run leaves for outer waviness)
+    vc_levels: dict[str, dict[int, float]] = {}
+    notes: list[str] = []
+    if not cfg.fluid_film:
+        vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
+        vc_levels = vc_harmonic_levels(
+            amp, channel_names, vc_meas, n_harmonics=cfg.n_harmonics, measured=bool(vc_line),
+            slip=cfg.slip, floor_width_bins=width, min_snr=th.min_peak_snr,
+            dynamic_range_db=th.dynamic_range_db, fmax_hz=fmax)
+
     hyps: list[Hypothesis] = []
     if cfg.fluid_film:
         hyps = classify_fluid_film(lpeaks, shaft_hz=shaft_hz, th=th)
@@ -434,8 +468,14 @@ def analyze_samples(
                      if cfg.journal_channels and quantity is Quantity.DISPLACEMENT else None)
         hyps = classify_distributed(lpeaks, shaft_hz=shaft_hz, bearing=bearing,
                                     resolution_hz=amp.resolution, slip=cfg.slip,
-                                    motion=motion.label, th=th, baseline_vc=baseline_vc,
+                                    motion=motion.label, th=th,
                                     journal_excursion_m=excursion)
+        if baseline is not None:
+            wavy, note = outer_waviness_hypothesis(
+                vc_levels, baseline, shaft_hz=shaft_hz, quantity=quantity,
+                n_balls=bearing.n_balls, th=th, speed_tol=cfg.baseline_speed_tol)
+            hyps += [wavy] if wavy is not None else []
+            notes += [note] if note else []
     spectra: dict[str, Spectrum] = {"amplitude": amp}
 
     # 2. envelope views for localized defects
@@ -469,4 +509,5 @@ def analyze_samples(
     faults = merge_hypotheses([hyps], th)
     return Diagnosis(shaft_hz=float(shaft_hz), vc_hz=float(fr.vc_hz), motion=motion,
                      faults=faults, peaks=peaks_out, bearing=bearing_info, channel=ch,
-                     window_s=float(duration), spectra=spectra, all_hypotheses=hyps)
+                     window_s=float(duration), spectra=spectra, all_hypotheses=hyps,
+                     quantity=quantity, vc_levels=vc_levels, notes=notes)

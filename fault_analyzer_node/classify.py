@@ -504,7 +504,6 @@ def classify_distributed(
     slip: float,
     motion: str,
     th: ClassifierThresholds,
-    baseline_vc: Mapping[int, float] | None = None,
     journal_excursion_m: float | None = None,
 ) -> list[Hypothesis]:
     """Hypotheses for unbalance, clearance and waviness from labelled peaks (rolling bearings;
@@ -531,9 +530,6 @@ def classify_distributed(
         Motion type (``period-1``, ``period-<k>``, ``quasi-periodic``, ``chaotic``,
         ``unknown``).
     th : ClassifierThresholds
-    baseline_vc : mapping, optional
-        Healthy amplitudes of the VC harmonics ``{q: amplitude}`` (needed for outer-race
-        waviness).
     journal_excursion_m : float, optional
         Measured journal excursion from the housing centre (m, :func:`journal_excursion_m`).
         When given, excessive clearance is decided geometrically against
@@ -694,24 +690,6 @@ def classify_distributed(
                                   p.freq_hz, f_vc, shaft_hz, order))
                               + (f"; {best[1]}X present" if nx else ""),
                               wave_order=best[1]))
-
-    # outer-race waviness: VC harmonics raised over the healthy baseline (no new lines)
-    if baseline_vc:
-        rises = []
-        for p in vc:
-            qq = 1 if p.label == "VC" else int(p.label[:-2])
-            if baseline_vc.get(qq, 0.0) > 0:
-                rises.append((20 * math.log10(p.amplitude / baseline_vc[qq]), qq, p))
-        if rises:
-            rise, qq, p = max(rises)
-            if rise >= th.baseline_rise_db:
-                nb = bearing.n_balls
-                out.append(Hypothesis(
-                    FaultType.OUTER_RACE_WAVINESS,
-                    confidence(rise - th.baseline_rise_db + 3.0, rise, th),
-                    min(1.0, rise / 40.0),
-                    f"{p.label} raised {rise:.1f} dB over the healthy baseline with no new "
-                    f"lines; wave order N = {qq * nb} ± 1 raises q = {qq} most"))
 
     return out
 

@@ -28,7 +28,7 @@ from fault_analyzer_node.spectra import Spectrum, Window
 from rotorcm.errors import SignalError
 from rotorcm.validation import check_int, check_range
 
-__all__ = ["PeakSet", "find_peaks", "noise_floor"]
+__all__ = ["PeakSet", "find_peaks", "noise_floor", "refine_peaks"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,6 +105,27 @@ def _hann_kernel(d: np.ndarray) -> np.ndarray:
     return np.sinc(d) / (1.0 - d * d)
 
 
+def refine_peaks(amp: np.ndarray, freq: np.ndarray, k: np.ndarray, window: Window,
+                 resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-bin frequency and amplitude of the lines at local-maximum bins ``k`` (1 ≤ k < n−1)
+    of the amplitude row ``amp``: Grandke's two-bin formula for Hann, else a parabola through
+    the log-amplitudes (module docstring)."""
+    a0, am, ap = amp[k], amp[k - 1], amp[k + 1]
+    if window is Window.HANN:
+        right = ap >= am
+        alpha = np.where(right, ap, am) / np.maximum(a0, np.finfo(float).tiny)
+        d = np.clip((2.0 * alpha - 1.0) / (alpha + 1.0), 0.0, 0.5)
+        delta = np.where(right, d, -d)
+        pk_amp = a0 / _hann_kernel(delta)
+    else:
+        la0, lam, lap = (np.log(np.maximum(v, np.finfo(float).tiny)) for v in (a0, am, ap))
+        den = lam - 2.0 * la0 + lap
+        delta = np.where(den < 0, 0.5 * (lam - lap) / np.where(den < 0, den, -1.0), 0.0)
+        delta = np.clip(delta, -0.5, 0.5)
+        pk_amp = np.exp(la0 - 0.25 * (lam - lap) * delta)
+    return freq[k] + delta * resolution, pk_amp
+
+
 def find_peaks(
     spectrum: Spectrum,
     *,
@@ -173,20 +194,7 @@ def find_peaks(
     k = k[(freq[k] >= max(fmin, freq[1])) & (freq[k] <= hi)]
     if k.size > max_peaks:
         k = k[np.argsort(amp[k])[::-1][:max_peaks]]
-    a0, am, ap = amp[k], amp[k - 1], amp[k + 1]
-    if spectrum.window is Window.HANN:
-        right = ap >= am
-        alpha = np.where(right, ap, am) / np.maximum(a0, np.finfo(float).tiny)
-        d = np.clip((2.0 * alpha - 1.0) / (alpha + 1.0), 0.0, 0.5)
-        delta = np.where(right, d, -d)
-        pk_amp = a0 / _hann_kernel(delta)
-    else:
-        la0, lam, lap = (np.log(np.maximum(v, np.finfo(float).tiny)) for v in (a0, am, ap))
-        den = lam - 2.0 * la0 + lap
-        delta = np.where(den < 0, 0.5 * (lam - lap) / np.where(den < 0, den, -1.0), 0.0)
-        delta = np.clip(delta, -0.5, 0.5)
-        pk_amp = np.exp(la0 - 0.25 * (lam - lap) * delta)
-    pk_freq = freq[k] + delta * spectrum.resolution
+    pk_freq, pk_amp = refine_peaks(amp, freq, k, spectrum.window, spectrum.resolution)
     order = np.argsort(pk_amp)[::-1]
     return PeakSet(freq=pk_freq[order], amplitude=pk_amp[order],
                    snr=(pk_amp / fl[k])[order], floor=fl[k][order],

@@ -130,8 +130,8 @@ def test_merge_prefers_localized_defect_over_waviness_of_same_component():
     assert out[1].confidence == pytest.approx(0.9 * 0.3)
 
 
-def test_line_power_fraction_and_vc_amplitudes():
-    from fault_analyzer_node.analysis import line_power_fraction, vc_amplitudes
+def test_line_power_fraction_and_vc_levels():
+    from fault_analyzer_node.analysis import line_power_fraction
     from fault_analyzer_node.spectra import amplitude_spectrum
 
     t = np.arange(10000) / 1000.0
@@ -140,8 +140,8 @@ def test_line_power_fraction_and_vc_amplitudes():
     noise = amplitude_spectrum(np.random.default_rng(0).standard_normal(10000), 1000.0)
     assert line_power_fraction(noise, 0, np.array([50.0])) < 0.01
     d = _unbalance_block(1.5e-6)
-    vc = vc_amplitudes(d)
-    assert vc[1] == pytest.approx(2e-6, rel=0.02)
+    assert d.vc_levels["disc_x"][1] == pytest.approx(2e-6, rel=0.02)
+    assert d.vc_levels["disc_y"][1] == pytest.approx(2e-6, rel=0.02)
 
 
 def test_line_fraction_without_the_section_harmonics():

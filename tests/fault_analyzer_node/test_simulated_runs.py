@@ -4,12 +4,12 @@ Each injected fault must be the top hypothesis; the healthy run must have no fau
 report confidence 0.2 (docs/classification.md). Distributed faults are diagnosed from the
 displacement record; localized spalls from displacement + acceleration (the acceleration with
 a sensor noise floor of 5 % of its RMS, seeded: the simulator's acceleration is noise free).
-Outer-race waviness creates no new lines (SPEC §4.2) and is judged against the healthy run at
-the same speed (``baseline_vc``). The journal channels are given to the analyzer
-(``journal_channels``): the simulator's journal displacement is measured from the housing
-centre, so excessive clearance is judged from the journal excursion against the nominal gap.
-Known misses are marked xfail(strict) with the reason, so a fix shows up as XPASS. A
-confusion table is printed.
+Every faulty run is given the healthy run at its speed as the VC baseline (``VcBaseline``):
+outer-race waviness creates no new lines (SPEC §4.2) and is judged from the VC harmonics of
+every channel against it, and the other faults must still come first. The journal channels
+are given to the analyzer (``journal_channels``): the simulator's journal displacement is
+measured from the housing centre, so excessive clearance is judged from the journal
+excursion against the nominal gap. A confusion table is printed.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 sim = pytest.importorskip("rotor_sim_node.ball_rotor")
-from fault_analyzer_node.analysis import AnalyzerConfig, analyze, vc_amplitudes  # noqa: E402
+from fault_analyzer_node.analysis import AnalyzerConfig, analyze  # noqa: E402
+from fault_analyzer_node.vc_baseline import VcBaseline  # noqa: E402
 from rotor_sim_node.params import SimParams  # noqa: E402
 from rotorcm.bearings import load_preset  # noqa: E402
 from rotorcm.signals import Quantity, VibrationBlock  # noqa: E402
@@ -47,23 +48,15 @@ CASES = {
                           "inner_race_defect", True),
     "ball_defect": ({"eccentricity_m": 0.0, "ball_spall_depth_m": 5e-6}, "ball_defect", True),
 }
-KNOWN_MISSES = {
-    ("outer_race_waviness", 1500.0): "1 µm outer waviness changes the VC harmonics by < 6 dB "
-                                     "at 1500 rpm (+0.6 dB at VC, +2.1 dB at 7VC; the +5.3 dB "
-                                     "of 9VC is 83 dB below VC, outside the 60 dB dynamic "
-                                     "range), below the baseline alarm of 6 dB (a doubling)",
-}
 _CACHE: dict[tuple[str, float], object] = {}
 
 
-def _run(case: str, rpm: float):
-    key = (case, rpm)
-    if key in _CACHE:
-        return _CACHE[key]
+def _simulate(case: str, rpm: float):
+    """(records, shaft reference) of a simulated run of ``N_REV`` turns after 1 s."""
     updates, _, with_acc = CASES[case]
     params = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60.0, **updates)
-    dur = N_REV / (rpm / 60.0)
-    chunk = sim.simulate(params, dur, FS, discard_s=1.0, with_acceleration=with_acc)
+    chunk = sim.simulate(params, N_REV / (rpm / 60.0), FS, discard_s=1.0,
+                         with_acceleration=with_acc)
     disp, _vel, shaft = sim.chunk_to_records(chunk)
     blocks = [disp]
     if with_acc:
@@ -74,25 +67,27 @@ def _run(case: str, rpm: float):
                                      quantity=Quantity.ACCELERATION, unit="m/s^2",
                                      sample_rate_hz=FS, first_sample_index=disp.first_sample_index,
                                      channel_names=disp.channel_names, samples=a + noise))
-    cfg = AnalyzerConfig(window_s=dur / 2, journal_channels=JOURNAL_CHANNELS)
-    baseline = vc_amplitudes(_run("healthy", rpm)) if case == "outer_race_waviness" else None
-    d = analyze(blocks, bearing=JIS, shaft=shaft, config=cfg, baseline_vc=baseline)
-    _CACHE[key] = d
-    return d
+    return blocks, shaft
 
 
-def _params():
-    out = []
-    for case in CASES:
-        for rpm in SPEEDS_RPM:
-            marks = ()
-            if (case, rpm) in KNOWN_MISSES:
-                marks = (pytest.mark.xfail(strict=True, reason=KNOWN_MISSES[(case, rpm)]),)
-            out.append(pytest.param(case, rpm, marks=marks, id=f"{case}-{rpm:.0f}rpm"))
-    return out
+def _config(rpm: float) -> AnalyzerConfig:
+    return AnalyzerConfig(window_s=N_REV / (rpm / 60.0) / 2, journal_channels=JOURNAL_CHANNELS)
 
 
-@pytest.mark.parametrize(("case", "rpm"), _params())
+def _run(case: str, rpm: float):
+    """Diagnosis of a case; every faulty case is given the healthy run at its speed as the
+    VC baseline, as a monitoring user would (outer-race waviness needs it)."""
+    key = (case, rpm)
+    if key not in _CACHE:
+        blocks, shaft = _simulate(case, rpm)
+        baseline = VcBaseline.from_diagnosis(_run("healthy", rpm)) if case != "healthy" else None
+        _CACHE[key] = analyze(blocks, bearing=JIS, shaft=shaft, config=_config(rpm),
+                              baseline=baseline)
+    return _CACHE[key]
+
+
+@pytest.mark.parametrize(("case", "rpm"), [pytest.param(c, r, id=f"{c}-{r:.0f}rpm")
+                                           for c in CASES for r in SPEEDS_RPM])
 def test_injected_fault_is_top_hypothesis(case, rpm):
     d = _run(case, rpm)
     want = CASES[case][1]
@@ -116,4 +111,16 @@ def test_print_simulated_confusion_table(capsys):
         lines.append(f"{case:22s}" + "".join(f"{c:>38s}" for c in cells))
     with capsys.disabled():
         print("\n".join(lines))
-    assert len(_CACHE) == len(CASES) * len(SPEEDS_RPM)
+    assert all((c, r) in _CACHE for c in CASES for r in SPEEDS_RPM)
+
+
+@pytest.mark.parametrize("rpm", SPEEDS_RPM)
+def test_healthy_against_a_baseline_one_percent_off_speed_is_quiet(rpm):
+    """Within the baseline speed tolerance (1 %) the VC harmonics of a healthy rotor move by
+    less than the 6 dB alarm (they follow the resonances): no outer-race waviness."""
+    near = rpm * (1 + AnalyzerConfig().baseline_speed_tol)
+    base = VcBaseline.from_diagnosis(_run("healthy", near))
+    blocks, shaft = _simulate("healthy", rpm)
+    d = analyze(blocks, bearing=JIS, shaft=shaft, config=_config(rpm), baseline=base)
+    assert d.faults == [], [(h.type.value, round(h.confidence, 2)) for h in d.faults]
+    assert d.notes == []
