@@ -17,8 +17,9 @@ Two kinds of evidence are scored (rules and their reasons in ``docs/classificati
    §4.2/§4.4): labelled peaks are grouped into families — unbalance (1X and ``qVC ± mX``),
    excessive clearance (subharmonics, 1X dominant over VC, irregular motion), inner-race
    waviness of order N (``|q f_vc − n N f_s|``, n ≠ 0, not explained otherwise), ball
-   waviness (``N·BSF ± FTF``, even N), outer-race waviness (VC harmonics raised against a
-   healthy baseline; needs the baseline), fluid-film whirl (0.35–0.5X dominant).
+   waviness (``N·BSF ± FTF``, even N), fluid-film whirl (0.35–0.5X dominant). Outer-race
+   waviness (VC harmonics of any channel raised against a healthy baseline) is scored in
+   :mod:`~fault_analyzer_node.vc_baseline`.
 
 Confidence of a hypothesis with excess ``x`` (dB) and contrast ``c`` (dB):
 ``(1 − exp(−x/x0)) (1 − exp(−c/c0))`` with the scales from :class:`ClassifierThresholds`.

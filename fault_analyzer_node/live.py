@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from fault_analyzer_node.analysis import AnalyzerConfig, Diagnosis, analyze
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps
 from fault_analyzer_node.poincare import PoincareSection, poincare_section
+from fault_analyzer_node.vc_baseline import VcBaseline
 from rotorcm.bearings import BearingGeometry
 from rotorcm.errors import SignalError
 from rotorcm.health import HealthPolicy, Level, Status, stale_status, status_from_diagnosis
@@ -56,12 +57,14 @@ class LiveAnalyzer:
         Status thresholds.
     stale_timeout_s : float
         Input age (s) after which the status is STALE.
+    baseline : VcBaseline, optional
+        VC levels of the healthy machine (outer-race waviness, SPEC §4.2).
     """
 
     def __init__(self, *, bearing: BearingGeometry, window_s: float, hop_s: float,
                  config: AnalyzerConfig | None = None, shaft_speed_hz: float = 0.0,
                  channel: str = "", policy: HealthPolicy | None = None,
-                 stale_timeout_s: float = 5.0) -> None:
+                 stale_timeout_s: float = 5.0, baseline: VcBaseline | None = None) -> None:
         self.bearing = bearing
         self.buffer = WindowBuffer(window_s=window_s, hop_s=hop_s)
         self.config = config or AnalyzerConfig()
@@ -70,6 +73,7 @@ class LiveAnalyzer:
         self.policy = policy or HealthPolicy()
         self.stale_timeout_s = check_range("stale_timeout_s", stale_timeout_s, 0.0, 3600.0,
                                            lo_open=True)
+        self.baseline = baseline
         self.latest: WindowResult | None = None
         self.last_input_s: float | None = None
         self._lock = threading.Lock()  # push_* (receive thread) vs step (analysis thread)
@@ -120,7 +124,7 @@ class LiveAnalyzer:
                                  shaft_speed_hz=speed if math.isfinite(speed) else 0.0,
                                  shaft_angle_rad=0.0, interval_s=block.duration_s)
         diag = analyze(block, bearing=self.bearing, shaft=ref, shaft_hz=shaft_hz,
-                       config=self.config, channel=self.channel)
+                       config=self.config, channel=self.channel, baseline=self.baseline)
         kp_s = (fill_keyphasor_gaps((kp_ns - block.stamp_ns) * 1e-9)
                 if kp_ns.size >= 2 and shaft_hz is None else None)
         try:

@@ -31,9 +31,10 @@ from fault_analyzer_node.analysis import AnalyzerConfig
 from fault_analyzer_node.excitation_buffer import ExcitationBuffer
 from fault_analyzer_node.live import LiveAnalyzer, WindowResult
 from fault_analyzer_node.node_params import SPECS
+from fault_analyzer_node.offline import baseline_from_bag
 from fault_analyzer_node.outputs import window_messages
 from rotorcm.bearings import BearingGeometry, load_preset
-from rotorcm.errors import RotorcmError
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.health import HealthPolicy
 from rotorcm.messages import decode_block, decode_shaft
 from rotorcm.ros.diagnostics import to_array
@@ -50,6 +51,7 @@ class FaultAnalyzerNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("fault_analyzer_node", **kwargs)
         self._p = declare_all(self, SPECS)
+        self._baseline_cache: tuple[tuple, object] | None = None
         self._live = self._build(self._p)
         self.add_on_set_parameters_callback(self._on_set)
         qos = RESULT_QOS
@@ -93,14 +95,41 @@ class FaultAnalyzerNode(Node):
                 name=p["bearing_id"] or "custom")
         else:
             bearing = load_preset(p["bearing"])
+        config = AnalyzerConfig(window_s=min(p["spectrum_segment_s"], p["window_s"]),
+                                fluid_film=p["fluid_film"],
+                                journal_channels=channel_list(p["journal_channels"]))
         return LiveAnalyzer(
             bearing=bearing, window_s=p["window_s"], hop_s=min(p["hop_s"], p["window_s"]),
-            config=AnalyzerConfig(window_s=min(p["spectrum_segment_s"], p["window_s"]),
-                                  fluid_film=p["fluid_film"],
-                                  journal_channels=channel_list(p["journal_channels"])),
-            shaft_speed_hz=p["shaft_speed_rpm"] / 60.0, channel=p["channel"],
+            config=config, shaft_speed_hz=p["shaft_speed_rpm"] / 60.0, channel=p["channel"],
             policy=HealthPolicy(p["warn_confidence"], p["confirm_confidence"]),
-            stale_timeout_s=p["stale_timeout_s"])
+            stale_timeout_s=p["stale_timeout_s"], baseline=self._baseline(p, bearing, config))
+
+    def _baseline(self, p: dict, bearing: BearingGeometry, config: AnalyzerConfig):
+        """VC baseline from ``baseline_bag`` (None when empty); reused while unchanged."""
+        path = p["baseline_bag"]
+        if not path:
+            return None
+        key = (path, bearing, config, p["vibration_topic"], p["channel"], p["shaft_speed_rpm"])
+        cached = self._baseline_cache
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        topic = p["vibration_topic"]
+        try:
+            base, d = baseline_from_bag(path, bearing=bearing, config=config,
+                                        topic=topic if topic.startswith("/") else f"/{topic}",
+                                        channel=p["channel"] or None,
+                                        shaft_hz=p["shaft_speed_rpm"] / 60.0 or None)
+        except RotorcmError as exc:
+            raise ParameterError("baseline_bag", path, f"a readable bag of a healthy run with "
+                                 f"the VC line on {topic} ({exc})") from exc
+        if not d.healthy:
+            self.get_logger().warning(f"baseline {path} is not healthy ({d.faults[0].type.value} "
+                                      f"{d.faults[0].confidence:.2f}); used all the same")
+        self.get_logger().info(f"VC baseline from {path}: {60 * base.shaft_hz:.0f} rpm, "
+                               f"{sum(map(len, base.levels.values()))} lines on "
+                               f"{len(base.levels)} channels")
+        self._baseline_cache = (key, base)
+        return base
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
@@ -171,6 +200,8 @@ class FaultAnalyzerNode(Node):
                 result = self._live.step()
                 if result is not None:
                     self._publish_results(result)
+                    for note in result.diagnosis.notes:
+                        self.get_logger().warning(note, throttle_duration_sec=30.0)
             except RotorcmError as exc:
                 self.get_logger().warning(f"window not analysed: {exc}",
                                           throttle_duration_sec=5.0)

@@ -31,6 +31,9 @@ SPECS = [
     ParamSpec("journal_channels", "", "DC-coupled journal displacement channels x,y[,x,y] "
               "measured from the housing centre: excessive clearance from the journal "
               "excursion vs the nominal gap (empty = not measured)"),
+    ParamSpec("baseline_bag", "", "bag of this machine when healthy at the running speed "
+              "(within 1 %): VC harmonics are compared with it for outer-race waviness "
+              "(empty = none)"),
     ParamSpec("stale_timeout_s", 5.0, "STALE after this long without input", "s", 0.1, 3600.0),
     ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics", "s", 0.05, 60.0),
     ParamSpec("warn_confidence", 0.3, "report hypotheses from this confidence (WARN)", "",

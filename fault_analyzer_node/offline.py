@@ -1,6 +1,7 @@
 """Read one analysable record from a bag: contiguous vibration blocks + shaft reference.
 
-Used by ``rotorcm analyze``. Vibration messages of the chosen topic are concatenated while
+Used by ``rotorcm analyze`` and, for a healthy baseline (:func:`baseline_from_bag`), by the
+analyzer node. Vibration messages of the chosen topic are concatenated while
 ``first_sample_index`` is contiguous and the format (rate, channels, quantity, unit) is
 unchanged; the longest such run is analysed and what was skipped is reported. Keyphasor
 instants of all ShaftReference messages in that time span are merged.
@@ -18,7 +19,7 @@ from rotorcm.errors import BagError, SignalError
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, decode_block, decode_shaft
 from rotorcm.signals import ShaftReference, VibrationBlock
 
-__all__ = ["BagRecord", "read_bag_record"]
+__all__ = ["BagRecord", "baseline_from_bag", "read_bag_record"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,3 +127,29 @@ def read_bag_record(path: str | os.PathLike[str], *, topic: str | None = None) -
                                shaft_speed_hz=float(np.mean(speeds)) if speeds else 0.0,
                                shaft_angle_rad=0.0, interval_s=block.duration_s)
     return BagRecord(block=block, shaft=shaft, topic=topic, custom_data=custom, notes=notes)
+
+
+def baseline_from_bag(path: str | os.PathLike[str], *, bearing, config, topic: str | None = None,
+                      channel: str | None = None, shaft_hz: float | None = None):
+    """VC baseline of a healthy-run bag, analysed with the record's ``bearing`` and
+    ``config`` (:class:`~fault_analyzer_node.vc_baseline.VcBaseline`).
+
+    Returns
+    -------
+    (VcBaseline, Diagnosis)
+        The diagnosis of the baseline run, so the caller can warn when it is not healthy.
+
+    Raises
+    ------
+    BagError, SignalError
+        As :func:`read_bag_record`, and when the run cannot be analysed.
+    ParameterError
+        The run shows no VC harmonic.
+    """
+    from fault_analyzer_node.analysis import analyze
+    from fault_analyzer_node.vc_baseline import VcBaseline
+
+    rec = read_bag_record(path, topic=topic)
+    d = analyze(rec.block, bearing=bearing, shaft=rec.shaft, shaft_hz=shaft_hz, config=config,
+                channel=channel)
+    return VcBaseline.from_diagnosis(d, source=os.fspath(path)), d

@@ -17,7 +17,11 @@ one object: shaft_hz, vc_hz, motion, faults[{type, confidence, severity, evidenc
 peaks[{freq_hz, amplitude, label}], bearing.
 
 Bearing: --bearing PRESET, else the preset stored by `rotorcm import` / `rotorcm simulate`
-in the bag's custom_data, else jis6306."""
+in the bag's custom_data, else jis6306.
+
+Outer-race waviness makes no new line (SPEC §4.2): give --baseline HEALTHY_BAG, a record of
+the same machine when healthy at the same speed (within 1 %), analysed the same way; the
+VC harmonics of every channel are compared with it."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,6 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "enough to part VC from 3X, SPEC §8 check 20), at least 1 s, at "
                              "most half the record")
     parser.add_argument("--peaks", type=int, default=12, help="peaks to print (default 12)")
+    parser.add_argument("--baseline", default=None, metavar="HEALTHY_BAG",
+                        help="bag of the same machine when healthy at the same speed: VC "
+                             "harmonics are compared with it (outer-race waviness)")
 
 
 def validate(args: argparse.Namespace) -> str | None:
@@ -46,6 +53,8 @@ def validate(args: argparse.Namespace) -> str | None:
 
     if not Path(args.bag).exists():
         return f"bag not found: {args.bag}"
+    if args.baseline is not None and not Path(args.baseline).exists():
+        return f"baseline bag not found: {args.baseline}"
     if args.rpm is not None and not args.rpm > 0:
         return f"--rpm must be > 0, got {args.rpm}"
     if args.window_s is not None and not args.window_s > 0:
@@ -80,6 +89,23 @@ def _default_segment_s(rec, shaft_hz: float | None) -> float:
     return min(max(1.0, 75.0 / f_s), rec.block.duration_s / 2)
 
 
+def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None):
+    """VcBaseline of the --baseline bag, analysed like the record (topic, bearing, config);
+    a warning when the baseline itself is not healthy."""
+    from fault_analyzer_node.offline import baseline_from_bag
+    from rotorcm.cli._bagcli import quiet_bag_warnings
+
+    with quiet_bag_warnings():
+        base, d = baseline_from_bag(args.baseline, bearing=bearing, config=cfg, topic=args.topic,
+                                    channel=args.channel, shaft_hz=shaft_hz)
+    if not d.healthy:
+        top = d.faults[0]
+        print(f"WARNING: baseline {args.baseline} is not healthy ({top.type.value} "
+              f"{top.confidence:.2f}); it is used as the reference all the same",
+              file=sys.stderr)
+    return base
+
+
 def run(args: argparse.Namespace) -> int:
     """Analyze and print (text or JSON)."""
     from fault_analyzer_node._input import channel_list
@@ -97,9 +123,10 @@ def run(args: argparse.Namespace) -> int:
                                       rec.block.duration_s),
                          fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal",
                          journal_channels=channel_list(args.journal_channels))
+    baseline = _baseline(args, bearing, cfg, shaft_hz) if args.baseline else None
     d = analyze(rec.block, bearing=bearing, shaft=rec.shaft, shaft_hz=shaft_hz, config=cfg,
-                channel=args.channel)
-    for note in rec.notes:
+                channel=args.channel, baseline=baseline)
+    for note in [*rec.notes, *d.notes]:
         print(f"WARNING: {note}", file=sys.stderr)
     if args.json:
         print(json.dumps(d.as_dict(), indent=2))

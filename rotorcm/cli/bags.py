@@ -38,6 +38,8 @@ class Example:
     accelerometer: bool = False
     note: str = ""
     duration_s: float | None = None
+    #: example bag diagnosed as the healthy VC baseline (``rotorcm analyze --baseline``)
+    baseline: str = ""
 
 
 CATALOG = (
@@ -50,8 +52,9 @@ CATALOG = (
             {"eccentricity_m": 0.0, "inner_waviness_pmax_m": 1e-6, "inner_waviness_order": 9}),
     Example("outer_waviness", "outer-race waviness N = 7, Pmax 1 µm", "outer_race_waviness",
             {"eccentricity_m": 0.0, "outer_waviness_pmax_m": 1e-6, "outer_waviness_order": 7},
-            note="outer-race waviness makes no new lines (SPEC §4.2); it is judged against a "
-                 "healthy baseline, which a single bag does not carry"),
+            note="outer-race waviness makes no new lines (SPEC §4.2): it is judged from the VC "
+                 "harmonics of every channel against the `healthy` bag, `--baseline "
+                 "bags/healthy` (without it: healthy)", baseline="healthy"),
     Example("ball_waviness", "one ball with waviness N = 2, Pmax 1 µm", "ball_waviness",
             {"eccentricity_m": 0.0, "ball_waviness_pmax_m": 1e-6, "ball_waviness_order": 2}),
     Example("outer_spall", "outer-race spall 5 µm deep in the load zone (+ accelerometer)",
@@ -86,7 +89,8 @@ def topic_of(example: Example) -> str:
 
 
 def diagnose(path: Path, example: Example) -> dict:
-    """``rotorcm analyze BAG --json --topic TOPIC`` of an example bag, as a dict."""
+    """``rotorcm analyze BAG --json --topic TOPIC [--baseline BASELINE]`` of an example bag,
+    as a dict (the baseline bag lies beside it)."""
     import contextlib
     import io
 
@@ -94,8 +98,9 @@ def diagnose(path: Path, example: Example) -> dict:
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
+        base = ["--baseline", str(path.parent / example.baseline)] if example.baseline else []
         rc = main(["analyze", str(path), "--json", "--topic", topic_of(example),
-                   "--window-s", str(WINDOW_S)])
+                   "--window-s", str(WINDOW_S), *base])
     if rc != 0:
         msg = f"rotorcm analyze failed on {path} (exit {rc})"
         raise RotorcmError(msg)
@@ -115,7 +120,8 @@ def _write_readme(out: Path, rows: list[tuple[Example, dict, float]], duration_s
         "    make bags            # = .venv/bin/rotorcm bags --out bags",
         "",
         "The diagnosis column is what the analyzer produced on the bag when it was written "
-        f"(`rotorcm analyze BAG --topic TOPIC --window-s {WINDOW_S:g}`), not a typed-in "
+        f"(`rotorcm analyze BAG --topic TOPIC --window-s {WINDOW_S:g}`, with `--baseline` where "
+        "a note says so), not a typed-in "
         "expectation; `expected.json` in each bag folder holds the full JSON diagnosis.",
         "",
         "| bag | injected condition | truth | diagnosis (top, confidence) | topic | size |",

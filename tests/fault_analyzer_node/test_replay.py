@@ -24,12 +24,13 @@ from rotorcm.ros.testing import wait_for
 
 BAGS = repo_root() / "bags"
 CASES = [ex for ex in CATALOG if ex.name in ("healthy", "inner_waviness", "unbalance",
-                                            "outer_spall")]
+                                            "outer_waviness", "outer_spall")]
 
 
 @pytest.mark.parametrize("example", CASES, ids=[e.name for e in CASES])
 def test_replayed_bag_gives_offline_diagnosis(ros_graph, example):
-    """Player --clock -> analyzer (use_sim_time): same top hypothesis as rotorcm analyze."""
+    """Player --clock -> analyzer (use_sim_time): same top hypothesis as rotorcm analyze
+    (outer-race waviness with the healthy bag as ``baseline_bag``, as offline)."""
     bag = BAGS / example.name
     expected = json.loads((bag / "expected.json").read_text())["diagnosis"]
     want = expected["faults"][0]["type"] if expected["faults"] else "healthy"
@@ -40,7 +41,9 @@ def test_replayed_bag_gives_offline_diagnosis(ros_graph, example):
         Parameter("vibration_topic", value=topic_of(example).lstrip("/")),
         Parameter("window_s", value=(end_ns - start_ns) * 1e-9 - 0.2),
         Parameter("hop_s", value=1.0), Parameter("spectrum_segment_s", value=WINDOW_S),
-        Parameter("machine_id", value="jis6306_rotor")]))
+        Parameter("machine_id", value="jis6306_rotor"),
+        Parameter("baseline_bag", value=str(BAGS / example.baseline) if example.baseline
+                  else "")]))
     reports: list[FaultReport] = []
     diag_stamps: list[int] = []
     lock = threading.Lock()
@@ -62,3 +65,17 @@ def test_replayed_bag_gives_offline_diagnosis(ros_graph, example):
     assert start_ns <= time_to_ns(report.header.stamp) <= end_ns + 1_000_000_000
     assert ana.get_clock().now().nanoseconds >= start_ns
     assert any(start_ns <= s <= end_ns + 2_000_000_000 for s in diag_stamps)
+
+
+def test_bad_baseline_bag_is_rejected_and_node_keeps_running(ros_graph, tmp_path):
+    """A missing or unusable baseline bag is refused naming the parameter; a good one is
+    taken at run time."""
+    ana = ros_graph.add(FaultAnalyzerNode(context=ros_graph.context))
+    for bad in (str(tmp_path / "no_such_bag"), str(BAGS / "healthy" / "metadata.yaml")):
+        res = ana.set_parameters([Parameter("baseline_bag", value=bad)])[0]
+        assert not res.successful and "baseline_bag" in res.reason, res.reason
+    assert ana.get_parameter("baseline_bag").value == ""
+    ok = ana.set_parameters([Parameter("baseline_bag", value=str(BAGS / "healthy"))])[0]
+    assert ok.successful, ok.reason
+    assert ana._live.baseline is not None and ana._live.baseline.shaft_hz == pytest.approx(25.0)
+    assert ana.context.ok()
