@@ -173,8 +173,9 @@ class Diagnosis:
         Measured quantity of the record.
     vc_levels : dict
         ``{channel: {q: amplitude}}`` of the ``q·f_vc`` lines of every channel
-        (:func:`~fault_analyzer_node.vc_baseline.vc_harmonic_levels`); a healthy run's make
-        a :class:`~fault_analyzer_node.vc_baseline.VcBaseline`.
+        (:func:`~fault_analyzer_node.vc_baseline.vc_harmonic_levels`) where the distributed
+        rules ran (not for acceleration envelope records, not for fluid-film bearings); a
+        healthy run's make a :class:`~fault_analyzer_node.vc_baseline.VcBaseline`.
     notes : list of str
         Why a given input was not used (e.g. a baseline at another speed).
     """
@@ -450,16 +451,8 @@ def analyze_samples(
     except SignalError:
         motion = Motion(MotionKind.UNKNOWN)
 
-    # VC harmonics of every channel (the reference a healthy run leaves for outer waviness)
     vc_levels: dict[str, dict[int, float]] = {}
     notes: list[str] = []
-    if not cfg.fluid_film:
-        vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
-        vc_levels = vc_harmonic_levels(
-            amp, channel_names, vc_meas, n_harmonics=cfg.n_harmonics, measured=bool(vc_line),
-            slip=cfg.slip, floor_width_bins=width, min_snr=th.min_peak_snr,
-            dynamic_range_db=th.dynamic_range_db, fmax_hz=fmax)
-
     hyps: list[Hypothesis] = []
     if cfg.fluid_film:
         hyps = classify_fluid_film(lpeaks, shaft_hz=shaft_hz, th=th)
@@ -470,6 +463,13 @@ def analyze_samples(
                                     resolution_hz=amp.resolution, slip=cfg.slip,
                                     motion=motion.label, th=th,
                                     journal_excursion_m=excursion)
+        # VC harmonics of every channel: compared with a baseline, and a healthy run's
+        # make one (outer-race waviness)
+        vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
+        vc_levels = vc_harmonic_levels(
+            amp, channel_names, vc_meas, n_harmonics=cfg.n_harmonics, measured=bool(vc_line),
+            slip=cfg.slip, floor_width_bins=width, min_snr=th.min_peak_snr,
+            dynamic_range_db=th.dynamic_range_db, fmax_hz=fmax)
         if baseline is not None:
             wavy, note = outer_waviness_hypothesis(
                 vc_levels, baseline, shaft_hz=shaft_hz, quantity=quantity,
