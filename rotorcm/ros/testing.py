@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -97,6 +98,18 @@ class RosGraph:
                 pass
         self.nodes.clear()
         self.context.try_shutdown()
+        self._retrieve_teardown_errors()
+
+    def _retrieve_teardown_errors(self) -> None:
+        """Fetch the errors of callbacks that ran into an entity already destroyed during the
+        teardown (``InvalidHandle``, rclpy issues #1142/#1491): unfetched, each prints "The
+        following exception was never retrieved" when collected. Any other error is printed."""
+        from rclpy.exceptions import InvalidHandle
+
+        for task in list(getattr(self.executor, "_futures", ())):
+            exc = task.exception() if task.done() else None
+            if exc is not None and not isinstance(exc, InvalidHandle):
+                print(f"callback error during the graph teardown: {exc!r}", file=sys.stderr)
 
     def __enter__(self) -> RosGraph:
         return self.start()
