@@ -473,6 +473,13 @@ def _is_shaft_label(label: str) -> bool:
     return label.endswith("X") and label[:-1].isdigit()
 
 
+def _inner_lines(f_vc: float, shaft_hz: float, order: int) -> np.ndarray:
+    """``|q·f_vc − m·f_s|`` and ``q·f_vc + m·f_s`` for q = 1…4, m = ``order`` (Hz, > 0)."""
+    q = np.arange(1, 5)
+    f = np.concatenate([np.abs(q * f_vc - order * shaft_hz), q * f_vc + order * shaft_hz])
+    return f[f > 0]
+
+
 def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
           ) -> list[LabelledPeak]:
     if freqs.size == 0:
@@ -669,27 +676,38 @@ def classify_distributed(
         np.abs(m * 2 * f_b + k_all * f_c) for m in range(1, BALL_COMB_HARMONICS + 1)])
     d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
     best: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
-    q = np.arange(1, 5)
+    t_inner = tol + slip_tol * 4 * f_vc
     for order in range(n_min, 4 * bearing.n_balls + 3):
-        f = np.abs(q * f_vc - order * shaft_hz)
-        f = np.concatenate([f, q * f_vc + order * shaft_hz])
-        f = f[f > 0]
-        hit = [p for p in _hits(cand, f, tol + slip_tol * 4 * f_vc)
-               if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
+        f = _inner_lines(f_vc, shaft_hz, order)
+        hit = [p for p in _hits(cand, f, t_inner) if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
         if len(hit) >= 2 and _sum2(hit) > best[0]:
             best = (_sum2(hit), order, hit)
     if best[1]:
         frac = best[0] / total
         n = len(best[2])
         nx = [p for p in strong if p.label == f"{best[1]}X"]
+        c_lines = 3.0 * (n - 1)
+        # with a 1X line the response is a torus of bases f_s and f_vc whose combination
+        # lines |q·f_vc ± m·f_s| fill every order m: the inner-race lines (m = N) coincide
+        # with some of them, so order N must stand out from its neighbouring orders N ± 1
+        # (a shaft-fixed race pattern of order N forces only multiples of N·f_s)
+        standout = ""
+        if a1 > 0:
+            e_nb = max(_sum2([p for p in _hits(strong, _inner_lines(f_vc, shaft_hz, m),
+                                               t_inner) if p not in best[2]])
+                       for m in (best[1] - 1, best[1] + 1))
+            contrast = 10 * math.log10(best[0] / e_nb) if e_nb > 0 else math.inf
+            c_lines = min(c_lines, contrast)
+            standout = (f"; {contrast:+.1f} dB over the torus orders N ± 1"
+                        if math.isfinite(contrast) else "; no torus lines at orders N ± 1")
         out.append(Hypothesis(FaultType.INNER_RACE_WAVINESS,
                               confidence(10 * math.log10(1 + 20 * frac) + 3.0 * (n - 1),
-                                         3.0 * (n - 1), th),
+                                         c_lines, th),
                               min(1.0, 2 * frac),
                               f"lines |q·f_vc − N·f_s| of wave order N = {best[1]}: "
                               + _fmt(best[2], name=lambda p, order=best[1]: _combination_name(
                                   p.freq_hz, f_vc, shaft_hz, order))
-                              + (f"; {best[1]}X present" if nx else ""),
+                              + (f"; {best[1]}X present" if nx else "") + standout,
                               wave_order=best[1]))
 
     return out

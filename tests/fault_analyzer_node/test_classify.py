@@ -266,3 +266,27 @@ def test_waviness_evidence_names_the_combination(freq, name):
     from fault_analyzer_node.classify import _combination_name
 
     assert _combination_name(freq, 77.115, 25.0, 9) == name
+
+
+def _torus(fs: float, amps: dict[int, float]):
+    """1X + VC + the torus lines |q·f_vc − m·f_s| (q = 1, 2) of amplitude ``amps[m]``."""
+    fr = JIS.frequencies(fs)
+    pk = [LabelledPeak(fs, 2.0, 1e4, "1X"), LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC")]
+    for m, a in amps.items():
+        pk += [LabelledPeak(abs(q * fr.vc_hz - m * fs), a, 300.0, "") for q in (1, 2)]
+    return pk
+
+
+@pytest.mark.parametrize(("amps", "wavy"), [
+    ({3: 0.1, 4: 0.1, 5: 0.1}, False),   # an unbalance torus: order 4 is one of many
+    ({3: 0.02, 4: 0.1, 5: 0.02}, True),  # order 4 stands 14 dB over its neighbours
+])
+def test_inner_waviness_beside_unbalance_must_stand_out_of_the_torus(amps, wavy):
+    """With a 1X line every order m of |q·f_vc − m·f_s| is a combination tone of the
+    unbalance torus; only an order standing out of its neighbours m ± 1 is a race pattern."""
+    h = classify_distributed(_torus(16.667, amps), shaft_hz=16.667, bearing=JIS,
+                             resolution_hz=0.1, slip=0.0, motion="quasi-periodic", th=TH)
+    w = [x for x in h if x.type is FaultType.INNER_RACE_WAVINESS and x.wave_order == 4]
+    assert w, "the order-4 lines must be scored"
+    assert (w[0].confidence >= TH.report_confidence) is wavy, w[0]
+    assert "torus orders N ± 1" in w[0].evidence

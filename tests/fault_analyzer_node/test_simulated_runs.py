@@ -19,6 +19,7 @@ import pytest
 
 sim = pytest.importorskip("rotor_sim_node.ball_rotor")
 from fault_analyzer_node.analysis import AnalyzerConfig, analyze  # noqa: E402
+from fault_analyzer_node.classify import FaultType  # noqa: E402
 from fault_analyzer_node.vc_baseline import VcBaseline  # noqa: E402
 from rotor_sim_node.params import SimParams  # noqa: E402
 from rotorcm.bearings import load_preset  # noqa: E402
@@ -124,3 +125,24 @@ def test_healthy_against_a_baseline_one_percent_off_speed_is_quiet(rpm):
     d = analyze(blocks, bearing=JIS, shaft=shaft, config=_config(rpm), baseline=base)
     assert d.faults == [], [(h.type.value, round(h.confidence, 2)) for h in d.faults]
     assert d.notes == []
+
+
+@pytest.mark.parametrize(("updates", "inner_order"), [
+    ({"eccentricity_m": 5e-5}, None),
+    ({"eccentricity_m": 2e-5, "inner_waviness_pmax_m": 1e-6, "inner_waviness_order": 9}, 9),
+], ids=["unbalance", "unbalance+inner_waviness_9"])
+def test_unbalance_torus_is_not_inner_race_waviness(updates, inner_order):
+    """1000 rpm (the demo's speed): the unbalance torus |q·f_vc ± m·f_s| fills order m = 4,
+    which was reported as inner-race waviness N = 4 at 0.86; a real N = 9 waviness beside
+    the unbalance stands out of its neighbouring orders and stays."""
+    rpm = 1000.0
+    params = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60.0, **updates)
+    chunk = sim.simulate(params, N_REV / (rpm / 60.0), FS, discard_s=1.0)
+    disp, _vel, shaft = sim.chunk_to_records(chunk)
+    d = analyze(disp, bearing=JIS, shaft=shaft, config=_config(rpm))
+    assert d.faults and FaultType.UNBALANCE in {h.type for h in d.faults}
+    inner = [h for h in d.faults if h.type is FaultType.INNER_RACE_WAVINESS]
+    if inner_order is None:
+        assert inner == [], inner[0].evidence
+    else:
+        assert inner and inner[0].wave_order == inner_order and inner[0].confidence > 0.9
