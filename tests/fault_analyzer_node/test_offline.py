@@ -62,3 +62,24 @@ def test_channel_list_parameter_values():
 
     assert channel_list(" a, b ,,c ") == ("a", "b", "c")
     assert channel_list("") == ()
+
+
+def test_baseline_option_of_analyze(capsys):
+    """``--baseline``: the outer-race waviness bag is healthy alone and outer-race waviness
+    against the healthy bag; a faulty baseline is used with a warning; a missing one is an
+    error naming it."""
+    from rotorcm.paths import repo_root
+
+    bags = repo_root() / "bags"
+    wavy = str(bags / "outer_waviness")
+    assert main(["analyze", wavy, "--json", "--window-s", "3"]) == 0
+    assert json.loads(capsys.readouterr().out)["faults"] == []
+    assert main(["analyze", wavy, "--json", "--window-s", "3", "--baseline",
+                 str(bags / "healthy")]) == 0
+    top = json.loads(capsys.readouterr().out)["faults"][0]
+    assert top["type"] == "outer_race_waviness" and "N = 7 or 9" in top["evidence"]
+    assert main(["analyze", wavy, "--window-s", "3", "--baseline",
+                 str(bags / "unbalance")]) == 0
+    assert "is not healthy (unbalance" in capsys.readouterr().err
+    assert main(["analyze", wavy, "--baseline", str(bags / "no_such_bag")]) == 1
+    assert "baseline bag not found" in capsys.readouterr().err
