@@ -226,6 +226,12 @@ _COMPONENT_PAIRS = ((FaultType.INNER_RACE_DEFECT, FaultType.INNER_RACE_WAVINESS)
                     (FaultType.BALL_DEFECT, FaultType.BALL_WAVINESS))
 
 
+def _yield_to(h: Hypothesis, c: float, why: str) -> Hypothesis:
+    """``h`` with its confidence scaled by ``1 − c`` and the reason added to its evidence."""
+    return replace(h, confidence=h.confidence * (1.0 - c),
+                   evidence=h.evidence + f"; scaled by 1 − {c:.2f} ({why})")
+
+
 def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
                      th: ClassifierThresholds) -> list[Hypothesis]:
     """Merge hypotheses of several records of one machine (most likely first).
@@ -247,20 +253,15 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
                 best[h.type] = h
     for defect, wavy in _COMPONENT_PAIRS:
         if defect in best and wavy in best:
-            w = best[wavy]
-            c = best[defect].confidence
-            best[wavy] = replace(w, confidence=w.confidence * (1.0 - c),
-                                 evidence=w.evidence + f"; scaled by 1 − {c:.2f} (impacts "
-                                 f"point to a localized {defect.value})")
+            best[wavy] = _yield_to(best[wavy], best[defect].confidence,
+                                   f"impacts point to a localized {defect.value}")
     wavy = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence, default=None)
     if wavy is not None and other is not None and other.confidence > 0:
-        c = other.confidence
-        best[FaultType.OUTER_RACE_WAVINESS] = replace(
-            wavy, confidence=wavy.confidence * (1.0 - c),
-            evidence=wavy.evidence + f"; scaled by 1 − {c:.2f} ({other.type.value} explains "
-            "a changed VC response with lines of its own)")
+        best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
+            wavy, other.confidence,
+            f"{other.type.value} explains a changed VC response with lines of its own")
     return sorted((h for h in best.values() if h.confidence >= th.report_confidence),
                   key=lambda h: h.confidence, reverse=True)
 
@@ -314,24 +315,24 @@ def analyze(
     if not blocks:
         msg = "no vibration record given"
         raise SignalError(msg)
-    kp0 = _keyphasor_s(shaft, blocks[0])
+    kps = [_keyphasor_s(shaft, b) for b in blocks]
     if shaft_hz is not None:
         f_s = check_range("shaft_hz", shaft_hz, 0.0, 1e5, lo_open=True)
-    elif kp0 is not None:
-        f_s = shaft_speed_from_keyphasors(kp0)
+    elif kps[0] is not None:
+        f_s = shaft_speed_from_keyphasors(kps[0])
     elif shaft is not None and shaft.shaft_speed_hz > 0:
         f_s = float(shaft.shaft_speed_hz)
     else:
         msg = "no shaft speed: give a ShaftReference with keyphasor instants or shaft_hz"
         raise SignalError(msg)
     diags = []
-    for b in blocks:
+    for b, kp in zip(blocks, kps, strict=True):
         if channel is not None and channel not in b.channel_names:
             msg = f"no channel {channel!r}; channels are {', '.join(b.channel_names)}"
             raise SignalError(msg)
         diags.append(analyze_samples(b.samples, b.sample_rate_hz, quantity=b.quantity,
                                      channel_names=b.channel_names, shaft_hz=f_s,
-                                     keyphasor_s=_keyphasor_s(shaft, b), bearing=bearing,
+                                     keyphasor_s=kp, bearing=bearing,
                                      config=cfg, channel=channel, baseline=baseline))
     if len(diags) == 1:
         return diags[0]

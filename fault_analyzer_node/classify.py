@@ -447,15 +447,8 @@ def _fmt(peaks: Sequence[LabelledPeak], n: int = 4,
 
 def _combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int) -> str:
     """The member of ``|q·f_vc ∓ N·f_s|`` (q = 1…4) nearest ``freq_hz``, e.g. ``4VC−9X``."""
-    best = (math.inf, "")
-    for q in range(1, 5):
-        vc = "VC" if q == 1 else f"{q}VC"
-        diff = q * f_vc - order * shaft_hz
-        for f, text in ((abs(diff), f"{vc}−{order}X" if diff > 0 else f"{order}X−{vc}"),
-                        (q * f_vc + order * shaft_hz, f"{vc}+{order}X")):
-            if abs(f - freq_hz) < best[0]:
-                best = (abs(f - freq_hz), text)
-    return best[1]
+    f, names = _inner_family(f_vc, shaft_hz, order)
+    return names[int(np.argmin(np.abs(f - freq_hz)))]
 
 
 def _is_unbalance_label(label: str) -> bool:
@@ -473,11 +466,25 @@ def _is_shaft_label(label: str) -> bool:
     return label.endswith("X") and label[:-1].isdigit()
 
 
+def _inner_family(f_vc: float, shaft_hz: float, order: int) -> tuple[np.ndarray, list[str]]:
+    """``|q·f_vc − m·f_s|`` and ``q·f_vc + m·f_s`` for q = 1…4, m = ``order`` (Hz, > 0), and
+    their names (``4VC−9X``, ``9X−VC``, ``VC+9X``)."""
+    freqs: list[float] = []
+    names: list[str] = []
+    for q in range(1, 5):
+        vc = "VC" if q == 1 else f"{q}VC"
+        diff = q * f_vc - order * shaft_hz
+        for f, text in ((abs(diff), f"{vc}−{order}X" if diff > 0 else f"{order}X−{vc}"),
+                        (q * f_vc + order * shaft_hz, f"{vc}+{order}X")):
+            if f > 0:
+                freqs.append(f)
+                names.append(text)
+    return np.array(freqs), names
+
+
 def _inner_lines(f_vc: float, shaft_hz: float, order: int) -> np.ndarray:
-    """``|q·f_vc − m·f_s|`` and ``q·f_vc + m·f_s`` for q = 1…4, m = ``order`` (Hz, > 0)."""
-    q = np.arange(1, 5)
-    f = np.concatenate([np.abs(q * f_vc - order * shaft_hz), q * f_vc + order * shaft_hz])
-    return f[f > 0]
+    """The frequencies of :func:`_inner_family` (Hz)."""
+    return _inner_family(f_vc, shaft_hz, order)[0]
 
 
 def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
@@ -659,12 +666,9 @@ def classify_distributed(
                               f"({best_ball[3]}): {_fmt(ball_set)}", wave_order=best_ball[1]))
 
     # inner-race waviness of order N: |q f_vc − N f_s| (q ≥ 1) not explained otherwise
-    cand = [p for p in strong if not _is_shaft_label(p.label) and not _is_unbalance_label(p.label)
-            and p not in vc and not (ball_set and p in ball_any)]
-    n_min = 2
-    if a1 > 0:
-        cand = [p for p in cand if np.min(np.abs(f_unb - p.freq_hz)) > tol]
-        n_min = 4
+    cand = [p for p in strong if p not in explained and not _is_unbalance_label(p.label)
+            and not (ball_set and p in ball_any)]
+    n_min = 4 if a1 > 0 else 2
     # the single-ball comb |m·2BSF + k·FTF|: one defective ball (a spall, or waviness of any
     # even order N, N·BSF = (N/2)·2BSF) modulated by its orbit with the cage, and for m = 0
     # the cage harmonics (k not a multiple of Nb: those are VC lines). A race pattern shared

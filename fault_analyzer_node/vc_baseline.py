@@ -24,10 +24,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 
 from fault_analyzer_node.classify import ClassifierThresholds, FaultType, Hypothesis, confidence
-from fault_analyzer_node.peaks import refine_peaks
+from fault_analyzer_node.peaks import floor_prefix_length, noise_floor, refine_peaks
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.errors import ParameterError
 from rotorcm.signals import Quantity
@@ -106,17 +105,21 @@ def vc_harmonic_levels(
 
     The line is the largest bin within ``±h`` bins of ``q·vc_hz`` (h = 1 when ``vc_hz`` was
     measured, else the slip band ``slip·q·vc_hz``), a local maximum, at least ``min_snr``
-    × the median of the ``floor_width_bins`` bins around it and at most
+    × the moving-median floor over ``floor_width_bins`` bins
+    (:func:`~fault_analyzer_node.peaks.noise_floor`, as in
+    :func:`~fault_analyzer_node.peaks.find_peaks`) and at most
     ``dynamic_range_db`` below the strongest bin of the channel below ``fmax_hz``.
     """
     a = np.asarray(spectrum.amplitude, dtype=np.float64).reshape(len(channel_names), -1)
     freq = np.asarray(spectrum.freq, dtype=np.float64)
     res = float(spectrum.resolution)
     n = a.shape[1]
-    w = min(int(floor_width_bins) | 1, n - (1 - n % 2))
     k_top = min(n, int(fmax_hz / res) + 1)
     a_min = a[:, 1:k_top].max(axis=1) * 10 ** (-dynamic_range_db / 20)
-    windows = sliding_window_view(a, w, axis=1)
+    h_max = 1 if measured else max(1, math.ceil(slip * fmax_hz / res))
+    # the moving-median floor of find_peaks, on the bins searched only
+    floor = noise_floor(a[:, :floor_prefix_length(n, k_top + h_max + 1, floor_width_bins)],
+                        width_bins=floor_width_bins)
     out: dict[str, dict[int, float]] = {c: {} for c in channel_names}
     rows = np.arange(a.shape[0])
     for q in range(1, n_harmonics + 1):
@@ -128,10 +131,9 @@ def vc_harmonic_levels(
             break
         k = lo + np.argmax(a[:, lo:hi + 1], axis=1)
         is_max = (a[rows, k] > a[rows, k - 1]) & (a[rows, k] >= a[rows, k + 1])
-        floor = np.median(windows[rows, np.clip(k - w // 2, 0, windows.shape[1] - 1)], axis=1)
         for r in np.flatnonzero(is_max):
             _, amp = refine_peaks(a[r], freq, k[r:r + 1], spectrum.window, res)
-            if amp[0] >= max(a_min[r], min_snr * floor[r]):
+            if amp[0] >= max(a_min[r], min_snr * floor[r, k[r]]):
                 out[channel_names[r]][q] = float(amp[0])
     return out
 
