@@ -124,23 +124,6 @@ def _value_states(rotor: BallBearingRotor, section: SectionKind, n_points: int,
     return _collect(rotor, section, n_points)
 
 
-def _segment(base_json: str, param: str, values: Sequence[float], section_value: str,
-             n_points: int, discard_revolutions: float, min_discard_s: float,
-             queue: object | None) -> np.ndarray:
-    """One continued run over ``values``; returns (len(values), n_points, 12)."""
-    base = SimParams.from_flat_dict(json.loads(base_json))
-    rotor = BallBearingRotor(base.set_param(param, values[0]), sample_rate_hz=_SWEEP_FS)
-    out = np.empty((len(values), n_points, 12))
-    for i, v in enumerate(values):
-        if i:
-            rotor.update(**{param: v})
-        out[i] = _value_states(rotor, SectionKind(section_value), n_points,
-                               discard_revolutions, min_discard_s)
-        if queue is not None:
-            queue.put(1)  # type: ignore[attr-defined]
-    return out
-
-
 def _engine_point(point: dict, carry: BallBearingRotor | None
                   ) -> tuple[np.ndarray, BallBearingRotor]:
     """Study-engine evaluation of one value; ``carry`` is the rotor of the previous value."""
@@ -229,32 +212,27 @@ def run_sweep(base: SimParams, param: str, values: Sequence[float], *, n_points:
     t0 = time.perf_counter()
     base_json = base.to_json()
     total = len(vals)
-    opts = (section.value, n_points, discard_revolutions, min_discard_s)
+    points = [{"base_json": base_json, "param": param, "value": v, "section": section.value,
+               "n_points": n_points, "discard_revolutions": discard_revolutions,
+               "min_discard_s": min_discard_s} for v in vals]
     if workers == 1 and scheduler is None:  # in this process, segment after segment
-        class _Q:
-            done = 0
-
-            def put(self, _: int) -> None:
-                self.done += 1
+        states = []
+        for a, b in segs:
+            carry = None  # each segment starts from the static equilibrium at its first value
+            for point in points[a:b]:
+                st_i, carry = _engine_point(point, carry)
+                states.append(st_i)
                 if progress:
-                    progress(self.done, total)
-
-        q = _Q()
-        states = [_segment(base_json, param, vals[a:b], *opts, q) for a, b in segs]
+                    progress(len(states), total)
     else:  # on the study engine (Dask): one task per segment, continued inside the task
         from rotorcm.study import ExecutorOptions, run_points
 
-        points = [{"base_json": base_json, "param": param, "value": v, "section": opts[0],
-                   "n_points": n_points, "discard_revolutions": discard_revolutions,
-                   "min_discard_s": min_discard_s} for v in vals]
-        res = run_points(points, _engine_point, points_per_group=size,
-                         options=ExecutorOptions(workers=workers, scheduler=scheduler),
-                         progress=progress is not None)
-        states = [np.stack(res)]
-    segments = segs
-    st = np.concatenate(states, axis=0)
+        states = run_points(points, _engine_point, points_per_group=size,
+                            options=ExecutorOptions(workers=workers, scheduler=scheduler),
+                            progress=progress is not None)
+    st = np.stack(states)
     return SweepResult(param=param, values=np.array(vals), x_m=st[:, :, 0], y_m=st[:, :, 1],
-                       vx_m_per_s=st[:, :, 6], section=section, segments=segments,
+                       vx_m_per_s=st[:, :, 6], section=section, segments=segs,
                        elapsed_s=time.perf_counter() - t0, params_json=base_json)
 
 
