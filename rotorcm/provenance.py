@@ -6,10 +6,9 @@ import functools
 import subprocess
 from pathlib import Path
 
-from rotorcm import __version__
 from rotorcm.paths import repo_root
 
-__all__ = ["source_revision", "version_string"]
+__all__ = ["source_revision"]
 
 
 def _git(root: Path, *args: str) -> str:
@@ -38,7 +37,3 @@ def source_revision(root: Path | None = None) -> str:
         return "unknown"
     return f"{sha}+dirty" if dirty else sha
 
-
-def version_string() -> str:
-    """``rotorcm <version> (<revision>)``, as written into result metadata."""
-    return f"rotorcm {__version__} ({source_revision()})"

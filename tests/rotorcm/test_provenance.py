@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import re
 import shutil
 import subprocess
 
 import pytest
 
-from rotorcm import __version__
-from rotorcm.provenance import source_revision, version_string
+from rotorcm.provenance import source_revision
 
 
 @pytest.mark.skipif(shutil.which("git") is None, reason="git not installed")
@@ -36,8 +34,3 @@ def test_revision_of_a_checkout_and_its_dirty_mark(tmp_path):
 def test_outside_a_checkout_the_revision_is_unknown(tmp_path):
     assert source_revision(tmp_path) == "unknown"
 
-
-def test_version_string_names_version_and_revision():
-    s = version_string()
-    assert s.startswith(f"rotorcm {__version__} (")
-    assert re.fullmatch(r"rotorcm \S+ \(([0-9a-f]{40}(\+dirty)?|unknown)\)", s)
