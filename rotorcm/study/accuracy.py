@@ -1,0 +1,450 @@
+"""Randomized diagnosis-accuracy benchmark: simulated machines drawn over the whole envelope.
+
+Each :class:`Scenario` is one machine (bearing geometry, nominal radial gap γ0, shaft speed,
+residual unbalance), one condition (healthy, one fault, or unbalance plus one bearing fault)
+of a size drawn log-uniformly over a decade or more, a sensor set (displacement; +velocity;
++acceleration), sensor noise, and whether the analyzer gets a healthy baseline and journal
+probes. :func:`run_scenario` simulates the machine twice, with the condition and healthy
+(the *twin*: same machine, same start, the residual unbalance only), analyses the faulty run
+as ``rotorcm analyze`` would (all quantities of the sensor set fused) and scores the call.
+
+The healthy twin is both the baseline (when the scenario grants one) and the oracle of
+identifiability: a condition whose response equals the twin's to within
+:data:`NO_EFFECT_REL` has no effect on any sensor (odd ball-waviness orders cancel in the
+two-point contact; an outer-race spall outside the loaded arc is never touched), so no
+method can diagnose it and declining is right. Outer-race waviness without a baseline is
+the other such class: it adds no line of its own, only changes VC amplitudes (docs/model.md,
+line sets). Both are counted apart.
+
+No rule, threshold or weight of the analyzer is fitted here: this module only measures.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter, defaultdict
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "GEOMETRIES",
+    "Outcome",
+    "Scenario",
+    "draw_scenarios",
+    "location",
+    "run_scenario",
+    "summarize",
+]
+
+#: relative RMS difference between a faulty run and its healthy twin below which the
+#: condition has no effect on the sensors (the integrator tolerance is 1e-8; an identical
+#: right-hand side gives an identical response)
+NO_EFFECT_REL = 1e-6
+#: status confidence from which the node shows WARN (rotorcm.health.HealthPolicy default):
+#: a healthy run with a hypothesis at or above it is a false alarm
+WARN_CONFIDENCE = 0.3
+#: "confidently wrong": top hypothesis at or above this confidence and the wrong location
+CONFIDENT = 0.7
+
+#: bearing geometries of the draws: preset name and bearing-key overrides. ``6305`` is a
+#: third geometry (7 balls of 10.32 mm on a 44.5 mm pitch circle, [A] catalogue-typical
+#: values; Hertz constant scaled from the 6306 with √(d)) on the JIS 6306 rotor.
+GEOMETRIES: dict[str, tuple[str, dict[str, float]]] = {
+    "jis6306": ("jis6306", {}),
+    "skf6205": ("skf6205", {}),
+    "6305": ("jis6306", {"n_balls": 7, "inner_race_contact_diameter_m": 0.03418,
+                         "outer_race_contact_diameter_m": 0.05482,
+                         "hertz_constant_n_per_m1_5": 1.2e10}),
+}
+
+#: fault kinds and their truth types (analyzer FaultType values)
+_SINGLE = ("unbalance", "excessive_clearance", "inner_race_waviness", "outer_race_waviness",
+           "ball_waviness", "inner_race_defect", "outer_race_defect", "ball_defect")
+_BEARING = _SINGLE[2:]
+_SENSORS = ("d", "dv", "dva")
+
+
+def location(fault_type: str) -> str:
+    """Component a fault type points to: ``inner``, ``outer``, ``ball``, ``rotor``,
+    ``clearance`` or ``none``."""
+    for loc in ("inner", "outer", "ball"):
+        if fault_type.startswith(loc):
+            return loc
+    return {"unbalance": "rotor", "excessive_clearance": "clearance"}.get(fault_type, "none")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One drawn case (SI units).
+
+    Attributes
+    ----------
+    index : int
+        Position in the draw.
+    geometry : str
+        Key of :data:`GEOMETRIES`.
+    speed_hz : float
+        Shaft speed (Hz).
+    gap_m : float
+        Nominal radial gap γ0 (m) of the machine (the analyzer's nominal value).
+    residual_m : float
+        Residual mass eccentricity of the healthy machine (m).
+    faults : tuple of str
+        Injected fault types (empty = healthy).
+    overrides : dict
+        Simulator keys of the injected faults.
+    size_u : float
+        Position of the primary fault's size in its drawn range, 0 (barely visible) … 1
+        (severe), on the log scale; 1 for healthy runs.
+    sensors : str
+        ``d``, ``dv`` or ``dva`` (displacement, + velocity, + acceleration).
+    baseline : bool
+        The analyzer gets the healthy twin as baseline.
+    journal : bool
+        The analyzer gets the journal probes (DC-coupled, from the housing centre).
+    noise_frac : float
+        Gaussian sensor noise, fraction of each channel's RMS.
+    seed : int
+        Seed of the sensor noise.
+    """
+
+    index: int
+    geometry: str
+    speed_hz: float
+    gap_m: float
+    residual_m: float
+    faults: tuple[str, ...]
+    overrides: dict[str, Any]
+    size_u: float
+    sensors: str
+    baseline: bool
+    journal: bool
+    noise_frac: float
+    seed: int
+
+    @property
+    def label(self) -> str:
+        """Truth label: ``healthy``, a fault type, or ``<bearing fault>+unbalance``."""
+        if not self.faults:
+            return "healthy"
+        return "+".join(self.faults)
+
+    @property
+    def primary(self) -> str:
+        """The fault whose size is ``size_u`` (the bearing fault of a two-fault run)."""
+        return self.faults[-1] if self.faults else "healthy"
+
+    def describe(self) -> str:
+        """One line for the failure list."""
+        keys = ", ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}"
+                         for k, v in self.overrides.items())
+        return (f"#{self.index} {self.label} on {self.geometry} at {60 * self.speed_hz:.0f} rpm,"
+                f" γ0 {self.gap_m * 1e6:.1f} µm, e0 {self.residual_m * 1e6:.1f} µm, "
+                f"sensors {self.sensors}{' +baseline' if self.baseline else ''}"
+                f"{' +journal' if self.journal else ''}, noise {100 * self.noise_frac:.1f} %; "
+                f"{keys}")
+
+
+def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> tuple[float, float]:
+    u = float(rng.uniform())
+    return lo * (hi / lo) ** u, u
+
+
+def _race_order(rng: np.random.Generator, n_balls: int) -> int:
+    """Race waviness order in 2…40; half the draws at q·Nb or q·Nb ± 1 (the orders the
+    line sets single out), the rest uniform."""
+    if rng.uniform() < 0.5:
+        q = int(rng.integers(1, 40 // n_balls + 1))
+        return int(np.clip(q * n_balls + int(rng.integers(-1, 2)), 2, 40))
+    return int(rng.integers(2, 41))
+
+
+def _fault(rng: np.random.Generator, kind: str, gap_m: float, n_balls: int
+           ) -> tuple[dict[str, Any], float]:
+    """Simulator overrides and size position of one fault."""
+    if kind == "unbalance":
+        e, u = _log_uniform(rng, 10e-6, 200e-6)
+        return {"eccentricity_m": e}, u
+    if kind == "excessive_clearance":
+        k, u = _log_uniform(rng, 1.5, 4.0)
+        return {"radial_gap_m": k * gap_m}, u
+    if kind.endswith("waviness"):
+        race = kind.split("_")[0]
+        pmax, u = _log_uniform(rng, 0.2e-6, 5e-6)
+        order = int(rng.integers(2, 11)) if race == "ball" else _race_order(rng, n_balls)
+        return {f"{race}_waviness_pmax_m": pmax, f"{race}_waviness_order": order,
+                f"{race}_waviness_phase_rad": float(rng.uniform(-math.pi, math.pi))}, u
+    part = kind.split("_")[0]
+    depth, u = _log_uniform(rng, 2e-6, 30e-6)
+    return {f"{part}_spall_depth_m": depth,
+            f"{part}_spall_width_rad": float(_log_uniform(rng, 0.02, 0.2)[0]),
+            f"{part}_spall_angle_rad": float(rng.uniform(-math.pi, math.pi))}, u
+
+
+def draw_scenarios(seed: int, n: int) -> list[Scenario]:
+    """``n`` scenarios from ``np.random.default_rng(seed)``.
+
+    Machine: geometry uniform over :data:`GEOMETRIES`; 600–6000 rpm and γ0 5–25 µm
+    log-uniform; residual unbalance 0–10 µm. Condition: healthy 15 %, each single fault
+    9 %, unbalance plus one bearing fault 13 %. Sensors, baseline and journal probes
+    uniform; noise 0–5 % of RMS.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        geometry = list(GEOMETRIES)[int(rng.integers(len(GEOMETRIES)))]
+        preset, bearing = GEOMETRIES[geometry]
+        n_balls = int(bearing.get("n_balls", 9 if preset == "skf6205" else 8))
+        speed_hz = _log_uniform(rng, 10.0, 100.0)[0]
+        gap_m = _log_uniform(rng, 5e-6, 25e-6)[0]
+        residual = float(rng.uniform(0.0, 10e-6))
+        r = rng.uniform()
+        if r < 0.15:
+            faults: tuple[str, ...] = ()
+        elif r < 0.87:
+            faults = (_SINGLE[min(int((r - 0.15) / 0.09), len(_SINGLE) - 1)],)
+        else:
+            faults = ("unbalance", _BEARING[int(rng.integers(len(_BEARING)))])
+        overrides: dict[str, Any] = {}
+        size_u = 1.0
+        for f in faults:
+            o, size_u = _fault(rng, f, gap_m, n_balls)
+            overrides.update(o)
+        out.append(Scenario(
+            index=i, geometry=geometry, speed_hz=speed_hz, gap_m=gap_m, residual_m=residual,
+            faults=faults, overrides=overrides, size_u=size_u,
+            sensors=_SENSORS[int(rng.integers(3))], baseline=bool(rng.uniform() < 0.5),
+            journal=bool(rng.uniform() < 0.5), noise_frac=float(rng.uniform(0.0, 0.05)),
+            seed=int(rng.integers(2**31 - 1))))
+    return out
+
+
+@dataclass
+class Outcome:
+    """Scored result of one scenario.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    calls : list of (type, confidence)
+        Reported hypotheses, most likely first (empty = healthy).
+    declinable : str
+        Why no method can diagnose the scenario from its sensors ("" when one can).
+    type_right, location_right : bool
+        Scores (see :func:`score`).
+    motion : str
+        Motion type of the analyzer's window.
+    wall_s : float
+        Simulation and analysis wall time (s).
+    error : str
+        Exception text when the scenario failed to run ("" otherwise).
+    """
+
+    scenario: Scenario
+    calls: list[tuple[str, float]] = field(default_factory=list)
+    declinable: str = ""
+    type_right: bool = False
+    location_right: bool = False
+    motion: str = ""
+    wall_s: float = 0.0
+    error: str = ""
+
+    @property
+    def top(self) -> tuple[str, float]:
+        """Top call (``healthy``, 1 − nothing) when nothing was reported."""
+        return self.calls[0] if self.calls else ("healthy", 0.0)
+
+
+def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str
+          ) -> tuple[bool, bool]:
+    """``(type right, location right)`` of the reported calls.
+
+    Healthy or declinable: right when nothing is reported. One fault: the top call has its
+    type (location: its component). Unbalance plus a bearing fault: both are reported
+    (location: the bearing fault's component is reported).
+    """
+    types = [t for t, _ in calls]
+    if not sc.faults or declinable:
+        ok = not calls
+        return ok, ok
+    if len(sc.faults) == 1:
+        top = types[0] if types else "healthy"
+        return top == sc.faults[0], bool(types) and location(top) == location(sc.faults[0])
+    both = all(f in types for f in sc.faults)
+    return both, location(sc.primary) in {location(t) for t in types}
+
+
+def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_s: float):
+    from rotor_sim_node.ball_rotor import simulate
+    from rotor_sim_node.params import SimParams
+
+    preset, bearing = GEOMETRIES[sc.geometry]
+    updates: dict[str, Any] = {**bearing, "radial_gap_m": sc.gap_m,
+                               "shaft_speed_hz": sc.speed_hz, "eccentricity_m": sc.residual_m}
+    if faulty:
+        updates.update(sc.overrides)
+    params = SimParams.from_preset(preset, **updates)
+    return simulate(params, duration_s, fs, discard_s, with_acceleration="a" in sc.sensors)
+
+
+def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
+    """Vibration blocks of the sensor set with noise, and the shaft reference."""
+    import dataclasses
+
+    from rotor_sim_node.ball_rotor import chunk_to_records
+    from rotorcm.signals import Quantity
+
+    disp, vel, shaft = chunk_to_records(chunk, start_ns=0)
+    blocks = [disp]
+    if "v" in sc.sensors:
+        blocks.append(vel)
+    if "a" in sc.sensors:
+        blocks.append(dataclasses.replace(disp, quantity=Quantity.ACCELERATION,
+                                          unit=Quantity.ACCELERATION.si_unit,
+                                          samples=chunk.acceleration))
+    noisy = []
+    for b in blocks:
+        x = np.asarray(b.samples, dtype=np.float64)
+        sigma = sc.noise_frac * np.std(x, axis=1, keepdims=True)
+        noisy.append(dataclasses.replace(b, samples=x + sigma * rng.standard_normal(x.shape)))
+    return noisy, shaft
+
+
+def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
+    """Simulate, analyse and score one scenario (never raises: failures become ``error``)."""
+    from fault_analyzer_node.analysis import AnalyzerConfig, analyze
+    from fault_analyzer_node.vc_baseline import VcBaseline
+    from rotorcm.bearings import load_preset
+
+    t0 = time.perf_counter()
+    out = Outcome(sc)
+    try:
+        turns = 150
+        duration = max(3.0, turns / sc.speed_hz)
+        discard = max(0.5, 50 / sc.speed_hz)
+        faulty = _simulate(sc, True, sample_rate_hz, duration, discard)
+        twin = _simulate(sc, False, sample_rate_hz, duration, discard)
+        diff = np.sqrt(np.mean((faulty.displacement - twin.displacement) ** 2))
+        ref = np.sqrt(np.mean((twin.displacement - twin.displacement.mean(axis=1,
+                                                                          keepdims=True)) ** 2))
+        if sc.faults and diff <= NO_EFFECT_REL * ref:
+            out.declinable = "no effect on the response (identical to the healthy twin)"
+        elif sc.faults == ("outer_race_waviness",) and not sc.baseline:
+            out.declinable = "outer-race waviness without a baseline adds no line"
+        preset, geo = GEOMETRIES[sc.geometry]
+        bearing = load_preset(preset, **geo, radial_gap_m=sc.gap_m)
+        cfg = AnalyzerConfig(window_s=min(max(1.0, 75.0 / sc.speed_hz), duration / 2),
+                             journal_channels=(("journal_l_x", "journal_l_y", "journal_r_x",
+                                                "journal_r_y") if sc.journal else ()))
+        rng = np.random.default_rng(sc.seed)
+        blocks, shaft = _blocks(faulty, sc, rng)
+        baseline = None
+        if sc.baseline:
+            tb, tshaft = _blocks(twin, sc, rng)
+            healthy = analyze(tb[0], bearing=bearing, shaft=tshaft, config=cfg)
+            baseline = VcBaseline.from_diagnosis(healthy, source="healthy twin")
+        d = analyze(blocks, bearing=bearing, shaft=shaft, config=cfg, baseline=baseline)
+        out.calls = [(h.type.value, float(h.confidence)) for h in d.faults]
+        out.motion = d.motion.label
+        out.type_right, out.location_right = score(sc, out.calls, out.declinable)
+    except Exception as exc:  # noqa: BLE001 - a benchmark records every failure
+        out.error = f"{type(exc).__name__}: {exc}"
+    out.wall_s = time.perf_counter() - t0
+    return out
+
+
+def _ece(pairs: Sequence[tuple[float, bool]], bins: int = 10) -> tuple[float, list[str]]:
+    """Expected calibration error and the reliability-table rows of (confidence, right)."""
+    rows = []
+    if not pairs:
+        return 0.0, rows
+    c = np.array([p[0] for p in pairs])
+    r = np.array([p[1] for p in pairs], dtype=float)
+    ece = 0.0
+    for b in range(bins):
+        lo, hi = b / bins, (b + 1) / bins
+        m = (c >= lo) & ((c < hi) if b < bins - 1 else (c <= hi))
+        if not m.any():
+            continue
+        acc, conf = float(r[m].mean()), float(c[m].mean())
+        ece += m.sum() / c.size * abs(acc - conf)
+        rows.append(f"  [{lo:.1f}, {hi:.1f}{']' if b == bins - 1 else ')'}  n {int(m.sum()):4d}"
+                    f"  mean confidence {conf:.2f}  right {acc:.2f}")
+    return ece, rows
+
+
+def summarize(outcomes: Iterable[Outcome]) -> tuple[list[str], dict[str, float]]:
+    """Report lines (confusion matrix, accuracy per size decile, reliability table, the
+    failures) and the headline figures."""
+    outs = list(outcomes)
+    ran = [o for o in outs if not o.error]
+    lines: list[str] = []
+    failed = [o for o in outs if o.error]
+    if failed:
+        lines.append(f"scenarios that failed to run: {len(failed)}")
+        lines += [f"  {o.scenario.describe()}: {o.error}" for o in failed[:10]]
+    decl = [o for o in ran if o.declinable]
+    lines.append(f"declinable scenarios (right when the analyzer declines): {len(decl)}")
+    for why, n in Counter(o.declinable for o in decl).items():
+        right = sum(o.type_right for o in decl if o.declinable == why)
+        lines.append(f"  {n:3d} {why}; declined in {right}")
+    diag = [o for o in ran if not o.declinable]
+    # confusion matrix: truth label x top call
+    calls = sorted({o.top[0] for o in diag} | {"healthy"})
+    truths = sorted({o.scenario.label for o in diag})
+    width = max(len(t) for t in [*truths, "truth \\ top call"]) + 1
+    lines.append("confusion (rows truth, columns top call; diagnosable scenarios):")
+    abbrev = {c: "".join(w[0] for w in c.split("_")) for c in calls}
+    lines.append(" " * width + " ".join(f"{abbrev[c]:>4s}" for c in calls) + "   right")
+    for t in truths:
+        row = [o for o in diag if o.scenario.label == t]
+        cnt = Counter(o.top[0] for o in row)
+        lines.append(f"{t:<{width}s}" + " ".join(f"{cnt.get(c, 0):4d}" for c in calls)
+                     + f"   {sum(o.type_right for o in row)}/{len(row)}")
+    lines.append("  columns: " + ", ".join(f"{abbrev[c]} = {c}" for c in calls))
+    # per size decile
+    lines.append("type accuracy per size decile of the primary fault (faulty, diagnosable):")
+    faulty = [o for o in diag if o.scenario.faults]
+    for k in range(10):
+        row = [o for o in faulty if k / 10 <= o.scenario.size_u < (k + 1) / 10
+               or (k == 9 and o.scenario.size_u == 1.0)]
+        if row:
+            lines.append(f"  decile {k}: {sum(o.type_right for o in row)}/{len(row)}")
+    per_type: dict[str, list[Outcome]] = defaultdict(list)
+    for o in diag:
+        per_type[o.scenario.primary].append(o)
+    lines.append("type accuracy per primary condition (upper 80 % of each size range):")
+    for t, row in sorted(per_type.items()):
+        up = [o for o in row if o.scenario.size_u >= 0.2]
+        lines.append(f"  {t:24s} {sum(o.type_right for o in up)}/{len(up)}")
+    pairs = [(c, t in o.scenario.faults) for o in ran for t, c in o.calls]
+    ece, rel = _ece(pairs)
+    lines.append("reliability of the reported hypotheses (right = an injected fault type):")
+    lines += rel
+    upper = [o for o in ran if o.scenario.size_u >= 0.2]
+    healthy = [o for o in ran if not o.scenario.faults]
+    figures = {
+        "type_accuracy": float(np.mean([o.type_right for o in upper])) if upper else math.nan,
+        "location_accuracy": (float(np.mean([o.location_right for o in upper]))
+                              if upper else math.nan),
+        "type_accuracy_all": float(np.mean([o.type_right for o in ran])) if ran else math.nan,
+        "confidently_wrong": (float(np.mean([
+            o.top[1] >= CONFIDENT and o.calls and not any(
+                location(o.top[0]) == location(f) for f in o.scenario.faults)
+            for o in ran])) if ran else math.nan),
+        "false_alarm": (float(np.mean([any(c >= WARN_CONFIDENCE for _, c in o.calls)
+                                       for o in healthy])) if healthy else math.nan),
+        "ece": ece,
+        "failed": float(len(failed)),
+    }
+    wrong = [o for o in diag if not o.type_right]
+    if wrong:
+        lines.append(f"wrong calls ({len(wrong)}):")
+        lines += [f"  {o.scenario.describe()} -> "
+                  + (", ".join(f"{t} {c:.2f}" for t, c in o.calls) or "healthy")
+                  for o in wrong]
+    return lines, figures
