@@ -351,7 +351,7 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
         out.calls = [(h.type.value, float(h.confidence)) for h in d.faults]
         out.motion = d.motion.label
         out.type_right, out.location_right = score(sc, out.calls, out.declinable)
-    except Exception as exc:  # noqa: BLE001 - a benchmark records every failure
+    except Exception as exc:  # a benchmark records every failure
         out.error = f"{type(exc).__name__}: {exc}"
     out.wall_s = time.perf_counter() - t0
     return out
