@@ -220,10 +220,11 @@ def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndar
     return fill_keyphasor_gaps((shaft.keyphasor_ns - block.stamp_ns).astype(np.float64) * 1e-9)
 
 
-#: localized defect ↔ distributed fault of the same component (outer-race waviness yields to
-#: every other fault, the outer-race defect included)
-_COMPONENT_PAIRS = ((FaultType.INNER_RACE_DEFECT, FaultType.INNER_RACE_WAVINESS),
-                    (FaultType.BALL_DEFECT, FaultType.BALL_WAVINESS))
+#: localized defects (impacts, proven by the impulsiveness-gated envelope rules) and the
+#: distributed faults that yield to them (outer-race waviness yields to every other fault,
+#: the localized ones included)
+_DEFECTS = (FaultType.INNER_RACE_DEFECT, FaultType.OUTER_RACE_DEFECT, FaultType.BALL_DEFECT)
+_WAVINESS = (FaultType.INNER_RACE_WAVINESS, FaultType.BALL_WAVINESS)
 
 
 def _yield_to(h: Hypothesis, c: float, why: str) -> Hypothesis:
@@ -236,10 +237,12 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
                      th: ClassifierThresholds) -> list[Hypothesis]:
     """Merge hypotheses of several records of one machine (most likely first).
 
-    Per type the most confident one is kept. Localized versus distributed: a component's
-    waviness hypothesis is scaled by ``1 − c_defect`` when the envelope analysis holds an
-    (impulsiveness-gated) defect of the same component with confidence ``c_defect``; both
-    faults produce the same line families in displacement, only impacts tell them apart.
+    Per type the most confident one is kept. Localized versus distributed: the inner-race
+    and ball waviness hypotheses are scaled by ``1 − c_defect`` when the envelope analysis
+    holds an (impulsiveness-gated) localized defect of any component with confidence
+    ``c_defect``: a periodic train of impacts puts a dense comb of harmonics into the
+    displacement and velocity spectra, which the line-family rules of every component can
+    match, so only the impacts tell localized from distributed.
     Outer-race waviness is the explanation of last resort: it is seen only as VC harmonics
     changed from the baseline, and every other fault changes them too (unbalance and
     clearance through the nonlinear contacts, spalls through their impacts), but with lines
@@ -251,10 +254,13 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
         for h in group:
             if h.type not in best or h.confidence > best[h.type].confidence:
                 best[h.type] = h
-    for defect, wavy in _COMPONENT_PAIRS:
-        if defect in best and wavy in best:
-            best[wavy] = _yield_to(best[wavy], best[defect].confidence,
-                                   f"impacts point to a localized {defect.value}")
+    defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
+                 default=None)
+    if defect is not None:
+        for wavy in _WAVINESS:
+            if wavy in best:
+                best[wavy] = _yield_to(best[wavy], defect.confidence,
+                                       f"impacts point to a localized {defect.type.value}")
     wavy = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence, default=None)
@@ -325,15 +331,27 @@ def analyze(
     else:
         msg = "no shaft speed: give a ShaftReference with keyphasor instants or shaft_hz"
         raise SignalError(msg)
+    # the journal excursion is one measurement of the machine: taken from the displacement
+    # record, it serves the rules of every record of the run
+    excursion = None
+    if cfg.journal_channels and not cfg.fluid_film:
+        disp = [b for b in blocks if b.quantity is Quantity.DISPLACEMENT]
+        if disp:
+            excursion = journal_excursion_m(disp[0].samples, disp[0].channel_names,
+                                            cfg.journal_channels)
     diags = []
     for b, kp in zip(blocks, kps, strict=True):
         if channel is not None and channel not in b.channel_names:
             msg = f"no channel {channel!r}; channels are {', '.join(b.channel_names)}"
             raise SignalError(msg)
+        # a baseline serves the records of its own quantity (VC levels are in its unit)
+        base = baseline if len(blocks) == 1 or (
+            baseline is not None and baseline.quantity is b.quantity) else None
         diags.append(analyze_samples(b.samples, b.sample_rate_hz, quantity=b.quantity,
                                      channel_names=b.channel_names, shaft_hz=f_s,
                                      keyphasor_s=kp, bearing=bearing,
-                                     config=cfg, channel=channel, baseline=baseline))
+                                     config=cfg, channel=channel, baseline=base,
+                                     journal_excursion=excursion))
     if len(diags) == 1:
         return diags[0]
     faults = merge_hypotheses([d.all_hypotheses for d in diags], cfg.thresholds)
@@ -387,8 +405,14 @@ def analyze_samples(
     keyphasor_s: np.ndarray | None = None,
     channel: str | None = None,
     baseline: VcBaseline | None = None,
+    journal_excursion: float | None = None,
 ) -> Diagnosis:
-    """Array-level core of :func:`analyze` (same parameters, samples (channels × n))."""
+    """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
+
+    ``journal_excursion`` (m) is the journal excursion measured on the run's displacement
+    record (:func:`~fault_analyzer_node.classify.journal_excursion_m`); None = measure it
+    here when ``config.journal_channels`` are given and the record is a displacement.
+    """
     cfg = config
     x = np.asarray(samples, dtype=np.float64)
     if x.ndim != 2 or x.shape[0] != len(channel_names):
@@ -458,8 +482,9 @@ def analyze_samples(
     if cfg.fluid_film:
         hyps = classify_fluid_film(lpeaks, shaft_hz=shaft_hz, th=th)
     elif quantity is not Quantity.ACCELERATION or cfg.envelope is False:
-        excursion = (journal_excursion_m(x, channel_names, cfg.journal_channels)
-                     if cfg.journal_channels and quantity is Quantity.DISPLACEMENT else None)
+        excursion = journal_excursion
+        if excursion is None and cfg.journal_channels and quantity is Quantity.DISPLACEMENT:
+            excursion = journal_excursion_m(x, channel_names, cfg.journal_channels)
         hyps = classify_distributed(lpeaks, shaft_hz=shaft_hz, bearing=bearing,
                                     resolution_hz=amp.resolution, slip=cfg.slip,
                                     motion=motion.label, th=th,

@@ -17,7 +17,8 @@ Two kinds of evidence are scored (rules and their reasons in ``docs/classificati
    §4.2/§4.4): labelled peaks are grouped into families — unbalance (1X and ``qVC ± mX``),
    excessive clearance (subharmonics, 1X dominant over VC, irregular motion), inner-race
    waviness of order N (``|q f_vc − n N f_s|``, n ≠ 0, not explained otherwise), ball
-   waviness (``N·BSF ± FTF``, even N), fluid-film whirl (0.35–0.5X dominant). Outer-race
+   waviness (``N·BSF ± FTF``, even N), fluid-film whirl (0.35–0.55X, :data:`WHIRL_BAND_X`).
+   Outer-race
    waviness (VC harmonics of any channel raised against a healthy baseline) is scored in
    :mod:`~fault_analyzer_node.vc_baseline`.
 
@@ -49,6 +50,7 @@ from rotorcm.validation import check_range
 
 __all__ = [
     "NOISE_EXCESS_DB",
+    "WHIRL_BAND_X",
     "ClassifierThresholds",
     "DefectScore",
     "FaultType",
@@ -62,6 +64,11 @@ __all__ = [
     "journal_excursion_m",
     "score_defects",
 ]
+
+#: band of the fluid-film half-frequency whirl in shaft orders (–): oil and gas films whirl at
+#: just under half the shaft speed (0.42–0.49X typical); 0.35 and 0.55 leave room for the
+#: film's speed dependence and the spectral resolution (docs/classification.md §2b)
+WHIRL_BAND_X = (0.35, 0.55)
 
 #: energy of a Rayleigh-distributed noise spectrum over its median floor, 10 log10(1/ln 2) (dB)
 NOISE_EXCESS_DB = 10.0 * math.log10(1.0 / math.log(2.0))
@@ -576,7 +583,23 @@ def classify_distributed(
         scale, tol, slip_tol = 1.0, 2.0 * resolution_hz, slip
     f_vc, f_c, f_b = fr.vc_hz * scale, fr.ftf_hz * scale, fr.bsf_hz * scale
     out: list[Hypothesis] = []
-    ratio_db = 20 * math.log10(a1 / avc) if a1 > 0 and avc > 0 else (40.0 if a1 > 0 else 0.0)
+    x1 = 0.0
+    if a1 > 0:
+        x1 = 20 * math.log10(max(p.snr for p in strong if p.label == "1X") / th.min_peak_snr)
+    # 1X over VC (dB). A missing VC line is evidence of absence: VC lies below the detection
+    # limit (min_peak_snr × floor), so 1X exceeds it by at least x1, the 1X line's excess
+    # over that limit (floor taken at 1X); None without a 1X line
+    if a1 > 0 and avc > 0:
+        ratio_db: float | None = 20 * math.log10(a1 / avc)
+        ratio_text = f"1X {ratio_db:+.1f} dB re VC"
+        dominance = f"1X dominates VC by {ratio_db:.1f} dB ({a1:.3g} vs {avc:.3g})"
+    elif a1 > 0:
+        ratio_db = x1
+        ratio_text = (f"no VC line above the floor: 1X exceeds its detection limit by "
+                      f"≥ {x1:.1f} dB")
+        dominance = f"1X dominates VC: {ratio_text}"
+    else:
+        ratio_db, ratio_text, dominance = None, "no 1X line", ""
 
     # clearance measured geometrically: journal excursion over the nominal gap [SPEC §1.3]
     geometric = journal_excursion_m is not None and bearing.radial_gap_m > 0
@@ -588,13 +611,11 @@ def classify_distributed(
     sub = [p for p in strong if "/" in p.label]
     frac_sub = _sum2(sub) / total
     irregular = motion == "chaotic" or (motion.startswith("period-") and motion != "period-1")
-    dominant = a1 > 0 and ratio_db > 20 * math.log10(th.dominant_ratio)
+    dominant = ratio_db is not None and ratio_db > 20 * math.log10(th.dominant_ratio)
     c_extra = 10 * math.log10(1 + 10 * frac_sub) + (3.0 if irregular else 0.0)
-    x1 = 0.0
-    if a1 > 0:
-        x1 = 20 * math.log10(max(p.snr for p in strong if p.label == "1X") / th.min_peak_snr)
     # spectral clearance signature: the dominant line moves from VC to 1X [SPEC §4.3, §4.4]
-    conf_spectral = confidence(x1, ratio_db + c_extra, th) if dominant else 0.0
+    conf_spectral = (confidence(x1, ratio_db + c_extra, th)
+                     if dominant and ratio_db is not None else 0.0)
     conf_loose = 0.0
     if loose:  # the journal moves further than γ0 + Hertz deflection allows; the spectral
         # signature, now attributable to the clearance, counts as a second view
@@ -603,7 +624,7 @@ def classify_distributed(
             20 * math.log10(gap_ratio) + c_extra, th))
         out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_loose,
                               min(1.0, 20 * math.log10(gap_ratio) / 20.0),
-                              f"{gap_text}; 1X {ratio_db:+.1f} dB re VC; motion {motion}; "
+                              f"{gap_text}; {ratio_text}; motion {motion}; "
                               f"subharmonics: {_fmt(sub) or 'none'}"))
 
     # unbalance: 1X with qVC ± mX combination lines [SPEC §4.2]
@@ -617,16 +638,15 @@ def classify_distributed(
             conf *= 1.0 - 0.5 * conf_loose
         elif geometric:
             text += f"; {gap_text}: nominal gap, the 1X level is unbalance response"
-        elif dominant:  # 1X above VC: the excess is attributed to clearance (SPEC §4.3)
-            conf *= 10 ** (-ratio_db / 10)
+        elif dominant and ratio_db is not None:  # 1X above VC: the excess is attributed to
+            conf *= 10 ** (-ratio_db / 10)          # clearance (SPEC §4.3)
         out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc), text))
 
         # excessive clearance without a geometric measurement: the spectral signature alone
-        if dominant and not geometric:
+        if dominant and ratio_db is not None and not geometric:
             out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_spectral,
                                   min(1.0, ratio_db / 20.0 + frac_sub),
-                                  f"1X dominates VC by {ratio_db:.1f} dB ({a1:.3g} vs "
-                                  f"{avc:.3g}); motion {motion}; subharmonics: "
+                                  f"{dominance}; motion {motion}; subharmonics: "
                                   f"{_fmt(sub) or 'none'}"))
 
     # ball waviness / single wavy ball: N·BSF + k·FTF (even N, |k| ≤ 4; cage modulation)
@@ -749,7 +769,8 @@ def classify_fluid_film(peaks: Sequence[LabelledPeak], *, shaft_hz: float,
     out: list[Hypothesis] = []
     x1 = [p for p in strong if p.label == "1X"]
     a1 = max((p.amplitude for p in x1), default=0.0)
-    whirl = [p for p in strong if 0.35 * shaft_hz <= p.freq_hz <= 0.55 * shaft_hz]
+    lo, hi = WHIRL_BAND_X
+    whirl = [p for p in strong if lo * shaft_hz <= p.freq_hz <= hi * shaft_hz]
     w = max(whirl, key=lambda p: p.amplitude) if whirl else None
     level_db = 20 * math.log10(w.amplitude / a1) if w is not None and a1 > 0 else (
         0.0 if w is not None else -math.inf)

@@ -17,9 +17,9 @@ import numpy as np
 
 from rotorcm.errors import BagError, SignalError
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, decode_block, decode_shaft
-from rotorcm.signals import ShaftReference, VibrationBlock
+from rotorcm.signals import SENSOR_QUANTITIES, ShaftReference, VibrationBlock
 
-__all__ = ["BagRecord", "baseline_from_bag", "read_bag_record"]
+__all__ = ["BagRecord", "baseline_from_bag", "read_bag_record", "read_bag_records"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,6 +127,52 @@ def read_bag_record(path: str | os.PathLike[str], *, topic: str | None = None) -
                                shaft_speed_hz=float(np.mean(speeds)) if speeds else 0.0,
                                shaft_angle_rad=0.0, interval_s=block.duration_s)
     return BagRecord(block=block, shaft=shaft, topic=topic, custom_data=custom, notes=notes)
+
+
+def read_bag_records(path: str | os.PathLike[str]) -> list[BagRecord]:
+    """One :func:`read_bag_record` per sensor quantity of the bag (the first topic of each;
+    excitation-force topics are not sensor records): displacement first, then velocity and
+    acceleration (the order in which
+    :func:`~fault_analyzer_node.analysis.analyze` fuses them: peaks, motion and spectra
+    come from the first). Topics without a decodable message are left out (their reason
+    is in the notes of the first record).
+
+    Raises
+    ------
+    BagError
+        Unreadable bag or no VibrationChunk topic.
+    SignalError
+        No topic holds a decodable vibration message.
+    """
+    from rotorcm.bag.reader import BagReader
+
+    with BagReader(path) as r:
+        topics = [n for n, i in r.topics.items() if i.msgtype == VIBRATION_TYPE]
+    if not topics:
+        msg = f"{path}: no {VIBRATION_TYPE} topic"
+        raise BagError(msg)
+    rank = {"displacement": 0, "velocity": 1, "acceleration": 2}
+    topics.sort(key=lambda t: (rank.get(t.rsplit("/", 1)[-1], 3), t))
+    records: list[BagRecord] = []
+    skipped: list[str] = []
+    for t in topics:
+        try:
+            rec = read_bag_record(path, topic=t)
+        except SignalError as exc:
+            skipped.append(f"topic {t} not analysed: {exc}")
+            continue
+        if rec.block.quantity not in SENSOR_QUANTITIES:  # an excitation force record
+            continue
+        if any(r.block.quantity is rec.block.quantity for r in records):
+            skipped.append(f"topic {t} not analysed: a second "
+                           f"{rec.block.quantity.name.lower()} topic (give --topic)")
+            continue
+        records.append(rec)
+    if not records:
+        msg = "; ".join(skipped) or f"{path}: no vibration topic of a sensor quantity"
+        raise SignalError(msg)
+    records[0].notes.extend(skipped)
+    return records
 
 
 def baseline_from_bag(path: str | os.PathLike[str], *, bearing, config, topic: str | None = None,

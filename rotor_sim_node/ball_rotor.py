@@ -254,7 +254,8 @@ class SimChunk:
     displacement, velocity : ndarray, shape (6, n)
         Channels :data:`CHANNEL_NAMES` (m, m/s); sensor noise included.
     acceleration : ndarray, shape (6, n) or None
-        From the right-hand side at the samples (m/s²), noise free.
+        From the right-hand side at the samples (m/s²), with the sensor's
+        ``noise_acceleration_m_per_s2``.
     bearing_force : ndarray, shape (4, n) or None
         Force of each bearing on its journal, :data:`FORCE_CHANNEL_NAMES` (N).
     shaft_angle_rad : ndarray, shape (n,)
@@ -536,6 +537,8 @@ class BallBearingRotor:
         if self._with_acc:
             acc = out_acc[:, [0, 1, 2, 3, 2, 3]] if sym else out_acc
             acc = np.ascontiguousarray(acc.T)
+            if sens.noise_acceleration_m_per_s2 > 0.0:
+                acc += sens.noise_acceleration_m_per_s2 * self._rng.standard_normal((n, 6)).T
         forces = np.ascontiguousarray(out_fb.T) if self._with_forces else None
         omega = _TWO_PI * prm.speed.shaft_speed_hz
         t0 = self.time_s

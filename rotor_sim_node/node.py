@@ -1,6 +1,7 @@
 """``rotor_sim_node``: streams a simulated rotor as a sensor would (thin ROS shell).
 
-Publishes displacement and velocity ``VibrationChunk`` s and the ``ShaftReference``
+Publishes the ``VibrationChunk`` s of its ``sensors`` (displacement and velocity by default,
+acceleration on request) and the ``ShaftReference``
 (keyphasor) on relative topics, paced by ``real_time_factor`` (1 = wall clock, N = N×
 faster, 0 = as fast as possible), optionally ``/clock``. Every physical and fault
 parameter of the model is a ROS parameter; a change is applied between chunks and the
@@ -30,6 +31,7 @@ from rotorcm.paramspec import ParamSpec
 from rotorcm.ros.main import run_node
 from rotorcm.ros.params import declare_all
 from rotorcm.ros.qos import CLOCK_QOS, SENSOR_QOS
+from rotorcm.signals import Quantity, parse_sensors
 
 NODE_SPECS = [
     ParamSpec("model", "ball_bearing", "simulator model", read_only=True,
@@ -42,6 +44,10 @@ NODE_SPECS = [
     ParamSpec("real_time_factor", 1.0, "pace: 1 = wall clock, N = N x faster, 0 = as fast as "
               "possible", "", 0.0, 1000.0),
     ParamSpec("publish_clock", False, "publish /clock with the simulated time"),
+    ParamSpec("sensors", "displacement,velocity", "published vibration quantities, "
+              "comma-separated: displacement, velocity, acceleration (on vibration/<quantity>; "
+              "acceleration: ball_bearing model, noise noise_acceleration_m_per_s2)",
+              read_only=True),
     ParamSpec("machine_id", "machine", "machine id (frame and diagnostics hardware id)",
               read_only=True),
     ParamSpec("excitation_amplitude_n", 0.0, "harmonic excitation force amplitude (0 = off), "
@@ -66,11 +72,13 @@ class RotorSimNode(Node):
         self._defaults = {s.name: s.default for s in specs}
         self._cfg = cfg
         self._lock = threading.Lock()
+        self._sensors = parse_sensors(cfg["sensors"])
         self._stream = SimStream(model=cfg["model"], preset=cfg["preset"],
                                  sample_rate_hz=cfg["sample_rate_hz"],
                                  start_ns=self.get_clock().now().nanoseconds,
                                  frame_id=cfg["machine_id"],
-                                 overrides=self._changed(model_values))
+                                 overrides=self._changed(model_values),
+                                 with_acceleration=Quantity.ACCELERATION in self._sensors)
         self._stream.set_excitation(self._excitation(cfg))
         self._model = self._stream.model
         self._wall0 = time.monotonic()
@@ -78,8 +86,8 @@ class RotorSimNode(Node):
         self._last_lag_log = 0.0
         self._warm = False
         self.add_on_set_parameters_callback(self._on_set)
-        self._pub_d = self.create_publisher(VibrationChunk, "vibration/displacement", SENSOR_QOS)
-        self._pub_v = self.create_publisher(VibrationChunk, "vibration/velocity", SENSOR_QOS)
+        self._pub_vib = {q: self.create_publisher(VibrationChunk, q.topic, SENSOR_QOS)
+                         for q in self._sensors}
         self._pub_s = self.create_publisher(ShaftReference, "shaft/reference", SENSOR_QOS)
         self._pub_c = self.create_publisher(Clock, "/clock", CLOCK_QOS)
         self._pub_f = self.create_publisher(VibrationChunk, "excitation/force", SENSOR_QOS)
@@ -141,8 +149,11 @@ class RotorSimNode(Node):
                         return
                 out = self._stream.advance(self._cfg["chunk_samples"])
                 sim_ns = self._stream.start_ns + int(round(self._sim_time() * 1e9))
-            self._pub_d.publish(encode_block(out.displacement))
-            self._pub_v.publish(encode_block(out.velocity))
+            for q, block in ((Quantity.DISPLACEMENT, out.displacement),
+                             (Quantity.VELOCITY, out.velocity),
+                             (Quantity.ACCELERATION, out.acceleration)):
+                if q in self._pub_vib and block is not None:
+                    self._pub_vib[q].publish(encode_block(block))
             self._pub_s.publish(encode_shaft(out.shaft))
             if out.force is not None:
                 self._pub_f.publish(encode_block(out.force))

@@ -231,6 +231,9 @@ class SensorParams(_Validated):
 
     noise_displacement_m: float = _p(0.0, "m", "displacement noise standard deviation", 0.0, 1e-3)
     noise_velocity_m_per_s: float = _p(0.0, "m/s", "velocity noise standard deviation", 0.0, 10.0)
+    noise_acceleration_m_per_s2: float = _p(0.0, "m/s^2", "acceleration noise standard deviation "
+                                            "(acceleration is published only when the sensor "
+                                            "set holds it)", 0.0, 1e4)
     noise_seed: int = _p(0, "-", "seed of the noise generator", 0, 2**31 - 1)
 
 

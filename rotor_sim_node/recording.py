@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,7 +24,7 @@ from rotorcm import __version__
 from rotorcm.bag import BagWriter
 from rotorcm.bag.synthetic import SENSOR_OFFER
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, encode_block, encode_shaft
-from rotorcm.signals import Quantity
+from rotorcm.signals import Quantity, parse_sensors
 from rotorcm.validation import check_int, check_range
 
 __all__ = ["ACCELERATION_TOPIC", "TOPICS", "SimRecording", "record_simulation"]
@@ -46,6 +46,7 @@ class SimRecording:
     sample_rate_hz: float
     duration_s: float
     wall_s: float
+    n_topics: int = 3
 
 
 def record_simulation(
@@ -63,6 +64,7 @@ def record_simulation(
     compression: str = "none",
     acceleration_noise_m_s2: float | None = None,
     seed: int = 0,
+    sensors: Sequence[Quantity] = (Quantity.DISPLACEMENT, Quantity.VELOCITY),
     progress: Callable[[float], None] | None = None,
 ) -> SimRecording:
     """Simulate and write the bag.
@@ -91,6 +93,10 @@ def record_simulation(
         accelerometer would add.
     seed : int
         Seed of the accelerometer noise.
+    sensors : sequence of Quantity
+        Vibration quantities written (``/vibration/<quantity>``), as the node's ``sensors``
+        parameter (:func:`rotorcm.signals.parse_sensors`); acceleration carries the model's
+        ``noise_acceleration_m_per_s2`` (and ``acceleration_noise_m_s2`` on top when given).
     progress : callable, optional
         Called with the completed fraction (0..1) after each chunk.
 
@@ -102,9 +108,12 @@ def record_simulation(
     check_range("duration_s", duration_s, 0.0, 1e6, lo_open=True)
     check_range("discard_s", discard_s, 0.0, 1e6)
     check_int("chunk_samples", chunk_samples, 1, 10_000_000)
-    with_acc = acceleration_noise_m_s2 is not None
-    if with_acc:
+    sensors = tuple(parse_sensors([q.name for q in sensors]))
+    if acceleration_noise_m_s2 is not None:
         check_range("acceleration_noise_m_s2", acceleration_noise_m_s2, 0.0, 1e6)
+        sensors = tuple(parse_sensors([q.name for q in {*sensors, Quantity.ACCELERATION}]))
+    with_acc = Quantity.ACCELERATION in sensors
+    extra_noise = acceleration_noise_m_s2 or 0.0
     sim = create_model(model, preset=preset, sample_rate_hz=sample_rate_hz, overrides=overrides,
                        with_acceleration=with_acc)
     rng = np.random.default_rng(seed)
@@ -122,24 +131,34 @@ def record_simulation(
     wall = time.perf_counter()
     n_chunks = done = 0
     with BagWriter(out, compression=compression, custom_data=custom) as writer:
-        for topic, msgtype in TOPICS.items():
-            writer.add_topic(topic, msgtype, offered_qos=[SENSOR_OFFER])
+        # topic and message order as before the sensor set existed: displacement, velocity,
+        # shaft reference, acceleration
+        order = [q for q in sensors if q is not Quantity.ACCELERATION]
+        for q in order:
+            writer.add_topic(f"/{q.topic}", VIBRATION_TYPE, offered_qos=[SENSOR_OFFER])
+        writer.add_topic("/shaft/reference", SHAFT_TYPE, offered_qos=[SENSOR_OFFER])
         if with_acc:
             writer.add_topic(ACCELERATION_TOPIC, VIBRATION_TYPE, offered_qos=[SENSOR_OFFER])
         while done < n_total:
             chunk = sim.advance(min(chunk_samples, n_total - done))
             disp, vel, shaft = to_records(chunk, start_ns=stream0_ns, frame_id=frame_id)
-            writer.write("/vibration/displacement", disp.stamp_ns, encode_block(disp))
-            writer.write("/vibration/velocity", vel.stamp_ns, encode_block(vel))
+            blocks = {Quantity.DISPLACEMENT: disp, Quantity.VELOCITY: vel}
+            if with_acc:
+                acc = chunk.acceleration
+                if extra_noise > 0:
+                    acc = acc + extra_noise * rng.standard_normal(acc.shape)
+                blocks[Quantity.ACCELERATION] = dataclasses.replace(
+                    disp, quantity=Quantity.ACCELERATION, unit=Quantity.ACCELERATION.si_unit,
+                    samples=acc)
+            for q in order:
+                writer.write(f"/{q.topic}", blocks[q].stamp_ns, encode_block(blocks[q]))
             writer.write("/shaft/reference", shaft.stamp_ns, encode_shaft(shaft))
             if with_acc:
-                acc = chunk.acceleration + acceleration_noise_m_s2 * rng.standard_normal(
-                    chunk.acceleration.shape)
-                block = dataclasses.replace(disp, quantity=Quantity.ACCELERATION,
-                                            unit=Quantity.ACCELERATION.si_unit, samples=acc)
-                writer.write(ACCELERATION_TOPIC, block.stamp_ns, encode_block(block))
+                acc_block = blocks[Quantity.ACCELERATION]
+                writer.write(ACCELERATION_TOPIC, acc_block.stamp_ns, encode_block(acc_block))
             done += chunk.n_samples
             n_chunks += 1
             if progress is not None:
                 progress(done / n_total)
-    return SimRecording(Path(out), n_chunks, done, fs, done / fs, time.perf_counter() - wall)
+    return SimRecording(Path(out), n_chunks, done, fs, done / fs, time.perf_counter() - wall,
+                        n_topics=len(sensors) + 1)

@@ -45,12 +45,14 @@ class ExcitationSetting:
 
 @dataclass(frozen=True, slots=True)
 class StreamChunk:
-    """Records of one published chunk (``force`` is None without excitation)."""
+    """Records of one published chunk (``force`` is None without excitation,
+    ``acceleration`` None unless the stream was built ``with_acceleration``)."""
 
     displacement: VibrationBlock
     velocity: VibrationBlock
     shaft: ShaftReference
     force: VibrationBlock | None
+    acceleration: VibrationBlock | None = None
 
 
 class SimStream:
@@ -64,12 +66,17 @@ class SimStream:
         Clock time of stream sample 0 (ns).
     frame_id : str
         Frame id of the records.
+    with_acceleration : bool
+        Also produce the acceleration record (accelerometers at the same locations; the
+        model's ``noise_acceleration_m_per_s2``). Raises ParameterError for a model without
+        accelerations (the gas journal model).
     """
 
     def __init__(self, *, model: str, preset: str, sample_rate_hz: float, start_ns: int,
-                 frame_id: str, overrides: dict[str, Any] | None = None) -> None:
+                 frame_id: str, overrides: dict[str, Any] | None = None,
+                 with_acceleration: bool = False) -> None:
         self.model = create_model(model, preset=preset, sample_rate_hz=sample_rate_hz,
-                                  overrides=overrides)
+                                  overrides=overrides, with_acceleration=with_acceleration)
         self.start_ns = int(start_ns)
         self.frame_id = frame_id
         self._offset = 0
@@ -120,4 +127,9 @@ class SimStream:
                                         unit=Quantity.FORCE.si_unit,
                                         channel_names=EXCITATION_CHANNEL_NAMES,
                                         samples=self._force.force(chunk.times_s))
-        return StreamChunk(disp, vel, shaft, force)
+        acc = None
+        if chunk.acceleration is not None:
+            acc = dataclasses.replace(disp, quantity=Quantity.ACCELERATION,
+                                      unit=Quantity.ACCELERATION.si_unit,
+                                      samples=chunk.acceleration)
+        return StreamChunk(disp, vel, shaft, force, acc)

@@ -6,14 +6,15 @@ a :class:`ShaftReference` the twin of ``rotorcm_msgs/msg/ShaftReference``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
 
 import numpy as np
 
-from rotorcm.errors import SignalError
+from rotorcm.errors import ParameterError, SignalError
 
-__all__ = ["Quantity", "ShaftReference", "VibrationBlock"]
+__all__ = ["SENSOR_QUANTITIES", "Quantity", "ShaftReference", "VibrationBlock", "parse_sensors"]
 
 
 class Quantity(IntEnum):
@@ -28,6 +29,34 @@ class Quantity(IntEnum):
     def si_unit(self) -> str:
         """SI unit string used in messages: ``m``, ``m/s``, ``m/s^2`` or ``N``."""
         return ("m", "m/s", "m/s^2", "N")[int(self)]
+
+    @property
+    def topic(self) -> str:
+        """Relative topic of the quantity: ``vibration/<name>`` (``excitation/force``)."""
+        return "excitation/force" if self is Quantity.FORCE else f"vibration/{self.name.lower()}"
+
+
+#: sensor quantities a simulator can publish (``sensors`` parameter / ``--sensors`` flag)
+SENSOR_QUANTITIES = (Quantity.DISPLACEMENT, Quantity.VELOCITY, Quantity.ACCELERATION)
+
+
+def parse_sensors(text: str | Sequence[str], *, name: str = "sensors") -> tuple[Quantity, ...]:
+    """Sensor set from ``"displacement,velocity,acceleration"`` (any order, no repeats).
+
+    Returns the quantities in :data:`SENSOR_QUANTITIES` order.
+
+    Raises
+    ------
+    ParameterError
+        Empty set, unknown or repeated quantity (``name`` is the parameter named).
+    """
+    items = [t.strip().lower() for t in (text.split(",") if isinstance(text, str) else text)]
+    items = [t for t in items if t]
+    allowed = ", ".join(q.name.lower() for q in SENSOR_QUANTITIES)
+    known = {q.name.lower(): q for q in SENSOR_QUANTITIES}
+    if not items or len(set(items)) != len(items) or any(t not in known for t in items):
+        raise ParameterError(name, text, f"a comma-separated, non-empty set of {allowed}")
+    return tuple(q for q in SENSOR_QUANTITIES if q.name.lower() in items)
 
 
 @dataclass(frozen=True, slots=True)

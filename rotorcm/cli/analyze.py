@@ -10,7 +10,9 @@ from pathlib import Path
 HELP = "diagnose a bag offline (spectra, peaks, envelope, Poincare, faults)"
 DESCRIPTION = """Diagnose the vibration record of a bag.
 
-Reads the longest contiguous run of the VibrationChunk topic (or --topic), the shaft
+Reads the longest contiguous run of every VibrationChunk topic (or of --topic alone) and
+fuses them (displacement and velocity: line families; acceleration: envelope analysis of
+localized defects), the shaft
 reference (keyphasor instants; --rpm when there is none), and prints shaft speed, VC
 frequency, motion type, fault hypotheses with evidence and the labelled peaks. --json prints
 one object: shaft_hz, vc_hz, motion, faults[{type, confidence, severity, evidence}],
@@ -36,7 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="DC-coupled journal displacement channels measured from the "
                              "housing centre (e.g. journal_l_x,journal_l_y of a simulated bag): "
                              "excessive clearance from the journal excursion vs the nominal gap")
-    parser.add_argument("--topic", default=None, help="vibration topic (default: largest)")
+    parser.add_argument("--topic", default=None,
+                        help="analyse this vibration topic alone (default: all, fused)")
     parser.add_argument("--window-s", type=float, default=None,
                         help="Welch segment length (s); default 75 shaft turns (bin 0.013 f_s, "
                              "enough to part VC from 3X, SPEC §8 check 20), at least 1 s, at "
@@ -89,14 +92,14 @@ def _default_segment_s(rec, shaft_hz: float | None) -> float:
     return min(max(1.0, 75.0 / f_s), rec.block.duration_s / 2)
 
 
-def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None):
+def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None, topic: str):
     """VcBaseline of the --baseline bag, analysed like the record (topic, bearing, config);
     a warning when the baseline itself is not healthy."""
     from fault_analyzer_node.offline import baseline_from_bag
     from rotorcm.cli._bagcli import quiet_bag_warnings
 
     with quiet_bag_warnings():
-        base, d = baseline_from_bag(args.baseline, bearing=bearing, config=cfg, topic=args.topic,
+        base, d = baseline_from_bag(args.baseline, bearing=bearing, config=cfg, topic=topic,
                                     channel=args.channel, shaft_hz=shaft_hz)
     if not d.healthy:
         top = d.faults[0]
@@ -110,12 +113,14 @@ def run(args: argparse.Namespace) -> int:
     """Analyze and print (text or JSON)."""
     from fault_analyzer_node._input import channel_list
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
-    from fault_analyzer_node.offline import read_bag_record
+    from fault_analyzer_node.offline import read_bag_record, read_bag_records
     from rotorcm.bearings import load_preset
     from rotorcm.cli._bagcli import quiet_bag_warnings
 
     with quiet_bag_warnings():
-        rec = read_bag_record(args.bag, topic=args.topic)
+        records = ([read_bag_record(args.bag, topic=args.topic)] if args.topic
+                   else read_bag_records(args.bag))
+    rec = records[0]
     name, source = _bearing_name(args, rec.custom_data)
     bearing = load_preset(name)
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
@@ -123,17 +128,19 @@ def run(args: argparse.Namespace) -> int:
                                       rec.block.duration_s),
                          fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal",
                          journal_channels=channel_list(args.journal_channels))
-    baseline = _baseline(args, bearing, cfg, shaft_hz) if args.baseline else None
-    d = analyze(rec.block, bearing=bearing, shaft=rec.shaft, shaft_hz=shaft_hz, config=cfg,
-                channel=args.channel, baseline=baseline)
-    for note in [*rec.notes, *d.notes]:
+    baseline = _baseline(args, bearing, cfg, shaft_hz, rec.topic) if args.baseline else None
+    blocks = [r.block for r in records]
+    d = analyze(blocks if len(blocks) > 1 else blocks[0], bearing=bearing, shaft=rec.shaft,
+                shaft_hz=shaft_hz, config=cfg, channel=args.channel, baseline=baseline)
+    for note in [*(n for r in records for n in r.notes), *d.notes]:
         print(f"WARNING: {note}", file=sys.stderr)
     if args.json:
         print(json.dumps(d.as_dict(), indent=2))
         return 0
     b = rec.block
-    print(f"bag {args.bag}: topic {rec.topic}, channel {d.channel} of "
-          f"{', '.join(b.channel_names)}; {b.quantity.name.lower()} in {b.unit}, "
+    print(f"bag {args.bag}: topic {', '.join(r.topic for r in records)}, channel {d.channel} "
+          f"of {', '.join(b.channel_names)}; "
+          f"{', '.join(f'{r.block.quantity.name.lower()} in {r.block.unit}' for r in records)}, "
           f"{b.sample_rate_hz:g} Hz, {b.duration_s:.2f} s")
     if cfg.fluid_film:
         print(f"shaft {d.shaft_hz:.3f} Hz ({60 * d.shaft_hz:.0f} rpm)   fluid-film bearing "

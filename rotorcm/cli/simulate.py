@@ -49,6 +49,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         " default now), for reproducible bags")
     parser.add_argument("--machine-id", default="machine", help="frame id of the chunks")
     parser.add_argument("--compression", default="none", choices=["none", "zstd", "lz4"])
+    parser.add_argument("--sensors", default="displacement,velocity", metavar="Q[,Q]",
+                        help="vibration quantities written, comma-separated: displacement, "
+                             "velocity, acceleration (ball_bearing model; sensor noise by "
+                             "--set noise_acceleration_m_per_s2=...); default "
+                             "displacement,velocity")
     parser.add_argument("--out", "-o", required=True, help="bag directory to create")
 
 
@@ -72,6 +77,13 @@ def validate(args: argparse.Namespace) -> str | None:
         return f"--set expects KEY=VALUE, got {bad[0]!r}"
     if not args.duration > 0:
         return f"--duration must be > 0 s, got {args.duration}"
+    from rotorcm.errors import ParameterError
+    from rotorcm.signals import parse_sensors
+
+    try:
+        parse_sensors(args.sensors, name="--sensors")
+    except ParameterError as exc:
+        return str(exc)
     if args.discard < 0 or args.sample_rate < 0 or args.chunk_samples < 1:
         return "--discard and --sample-rate must be >= 0 and --chunk-samples >= 1"
     from pathlib import Path
@@ -84,6 +96,7 @@ def validate(args: argparse.Namespace) -> str | None:
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the bag; prints a one-line summary."""
     from rotor_sim_node.recording import record_simulation
+    from rotorcm.signals import parse_sensors
 
     tty = sys.stderr.isatty()
 
@@ -97,10 +110,10 @@ def run(args: argparse.Namespace) -> int:
                             sample_rate_hz=args.sample_rate, discard_s=args.discard,
                             chunk_samples=args.chunk_samples, start_ns=args.start_ns,
                             frame_id=args.machine_id, compression=args.compression,
-                            progress=progress)
+                            sensors=parse_sensors(args.sensors), progress=progress)
     if tty:
         sys.stderr.write("\n")
-    print(f"wrote {rec.path}: {rec.n_chunks} chunks x 3 topics, {rec.duration_s:.3f} s at "
-          f"{rec.sample_rate_hz:g} Hz, simulated in {rec.wall_s:.1f} s "
+    print(f"wrote {rec.path}: {rec.n_chunks} chunks x {rec.n_topics} topics, "
+          f"{rec.duration_s:.3f} s at {rec.sample_rate_hz:g} Hz, simulated in {rec.wall_s:.1f} s "
           f"({rec.duration_s / max(rec.wall_s, 1e-9):.1f}x real time)")
     return 0

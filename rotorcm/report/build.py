@@ -30,7 +30,7 @@ from rotorcm.report.data import BagData, Record, bearing_overrides, load_bag
 from rotorcm.report.html import write_html
 from rotorcm.report.specfigs import Peak
 from rotorcm.report.units import derivative_unit
-from rotorcm.signals import Quantity, VibrationBlock
+from rotorcm.signals import SENSOR_QUANTITIES, Quantity, VibrationBlock
 from rotorcm.validation import check_int, check_range
 
 __all__ = ["FigureEntry", "Probe", "Report", "ReportOptions", "make_report"]
@@ -235,7 +235,11 @@ def _diagnose(ctx: _Context) -> Diagnosis | None:
         cfg = AnalyzerConfig(window_s=window, n_harmonics=_N_HARMONICS)
         shaft = ctx.record.shaft
         usable = shaft is not None and (shaft.keyphasor_ns.size >= 2 or shaft.shaft_speed_hz > 0)
-        return analyze(ctx.block, bearing=ctx.bearing, shaft=shaft,
+        # every quantity of the bag, fused as ``rotorcm analyze`` does (the main record first)
+        blocks = [ctx.block] + [r.block for q, r in sorted(ctx.data.records.items())
+                                if r is not ctx.record and q in SENSOR_QUANTITIES]
+        return analyze(blocks if len(blocks) > 1 else ctx.block, bearing=ctx.bearing,
+                       shaft=shaft,
                        shaft_hz=rpm_hz if usable else ctx.shaft_hz, config=cfg,
                        channel=ctx.channel)
     except RotorcmError as exc:

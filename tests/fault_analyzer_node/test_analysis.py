@@ -166,3 +166,73 @@ def test_line_fraction_without_the_section_harmonics():
     # nothing but shaft harmonics: 1
     amp = amplitude_spectrum(one_x + 0.3 * np.cos(4 * np.pi * f_s * t), fs)
     assert line_power_fraction(amp, 0, find_peaks(amp).freq, harmonics_of_hz=f_s) == 1.0
+
+
+def test_merge_waviness_yields_to_an_impulsive_defect_of_any_component():
+    """A periodic impact train makes harmonic combs every line-family rule can match: an
+    outer-race spall proven by the envelope scales an inner-race or ball waviness too."""
+    from fault_analyzer_node.analysis import merge_hypotheses
+    from fault_analyzer_node.classify import ClassifierThresholds, FaultType, Hypothesis
+
+    th = ClassifierThresholds()
+    wavy = Hypothesis(FaultType.INNER_RACE_WAVINESS, 0.98, 0.5, "lines", wave_order=18)
+    ball = Hypothesis(FaultType.BALL_WAVINESS, 0.35, 0.5, "lines", wave_order=2)
+    spall = Hypothesis(FaultType.OUTER_RACE_DEFECT, 0.6, 0.5, "SES")
+    out = merge_hypotheses([[wavy, ball], [spall]], th)
+    assert out[0].type is FaultType.OUTER_RACE_DEFECT
+    by = {h.type: h for h in out}
+    assert by[FaultType.INNER_RACE_WAVINESS].confidence == pytest.approx(0.98 * 0.4)
+    assert FaultType.BALL_WAVINESS not in by  # 0.35 × 0.4 is below the report confidence
+    assert "outer_race_defect" in by[FaultType.INNER_RACE_WAVINESS].evidence
+
+
+def test_missing_vc_line_is_evidence_of_absence_not_a_stand_in():
+    """1X alone (no VC line above the floor): the 1X/VC comparison is the bound from the 1X
+    line's excess over the detection limit, and the evidence says so (no '40 dB … vs 0')."""
+    from fault_analyzer_node.classify import ClassifierThresholds, LabelledPeak
+    from fault_analyzer_node.classify import classify_distributed as cd
+
+    th = ClassifierThresholds()
+    one_x = LabelledPeak(10.0, 1e-5, 600.0, "1X")  # SNR 600: 40 dB over the limit of 6
+    hyps = cd([one_x], shaft_hz=10.0, bearing=SKF, resolution_hz=0.1, slip=0.02,
+              motion="period-1", th=th)
+    clear = [h for h in hyps if h.type.value == "excessive_clearance"]
+    assert clear and "no VC line above the floor" in clear[0].evidence
+    assert "≥ 40.0 dB" in clear[0].evidence and "vs 0)" not in clear[0].evidence
+    # a weak 1X (SNR 12, 6 dB over the limit) bounds the ratio at 6 dB only
+    weak = cd([LabelledPeak(10.0, 1e-5, 12.0, "1X")], shaft_hz=10.0, bearing=SKF,
+              resolution_hz=0.1, slip=0.02, motion="period-1", th=th)
+    cw = [h for h in weak if h.type.value == "excessive_clearance"]
+    assert cw and "≥ 6.0 dB" in cw[0].evidence
+    assert cw[0].confidence < clear[0].confidence
+
+
+def test_fused_records_share_the_journal_excursion():
+    """With journal probes the clearance is measured once, on the displacement record, and
+    the velocity record's rules use it. A 20 µm 1X orbit in a 20 µm gap (excursion about
+    1.1 γ0, nominal) whose velocity spectrum has 1X over VC: fused, unbalance stays first
+    and no clearance is reported; the velocity record alone (no excursion) calls clearance."""
+    fs, f_s, a1 = 2000.0, 20.0, 2e-5
+    t = np.arange(int(20 * fs)) / fs
+    fvc = JIS.frequencies(f_s).vc_hz
+    lines = ((a1, f_s), (2e-6, fvc), (0.5e-6, fvc - f_s), (0.5e-6, fvc + f_s))
+    x = sum(a * np.cos(2 * np.pi * f * t) for a, f in lines)
+    v = sum(-a * 2 * np.pi * f * np.sin(2 * np.pi * f * t) for a, f in lines)
+    rng = np.random.default_rng(3)
+    x = x + 1e-8 * rng.standard_normal(t.size)
+    v = v + 1e-6 * rng.standard_normal(t.size)
+    kp = (np.arange(0, 20 * f_s) / f_s * 1e9).astype(np.int64)
+    shaft = ShaftReference(stamp_ns=0, frame_id="shaft", keyphasor_ns=kp,
+                           first_revolution_index=0, shaft_speed_hz=f_s,
+                           shaft_angle_rad=0.0, interval_s=20.0)
+    names = ("disc_x", "disc_y")
+    disp = _block(np.vstack([x, np.roll(x, 25)]), quantity=Quantity.DISPLACEMENT, fs=fs,
+                  names=names)
+    vel = _block(np.vstack([v, np.roll(v, 25)]), quantity=Quantity.VELOCITY, fs=fs,
+                 names=names)
+    cfg = AnalyzerConfig(window_s=10.0, journal_channels=names)
+    alone = analyze(vel, bearing=JIS, shaft=shaft, config=cfg)
+    assert alone.faults[0].type.value == "excessive_clearance"
+    fused = analyze([disp, vel], bearing=JIS, shaft=shaft, config=cfg)
+    assert fused.faults[0].type.value == "unbalance"
+    assert all(h.type.value != "excessive_clearance" for h in fused.faults)

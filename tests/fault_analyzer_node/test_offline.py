@@ -83,3 +83,19 @@ def test_baseline_option_of_analyze(capsys):
     assert "is not healthy (unbalance" in capsys.readouterr().err
     assert main(["analyze", wavy, "--baseline", str(bags / "no_such_bag")]) == 1
     assert "baseline bag not found" in capsys.readouterr().err
+
+
+def test_analyze_fuses_every_quantity_of_the_bag(capsys):
+    """bags/outer_spall holds displacement, velocity and acceleration: analysed together the
+    envelope's impulsive outer-race defect comes first (the impact comb's waviness lines
+    yield to it), and the evidence is the acceleration envelope."""
+    from rotorcm.paths import repo_root
+
+    bag = str(repo_root() / "bags" / "outer_spall")
+    assert main(["analyze", bag, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["faults"][0]["type"] == "outer_race_defect"
+    assert "squared envelope spectrum" in out["faults"][0]["evidence"]
+    assert main(["analyze", bag, "--topic", "/vibration/displacement", "--json"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert all(f["type"] != "outer_race_defect" for f in alone["faults"])

@@ -55,3 +55,35 @@ def test_simulate_cli_errors(tmp_path, capsys, argv, msg):
     rc = main(["simulate", *argv, "--duration", "0.1", "--out", str(tmp_path / "x")])
     err = capsys.readouterr().err
     assert rc == 1 and err.startswith("ERROR:") and msg in err and "Traceback" not in err
+
+
+def test_simulate_cli_sensor_set_writes_acceleration_with_its_noise(tmp_path, capsys):
+    """--sensors adds /vibration/acceleration (the model's RHS at the samples, equal to the
+    batch model's) with the seeded noise_acceleration_m_per_s2; velocity can be left out."""
+    out = tmp_path / "acc"
+    args = ["simulate", "--set", "noise_acceleration_m_per_s2=0.5", "--set", "noise_seed=4",
+            "--duration", "0.5", "--discard", "0.1", "--sample-rate", "4000",
+            "--chunk-samples", "400", "--start-ns", "0", "--sensors",
+            "acceleration,displacement"]
+    assert main([*args, "--out", str(out)]) == 0
+    assert "5 chunks x 3 topics" in capsys.readouterr().out
+    with BagReader(out) as r:
+        assert set(r.topics) == {"/vibration/displacement", "/vibration/acceleration",
+                                 "/shaft/reference"}
+        acc = [decode_block(m.raw) for m in r.messages(["/vibration/acceleration"])]
+    assert acc[0].quantity.name == "ACCELERATION" and acc[0].unit == "m/s^2"
+    a = np.concatenate([b.samples for b in acc], axis=1)
+    clean = BallBearingRotor(SimParams.from_preset("jis6306"), sample_rate_hz=4000.0,
+                             with_acceleration=True)
+    clean.advance(400)
+    ref = np.concatenate([clean.advance(400).acceleration for _ in range(5)], axis=1)
+    noise = a - ref
+    assert np.std(noise) == pytest.approx(0.5, rel=0.05)  # the sensor noise, seeded
+    out2 = tmp_path / "acc2"
+    assert main([*args, "--out", str(out2)]) == 0
+    with BagReader(out2) as r:
+        again = [decode_block(m.raw) for m in r.messages(["/vibration/acceleration"])]
+    np.testing.assert_array_equal(np.concatenate([b.samples for b in again], axis=1), a)
+    assert main(["simulate", "--duration", "0.1", "--sensors", "strain",
+                 "--out", str(tmp_path / "bad")]) == 1
+    assert "--sensors" in capsys.readouterr().err

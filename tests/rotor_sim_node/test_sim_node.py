@@ -135,3 +135,23 @@ def test_gas_journal_model_selectable(ros_graph):
     assert b.sample_rate_hz == pytest.approx(200 * 1500.0 / (2 * 3.141592653589793))
     res = sim.set_parameters([Parameter("half_rotor_mass_kg", value=-1.0)])[0]
     assert not res.successful and "half_rotor_mass_kg" in res.reason
+
+
+def test_sensors_parameter_publishes_acceleration(ros_graph):
+    """sensors:=displacement,acceleration publishes vibration/acceleration (m/s^2) beside the
+    displacement, and no velocity."""
+    _sim(ros_graph, [Parameter("sensors", value="displacement,acceleration")])
+    node = ros_graph.node("acc_collector")
+    acc, vel, lock = [], [], threading.Lock()
+
+    def add(where, raw):
+        with lock:
+            where.append(decode_block(raw))
+    node.create_subscription(VibrationChunk, "vibration/acceleration",
+                             lambda r: add(acc, r), SENSOR_QOS, raw=True)
+    node.create_subscription(VibrationChunk, "vibration/velocity",
+                             lambda r: add(vel, r), SENSOR_QOS, raw=True)
+    assert wait_for(lambda: len(acc) >= 3, 60.0)
+    with lock:
+        assert acc[0].unit == "m/s^2" and acc[0].quantity.name == "ACCELERATION"
+        assert not vel
