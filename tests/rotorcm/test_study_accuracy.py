@@ -1,0 +1,98 @@
+"""rotorcm.study.accuracy: the randomized benchmark's draws, scoring and identifiability."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from rotorcm.study.accuracy import (
+    GEOMETRIES,
+    Outcome,
+    draw_scenarios,
+    location,
+    run_scenario,
+    score,
+    summarize,
+)
+
+
+def test_draws_are_reproducible_and_cover_the_envelope():
+    a, b = draw_scenarios(11, 400), draw_scenarios(11, 400)
+    assert a == b and draw_scenarios(12, 400) != a
+    speeds = np.array([s.speed_hz for s in a]) * 60
+    gaps = np.array([s.gap_m for s in a])
+    assert speeds.min() >= 600 and speeds.max() <= 6000
+    assert speeds.min() < 800 and speeds.max() > 5000  # log-uniform fills both ends
+    assert gaps.min() >= 5e-6 and gaps.max() <= 25e-6
+    assert {s.geometry for s in a} == set(GEOMETRIES)
+    assert {s.sensors for s in a} == {"d", "dv", "dva"}
+    labels = {s.label for s in a}
+    assert "healthy" in labels and any("+" in lab for lab in labels)
+    for s in a:
+        assert 0.0 <= s.size_u <= 1.0 and 0.0 <= s.noise_frac <= 0.05
+        assert 0.0 <= s.residual_m <= 10e-6
+        if "eccentricity_m" in s.overrides:
+            assert 10e-6 <= s.overrides["eccentricity_m"] <= 200e-6
+        if s.primary == "excessive_clearance":
+            assert 1.5 <= s.overrides["radial_gap_m"] / s.gap_m <= 4.0
+        for k, v in s.overrides.items():
+            if k.endswith("pmax_m"):
+                assert 0.2e-6 <= v <= 5e-6
+            if k.endswith("depth_m"):
+                assert 2e-6 <= v <= 30e-6
+            if k == "ball_waviness_order":
+                assert 2 <= v <= 10
+            elif k.endswith("waviness_order"):
+                assert 2 <= v <= 40
+
+
+def test_scoring_rules():
+    sc = draw_scenarios(3, 1)[0]
+    one = dataclasses.replace(sc, faults=("inner_race_defect",))
+    assert score(one, [("inner_race_defect", 0.8), ("unbalance", 0.4)], "") == (True, True)
+    assert score(one, [("inner_race_waviness", 0.8)], "") == (False, True)
+    assert score(one, [], "") == (False, False)
+    two = dataclasses.replace(sc, faults=("unbalance", "ball_waviness"))
+    assert score(two, [("ball_waviness", 0.9), ("unbalance", 0.3)], "") == (True, True)
+    assert score(two, [("unbalance", 0.9)], "") == (False, False)
+    healthy = dataclasses.replace(sc, faults=())
+    assert score(healthy, [], "") == (True, True)
+    assert score(healthy, [("unbalance", 0.25)], "") == (False, False)
+    assert score(one, [], "no effect") == (True, True)
+    assert [location(t) for t in ("outer_race_waviness", "ball_defect", "unbalance",
+                                  "excessive_clearance", "healthy")] == [
+        "outer", "ball", "rotor", "clearance", "none"]
+
+
+def test_summary_figures_and_last_line_inputs():
+    sc = draw_scenarios(5, 1)[0]
+    h = dataclasses.replace(sc, faults=(), size_u=1.0)
+    f = dataclasses.replace(sc, faults=("unbalance",), size_u=0.9)
+    outs = [Outcome(h, calls=[("unbalance", 0.95)]),  # false alarm, confidently wrong
+            Outcome(f, calls=[("unbalance", 0.9)], type_right=True, location_right=True)]
+    outs[0].type_right = outs[0].location_right = False
+    lines, fig = summarize(outs)
+    assert fig["false_alarm"] == 1.0 and fig["confidently_wrong"] == 0.5
+    assert fig["type_accuracy"] == 0.5
+    # reliability: two calls at ~0.9, one right: |0.5 - 0.925| = 0.425
+    assert fig["ece"] == pytest.approx(0.425)
+    assert any("confusion" in ln for ln in lines)
+
+
+def test_odd_ball_waviness_has_no_effect_and_is_declinable():
+    """Two-point contact: an odd ball-waviness order cancels exactly (docs/classification.md,
+    line sets), so the faulty run equals its healthy twin and declining is right."""
+    base = draw_scenarios(8, 1)[0]
+    sc = dataclasses.replace(base, geometry="jis6306", speed_hz=80.0, gap_m=20e-6,
+                             residual_m=2e-6, faults=("ball_waviness",), sensors="d",
+                             overrides={"ball_waviness_pmax_m": 3e-6, "ball_waviness_order": 5},
+                             baseline=False, journal=False, noise_frac=0.01)
+    out = run_scenario(sc, sample_rate_hz=8000.0)
+    assert not out.error, out.error
+    assert out.declinable.startswith("no effect")
+    even = dataclasses.replace(sc, overrides={"ball_waviness_pmax_m": 3e-6,
+                                              "ball_waviness_order": 4})
+    out_even = run_scenario(even, sample_rate_hz=8000.0)
+    assert not out_even.error and out_even.declinable == ""
