@@ -613,9 +613,11 @@ def classify_distributed(
     irregular = motion == "chaotic" or (motion.startswith("period-") and motion != "period-1")
     dominant = ratio_db is not None and ratio_db > 20 * math.log10(th.dominant_ratio)
     c_extra = 10 * math.log10(1 + 10 * frac_sub) + (3.0 if irregular else 0.0)
-    # spectral clearance signature: the dominant line moves from VC to 1X [SPEC §4.3, §4.4]
-    conf_spectral = (confidence(x1, ratio_db + c_extra, th)
-                     if dominant and ratio_db is not None else 0.0)
+    # spectral clearance signature: the dominant line moves from VC to 1X [SPEC §4.3, §4.4].
+    # 1X over VC is necessary but grows with unbalance × ω² just as well, so it gives no
+    # contrast between the two; only the nonlinear signs of a loose bearing (subharmonics,
+    # irregular motion; SPEC §4.3) do
+    conf_spectral = confidence(x1, c_extra, th) if dominant else 0.0
     conf_loose = 0.0
     if loose:  # the journal moves further than γ0 + Hertz deflection allows; the spectral
         # signature, now attributable to the clearance, counts as a second view
@@ -638,12 +640,12 @@ def classify_distributed(
             conf *= 1.0 - 0.5 * conf_loose
         elif geometric:
             text += f"; {gap_text}: nominal gap, the 1X level is unbalance response"
-        elif dominant and ratio_db is not None:  # 1X above VC: the excess is attributed to
-            conf *= 10 ** (-ratio_db / 10)          # clearance (SPEC §4.3)
+        elif dominant:  # a loose bearing's signs rank it before the unbalance it amplifies
+            conf *= 1.0 - 0.5 * conf_spectral
         out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc), text))
 
         # excessive clearance without a geometric measurement: the spectral signature alone
-        if dominant and ratio_db is not None and not geometric:
+        if dominant and ratio_db is not None and conf_spectral > 0 and not geometric:
             out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_spectral,
                                   min(1.0, ratio_db / 20.0 + frac_sub),
                                   f"{dominance}; motion {motion}; subharmonics: "
