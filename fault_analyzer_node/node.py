@@ -28,9 +28,10 @@ from rotorcm_msgs.srv import IdentifyBearing
 
 from fault_analyzer_node._input import channel_list
 from fault_analyzer_node.analysis import AnalyzerConfig
+from fault_analyzer_node.baseline_loader import BaselineLoader, resolve_baseline_path
 from fault_analyzer_node.excitation_buffer import ExcitationBuffer
 from fault_analyzer_node.live import LiveAnalyzer, WindowResult
-from fault_analyzer_node.node_params import SPECS
+from fault_analyzer_node.node_params import SPECS, baseline_key, check_analyzer_params
 from fault_analyzer_node.offline import baseline_from_bag
 from fault_analyzer_node.outputs import window_messages
 from rotorcm.bearings import BearingGeometry, load_preset
@@ -39,7 +40,7 @@ from rotorcm.health import HealthPolicy
 from rotorcm.messages import decode_block, decode_shaft
 from rotorcm.ros.diagnostics import to_array
 from rotorcm.ros.main import run_node
-from rotorcm.ros.params import declare_all
+from rotorcm.ros.params import RuntimeParams, declare_all
 from rotorcm.ros.qos import DIAGNOSTICS_QOS, RESULT_QOS, SENSOR_QOS
 from rotorcm.signals import Quantity
 from rotorcm.window_buffer import Event
@@ -51,8 +52,15 @@ class FaultAnalyzerNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("fault_analyzer_node", **kwargs)
         self._p = declare_all(self, SPECS)
+        self._params = RuntimeParams(self, SPECS,
+                                     allow_protected=self._p["allow_runtime_reconfigure"])
         self._baseline_cache: tuple[tuple, object] | None = None
+        self._baseline_lock = threading.Lock()
+        self._startup_baseline = self._p["baseline_bag"]
+        self._loader: BaselineLoader | None = None  # start-up: the baseline loads in place
         self._live = self._build(self._p)
+        self._loader = BaselineLoader(on_loaded=self._baseline_loaded,
+                                      on_failed=self._baseline_failed)
         self.add_on_set_parameters_callback(self._on_set)
         qos = RESULT_QOS
         self._pubs = {"spectrum": self.create_publisher(Spectrum, "analysis/spectrum", qos),
@@ -88,6 +96,7 @@ class FaultAnalyzerNode(Node):
         return f"{self.get_name()}: bearing {self._p['bearing_id'] or self._p['bearing']}"
 
     def _build(self, p: dict) -> LiveAnalyzer:
+        check_analyzer_params(p)
         if p["n_balls"]:
             bearing = BearingGeometry.from_ball_and_pitch(
                 n_balls=p["n_balls"], ball_diameter_m=p["ball_diameter_m"],
@@ -99,20 +108,39 @@ class FaultAnalyzerNode(Node):
                                 fluid_film=p["fluid_film"],
                                 journal_channels=channel_list(p["journal_channels"]))
         return LiveAnalyzer(
-            bearing=bearing, window_s=p["window_s"], hop_s=min(p["hop_s"], p["window_s"]),
+            bearing=bearing, window_s=p["window_s"], hop_s=p["hop_s"],
             config=config, shaft_speed_hz=p["shaft_speed_rpm"] / 60.0, channel=p["channel"],
             policy=HealthPolicy(p["warn_confidence"], p["confirm_confidence"]),
             stale_timeout_s=p["stale_timeout_s"], baseline=self._baseline(p, bearing, config))
 
     def _baseline(self, p: dict, bearing: BearingGeometry, config: AnalyzerConfig):
-        """VC baseline from ``baseline_bag`` (None when empty); reused while unchanged."""
+        """VC baseline from ``baseline_bag`` (None when empty); reused while unchanged.
+
+        At start-up it loads in place (an unusable bag ends the start-up with the reason).
+        At run time the path must lie under ``baseline_dir`` (the start-up value excepted)
+        and the bag loads in the background (:class:`BaselineLoader`): the analysis runs
+        without a baseline until it is swapped in (:meth:`_baseline_loaded`)."""
         path = p["baseline_bag"]
         if not path:
             return None
-        key = (path, bearing, config, p["vibration_topic"], p["channel"], p["shaft_speed_rpm"])
-        cached = self._baseline_cache
-        if cached is not None and cached[0] == key:
-            return cached[1]
+        key = baseline_key(p)
+        with self._baseline_lock:
+            cached = self._baseline_cache
+            if cached is not None and cached[0] == key:
+                return cached[1]
+        if p["baseline_dir"] or path != self._startup_baseline:
+            path = str(resolve_baseline_path(path, p["baseline_dir"]))
+        if self._loader is None:
+            base = self._load_baseline(path, p, bearing, config)
+            self._baseline_cache = (key, base)
+            return base
+        self._loader.submit(key, lambda: self._load_baseline(path, p, bearing, config))
+        self.get_logger().info(f"loading the VC baseline {p['baseline_bag']!r} in the "
+                               "background; analysing without one until it is loaded")
+        return None
+
+    def _load_baseline(self, path: str, p: dict, bearing: BearingGeometry,
+                       config: AnalyzerConfig):
         topic = p["vibration_topic"]
         try:
             base, d = baseline_from_bag(path, bearing=bearing, config=config,
@@ -120,26 +148,47 @@ class FaultAnalyzerNode(Node):
                                         channel=p["channel"] or None,
                                         shaft_hz=p["shaft_speed_rpm"] / 60.0 or None)
         except RotorcmError as exc:
-            raise ParameterError("baseline_bag", path, f"a readable bag of a healthy run with "
-                                 f"the VC line on {topic} ({exc})") from exc
+            raise ParameterError("baseline_bag", p["baseline_bag"], f"a readable bag of a "
+                                 f"healthy run with the VC line on {topic} ({exc})") from exc
         if not d.healthy:
             self.get_logger().warning(f"baseline {path} is not healthy ({d.faults[0].type.value} "
                                       f"{d.faults[0].confidence:.2f}); used all the same")
         self.get_logger().info(f"VC baseline from {path}: {60 * base.shaft_hz:.0f} rpm, "
                                f"{sum(map(len, base.levels.values()))} lines on "
                                f"{len(base.levels)} channels")
-        self._baseline_cache = (key, base)
         return base
+
+    def _baseline_loaded(self, key: tuple, base) -> None:
+        """Loader callback: cache the baseline; swap it in if the parameters still ask for it."""
+        with self._baseline_lock:
+            self._baseline_cache = (key, base)
+            if baseline_key(self._p) == key:
+                self._live.baseline = base
+                self.get_logger().info("VC baseline swapped in")
+
+    def _baseline_failed(self, key: tuple, exc: Exception) -> None:
+        self.get_logger().error(f"VC baseline not loaded: {exc}; analysing without a baseline")
+
+    def _swap(self, p: dict, live: LiveAnalyzer) -> None:
+        """Install an accepted parameter set, with the baseline if it is already loaded."""
+        with self._baseline_lock:
+            cached = self._baseline_cache
+            if p["baseline_bag"] and live.baseline is None and cached is not None \
+                    and cached[0] == baseline_key(p):
+                live.baseline = cached[1]
+            self._p, self._live = p, live
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
 
-        new = dict(self._p, **{q.name: q.value for q in params})
         try:
+            changes = self._params.check(params)
+            new = dict(self._p, **changes)
             live = self._build(new)
         except RotorcmError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        self._p, self._live = new, live
+        self._params.log_accepted(self._p, changes)
+        self._swap(new, live)
         return SetParametersResult(successful=True)
 
     def _on_shaft(self, raw: bytes) -> None:
@@ -226,6 +275,7 @@ class FaultAnalyzerNode(Node):
     def destroy_node(self) -> None:
         """Stop the diagnostics thread, then destroy the node."""
         self._stop.set()
+        self._loader.close()
         self._status_thread.join(timeout=5.0)
         self._worker.join(timeout=30.0)
         super().destroy_node()

@@ -1,13 +1,20 @@
 """Parameters of ``fault_analyzer_node`` (name, default, description with unit, range).
 
 Kept apart from the node so the CLI and docs can list them without importing rclpy.
+Topics and the identification buffer are wired at start-up, so they are read-only; the
+alarm thresholds, the stale timeout and the baseline are ``protected``: changeable at run
+time only when the node is started with ``allow_runtime_reconfigure:=true``
+(``docs/security.md``). :func:`check_analyzer_params` holds the cross-parameter rules.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
+from rotorcm.errors import ParameterError
 from rotorcm.paramspec import ParamSpec
 
-__all__ = ["SPECS"]
+__all__ = ["BASELINE_INPUTS", "PROTECTED", "SPECS", "baseline_key", "check_analyzer_params"]
 
 SPECS = [
     ParamSpec("machine_id", "machine", "machine id (hardware_id in /diagnostics)"),
@@ -19,8 +26,9 @@ SPECS = [
     ParamSpec("ball_diameter_m", 0.0, "custom geometry: ball diameter (0 = preset)", "m", 0.0, 1.0),
     ParamSpec("pitch_diameter_m", 0.0, "custom geometry: pitch diameter", "m", 0.0, 10.0),
     ParamSpec("contact_angle_rad", 0.0, "custom geometry: contact angle", "rad", 0.0, 1.5),
-    ParamSpec("vibration_topic", "vibration/displacement", "vibration input (any quantity)"),
-    ParamSpec("shaft_topic", "shaft/reference", "shaft reference input"),
+    ParamSpec("vibration_topic", "vibration/displacement", "vibration input (any quantity)",
+              read_only=True),
+    ParamSpec("shaft_topic", "shaft/reference", "shaft reference input", read_only=True),
     ParamSpec("shaft_speed_rpm", 0.0, "fixed shaft speed when there is no reference (0 = use "
               "the reference)", "rpm", 0.0, 600000.0),
     ParamSpec("window_s", 4.0, "analysed window length", "s", 0.05, 600.0),
@@ -33,16 +41,53 @@ SPECS = [
               "excursion vs the nominal gap (empty = not measured)"),
     ParamSpec("baseline_bag", "", "bag of this machine when healthy at the running speed "
               "(within 1 %): VC harmonics are compared with it for outer-race waviness "
-              "(empty = none)"),
-    ParamSpec("stale_timeout_s", 5.0, "STALE after this long without input", "s", 0.1, 3600.0),
+              "(empty = none); at run time only a bag under baseline_dir", protected=True),
+    ParamSpec("baseline_dir", "", "directory run-time baselines are loaded from (empty = "
+              "run-time baseline changes disabled; a start-up baseline_bag must lie under it "
+              "when set)", read_only=True),
+    ParamSpec("allow_runtime_reconfigure", False, "allow run-time changes of the alarm "
+              "thresholds, stale timeout and baseline (docs/security.md)", read_only=True),
+    ParamSpec("stale_timeout_s", 5.0, "STALE after this long without input", "s", 0.1, 3600.0,
+              protected=True),
     ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics", "s", 0.05, 60.0),
     ParamSpec("warn_confidence", 0.3, "report hypotheses from this confidence (WARN)", "",
-              0.0, 1.0),
-    ParamSpec("confirm_confidence", 0.6, "ERROR (confirmed) from this confidence", "", 0.0, 1.0),
+              0.0, 1.0, protected=True),
+    ParamSpec("confirm_confidence", 0.6, "ERROR (confirmed) from this confidence", "", 0.0, 1.0,
+              protected=True),
     ParamSpec("identification_mass_kg", 4.0, "mass of the excited body for ~/identify_bearing",
               "kg", 0.0, 1e6),
     ParamSpec("identification_channels", "journal_l_x,journal_l_y", "response channels x,y "
-              "of the excited mass"),
+              "of the excited mass", read_only=True),
     ParamSpec("identification_buffer_s", 30.0, "force/response kept for identification", "s",
-              0.1, 3600.0),
+              0.1, 3600.0, read_only=True),
 ]
+
+#: names of the parameters that change at run time only with allow_runtime_reconfigure
+PROTECTED = frozenset(s.name for s in SPECS if s.protected)
+
+
+def check_analyzer_params(p: dict[str, Any]) -> None:
+    """Cross-parameter rules of the analyzer's parameter set ``p`` (name -> value).
+
+    Raises
+    ------
+    ParameterError
+        ``hop_s`` > ``window_s`` (an analysis per hop must fit in the window; the hop is
+        never clamped silently).
+    """
+    if p["hop_s"] > p["window_s"]:
+        raise ParameterError("hop_s", p["hop_s"], f"<= window_s = {p['window_s']:g} s (one "
+                             "analysis per hop within the analysed window)")
+
+
+
+#: parameters a VC baseline depends on (bag, bearing, analysis settings, topic, channel, speed)
+BASELINE_INPUTS = ("baseline_bag", "bearing", "n_balls", "ball_diameter_m", "pitch_diameter_m",
+                   "contact_angle_rad", "bearing_id", "fluid_film", "journal_channels",
+                   "window_s", "spectrum_segment_s", "vibration_topic", "channel",
+                   "shaft_speed_rpm")
+
+
+def baseline_key(p: dict[str, Any]) -> tuple:
+    """The values of :data:`BASELINE_INPUTS` in ``p``: a baseline is reused while it is equal."""
+    return tuple(p[k] for k in BASELINE_INPUTS)

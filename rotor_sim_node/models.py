@@ -14,7 +14,7 @@ import enum
 from typing import Any
 
 from rotor_sim_node.ball_rotor import BallBearingRotor, SimChunk, chunk_to_records
-from rotor_sim_node.params import SimParams, describe_params
+from rotor_sim_node.params import SimParams, bearing_specs
 from rotorcm.errors import ParameterError
 from rotorcm.paramspec import ParamSpec, specs_from_dataclass
 from rotorcm.signals import ShaftReference, VibrationBlock
@@ -55,10 +55,7 @@ def model_param_specs(kind: str | ModelKind = ModelKind.BALL_BEARING,
         group = getattr(params, f.name)
         if dataclasses.is_dataclass(group) and f.name != "bearing":
             specs.extend(specs_from_dataclass(type(group), group))
-    for info in describe_params(params.bearing):
-        if info.group == "bearing":
-            specs.append(ParamSpec(name=info.key, default=info.default, description=info.doc,
-                                   unit=info.unit))
+    specs.extend(bearing_specs(params.bearing))
     return specs
 
 

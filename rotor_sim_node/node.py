@@ -22,13 +22,14 @@ from rosgraph_msgs.msg import Clock
 from rotorcm_msgs.msg import ShaftReference, VibrationChunk
 from std_srvs.srv import Trigger
 
+from rotor_sim_node.excitation import ExcitationTarget
 from rotor_sim_node.models import model_param_specs
-from rotor_sim_node.stream import ExcitationSetting, SimStream
-from rotorcm.errors import RotorcmError
+from rotor_sim_node.stream import ExcitationSetting, SimStream, check_excitation
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.messages import encode_block, encode_shaft
-from rotorcm.paramspec import ParamSpec
+from rotorcm.paramspec import ParamSpec, renamed
 from rotorcm.ros.main import run_node
-from rotorcm.ros.params import declare_all
+from rotorcm.ros.params import RuntimeParams, declare_all
 from rotorcm.ros.qos import CLOCK_QOS, SENSOR_QOS
 
 NODE_SPECS = [
@@ -49,9 +50,12 @@ NODE_SPECS = [
     ParamSpec("excitation_frequency_hz", 50.0, "excitation frequency", "Hz", 0.01, 1e5),
     ParamSpec("excitation_direction", "x", "excitation direction", choices=("x", "y")),
     ParamSpec("excitation_target", "journals", "excited mass (journals, journal_left, "
-              "journal_right, disc; gas model: sleeve, rotor)"),
+              "journal_right, disc; gas model: sleeve, rotor)",
+              choices=tuple(t.value for t in ExcitationTarget)),
 ]
 _EXC = {f"excitation_{f.name}": f.name for f in dataclasses.fields(ExcitationSetting)}
+#: core (HarmonicForce / ExcitationSetting) field name -> ROS parameter name
+_EXC_ROS_NAMES = {field: key for key, field in _EXC.items()}
 _NODE_KEYS = {s.name for s in NODE_SPECS}
 
 
@@ -64,6 +68,7 @@ class RotorSimNode(Node):
         specs = model_param_specs(cfg["model"], cfg["preset"])
         model_values = declare_all(self, specs)
         self._defaults = {s.name: s.default for s in specs}
+        self._params = RuntimeParams(self, [*NODE_SPECS, *specs])
         self._cfg = cfg
         self._lock = threading.Lock()
         self._stream = SimStream(model=cfg["model"], preset=cfg["preset"],
@@ -98,22 +103,34 @@ class RotorSimNode(Node):
         return ExcitationSetting(**{field: values[key] for key, field in _EXC.items()})
 
     def _on_set(self, params) -> SetParametersResult:
-        flat = {p.name: p.value for p in params if p.name not in _NODE_KEYS}
-        exc = {p.name: p.value for p in params if p.name in _EXC}
+        """Validate every parameter of the set (ROS names in the reason), then apply it.
+
+        The excitation is checked against the model before anything changes, so a
+        rejected set leaves the stream as it was."""
         try:
+            changes = self._params.check(params)
+            old = {k: self.get_parameter(k).value for k in changes}
+            flat = {k: v for k, v in changes.items() if k not in _NODE_KEYS}
+            exc = {k: v for k, v in changes.items() if k in _EXC}
             with self._lock:
-                if exc:
-                    self._stream.set_excitation(self._excitation({**self._cfg, **exc}))
-                    self._cfg.update(exc)
+                setting = self._excitation({**self._cfg, **exc}) if exc else None
+                if setting is not None:
+                    check_excitation(setting, self._stream.model)
                 if flat:
                     self._stream.update(**flat)
-        except RotorcmError as exc_err:
-            return SetParametersResult(successful=False, reason=str(exc_err))
-        for p in params:
-            if p.name == "real_time_factor":
-                self._repace(p.value)
-            elif p.name == "publish_clock":
-                self._cfg["publish_clock"] = p.value
+                if setting is not None:
+                    self._stream.set_excitation(setting)
+                    self._cfg.update(exc)
+        except ParameterError as err:
+            return SetParametersResult(successful=False,
+                                       reason=str(renamed(err, _EXC_ROS_NAMES)))
+        except RotorcmError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        if "real_time_factor" in changes:
+            self._repace(changes["real_time_factor"])
+        if "publish_clock" in changes:
+            self._cfg["publish_clock"] = changes["publish_clock"]
+        self._params.log_accepted(old, changes)
         return SetParametersResult(successful=True)
 
     def _repace(self, rtf: float) -> None:

@@ -28,8 +28,9 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any, NamedTuple
 
-from rotorcm.bearings import BearingGeometry, load_preset_table
+from rotorcm.bearings import GEOMETRY_RANGES, BearingGeometry, load_preset_table
 from rotorcm.errors import ParameterError, PresetError
+from rotorcm.paramspec import ParamSpec
 from rotorcm.validation import check_int, check_range
 
 __all__ = [
@@ -44,6 +45,7 @@ __all__ = [
     "SimParams",
     "SpeedParams",
     "UnbalanceParams",
+    "bearing_specs",
     "describe_params",
     "param_keys",
 ]
@@ -246,15 +248,22 @@ class IntegratorParams(_Validated):
     max_step_s: float = _p(0.0, "s", "step limit; 0 = min(T_s/128, T_vc/40) (SPEC §5)", 0.0, 1.0)
 
 
-#: keys of BearingGeometry settable through the flat path (unit, allowed) — mirrors its checks
-_BEARING_KEYS: dict[str, tuple[str, str, str]] = {
-    "n_balls": ("-", "integer in [3, 100]", "number of balls Nb"),
-    "inner_race_contact_diameter_m": ("m", "(0, 10]", "inner race contact diameter r"),
-    "outer_race_contact_diameter_m": ("m", "(inner, 10]", "outer race contact diameter R"),
-    "contact_angle_rad": ("rad", "[0, 1.5708)", "contact angle α"),
-    "hertz_constant_n_per_m1_5": ("N/m^1.5", "(0, 1e14]", "Hertz constant Kb of one ball"),
-    "radial_gap_m": ("m", "[0, 0.001]", "radial gap γ0 per ball (catalogue Cr = 2 γ0) [A]"),
+#: keys of BearingGeometry settable through the flat path (unit, description); the ranges are
+#: BearingGeometry's own (:data:`rotorcm.bearings.GEOMETRY_RANGES`)
+_BEARING_KEYS: dict[str, tuple[str, str]] = {
+    "n_balls": ("-", "number of balls Nb"),
+    "inner_race_contact_diameter_m": ("m", "inner race contact diameter r"),
+    "outer_race_contact_diameter_m": ("m", "outer race contact diameter R (> r)"),
+    "contact_angle_rad": ("rad", "contact angle α"),
+    "hertz_constant_n_per_m1_5": ("N/m^1.5", "Hertz constant Kb of one ball"),
+    "radial_gap_m": ("m", "radial gap γ0 per ball (catalogue Cr = 2 γ0) [A]"),
 }
+
+
+def _bearing_allowed(key: str) -> str:
+    text = GEOMETRY_RANGES[key].text
+    return text.replace("(0,", "(inner,") if key == "outer_race_contact_diameter_m" else text
+
 
 _GROUPS: dict[str, type] = {
     "rotor": RotorParams,
@@ -306,9 +315,18 @@ def describe_params(bearing: BearingGeometry | None = None) -> list[ParamInfo]:
             default = f.default.value if isinstance(f.default, enum.Enum) else f.default
             out.append(ParamInfo(f.name, group, f.metadata["unit"], _allowed_text(f), default,
                                  f.metadata["doc"]))
-    for key, (unit, allowed, doc) in _BEARING_KEYS.items():
-        out.append(ParamInfo(key, "bearing", unit, allowed, getattr(bearing, key), doc))
+    for key, (unit, doc) in _BEARING_KEYS.items():
+        out.append(ParamInfo(key, "bearing", unit, _bearing_allowed(key), getattr(bearing, key),
+                             doc))
     return out
+
+
+def bearing_specs(bearing: BearingGeometry | None = None) -> list[ParamSpec]:
+    """Parameter specs of the flat bearing keys, defaults from ``bearing`` (default the
+    jis6306 preset), ranges from :data:`rotorcm.bearings.GEOMETRY_RANGES`."""
+    bearing = bearing or _default_bearing()
+    return [ParamSpec.ranged(key, getattr(bearing, key), doc, unit, GEOMETRY_RANGES[key])
+            for key, (unit, doc) in _BEARING_KEYS.items()]
 
 
 def _default_bearing() -> BearingGeometry:

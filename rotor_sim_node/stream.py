@@ -17,7 +17,7 @@ from rotor_sim_node.excitation import EXCITATION_CHANNEL_NAMES, HarmonicForce, c
 from rotor_sim_node.models import create_model, to_records
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 
-__all__ = ["ExcitationSetting", "SimStream", "StreamChunk"]
+__all__ = ["ExcitationSetting", "SimStream", "StreamChunk", "check_excitation"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +41,15 @@ class ExcitationSetting:
     frequency_hz: float = 50.0
     direction: str = "x"
     target: str = "journals"
+
+
+def check_excitation(setting: ExcitationSetting, model: object) -> None:
+    """Raise :class:`~rotorcm.errors.ParameterError` if ``setting`` cannot be applied to
+    ``model`` (what :meth:`SimStream.set_excitation` would refuse), changing nothing."""
+    if setting.amplitude_n > 0:
+        force = HarmonicForce(setting.amplitude_n, setting.frequency_hz, setting.direction,
+                              setting.target)
+        check_target(model, force.target)
 
 
 @dataclass(frozen=True, slots=True)

@@ -22,9 +22,11 @@ from dataclasses import asdict, dataclass
 from importlib import resources
 
 from rotorcm.errors import PresetError
-from rotorcm.validation import check_int, check_range
+from rotorcm.paramspec import Range
+from rotorcm.validation import check_range
 
 __all__ = [
+    "GEOMETRY_RANGES",
     "BearingGeometry",
     "DefectFrequencies",
     "available_presets",
@@ -61,6 +63,18 @@ class DefectFrequencies:
         }
 
 
+#: ranges of the numeric geometry fields (checked in ``BearingGeometry.__post_init__``, exposed
+#: as parameter descriptor ranges); the outer race diameter must also exceed the inner one
+GEOMETRY_RANGES: dict[str, Range] = {
+    "n_balls": Range(3, 100, integer=True),
+    "inner_race_contact_diameter_m": Range(0.0, 10.0, lo_open=True),
+    "outer_race_contact_diameter_m": Range(0.0, 10.0, lo_open=True),
+    "contact_angle_rad": Range(0.0, math.pi / 2, hi_open=True),
+    "hertz_constant_n_per_m1_5": Range(0.0, 1e14, lo_open=True),
+    "radial_gap_m": Range(0.0, 1e-3),
+}
+
+
 @dataclass(frozen=True, slots=True)
 class BearingGeometry:
     """Geometry of a radial ball bearing (SI units).
@@ -95,15 +109,11 @@ class BearingGeometry:
     description: str = ""
 
     def __post_init__(self) -> None:
-        check_int("n_balls", self.n_balls, 3, 100)
-        r = check_range("inner_race_contact_diameter_m", self.inner_race_contact_diameter_m,
-                        0.0, 10.0, lo_open=True)
+        for key, rng in GEOMETRY_RANGES.items():
+            rng.check(key, getattr(self, key))
+        r = self.inner_race_contact_diameter_m
         check_range("outer_race_contact_diameter_m", self.outer_race_contact_diameter_m,
                     r, 10.0, lo_open=True)
-        check_range("contact_angle_rad", self.contact_angle_rad, 0.0, math.pi / 2, hi_open=True)
-        check_range("hertz_constant_n_per_m1_5", self.hertz_constant_n_per_m1_5, 0.0, 1e14,
-                    lo_open=True)
-        check_range("radial_gap_m", self.radial_gap_m, 0.0, 1e-3)
 
     @classmethod
     def from_ball_and_pitch(

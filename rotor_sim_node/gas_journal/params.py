@@ -28,10 +28,11 @@ from dataclasses import dataclass, fields, replace
 from enum import Enum
 
 from rotorcm.errors import ParameterError
-from rotorcm.paramspec import ParamSpec
-from rotorcm.validation import check_choice, check_int, check_range
+from rotorcm.paramspec import ParamSpec, Range
+from rotorcm.validation import check_choice, check_range
 
 __all__ = [
+    "RANGES",
     "STANDARD_GRAVITY_M_S2",
     "GasJournalParams",
     "TimeScheme",
@@ -81,6 +82,39 @@ class UnbalanceConvention(Enum):
 
     CO_ROTATING = "co_rotating"
     SEED_LITERAL = "seed_literal"
+
+
+#: ranges of the numeric fields, checked in ``GasJournalParams.__post_init__`` and exposed as
+#: parameter descriptor ranges (one source). The clearance, unbalance and waviness bounds
+#: given here are the outer envelope; ``__post_init__`` narrows them to the other values
+#: (C_r < 0.01 R, e_ub, A < C_r).
+RANGES: dict[str, Range] = {
+    "radius_m": Range(0.0, 1.0, lo_open=True),
+    "clearance_m": Range(0.0, 0.01, lo_open=True, hi_open=True),
+    "length_to_diameter": Range(0.05, 10.0),
+    "viscosity_pa_s": Range(0.0, 1.0, lo_open=True),
+    "ambient_pressure_pa": Range(0.0, 1e8, lo_open=True),
+    "speed_rad_s": Range(0.0, 1e5, lo_open=True),
+    "half_rotor_mass_kg": Range(0.0, 1e4, lo_open=True),
+    "sleeve_mass_kg": Range(0.0, 1e4, lo_open=True),
+    "elastomer_stiffness_n_per_m": Range(0.0, 1e12, lo_open=True),
+    "elastomer_damping_ratio": Range(0.0, 10.0),
+    "damping_exponent": Range(0.1, 3.0),
+    "unbalance_m": Range(0.0, 0.01, hi_open=True),
+    "load_angle_rad": Range(-2 * math.pi, 2 * math.pi),
+    "gravity_m_s2": Range(0.0, 1e3),
+    "circ_wave_number": Range(0, 64, integer=True),
+    "circ_wave_amplitude_m": Range(0.0, 0.01, hi_open=True),
+    "axial_wavelength_m": Range(0.0, 10.0),
+    "axial_wave_amplitude_m": Range(0.0, 0.01, hi_open=True),
+    "n_theta": Range(8, 4096, integer=True),
+    "n_eta": Range(2, 4096, integer=True),
+    "steps_per_revolution": Range(8, 100000, integer=True),
+    "sor_factor": Range(0.0, 2.0, lo_open=True, hi_open=True),
+    "sor_tolerance": Range(0.0, 1e-2, lo_open=True),
+    "max_sweeps": Range(1, 10**7, integer=True),
+    "rub_film_ratio": Range(0.0, 0.5),
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -180,29 +214,18 @@ class GasJournalParams:
     rub_film_ratio: float = 0.01
 
     def __post_init__(self) -> None:
-        cr = check_range("radius_m", self.radius_m, 0.0, 1.0, lo_open=True)
+        for key, rng in RANGES.items():
+            rng.check(key, getattr(self, key))
         # thin-film (Reynolds) assumption: C_r well below R
-        check_range("clearance_m", self.clearance_m, 0.0, 0.01 * cr, lo_open=True, hi_open=True)
-        check_range("length_to_diameter", self.length_to_diameter, 0.05, 10.0)
-        check_range("viscosity_pa_s", self.viscosity_pa_s, 0.0, 1.0, lo_open=True)
-        check_range("ambient_pressure_pa", self.ambient_pressure_pa, 0.0, 1e8, lo_open=True)
-        check_range("speed_rad_s", self.speed_rad_s, 0.0, 1e5, lo_open=True)
-        check_range("half_rotor_mass_kg", self.half_rotor_mass_kg, 0.0, 1e4, lo_open=True)
-        check_range("sleeve_mass_kg", self.sleeve_mass_kg, 0.0, 1e4, lo_open=True)
-        check_range("elastomer_stiffness_n_per_m", self.elastomer_stiffness_n_per_m, 0.0, 1e12,
-                    lo_open=True)
-        check_range("elastomer_damping_ratio", self.elastomer_damping_ratio, 0.0, 10.0)
-        check_range("damping_exponent", self.damping_exponent, 0.1, 3.0)
+        check_range("clearance_m", self.clearance_m, 0.0, 0.01 * self.radius_m, lo_open=True,
+                    hi_open=True)
         check_range("unbalance_m", self.unbalance_m, 0.0, self.clearance_m, hi_open=True)
         check_choice("unbalance_convention", self.unbalance_convention, list(UnbalanceConvention))
-        check_range("load_angle_rad", self.load_angle_rad, -2 * math.pi, 2 * math.pi)
-        check_range("gravity_m_s2", self.gravity_m_s2, 0.0, 1e3)
         if not isinstance(self.sleeve_gravity, bool):
             raise ParameterError("sleeve_gravity", self.sleeve_gravity, "True or False")
-        nw = check_int("circ_wave_number", self.circ_wave_number, 0, 64)
+        nw = self.circ_wave_number
         check_range("circ_wave_amplitude_m", self.circ_wave_amplitude_m, 0.0, self.clearance_m,
                     hi_open=True)
-        check_range("axial_wavelength_m", self.axial_wavelength_m, 0.0, 10.0)
         check_range("axial_wave_amplitude_m", self.axial_wave_amplitude_m, 0.0, self.clearance_m,
                     hi_open=True)
         total = self.circ_wave_amplitude_m + self.axial_wave_amplitude_m
@@ -210,17 +233,10 @@ class GasJournalParams:
             raise ParameterError(
                 "circ_wave_amplitude_m + axial_wave_amplitude_m", total,
                 f"< 0.9·clearance_m = {0.9 * self.clearance_m:g} (SPEC §6.2: H_min > 0)")
-        nt = check_int("n_theta", self.n_theta, 8, 4096)
-        if nw > 0 and nt < 8 * nw:
+        if nw > 0 and self.n_theta < 8 * nw:
             raise ParameterError("n_theta", self.n_theta,
                                  f">= 8 points per wave = {8 * nw} for circ_wave_number={nw}")
-        check_int("n_eta", self.n_eta, 2, 4096)
-        check_int("steps_per_revolution", self.steps_per_revolution, 8, 100000)
-        check_range("sor_factor", self.sor_factor, 0.0, 2.0, lo_open=True, hi_open=True)
-        check_range("sor_tolerance", self.sor_tolerance, 0.0, 1e-2, lo_open=True)
-        check_int("max_sweeps", self.max_sweeps, 1, 10**7)
         check_choice("scheme", self.scheme, list(TimeScheme))
-        check_range("rub_film_ratio", self.rub_film_ratio, 0.0, 0.5)
 
     # ----------------------------------------------------------------- derived values
     def with_updates(self, **updates: object) -> GasJournalParams:
@@ -392,9 +408,12 @@ _UNITS = {
 
 
 def param_specs(params: GasJournalParams | None = None) -> list[ParamSpec]:
-    """Flat parameters (name, default, unit, description) for node declarations and CLI help.
+    """Flat parameters (name, default, unit, description, range) for node declarations and
+    CLI help.
 
-    Ranges are enforced by :class:`GasJournalParams` itself (several are cross-parameter).
+    The ranges are :data:`RANGES`, the ones :class:`GasJournalParams` checks; the
+    cross-parameter limits (e.g. ``clearance_m`` < 0.01 ``radius_m``) are checked by it on
+    every set.
     """
     params = GasJournalParams() if params is None else params
     doc = GasJournalParams.__doc__ or ""
@@ -407,6 +426,9 @@ def param_specs(params: GasJournalParams | None = None) -> list[ParamSpec]:
             value = value.value
         head = doc.split(f"    {f.name} :", 1)
         text = head[1].split("\n", 2)[1].strip() if len(head) == 2 else f.name
+        rng = RANGES.get(f.name)
+        bounds = ({"lo": rng.lo, "hi": rng.hi, "lo_open": rng.lo_open, "hi_open": rng.hi_open}
+                  if rng else {})
         specs.append(ParamSpec(name=f.name, default=value, description=text,
-                               unit=_UNITS.get(f.name, ""), choices=choices))
+                               unit=_UNITS.get(f.name, ""), choices=choices, **bounds))
     return specs
