@@ -22,14 +22,17 @@ from rotorcm.errors import ParameterError, RotorcmError
 
 __all__ = ["BaselineLoader", "LoaderState", "resolve_baseline_path"]
 
-_OUTSIDE = "a bag directory or .mcap file under baseline_dir"
+_ALLOWED = "a bag directory or .mcap file under baseline_dir"
 
 
 def resolve_baseline_path(value: str, baseline_dir: str) -> Path:
     """The real path of a run-time ``baseline_bag`` value, confined to ``baseline_dir``.
 
     A relative ``value`` is taken relative to ``baseline_dir``. The path is resolved
-    (symlinks, ``..``) before the containment check; only then is its existence looked at.
+    (symlinks, ``..``) before the containment check; only a path inside is looked at, and
+    it must look like a bag (a directory with ``metadata.yaml`` or ``.mcap`` files, or a
+    ``.mcap`` file). Every refusal has the same text, so the reply tells nothing about
+    what exists anywhere.
 
     Parameters
     ----------
@@ -46,8 +49,7 @@ def resolve_baseline_path(value: str, baseline_dir: str) -> Path:
     Raises
     ------
     ParameterError
-        Run-time baselines disabled, the path resolves outside ``baseline_dir`` (the same
-        text whether it exists or not), or nothing exists at it inside the directory.
+        Run-time baselines disabled, or the path is not a bag inside ``baseline_dir``.
     """
     if not baseline_dir:
         raise ParameterError("baseline_bag", value, "nothing at run time: baseline_dir is "
@@ -55,11 +57,15 @@ def resolve_baseline_path(value: str, baseline_dir: str) -> Path:
     root = Path(os.path.realpath(baseline_dir))
     raw = Path(value)
     real = Path(os.path.realpath(raw if raw.is_absolute() else root / raw))
-    if real != root and root not in real.parents:
-        raise ParameterError("baseline_bag", value, _OUTSIDE)
-    if not real.exists():
-        raise ParameterError("baseline_bag", value, "an existing bag under baseline_dir")
+    if root not in real.parents or not _looks_like_bag(real):
+        raise ParameterError("baseline_bag", value, _ALLOWED)
     return real
+
+
+def _looks_like_bag(path: Path) -> bool:
+    if path.is_dir():
+        return (path / "metadata.yaml").is_file() or any(path.glob("*.mcap"))
+    return path.is_file() and path.suffix == ".mcap"
 
 
 @dataclass(frozen=True, slots=True)

@@ -127,8 +127,8 @@ def allowed_text(spec: ParamSpec) -> str:
     hi = math.inf if spec.hi is None else spec.hi
     if kind is int:
         return f"integer in [{lo:g}, {hi:g}]"
-    left = "(" if spec.lo_open else "["
-    right = ")" if spec.hi_open else "]"
+    left = "(" if spec.lo_open or lo == -math.inf else "["
+    right = ")" if spec.hi_open or hi == math.inf else "]"
     return f"{left}{lo:g}, {hi:g}{right}"
 
 

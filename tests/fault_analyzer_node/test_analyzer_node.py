@@ -7,6 +7,7 @@ waits on wall-clock deadlines for the analyzer's fault report and ``/diagnostics
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from fault_analyzer_node.node import FaultAnalyzerNode
 from rotor_sim_node.node import RotorSimNode
 from rotorcm.health import Level
 from rotorcm.messages import encode_block
+from rotorcm.paths import repo_root
 from rotorcm.ros.diagnostics import level_of
 from rotorcm.ros.qos import SENSOR_QOS
 from rotorcm.ros.testing import wait_for
@@ -171,3 +173,109 @@ def test_bad_input_is_skipped_and_node_keeps_running(ros_graph):
     assert ana.context.ok()
     with w.lock:
         assert w.reports[-1].shaft_hz == pytest.approx(20.0)
+
+
+# --- parameters and who may change them (issue 17) ------------------------------------------
+
+def _analyzer(graph, **overrides):
+    """An analyzer node that is not spun: parameter sets run in place."""
+    node = FaultAnalyzerNode(context=graph.context, parameter_overrides=[
+        Parameter(k, value=v) for k, v in overrides.items()])
+    graph.nodes.append(node)
+    return node
+
+
+def test_hop_longer_than_window_rejected_not_clamped(ros_graph):
+    """hop_s > window_s is refused with the reason; a consistent pair is taken."""
+    ana = _analyzer(ros_graph)
+    res = ana.set_parameters([Parameter("hop_s", value=5.0)])[0]
+    assert not res.successful and "hop_s=5.0" in res.reason and "window_s = 4" in res.reason
+    assert ana.get_parameter("hop_s").value == 1.0
+    ok = ana.set_parameters_atomically([Parameter("window_s", value=8.0),
+                                        Parameter("hop_s", value=5.0)])
+    assert ok.successful, ok.reason
+
+
+@pytest.mark.parametrize(("name", "value"), [
+    ("warn_confidence", 1.0), ("confirm_confidence", 1.0), ("stale_timeout_s", 3600.0),
+    ("baseline_bag", "/etc/shadow")])
+def test_alarm_thresholds_and_baseline_read_only_at_run_time(ros_graph, name, value):
+    """Without allow_runtime_reconfigure:=true the set is refused and the reason says how."""
+    ana = _analyzer(ros_graph)
+    before = ana.get_parameter(name).value
+    res = ana.set_parameters([Parameter(name, value=value)])[0]
+    assert not res.successful and "allow_runtime_reconfigure:=true" in res.reason, res.reason
+    assert "MCAP" not in res.reason
+    assert ana.get_parameter(name).value == before
+    assert ana.set_parameters([Parameter("allow_runtime_reconfigure", value=True)])[0] \
+        .successful is False
+
+
+def test_thresholds_settable_when_allowed_and_change_logged(ros_graph, capfd):
+    ana = _analyzer(ros_graph, allow_runtime_reconfigure=True)
+    res = ana.set_parameters([Parameter("warn_confidence", value=0.5)])[0]
+    assert res.successful, res.reason
+    assert ana._live.policy.warn_confidence == 0.5
+    assert "parameter warn_confidence: 0.3 -> 0.5" in capfd.readouterr().err
+
+
+def test_baseline_outside_baseline_dir_is_no_oracle(ros_graph, tmp_path):
+    """Existing and missing files outside baseline_dir get the same reply, naming no path."""
+    base = tmp_path / "baselines"
+    base.mkdir()
+    (base / "escape").symlink_to("/etc")
+    ana = _analyzer(ros_graph, allow_runtime_reconfigure=True, baseline_dir=str(base))
+    reasons = set()
+    for value in ("/etc/shadow", "/etc/passwd", "/etc/no_such_file_42", "../", "escape/passwd",
+                  str(tmp_path)):
+        res = ana.set_parameters([Parameter("baseline_bag", value=value)])[0]
+        assert not res.successful
+        reasons.add(res.reason.replace(repr(value), "<value>"))
+    assert len(reasons) == 1, reasons
+    (reason,) = reasons
+    assert "/etc" not in reason and str(tmp_path) not in reason and "MCAP file" not in reason
+    assert ana.get_parameter("baseline_bag").value == ""
+
+
+def test_runtime_baselines_disabled_without_baseline_dir(ros_graph):
+    ana = _analyzer(ros_graph, allow_runtime_reconfigure=True)
+    res = ana.set_parameters([Parameter("baseline_bag", value="healthy")])[0]
+    assert not res.successful and "baseline_dir is empty" in res.reason
+
+
+def test_baseline_loads_off_the_parameter_callback(ros_graph, monkeypatch):
+    """The set returns while the bag is still loading; the baseline is swapped in after."""
+    import fault_analyzer_node.node as node_mod
+
+    gate = threading.Event()
+    real = node_mod.baseline_from_bag
+
+    def slow(*args, **kwargs):
+        gate.wait(10.0)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(node_mod, "baseline_from_bag", slow)
+    ana = _analyzer(ros_graph, allow_runtime_reconfigure=True,
+                    baseline_dir=str(repo_root() / "bags"))
+    t0 = time.monotonic()
+    res = ana.set_parameters([Parameter("baseline_bag", value="healthy")])[0]
+    took = time.monotonic() - t0
+    assert res.successful, res.reason
+    assert took < 5.0 and ana._live.baseline is None  # the callback did not wait for the bag
+    gate.set()
+    assert wait_for(lambda: ana._live.baseline is not None, 60.0)
+    assert ana._live.baseline.shaft_hz == pytest.approx(25.0)
+
+
+def test_baseline_load_failure_logged_node_keeps_running(ros_graph, tmp_path, capfd):
+    """A bag that looks right but cannot be read: accepted, then the failure is logged and
+    reported by the loader; the analysis goes on without a baseline."""
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "metadata.yaml").write_text("not: [a bag")
+    ana = _analyzer(ros_graph, allow_runtime_reconfigure=True, baseline_dir=str(tmp_path))
+    assert ana.set_parameters([Parameter("baseline_bag", value="broken")])[0].successful
+    assert ana._loader.wait_idle(30.0)
+    assert ana._loader.state.state == "failed" and "broken" in ana._loader.state.message
+    assert "VC baseline not loaded" in capfd.readouterr().err
+    assert ana._live.baseline is None and ana.context.ok()

@@ -69,13 +69,17 @@ def test_replayed_bag_gives_offline_diagnosis(ros_graph, example):
 
 def test_bad_baseline_bag_is_rejected_and_node_keeps_running(ros_graph, tmp_path):
     """A missing or unusable baseline bag is refused naming the parameter; a good one is
-    taken at run time."""
-    ana = ros_graph.add(FaultAnalyzerNode(context=ros_graph.context))
-    for bad in (str(tmp_path / "no_such_bag"), str(BAGS / "healthy" / "metadata.yaml")):
+    taken at run time (allowed, from under baseline_dir, loaded in the background)."""
+    ana = ros_graph.add(FaultAnalyzerNode(context=ros_graph.context, parameter_overrides=[
+        Parameter("allow_runtime_reconfigure", value=True),
+        Parameter("baseline_dir", value=str(BAGS))]))
+    for bad in (str(tmp_path / "no_such_bag"), str(BAGS / "healthy" / "metadata.yaml"),
+                "no_such_bag"):
         res = ana.set_parameters([Parameter("baseline_bag", value=bad)])[0]
         assert not res.successful and "baseline_bag" in res.reason, res.reason
     assert ana.get_parameter("baseline_bag").value == ""
     ok = ana.set_parameters([Parameter("baseline_bag", value=str(BAGS / "healthy"))])[0]
     assert ok.successful, ok.reason
-    assert ana._live.baseline is not None and ana._live.baseline.shaft_hz == pytest.approx(25.0)
+    assert wait_for(lambda: ana._live.baseline is not None, 60.0)
+    assert ana._live.baseline.shaft_hz == pytest.approx(25.0)
     assert ana.context.ok()
