@@ -6,7 +6,7 @@ File format::
       - executable: rotor_sim_node          # console script (or "python -m module")
         name: sim                            # optional node name remap (__node)
         namespace: /machine1                 # optional namespace (__ns)
-        parameters: {speed_rpm: 1500.0, machine_id: m1}
+        parameters: {shaft_speed_hz: 25.0, machine_id: m1}
         remappings: {vibration/displacement: vib}   # optional topic remaps
       - executable: fault_analyzer_node
         namespace: /machine1

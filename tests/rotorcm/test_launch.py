@@ -69,3 +69,23 @@ def test_launch_starts_and_stops_children(tmp_path, capsys):
     assert "[a] child up" in out and "[b] child up" in out
     assert out.count("child got SIGINT") == 2
     assert "stopped 2 node(s), exit codes [0, 0]" in out
+
+
+def test_help_example_names_only_declared_parameters():
+    """The example in ``rotorcm launch --help`` uses parameters the nodes declare (it named
+    speed_rpm, which rotor_sim_node silently ignored)."""
+    import yaml
+
+    import rotorcm.launch
+    from fault_analyzer_node.node_params import SPECS
+    from rotor_sim_node.models import model_param_specs
+    from rotor_sim_node.node import NODE_SPECS
+
+    doc = rotorcm.launch.__doc__
+    block = doc.split("File format::", 1)[1].split("\n\n")[1]
+    declared = {"rotor_sim_node": {s.name for s in [*NODE_SPECS, *model_param_specs()]},
+                "fault_analyzer_node": {s.name for s in SPECS}}
+    specs = parse_launch(yaml.safe_load(textwrap.dedent(block)))
+    assert [s.executable for s in specs] == ["rotor_sim_node", "fault_analyzer_node"]
+    for spec in specs:
+        assert set(spec.parameters) <= declared[spec.executable], spec.parameters
