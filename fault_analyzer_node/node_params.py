@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from rotorcm.bearings import available_presets
 from rotorcm.errors import ParameterError
 from rotorcm.paramspec import ParamSpec
 
@@ -18,7 +19,8 @@ __all__ = ["BASELINE_INPUTS", "PROTECTED", "SPECS", "baseline_key", "check_analy
 
 SPECS = [
     ParamSpec("machine_id", "machine", "machine id (hardware_id in /diagnostics)"),
-    ParamSpec("bearing", "jis6306", "bearing preset (rotorcm/presets)"),
+    ParamSpec("bearing", "jis6306", "bearing preset (rotorcm/presets)",
+              choices=tuple(available_presets())),
     ParamSpec("fluid_film", False, "journal (gas/oil film) bearing: no rolling-element lines, "
               "whirl rule (docs/classification.md)"),
     ParamSpec("bearing_id", "", "bearing id in the status name (default: the preset name)"),

@@ -25,6 +25,7 @@ from std_srvs.srv import Trigger
 from rotor_sim_node.excitation import ExcitationTarget
 from rotor_sim_node.models import model_param_specs
 from rotor_sim_node.stream import ExcitationSetting, SimStream, check_excitation
+from rotorcm.bearings import available_presets
 from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.messages import encode_block, encode_shaft
 from rotorcm.paramspec import ParamSpec, renamed
@@ -35,7 +36,8 @@ from rotorcm.ros.qos import CLOCK_QOS, SENSOR_QOS
 NODE_SPECS = [
     ParamSpec("model", "ball_bearing", "simulator model", read_only=True,
               choices=("ball_bearing", "gas_journal")),
-    ParamSpec("preset", "jis6306", "bearing/rotor preset (rotorcm/presets)", read_only=True),
+    ParamSpec("preset", "jis6306", "bearing/rotor preset (rotorcm/presets)", read_only=True,
+              choices=tuple(available_presets())),
     ParamSpec("sample_rate_hz", 20000.0, "sensor sample rate (0 = the model's native rate; "
               "gas_journal: its step rate or an integer divisor)", "Hz", 0.0, 1e6, read_only=True),
     ParamSpec("chunk_samples", 1000, "samples per published chunk", "", 10, 1_000_000,

@@ -279,3 +279,23 @@ def test_baseline_load_failure_logged_node_keeps_running(ros_graph, tmp_path, ca
     assert ana._loader.state.state == "failed" and "broken" in ana._loader.state.message
     assert "VC baseline not loaded" in capfd.readouterr().err
     assert ana._live.baseline is None and ana.context.ok()
+
+
+@pytest.mark.parametrize(("name", "value"), [("bearing", "nope"), ("journal_channels", "a"),
+                                             ("window_s", 0.05 * 0.5)])
+def test_invalid_set_names_the_ros_parameter(ros_graph, name, value):
+    ana = _analyzer(ros_graph)
+    res = ana.set_parameters([Parameter(name, value=value)])[0]
+    assert not res.successful and name in res.reason, res.reason
+
+
+def test_every_numeric_analyzer_parameter_has_a_range(ros_graph):
+    from fault_analyzer_node.node_params import SPECS
+
+    ana = _analyzer(ros_graph)
+    for spec in SPECS:
+        if isinstance(spec.default, bool | str):
+            continue
+        d = ana.describe_parameter(spec.name)
+        (r,) = d.integer_range if isinstance(spec.default, int) else d.floating_point_range
+        assert (r.from_value, r.to_value) == (spec.lo, spec.hi), spec.name
