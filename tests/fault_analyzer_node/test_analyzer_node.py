@@ -299,3 +299,14 @@ def test_every_numeric_analyzer_parameter_has_a_range(ros_graph):
         d = ana.describe_parameter(spec.name)
         (r,) = d.integer_range if isinstance(spec.default, int) else d.floating_point_range
         assert (r.from_value, r.to_value) == (spec.lo, spec.hi), spec.name
+
+
+def test_startup_baseline_must_lie_under_baseline_dir(ros_graph, tmp_path):
+    """With baseline_dir set, a start-up baseline_bag outside it ends the start-up
+    (run_node prints the ERROR line) with the same path-free reason."""
+    from rotorcm.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="under baseline_dir") as info:
+        _analyzer(ros_graph, baseline_dir=str(tmp_path),
+                  baseline_bag=str(repo_root() / "bags" / "healthy"))
+    assert str(tmp_path) not in str(info.value)
