@@ -31,13 +31,16 @@ from enum import Enum, IntEnum
 import numpy as np
 
 from rotorcm.errors import ParameterError
+from rotorcm.paramspec import Range
 from rotorcm.validation import check_range
 
 __all__ = [
+    "AMPLITUDE_RANGE",
     "DISPLACEMENT_TOPIC",
     "EXCITATION_CHANNEL_NAMES",
     "EXCITATION_KEY",
     "FORCE_TOPIC",
+    "FREQUENCY_RANGE",
     "IDENTIFICATION_KEY",
     "N_KERNEL_PARAMS",
     "SIM_PARAMS_KEY",
@@ -53,6 +56,11 @@ __all__ = [
     "run_stepped_sine",
     "write_stepped_sine_bag",
 ]
+
+#: allowed amplitude (N) and frequency (Hz) of a :class:`HarmonicForce` (also the ranges of
+#: the simulator node's ``excitation_amplitude_n`` / ``excitation_frequency_hz``)
+AMPLITUDE_RANGE = Range(0.0, 1e6)
+FREQUENCY_RANGE = Range(0.0, 1e5, lo_open=True)
 
 #: channel names of the force on ``excitation/force`` (x horizontal, y vertical up)
 EXCITATION_CHANNEL_NAMES: tuple[str, str] = ("force_x", "force_y")
@@ -142,10 +150,10 @@ class HarmonicForce:
     end_s: float = math.inf
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "amplitude_n", check_range("amplitude_n", self.amplitude_n,
-                                                            0.0, 1e6))
-        object.__setattr__(self, "frequency_hz", check_range("frequency_hz", self.frequency_hz,
-                                                             0.0, 1e5, lo_open=True))
+        object.__setattr__(self, "amplitude_n", AMPLITUDE_RANGE.check("amplitude_n",
+                                                                      self.amplitude_n))
+        object.__setattr__(self, "frequency_hz", FREQUENCY_RANGE.check("frequency_hz",
+                                                                       self.frequency_hz))
         object.__setattr__(self, "direction", _direction(self.direction))
         object.__setattr__(self, "target", _target(self.target))
         object.__setattr__(self, "phase_rad", check_range("phase_rad", self.phase_rad))

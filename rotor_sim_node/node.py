@@ -22,7 +22,7 @@ from rosgraph_msgs.msg import Clock
 from rotorcm_msgs.msg import ShaftReference, VibrationChunk
 from std_srvs.srv import Trigger
 
-from rotor_sim_node.excitation import ExcitationTarget
+from rotor_sim_node.excitation import AMPLITUDE_RANGE, FREQUENCY_RANGE, ExcitationTarget
 from rotor_sim_node.models import model_param_specs
 from rotor_sim_node.stream import ExcitationSetting, SimStream, check_excitation
 from rotorcm.bearings import available_presets
@@ -47,9 +47,10 @@ NODE_SPECS = [
     ParamSpec("publish_clock", False, "publish /clock with the simulated time"),
     ParamSpec("machine_id", "machine", "machine id (frame and diagnostics hardware id)",
               read_only=True),
-    ParamSpec("excitation_amplitude_n", 0.0, "harmonic excitation force amplitude (0 = off), "
-              "published on excitation/force", "N", 0.0, 1e6),
-    ParamSpec("excitation_frequency_hz", 50.0, "excitation frequency", "Hz", 0.01, 1e5),
+    ParamSpec.ranged("excitation_amplitude_n", 0.0, "harmonic excitation force amplitude "
+                     "(0 = off), published on excitation/force", "N", AMPLITUDE_RANGE),
+    ParamSpec.ranged("excitation_frequency_hz", 50.0, "excitation frequency", "Hz",
+                     FREQUENCY_RANGE),
     ParamSpec("excitation_direction", "x", "excitation direction", choices=("x", "y")),
     ParamSpec("excitation_target", "journals", "excited mass (journals, journal_left, "
               "journal_right, disc; gas model: sleeve, rotor)",
