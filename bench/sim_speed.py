@@ -2,7 +2,7 @@
 
 Case: JIS 6306 preset with unbalance (e = 50 μm) and outer-race waviness (Pmax = 1 μm, N = 7)
 at 1000 rpm, 2 s simulated with 20 kHz output, both started from the same static equilibrium
-with the same tolerances (SPEC §5: rtol 1e-8, atol 1e-12 m / 1e-9 m/s, max_step
+with the same tolerances (docs/model.md §5: rtol 1e-8, atol 1e-12 m / 1e-9 m/s, max_step
 min(T_s/128, T_vc/40)):
 
 (a) ``BallBearingRotor.advance`` — numba Dormand–Prince 5(4) with dense output;

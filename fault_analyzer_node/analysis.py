@@ -70,7 +70,7 @@ class AnalyzerConfig:
     ----------
     window_s : float
         Welch segment length of the amplitude spectra (s); resolution 1/window_s. Use
-        ≥ 100 shaft turns to separate VC from 3X (SPEC §8 check 20).
+        ≥ 100 shaft turns to separate VC from 3X (docs/model.md §8 check 20).
     overlap : float
         Welch overlap fraction in [0, 0.95].
     window : Window
@@ -298,7 +298,7 @@ def analyze(
     baseline : VcBaseline, optional
         VC-harmonic levels of the same machine when healthy, at the same speed
         (``VcBaseline.from_diagnosis`` of a healthy run): enables outer-race waviness,
-        which adds no new line (SPEC §4.2).
+        which adds no new line (docs/model.md §4.2).
 
     Returns
     -------
@@ -349,7 +349,8 @@ def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
     """Fraction of the power of spectrum row ``row`` within ±2 bins of the given lines (–).
 
     Near 1 for periodic and quasi-periodic motion (all power in discrete lines), lower for
-    a broadband (chaotic or noisy) response (SPEC §5). With ``harmonics_of_hz`` (the section
+    a broadband (chaotic or noisy) response (docs/model.md §5). With ``harmonics_of_hz`` (the
+    section
     frequency, e.g. the shaft speed for a once-per-turn section) the bins within 2 bins of
     its harmonics are left out of both sums: they are constant at the section, and a strong
     1X line would otherwise hide a broadband rest; 1 when nothing else is left.
@@ -434,7 +435,7 @@ def analyze_samples(
          "spectrum": "amplitude", "channel": ch} for p in lpeaks]
 
     # 3. Poincaré section and motion type: once per turn, or once per VC period when the
-    #    response has no 1X line but a VC line (balanced rotor, SPEC §5)
+    #    response has no 1X line but a VC line (balanced rotor, docs/model.md §5)
     strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
     has_1x = any(p.label == "1X" for p in strong)
     vc_line = [p for p in strong if p.label == "VC"]

@@ -13,8 +13,9 @@ Two kinds of evidence are scored (rules and their reasons in ``docs/classificati
    pre-whitened, kurtogram band — the three methods of the benchmark of Smith &
    Randall [2]_) is scored; a family's confidence is the mean of its per-view confidences,
    so agreement between the views is required for a confident call.
-2. **Distributed faults** (displacement/velocity/acceleration amplitude spectra; SPEC
-   §4.2/§4.4): labelled peaks are grouped into families — unbalance (1X and ``qVC ± mX``),
+2. **Distributed faults** (displacement/velocity/acceleration amplitude spectra;
+   docs/model.md §4.2/§4.4): labelled peaks are grouped into families — unbalance (1X and
+   ``qVC ± mX``),
    excessive clearance (subharmonics, 1X dominant over VC, irregular motion), inner-race
    waviness of order N (``|q f_vc − n N f_s|``, n ≠ 0, not explained otherwise), ball
    waviness (``N·BSF ± FTF``, even N), fluid-film whirl (0.35–0.5X dominant). Outer-race
@@ -143,7 +144,7 @@ class ClassifierThresholds:
     clearance_ratio : float
         Journal excursion from the housing centre over the nominal radial gap γ0 from which
         the clearance has grown (excessive clearance): a nominal bearing lets the journal
-        reach γ0 plus the Hertz deflection of the loaded balls (SPEC §1.3: 4–6 µm at the
+        reach γ0 plus the Hertz deflection of the loaded balls (docs/model.md §1.3: 4–6 µm at the
         static load, ≈ 1.3 γ0 for the 6306), so 2 (the gap doubled) (–).
     """
 
@@ -399,7 +400,7 @@ def journal_excursion_m(samples: np.ndarray, channel_names: Sequence[str],
     measurement). Per pair the ``quantile`` of ``sqrt(x² + y²)`` over the record (robust
     to single noisy samples); the largest over the pairs is returned. A journal in a
     bearing with radial gap γ0 reaches at most γ0 plus the Hertz deflection of the loaded
-    balls (SPEC §1.3), so this measures the clearance directly.
+    balls (docs/model.md §1.3), so this measures the clearance directly.
 
     Raises
     ------
@@ -452,7 +453,7 @@ def _combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int) 
 
 
 def _is_unbalance_label(label: str) -> bool:
-    """``1X`` or a ``qVC ± mX`` combination line (SPEC §4.2 unbalance family)."""
+    """``1X`` or a ``qVC ± mX`` combination line (docs/model.md §4.2 unbalance family)."""
     if label == "1X":
         return True
     for sep in ("+", "-"):
@@ -578,7 +579,7 @@ def classify_distributed(
     out: list[Hypothesis] = []
     ratio_db = 20 * math.log10(a1 / avc) if a1 > 0 and avc > 0 else (40.0 if a1 > 0 else 0.0)
 
-    # clearance measured geometrically: journal excursion over the nominal gap [SPEC §1.3]
+    # clearance measured geometrically: journal excursion over the nominal gap [docs/model.md §1.3]
     geometric = journal_excursion_m is not None and bearing.radial_gap_m > 0
     gap_ratio = journal_excursion_m / bearing.radial_gap_m if geometric else 0.0
     loose = geometric and gap_ratio >= th.clearance_ratio
@@ -593,7 +594,7 @@ def classify_distributed(
     x1 = 0.0
     if a1 > 0:
         x1 = 20 * math.log10(max(p.snr for p in strong if p.label == "1X") / th.min_peak_snr)
-    # spectral clearance signature: the dominant line moves from VC to 1X [SPEC §4.3, §4.4]
+    # spectral clearance signature: the dominant line moves from VC to 1X [docs/model.md §4.3, §4.4]
     conf_spectral = confidence(x1, ratio_db + c_extra, th) if dominant else 0.0
     conf_loose = 0.0
     if loose:  # the journal moves further than γ0 + Hertz deflection allows; the spectral
@@ -606,7 +607,7 @@ def classify_distributed(
                               f"{gap_text}; 1X {ratio_db:+.1f} dB re VC; motion {motion}; "
                               f"subharmonics: {_fmt(sub) or 'none'}"))
 
-    # unbalance: 1X with qVC ± mX combination lines [SPEC §4.2]
+    # unbalance: 1X with qVC ± mX combination lines [docs/model.md §4.2]
     unb = [p for p in strong if _is_unbalance_label(p.label)]
     if a1 > 0:
         frac = _sum2(unb) / total
@@ -617,7 +618,7 @@ def classify_distributed(
             conf *= 1.0 - 0.5 * conf_loose
         elif geometric:
             text += f"; {gap_text}: nominal gap, the 1X level is unbalance response"
-        elif dominant:  # 1X above VC: the excess is attributed to clearance (SPEC §4.3)
+        elif dominant:  # 1X above VC: the excess is attributed to clearance (docs/model.md §4.3)
             conf *= 10 ** (-ratio_db / 10)
         out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc), text))
 
@@ -633,7 +634,7 @@ def classify_distributed(
     nw_orders = np.arange(2, 21, 2)
     ks = np.arange(-4, 5)
     explained = [p for p in strong if _is_shaft_label(p.label) or p in vc]
-    if a1 > 0:  # with unbalance, |q f_vc ± m f_s| (m ≤ 3) are unbalance lines [SPEC §4.2]
+    if a1 > 0:  # with unbalance, |q f_vc ± m f_s| (m ≤ 3) are unbalance lines [docs/model.md §4.2]
         qq, mm = np.meshgrid(np.arange(0, 5), np.arange(-3, 4))
         f_unb = np.abs(qq * f_vc + mm * shaft_hz).ravel()
         explained += [p for p in strong if _is_unbalance_label(p.label)
@@ -645,7 +646,7 @@ def classify_distributed(
         t = tol + slip_tol * nw * f_b
         hit = [p for p in _hits(strong, f[f > 0], t) if p not in explained]
         ball_any += hit
-        # cage modulation must show: the Yhland pair N·BSF ± FTF (SPEC §4.1), or three
+        # cage modulation must show: the Yhland pair N·BSF ± FTF (docs/model.md §4.1), or three
         # comb members at consecutive k (spacing exactly f_c; VC, shaft and inner-race
         # combinations are spaced by f_vc = Nb·f_c, f_s or N·f_s and cannot form one)
         k_hit = _comb_members(hit, nw * f_b, f_c, ks, t)
@@ -723,7 +724,7 @@ def classify_fluid_film(peaks: Sequence[LabelledPeak], *, shaft_hz: float,
     """Hypotheses for a rotor in a fluid-film (gas/oil journal) bearing.
 
     No rolling elements, so no VC or defect families: the 1X line is unbalance; a line at
-    0.35–0.55 X (the film's half-frequency whirl, SPEC §6.8) standing more than
+    0.35–0.55 X (the film's half-frequency whirl, docs/model.md §6.8) standing more than
     ``whirl_alarm_db`` above the 1X level is ``fluid_film_whirl`` and ranks first (the
     unbalance confidence is scaled by ``1 − conf_whirl/2``: an unstable film is the
     finding). Below the stability threshold the whirl of the start transient decays, above

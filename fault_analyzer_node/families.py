@@ -1,13 +1,13 @@
 """Kinematic line families of a rotor on rolling bearings, and peak labelling.
 
-Families (SPEC §1.2, §4.1–4.4; Harris, *Rolling Bearing Analysis*; Randall & Antoni [1]_):
+Families (docs/model.md §1.2, §4.1–4.4; Harris, *Rolling Bearing Analysis*; Randall & Antoni [1]_):
 
 - shaft harmonics ``nX`` (``n f_s``) and subharmonics ``X/2``, ``3X/2`` …;
 - varying compliance ``qVC`` (``q f_vc``, ``f_vc = Nb f_cage`` = BPFO for a fixed outer
-  ring), ``VC/2``, and unbalance/VC combinations ``qVC ± mX`` [SPEC §4.2];
+  ring), ``VC/2``, and unbalance/VC combinations ``qVC ± mX`` [docs/model.md §4.2];
 - localized-defect families: ``FTF``, ``hBPFO``, ``hBPFI`` with ``±1X`` sidebands,
   ``hBSF``/``h2BSF`` (ball strikes both races) with ``±FTF`` sidebands;
-- inner-race waviness of order N: ``|q f_vc − n N f_s|`` [SPEC §4.2], labels like
+- inner-race waviness of order N: ``|q f_vc − n N f_s|`` [docs/model.md §4.2], labels like
   ``9X-VC`` or ``2VC-9X``.
 
 Tolerance of a line: ``tol_bins × resolution + slip × (defect part of the line)``; shaft
@@ -167,7 +167,8 @@ def waviness_lines(
     max_n: int = 2,
     vc_label: str = "VC",
 ) -> list[Line]:
-    """Inner-race waviness lines ``|q f_vc − n N f_s|`` (n ≠ 0) of wave order N [SPEC §4.2].
+    """Inner-race waviness lines ``|q f_vc − n N f_s|`` (n ≠ 0) of wave order N [docs/model.md
+    §4.2].
 
     Parameters
     ----------

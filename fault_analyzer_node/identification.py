@@ -1,6 +1,6 @@
 """Identification of 2×2 bearing stiffness K and damping B from harmonic excitation.
 
-Method of seed 001 [1]_ (SPEC §7). A test at excitation frequency Ω gives complex
+Method of seed 001 [1]_ (docs/model.md §7). A test at excitation frequency Ω gives complex
 amplitudes of the force ``f`` and the relative displacement ``q`` (both 2-vectors, from
 :func:`~fault_analyzer_node.identification_harmonic.fit_harmonic`). The model in amplitude
 form is (eq. 13)
@@ -33,7 +33,7 @@ by poorly determined cross terms.
 References
 ----------
 .. [1] L. Kozánek, J. Šimek, P. Steinbauer, A. Bílkovský, "Identification of stiffness and
-   damping coefficients of aerostatic journal bearing" (seed 001); SPEC §7.2–7.4.
+   damping coefficients of aerostatic journal bearing" (seed 001); docs/model.md §7.2–7.4.
 """
 
 from __future__ import annotations
@@ -262,7 +262,7 @@ def harmonic_test_from_record(
     refine: bool = True,
     min_cycles: float = 5.0,
 ) -> tuple[HarmonicTest, HarmonicFit]:
-    """Reduce one excitation record to complex amplitudes (SPEC §7.1).
+    """Reduce one excitation record to complex amplitudes (docs/model.md §7.1).
 
     Force and response are fitted together (one shared, optionally refined, frequency and
     phase reference), so their amplitude ratio is independent of the record start.
@@ -416,7 +416,8 @@ def _group_by_frequency(tests: Sequence[HarmonicTest], rel_tol: float
 
 def identify_coefficients(tests: Sequence[HarmonicTest], config: IdentificationConfig
                           ) -> IdentificationResult:
-    """Solve eq. (14) for all 8 entries of K and B, then the eigen-analysis (SPEC §7.3–7.4).
+    """Solve eq. (14) for all 8 entries of K and B, then the eigen-analysis (docs/model.md
+    §7.3–7.4).
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Harmonic regression of force and response records at one excitation frequency.
 
 Each channel ``y_k(t)`` of a record excited at angular frequency Ω is fitted by least
-squares to (SPEC §7.1, eq. 12, after [1]_)
+squares to (docs/model.md §7.1, eq. 12, after [1]_)
 
     y_k(t) ≈ c0_k + s_k sin(Ωτ) + c_k cos(Ωτ),     τ = t − t_ref,
 
@@ -11,13 +11,13 @@ the linear parameters eliminated (variable projection [2]_): a bounded 1-D Brent
 of the channel-normalised residual over ±½ Fourier bin around the nominal value, then
 Gauss–Newton steps with the Kaufman Jacobian until the step is below 1e-12 Ω.
 
-The complex amplitude follows the convention of seed 001 (SPEC check 29):
+The complex amplitude follows the convention of seed 001 (docs/model.md §8 check 29):
 ``q = c − i s``, so that ``Re(q e^{iΩτ}) = c cos Ωτ + s sin Ωτ``.
 
 References
 ----------
 .. [1] L. Kozánek, J. Šimek, P. Steinbauer, A. Bílkovský, "Identification of stiffness and
-   damping coefficients of aerostatic journal bearing" (seed 001), §3; SPEC §7.1.
+   damping coefficients of aerostatic journal bearing" (seed 001), §3; docs/model.md §7.1.
 .. [2] G. H. Golub, V. Pereyra, "Separable nonlinear least squares: the variable projection
    method and its applications", Inverse Problems 19 (2003) R1–R26; L. Kaufman, "A variable
    projection method for solving separable nonlinear least squares problems", BIT 15
@@ -81,7 +81,7 @@ class HarmonicFit:
 
     @property
     def complex_amplitude(self) -> np.ndarray:
-        """``q = c − i s`` per channel (SPEC §7.1), complex (unit of the channel)."""
+        """``q = c − i s`` per channel (docs/model.md §7.1), complex (unit of the channel)."""
         return self.cos_amplitude - 1j * self.sin_amplitude
 
     @property

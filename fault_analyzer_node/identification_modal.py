@@ -1,6 +1,6 @@
 """Eigenvalues of an identified 2-DOF bearing model ``M q̈ + B q̇ + K q = f``.
 
-The state matrix (SPEC §7.4, after seed 001 [1]_) is
+The state matrix (docs/model.md §7.4, after seed 001 [1]_) is
 
     A = [[0, I], [−M⁻¹K, −M⁻¹B]],     det(s² M + s B + K) = 0,
 
@@ -11,7 +11,7 @@ negative for an unstable mode) and damping ratio ``−Re(s)/|s|`` (1). A real ei
 
 References
 ----------
-.. [1] Kozánek et al. (seed 001), eigenvalue analysis of the identified model; SPEC §7.4.
+.. [1] Kozánek et al. (seed 001), eigenvalue analysis of the identified model; docs/model.md §7.4.
 """
 
 from __future__ import annotations
@@ -124,7 +124,7 @@ def modal_analysis(mass_kg: float, stiffness_n_per_m: object,
 
     Examples
     --------
-    SPEC §8 check 28: eigenvalues/2π = −35.40 ± 145.86i and −30.92 ± 173.18i Hz.
+    docs/model.md §8 check 28: eigenvalues/2π = −35.40 ± 145.86i and −30.92 ± 173.18i Hz.
 
     >>> r = modal_analysis(1.8, [[1.6e6, 2e4], [-3e4, 2.2e6]], [[800, 10], [-5, 700]])
     >>> r.eigenfrequencies_hz.round(2).tolist(), r.eigendampings_hz.round(2).tolist()

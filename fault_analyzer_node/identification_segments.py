@@ -1,6 +1,6 @@
 """Cut a continuous stepped-sine recording into per-step excitation records.
 
-A stepped-sine test (SPEC §7, seed 001) excites one direction at one frequency at a time.
+A stepped-sine test (docs/model.md §7, seed 001) excites one direction at one frequency at a time.
 With the schedule known (the simulator stores it in the bag's ``custom_data`` under
 ``rotorcm.excitation``) each step's record window is taken from it. Without a schedule the
 steps are found from the force itself: the signal is cut into short windows, each window

@@ -1,8 +1,8 @@
 """Synthetic excitation records of a linear 2-DOF bearing model (exact steady state).
 
 For ``M q̈ + B q̇ + K q = f̂ cos(Ωt) e_dir`` the steady-state response is
-``q(t) = Re(q̂ e^{iΩt})`` with ``q̂ = (K + iΩB − Ω²M)⁻¹ f̂`` (SPEC §7.2, eq. 13), sampled
-here on a uniform grid. Used by the tests of the identifier (SPEC §8 check 28) and by the
+``q(t) = Re(q̂ e^{iΩt})`` with ``q̂ = (K + iΩB − Ω²M)⁻¹ f̂`` (docs/model.md §7.2, eq. 13), sampled
+here on a uniform grid. Used by the tests of the identifier (docs/model.md §8 check 28) and by the
 ``rotorcm identify`` self-check; it is the analytic reference the identifier must invert.
 """
 

@@ -58,7 +58,7 @@ class LiveAnalyzer:
     stale_timeout_s : float
         Input age (s) after which the status is STALE.
     baseline : VcBaseline, optional
-        VC levels of the healthy machine (outer-race waviness, SPEC §4.2).
+        VC levels of the healthy machine (outer-race waviness, docs/model.md §4.2).
     """
 
     def __init__(self, *, bearing: BearingGeometry, window_s: float, hop_s: float,

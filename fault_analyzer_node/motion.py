@@ -1,6 +1,6 @@
 """Motion type from Poincaré points: period-k, quasi-periodic, chaotic (or unknown).
 
-Rules (SPEC §5, "Motion-type classification"):
+Rules (docs/model.md §5, "Motion-type classification"):
 
 1. **period-k** (k ≤ ``max_period``): ``q95_n ‖p_{n+k} − p_n‖ < tol · s`` with ``s`` the
    size of the motion (RMS of the signal about its mean if given, else the spread of the
@@ -15,7 +15,7 @@ Rules (SPEC §5, "Motion-type classification"):
    on the section series projected on its first principal axis: K ≈ 0 regular, K ≈ 1
    chaotic or stochastic.
 3. K < ``k_chaos`` → **quasi-periodic** (regular but not period ≤ 16: a closed invariant
-   curve, e.g. two incommensurate bases or the 401/130 VC/shaft ratio of SPEC §4.2, which
+   curve, e.g. two incommensurate bases or the 401/130 VC/shaft ratio of docs/model.md §4.2, which
    repeats only after 130 turns).
 4. K ≥ ``k_chaos``, the section map is deterministic (nearest-neighbour forecast
    error ratio below ``determinism_max``, delay embedding of dimension 3) and, when the
@@ -171,7 +171,7 @@ def classify_motion(
         res = _return_residual(p, k)
         if res < th.period_tol * s:
             # the return must hold over the whole record, not only after k sections: a
-            # quasi-periodic orbit near a resonance p/k (SPEC §4.2: 401/130 ≈ 37/12) comes
+            # quasi-periodic orbit near a resonance p/k (docs/model.md §4.2: 401/130 ≈ 37/12) comes
             # back close after k sections but drifts away over many multiples of k; 8 lags
             # j·k spread up to half the record
             n_mult = max(1, (m // 2) // k)

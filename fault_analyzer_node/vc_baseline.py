@@ -1,7 +1,8 @@
 """VC harmonics of every channel against a healthy baseline (outer-race waviness).
 
 A waviness of the fixed outer race adds no new line: the forcing stays ``T_vc``-periodic and
-only the amplitudes of the ``q·f_vc`` harmonics change (SPEC §4.2, §8 check 15). The change is
+only the amplitudes of the ``q·f_vc`` harmonics change (docs/model.md §4.2, §8 check 15). The
+change is
 looked for on **every** channel, not only on the loudest one. Under a fixed radial load the
 VC response of a perfect bearing is nearly line-polarised (JIS 6306 rotor at 1500 rpm:
 ``|Y|/|X| = 0.03`` at ``f_vc`` on the disc). The waviness force of order ``N = q·Nb ± 1``
@@ -189,7 +190,7 @@ def outer_waviness_hypothesis(
     for r, c, k in rises:
         per_q[k] = max(per_q.get(k, (-math.inf, "")), (r, c))
     # the order: the harmonic given the most added amplitude (a small baseline line can rise
-    # more in dB); N = q·Nb ± 1 raises q·f_vc most (SPEC §4 table, Yhland)
+    # more in dB); N = q·Nb ± 1 raises q·f_vc most (docs/model.md §4 table, Yhland)
     q_add = max(((levels[c][k] - baseline.levels[c][k], k) for _, c, k in rises))[1]
     src = f" ({baseline.source})" if baseline.source else ""
     hyp = Hypothesis(
@@ -198,7 +199,8 @@ def outer_waviness_hypothesis(
         min(1.0, rise / 40.0),
         f"VC harmonics over the healthy baseline{src}, largest rise per harmonic: "
         + ", ".join(f"{_name(k)} {r:+.1f} dB ({c})" for k, (r, c) in sorted(per_q.items()))
-        + f" (alarm {th.baseline_rise_db:g} dB; outer waviness makes no new line, SPEC §4.2); "
+        + f" (alarm {th.baseline_rise_db:g} dB; outer waviness makes no new line, "
+          "docs/model.md §4.2); "
           f"most amplitude added at {_name(q_add)}: wave order N = {q_add * n_balls - 1} or "
           f"{q_add * n_balls + 1} likeliest (N = q·Nb ± 1 raises q·f_vc most)")
     return hyp, None

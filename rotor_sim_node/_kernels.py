@@ -8,7 +8,7 @@ Conventions
   speed change between chunks keeps every angle continuous.
 - State ``z`` (SI): 12 entries ``[x_d, y_d, x_L, y_L, x_R, y_R, ẋ_d, …, ẏ_R]`` or, with
   ``p[P_SYM] = 1``, the symmetric 8-state form ``[x_d, y_d, x_b, y_b, ẋ_d, ẏ_d, ẋ_b, ẏ_b]``
-  (SPEC §2.3).
+  (docs/model.md §2.3).
 - Kernels never raise; they return status codes (``STATUS_*``) and the wrapper raises.
 - No allocation and no trigonometric call in the step loop beyond two ``sincos`` per step:
   the stage angles are the step-start shaft and cage angles rotated by ``ω c_s h``
@@ -22,7 +22,7 @@ NumPy twins (straightforward vectorised forms) live in ``tests/rotor_sim_node/na
 
 References
 ----------
-.. [1] SPEC ``../shared/physics/SPEC.md`` §1.3–1.5 (bearing force), §2.2 eq. (6) (rotor).
+.. [1] ``docs/model.md`` §1.3–1.5 (bearing force), §2.2 eq. (6) (rotor).
 .. [2] J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta formulae",
    J. Comput. Appl. Math. 6 (1980) 19–26.
 .. [3] L. F. Shampine, "Some Practical Runge-Kutta Formulas", Math. Comp. 46 (1986) 135–150
@@ -187,7 +187,7 @@ def _rotate(c, s, cb, sb):
 @njit(cache=True, fastmath=FASTMATH, inline="always")
 def _add_harmonic(d, nb, amp, c, s, cstep, sstep):
     """``d[j] += amp·cos(a + j·b)`` for the balls ``j < nb``, from ``(c, s) = (cos a, sin a)``
-    and ``(cstep, sstep) = (cos b, sin b)`` by rotation (race waviness, SPEC §1.4)."""
+    and ``(cstep, sstep) = (cos b, sin b)`` by rotation (race waviness, docs/model.md §1.4)."""
     for j in range(nb):
         d[j] += amp * c
         t = c * cstep - s * sstep
@@ -210,7 +210,8 @@ def _subtract_inside(d, nb, depth, c, s, cstep, sstep, cc, sc, cos_half):
 
 @njit(cache=True, fastmath=FASTMATH)
 def bearing_pair_jit(p, o, x1, y1, x2, y2, cs, ss, c0, s0, spin, d):
-    """Forces of one bearing design on two journals, SPEC §1.5 eqs. (1)–(3) with §1.4 faults.
+    """Forces of one bearing design on two journals, docs/model.md §1.5 eqs. (1)–(3) with §1.4
+    faults.
 
     Both journals see the same ball set and faults (the usual case: identical bearings), so
     the per-ball race profile is computed once; pass ``x2, y2 = x1, y1`` for a single journal.
@@ -340,7 +341,7 @@ def bearing_force_jit(p, o, x, y, shaft, cage, spin):
 
 @njit(cache=True, fastmath=FASTMATH, inline="always")
 def _shaft_force(dx, dy, k1, k3, law):
-    """Restoring force of one shaft half on the journal side, SPEC eq. (5a)/(5b) (N)."""
+    """Restoring force of one shaft half on the journal side, docs/model.md eq. (5a)/(5b) (N)."""
     if law == 0.0:
         k = k1 + k3 * (dx * dx + dy * dy)
         return k * dx, k * dy
@@ -365,7 +366,8 @@ def _bearings(p, xl, yl, xr, yr, cs, ss, c0, s0, spin, ws):
 
 @njit(cache=True, fastmath=FASTMATH, inline="always")
 def _rhs_body(u, z, zo, p, dz, do, fb, ws, cs, ss, cc, sc):
-    """Right-hand side of SPEC eq. (6) in first-order form (§2.3); writes ``dz`` and ``fb``.
+    """Right-hand side of docs/model.md eq. (6) in first-order form (§2.3); writes ``dz`` and
+    ``fb``.
 
     Parameters
     ----------
@@ -456,7 +458,7 @@ def _rhs_body(u, z, zo, p, dz, do, fb, ws, cs, ss, cc, sc):
 
 @njit(cache=True, fastmath=FASTMATH)
 def rhs_jit(u, z, p, dz, fb):
-    """Right-hand side of SPEC eq. (6): :func:`_rhs_body` at local time ``u`` (s) for the
+    """Right-hand side of docs/model.md eq. (6): :func:`_rhs_body` at local time ``u`` (s) for the
     whole state ``z`` into ``dz`` and the bearing forces ``fb`` (N), with its own scratch
     and the angles from libm (the callable form for tests, linearization and start-up)."""
     _rhs_ws(u, z, p, dz, fb, np.empty(scratch_size(p)))
@@ -558,7 +560,7 @@ def _initial_step(u, y, f0, p, rtol, atol, n, ytmp, f1, fb, ws, max_step):
 @njit(cache=True, fastmath=FASTMATH)
 def dp5_chunk_jit(z, p, u_end, h_start, rtol, atol, max_step, max_steps, n_samp, dt_samp,
                   t_ev, out_s, out_acc, out_fb, out_ev, info):
-    """Integrate SPEC eq. (6) over ``[0, u_end]`` with adaptive Dormand–Prince 5(4) [2].
+    """Integrate docs/model.md eq. (6) over ``[0, u_end]`` with adaptive Dormand–Prince 5(4) [2].
 
     The 5th-order solution is propagated (local extrapolation); the embedded 4th-order
     estimate controls the step (RMS norm, scale ``atol_i + rtol·max(|y|, |y_new|)``, PI

@@ -1,6 +1,6 @@
 """Streaming simulator of the three-mass rotor on two rolling ball bearings (no rclpy).
 
-:class:`BallBearingRotor` integrates SPEC eq. (6) with the numba Dormand–Prince 5(4) kernel
+:class:`BallBearingRotor` integrates docs/model.md eq. (6) with the numba Dormand–Prince 5(4) kernel
 of :mod:`rotor_sim_node._kernels` and hands out chunks of sensor samples on an exact sample
 grid. It continues from its current state on every :meth:`BallBearingRotor.advance`, so a node
 can publish for hours; parameters (speed, fault sizes, ...) may change between calls and every
@@ -8,7 +8,7 @@ angle (shaft, cage, ball spin) stays continuous.
 
 References
 ----------
-.. [1] SPEC ``../shared/physics/SPEC.md`` §1–2 (model), §5 (initial state, tolerances).
+.. [1] ``docs/model.md`` §1–2 (model), §5 (initial state, tolerances).
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ class SimulationError(RotorcmError):
 
 
 def max_step_s(params: SimParams) -> float:
-    """Step limit (s): ``integrator.max_step_s`` or ``min(T_s/128, T_vc/40)`` (SPEC §5).
+    """Step limit (s): ``integrator.max_step_s`` or ``min(T_s/128, T_vc/40)`` (docs/model.md §5).
 
     At zero speed the limit is 1 ms (the adaptive control resolves the journal modes).
     """
@@ -185,7 +185,7 @@ def _static_forces(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def static_equilibrium(params: SimParams, *, cage_angle_rad: float | None = None) -> np.ndarray:
-    """Static equilibrium displacements under gravity (SPEC §5 initial state).
+    """Static equilibrium displacements under gravity (docs/model.md §5 initial state).
 
     Damped Newton iteration on the force balance at t = 0 with the unbalance and the
     velocities set to zero, started from ``y_b = −(γ0 + 5 μm)``, ``y_d = y_b − 6.3 μm``.
@@ -618,7 +618,7 @@ def simulate(params: SimParams, duration_s: float, sample_rate_hz: float, discar
     sample_rate_hz : float
         Sample rate (Hz).
     discard_s : float
-        Transient discarded first (s), ≥ 0 (SPEC §5 suggests ≥ 200 revolutions and 1 s).
+        Transient discarded first (s), ≥ 0 (docs/model.md §5 suggests ≥ 200 revolutions and 1 s).
     with_acceleration, with_forces : bool
         See :class:`BallBearingRotor`.
 

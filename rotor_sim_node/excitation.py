@@ -5,7 +5,7 @@ A :class:`HarmonicForce` is ``F(t) = A cos(Ω (t − t_start) + φ) e_dir`` for
 a :class:`SteppedSine` schedule applies one such force per step — every frequency in both
 directions — with a settling time before each recorded window, as in the seed's tests
 where piezo actuators shake the bearing head horizontally and vertically at one frequency
-at a time (SPEC §7).
+at a time (docs/model.md §7).
 
 The integrators evaluate the force analytically inside their numba right-hand side from
 the five numbers of :meth:`HarmonicForce.kernel_params` (target code, x and y amplitudes,
@@ -17,7 +17,7 @@ any time grid (vectorised) for publishing it on ``excitation/force``.
 References
 ----------
 .. [1] L. Kozánek, J. Šimek, P. Steinbauer, A. Bílkovský, "Identification of stiffness and
-   damping coefficients of aerostatic journal bearing" (seed 001); SPEC §7.
+   damping coefficients of aerostatic journal bearing" (seed 001); docs/model.md §7.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Hertz load–deflection constant of one ball of a radial ball bearing (SPEC §1.3).
+"""Hertz load–deflection constant of one ball of a radial ball bearing (docs/model.md §1.3).
 
 ``Q = K δ^{3/2}`` for one point contact with
 
@@ -72,7 +72,7 @@ def ball_hertz_constant(ball_diameter_m: float, pitch_diameter_m: float, *,
     Returns
     -------
     float
-        Kb (N/m^1.5); ≈ 1.15e10 for the JIS 6306 numbers of SPEC §1.3.
+        Kb (N/m^1.5); ≈ 1.15e10 for the JIS 6306 numbers of docs/model.md §1.3.
 
     Raises
     ------

@@ -3,21 +3,21 @@
 The identified coefficients of :mod:`fault_analyzer_node.identification` are compared with
 the model's own linear coefficients obtained here by central finite differences.
 
-Bearing (SPEC §1.5): ``K_b = −∂F_b/∂(x, y)`` of the force of one bearing on its journal at
+Bearing (docs/model.md §1.5): ``K_b = −∂F_b/∂(x, y)`` of the force of one bearing on its journal at
 the journal's static equilibrium position. The Hertz contacts are elastic and the bearing
 force of the model does not depend on velocity, so the bearing's own damping is zero; all
-damping at the journal is the model's viscous ``c_b`` (SPEC eq. 6). The varying compliance
+damping at the journal is the model's viscous ``c_b`` (docs/model.md eq. 6). The varying compliance
 makes ``K_b`` periodic with the ball passage (period T_vc, a cage advance of one ball pitch
 2π/Nb); the reference is the **average over one VC period**: ``n_phases`` cage angles evenly
 spread over a pitch, at each the static equilibrium for that cage angle (each bearing
-carries ``W = (m_d/2 + m_b) g``, SPEC §2.4; :func:`bearing_equilibrium`) and the Jacobian
+carries ``W = (m_d/2 + m_b) g``, docs/model.md §2.4; :func:`bearing_equilibrium`) and the Jacobian
 there. A harmonic
 regression at an excitation frequency that is not a combination of the VC harmonics
 measures exactly this average to first order in the modulation. The per-phase values are
 kept, so the VC modulation depth is visible.
 
 Rotor: the full linear model ``M q̈ + C q̇ + K q = f`` (``K = −M ∂q̈/∂q``,
-``C = −M ∂q̈/∂q̇`` from the simulator's right-hand side, SPEC §2.3) is the reference for an
+``C = −M ∂q̈/∂q̇`` from the simulator's right-hand side, docs/model.md §2.3) is the reference for an
 excitation test: the dynamic stiffness an identification at the excited journal sees is
 ``Z(Ω) = [H_jj(Ω)]⁻¹`` with ``H = (K + iΩC − Ω²M)⁻¹`` condensed on the journal's two DOF.
 Adding back ``Ω² m_b`` and fitting ``K_ref + iΩB_ref`` to ``Z(Ω) + Ω² m_b`` over the test
@@ -27,7 +27,7 @@ the disc mode, barely moves, and the journal damping ``c_b``).
 
 References
 ----------
-.. [1] SPEC ``../shared/physics/SPEC.md`` §1.3–1.5 (Hertz law), §2.2–2.3 (equations of
+.. [1] ``docs/model.md`` §1.3–1.5 (Hertz law), §2.2–2.3 (equations of
    motion), §7.2 (identification model).
 .. [2] T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis*, 5th ed., CRC 2006, ch. 3
    (bearing stiffness ``∂F/∂δ = 1.5 Kb δ^{1/2}`` per loaded ball).
@@ -182,7 +182,7 @@ def _rhs_accel(p: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 
 def bearing_load_n(params: SimParams) -> float:
-    """Static load of each bearing ``W = (m_d/2 + m_b) g`` (N), SPEC §2.4."""
+    """Static load of each bearing ``W = (m_d/2 + m_b) g`` (N), docs/model.md §2.4."""
     r = params.rotor
     return (0.5 * r.disc_mass_kg + r.journal_mass_kg) * r.gravity_m_per_s2
 
@@ -208,7 +208,7 @@ def bearing_equilibrium(params: SimParams, *, cage_angle_rad: float, load_n: flo
     """Journal position (m) where one bearing carries the vertical load ``load_n``.
 
     The contact forces derive from the convex potential ``Σ (2/5) Kb δ_j^{5/2} + W y``
-    (SPEC eqs. 1–3; waviness and spall offsets do not depend on the position), so the
+    (docs/model.md eqs. 1–3; waviness and spall offsets do not depend on the position), so the
     reduced problems are monotone and solved by nested bracketing + Brent: for each x the
     height y with ``F_y = W``, then x with ``F_x(x, y(x)) = 0``. This is robust also when a
     single ball carries the load (zero horizontal stiffness).
@@ -259,7 +259,7 @@ def bearing_equilibrium(params: SimParams, *, cage_angle_rad: float, load_n: flo
 
 
 def _rotor_equilibrium(params: SimParams, cage: float) -> np.ndarray:
-    """Static displacements of the rotor (SPEC §2.2 with zero velocities), DOF order."""
+    """Static displacements of the rotor (docs/model.md §2.2 with zero velocities), DOF order."""
     w = bearing_load_n(params)
     r = params.rotor
     xl, yl = bearing_equilibrium(params, cage_angle_rad=cage, load_n=w, side="left")
@@ -470,7 +470,7 @@ def reference_coefficients(params: SimParams, frequencies_hz: object, *,
 
 @dataclass(frozen=True, slots=True)
 class GasFilmCoefficients:
-    """Linear coefficients of the gas film at the static equilibrium (SPEC §6).
+    """Linear coefficients of the gas film at the static equilibrium (docs/model.md §6).
 
     ``Z(Ω) = K(Ω) + iΩ B(Ω)`` relates the film force on the sleeve to the journal
     displacement relative to the sleeve (equivalently: the force on the journal to minus
@@ -505,7 +505,7 @@ def linearize_gas_film(params: object, frequencies_hz: object, *, amplitude_rati
     At the static equilibrium (:func:`rotor_sim_node.gas_journal.static_equilibrium`) the
     journal is moved by ``δ C_r sin(Ωt)`` along x and then y (backward-Euler transient film,
     :meth:`FilmSolver.transient`, ``steps_per_period`` steps per period); after the first
-    third of the run the film force is fitted by offset + sin + cos at Ω (SPEC eq. 12) and
+    third of the run the film force is fitted by offset + sin + cos at Ω (docs/model.md eq. 12) and
     ``Z = F/q`` gives one column of ``K + iΩB`` (the perturbation method of
     Lund, "Calculation of stiffness and damping properties of gas bearings",
     J. Lubr. Technol. 90 (1968) 793–803, done in the time domain). The static stiffness
@@ -587,7 +587,7 @@ def linearize_gas_film(params: object, frequencies_hz: object, *, amplitude_rati
                 p_old, h_old = sol.pressure, sol.thickness
                 forces[k] = sol.force_x, sol.force_y
             coef, *_ = np.linalg.lstsq(basis, forces[keep], rcond=None)
-            force_amp = coef[2] - 1j * coef[1]  # c − i s (SPEC §7.1)
+            force_amp = coef[2] - 1j * coef[1]  # c − i s (docs/model.md §7.1)
             z = scale * force_amp / (-1j * delta)  # displacement δ sin → q = −iδ
             k_out[i, :, col] = z.real
             b_out[i, :, col] = z.imag / (_TWO_PI * f)
@@ -666,7 +666,7 @@ def gas_reference_coefficients(params: object, frequencies_hz: object, *,
                                ) -> ReferenceCoefficients:
     """K_ref, B_ref an identification of the linearized gas-bearing model would give.
 
-    Linear two-mass model (SPEC §6.6 linearized, elastomer damping exponent γ = 1):
+    Linear two-mass model (docs/model.md §6.6 linearized, elastomer damping exponent γ = 1):
     ``D(Ω) = [[Z − Ω²m_s, −Z], [−Z, Z + k + iΩc − Ω²m_b]]`` on ``(x_s, x_b)`` with the film
     ``Z(Ω)`` of :func:`linearize_gas_film`. The force acts on ``target`` and the response is
     that body's displacement relative to the other one (the seed's relative probes);

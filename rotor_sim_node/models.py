@@ -25,9 +25,9 @@ __all__ = ["ModelKind", "create_model", "model_param_specs", "to_records"]
 class ModelKind(enum.Enum):
     """Simulator models."""
 
-    #: three-mass rotor on two Hertz ball bearings (SPEC §1–2)
+    #: three-mass rotor on two Hertz ball bearings (docs/model.md §1–2)
     BALL_BEARING = "ball_bearing"
-    #: rigid rotor in a self-acting gas journal bearing on an elastomer ring (SPEC §6)
+    #: rigid rotor in a self-acting gas journal bearing on an elastomer ring (docs/model.md §6)
     GAS_JOURNAL = "gas_journal"
 
 

@@ -1,19 +1,21 @@
 """Validated, frozen parameter sets of the rolling-ball-bearing rotor simulator (SI units).
 
-Every value tagged [A] in ``../shared/physics/SPEC.md`` is a field here with that default.
+Every value tagged [A] in ``docs/model.md`` is a field here with that default.
 Each field carries metadata (unit, allowed range, description) from which validation,
 ``rotorcm simulate --help`` and the flat ``--set KEY=VALUE`` path are generated, so a range is
 written once.
 
 Groups (one dataclass each) and the flat keys they own:
 
-- :class:`RotorParams` — three lumped masses, shaft law (SPEC §2, §3.2).
-- :class:`UnbalanceParams` — disc mass unbalance (SPEC §2.1).
+- :class:`RotorParams` — three lumped masses, shaft law (docs/model.md §2, §3.2).
+- :class:`UnbalanceParams` — disc mass unbalance (docs/model.md §2.1).
 - :class:`SpeedParams` — shaft speed in Hz (rpm only at the CLI edge).
-- :class:`rotorcm.bearings.BearingGeometry` — the bearing, incl. the radial gap γ0 (SPEC §3.1).
-- :class:`FaultParams` — waviness of both races and the balls (SPEC §1.4) and localized spalls.
+- :class:`rotorcm.bearings.BearingGeometry` — the bearing, incl. the radial gap γ0 (docs/model.md
+§3.1).
+- :class:`FaultParams` — waviness of both races and the balls (docs/model.md §1.4) and localized
+spalls.
 - :class:`SensorParams` — simulated measurement noise.
-- :class:`IntegratorParams` — Dormand–Prince tolerances (SPEC §5).
+- :class:`IntegratorParams` — Dormand–Prince tolerances (docs/model.md §5).
 
 :class:`SimParams` bundles them; ``SimParams.from_preset("jis6306", **flat)`` reads a preset file
 and ``params.with_updates(**flat)`` / ``params.set_param(key, value)`` return changed copies.
@@ -50,18 +52,18 @@ __all__ = [
 
 
 class ShaftLaw(enum.Enum):
-    """Restoring-force law of one shaft half (SPEC eq. 5)."""
+    """Restoring-force law of one shaft half (docs/model.md eq. 5)."""
 
-    #: ``f = (k1 + k3 ρ²) Δ`` — frame invariant (default, SPEC 5a) [A]
+    #: ``f = (k1 + k3 ρ²) Δ`` — frame invariant (default, docs/model.md eq. 5a) [A]
     ISOTROPIC = "isotropic"
-    #: ``f_x = k1 Δx + k3 Δx³``, ``f_y = k1 Δy + k3 Δy³`` (SPEC 5b)
+    #: ``f_x = k1 Δx + k3 Δx³``, ``f_y = k1 Δy + k3 Δy³`` (docs/model.md eq. 5b)
     COMPONENT_WISE = "component_wise"
 
 
 class BearingModel(enum.Enum):
     """Bearing force model."""
 
-    #: Hertz ball contacts with clearance, varying compliance and faults (SPEC §1.5)
+    #: Hertz ball contacts with clearance, varying compliance and faults (docs/model.md §1.5)
     HERTZ = "hertz"
     #: linear isotropic spring ``F = −k_lin (x, y)``: the linear limit used for validation
     LINEAR = "linear"
@@ -124,7 +126,7 @@ class _Validated:
 
 @dataclass(frozen=True)
 class RotorParams(_Validated):
-    """Three-lumped-mass rotor (SPEC §2, values SPEC §3.2).
+    """Three-lumped-mass rotor (docs/model.md §2, values docs/model.md §3.2).
 
     Parameters are documented in the field metadata (unit, range); see :func:`describe_params`.
     """
@@ -142,20 +144,20 @@ class RotorParams(_Validated):
                                           0.0, 1e7)
     gravity_m_per_s2: float = _p(9.81, "m/s^2", "gravity g along -y", 0.0, 100.0)
     shaft_law: ShaftLaw = _p(ShaftLaw.ISOTROPIC, "-",  # noqa: RUF009 (field factory)
-                             "shaft restoring law (SPEC 5a/5b) [A]")
+                             "shaft restoring law (docs/model.md eqs. 5a/5b) [A]")
     symmetric: bool = _p(False, "-", "use the symmetric 4-DOF reduction (x_L = x_R) for speed")
     bearing_model: BearingModel = _p(BearingModel.HERTZ, "-",  # noqa: RUF009 (field factory)
                                      "bearing force model (linear = validation limit)")
     linear_bearing_stiffness_n_per_m: float = _p(1e8, "N/m",
                                                  "stiffness of the linear bearing model [A]",
                                                  0.0, 1e12, lo_open=True)
-    cage_initial_angle_rad: float = _p(0.0, "rad", "cage angle θ_0 at t = 0 (SPEC §1.2)",
+    cage_initial_angle_rad: float = _p(0.0, "rad", "cage angle θ_0 at t = 0 (docs/model.md §1.2)",
                                        -2 * math.pi, 2 * math.pi)
 
 
 @dataclass(frozen=True)
 class UnbalanceParams(_Validated):
-    """Disc mass unbalance ``F_u = m_d e ω² (cos(ωt+φ_u), sin(ωt+φ_u))`` (SPEC §2.1)."""
+    """Disc mass unbalance ``F_u = m_d e ω² (cos(ωt+φ_u), sin(ωt+φ_u))`` (docs/model.md §2.1)."""
 
     eccentricity_m: float = _p(5e-5, "m", "mass eccentricity e of the disc [C] 0.05 mm typical",
                                0.0, 1e-3)
@@ -173,9 +175,9 @@ class SpeedParams(_Validated):
 
 @dataclass(frozen=True)
 class FaultParams(_Validated):
-    """Bearing faults (SPEC §1.4 waviness, plus localized spalls). Zero means healthy.
+    """Bearing faults (docs/model.md §1.4 waviness, plus localized spalls). Zero means healthy.
 
-    Waviness profile per race ``P(φ) = P0 + Pmax cos(N φ + φ0)`` (SPEC eq. 4), positive =
+    Waviness profile per race ``P(φ) = P0 + Pmax cos(N φ + φ0)`` (docs/model.md eq. 4), positive =
     material protruding into the ball track. A spall of angular width ``w`` and depth ``d`` is
     a deflection loss ``−d`` while the contact point lies within ``±w/2`` of the spall centre.
     The radial gap γ0 is ``radial_gap_m`` of the bearing geometry.
@@ -194,14 +196,14 @@ class FaultParams(_Validated):
     inner_waviness_phase_rad: float = _p(0.0, "rad", "inner race waviness phase",
                                          -2 * math.pi, 2 * math.pi)
     inner_waviness_rotates: bool = _p(True, "-", "inner-race profile turns with the shaft "
-                                      "(false reproduces seed 002, SPEC §3.1)")
+                                      "(false reproduces seed 002, docs/model.md §3.1)")
     ball_waviness_p0_m: float = _p(0.0, "m", "ball initial amplitude P0 [A]", -1e-4, 1e-4)
     ball_waviness_pmax_m: float = _p(0.0, "m", "ball maximum amplitude Pmax [A]", 0.0, 1e-4)
     ball_waviness_order: int = _p(2, "-", "ball wave number N (even orders act radially)", 1, 500)
     ball_waviness_phase_rad: float = _p(0.0, "rad", "ball waviness phase",
                                         -2 * math.pi, 2 * math.pi)
     ball_waviness_two_point: bool = _p(True, "-", "ball touches both races (2 cos terms, "
-                                       "SPEC §1.4); false = single-term variant")
+                                       "docs/model.md §1.4); false = single-term variant")
     ball_waviness_all_balls: bool = _p(False, "-", "all balls wavy with random phases "
                                        "(default: ball 1 only)")
     ball_waviness_seed: int = _p(0, "-", "seed of the random ball phases", 0, 2**31 - 1)
@@ -236,14 +238,15 @@ class SensorParams(_Validated):
 
 @dataclass(frozen=True)
 class IntegratorParams(_Validated):
-    """Adaptive Dormand–Prince 5(4) settings (SPEC §5)."""
+    """Adaptive Dormand–Prince 5(4) settings (docs/model.md §5)."""
 
-    rtol: float = _p(1e-8, "-", "relative tolerance (SPEC §5)", 1e-13, 1e-2)
-    atol_m: float = _p(1e-12, "m", "absolute tolerance of displacements (SPEC §5)", 0.0, 1e-3,
-                       lo_open=True)
+    rtol: float = _p(1e-8, "-", "relative tolerance (docs/model.md §5)", 1e-13, 1e-2)
+    atol_m: float = _p(1e-12, "m", "absolute tolerance of displacements (docs/model.md §5)",
+                       0.0, 1e-3, lo_open=True)
     atol_m_per_s: float = _p(1e-9, "m/s", "absolute tolerance of velocities [A]", 0.0, 1.0,
                              lo_open=True)
-    max_step_s: float = _p(0.0, "s", "step limit; 0 = min(T_s/128, T_vc/40) (SPEC §5)", 0.0, 1.0)
+    max_step_s: float = _p(0.0, "s", "step limit; 0 = min(T_s/128, T_vc/40) (docs/model.md §5)",
+                           0.0, 1.0)
 
 
 #: keys of BearingGeometry settable through the flat path (unit, allowed) — mirrors its checks

@@ -1,4 +1,4 @@
-"""Bifurcation sweeps of the ball-bearing rotor (SPEC §5 "Bifurcation diagram").
+"""Bifurcation sweeps of the ball-bearing rotor (docs/model.md §5 "Bifurcation diagram").
 
 For each value of one parameter (speed, clearance, eccentricity, P0, Pmax, k3, ... — any flat
 key of :class:`rotor_sim_node.params.SimParams`) the model continues from the attractor of
@@ -41,7 +41,7 @@ _SWEEP_FS = 1000.0
 
 
 class SectionKind(enum.Enum):
-    """Poincaré section of a sweep (SPEC §5)."""
+    """Poincaré section of a sweep (docs/model.md §5)."""
 
     #: once per shaft revolution (keyphasor instants); right with unbalance or inner waviness
     SHAFT = "shaft"
@@ -52,7 +52,7 @@ class SectionKind(enum.Enum):
 
 
 def auto_section(params: SimParams) -> SectionKind:
-    """Section period of SPEC §5 for these parameters (SHAFT or VC)."""
+    """Section period of docs/model.md §5 for these parameters (SHAFT or VC)."""
     f = params.faults
     shaft_forced = (params.unbalance.eccentricity_m > 0.0 or f.inner_waviness_pmax_m > 0.0
                     or f.inner_spall_depth_m > 0.0 or f.ball_waviness_pmax_m > 0.0
@@ -165,9 +165,10 @@ def run_sweep(base: SimParams, param: str, values: Sequence[float], *, n_points:
     values : sequence of float
         Values in sweep order (SI unit of the key).
     n_points : int
-        Poincaré samples per value (≥ 1; SPEC §5 asks ≥ 100).
+        Poincaré samples per value (≥ 1; docs/model.md §5 asks ≥ 100).
     discard_revolutions, min_discard_s : float
-        Transient discarded per value: max(discard_revolutions·T_s, min_discard_s) (SPEC §5).
+        Transient discarded per value: max(discard_revolutions·T_s, min_discard_s) (docs/model.md
+        §5).
     section : SectionKind
         Section period; AUTO: SHAFT if :func:`auto_section` gives SHAFT for any value, else VC.
     workers : int

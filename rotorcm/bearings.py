@@ -3,7 +3,7 @@
 One source of truth for simulator and analyzer. Presets are data files in
 ``rotorcm/presets/<name>.toml`` (section ``[bearing]``).
 
-Kinematics (pure rolling, outer ring fixed, contact angle α), SPEC §1.2 and
+Kinematics (pure rolling, outer ring fixed, contact angle α), docs/model.md §1.2 and
 Harris, *Rolling Bearing Analysis*:
 
 - FTF  = (f_s/2)(1 − (Db/Dp) cos α) = f_s r/(r+R)         (cage)
@@ -72,7 +72,7 @@ class BearingGeometry:
     n_balls : int
         Number of balls Nb (≥ 3).
     inner_race_contact_diameter_m : float
-        Ball-track diameter on the inner ring, ``r`` of SPEC §1.1 (m).
+        Ball-track diameter on the inner ring, ``r`` of docs/model.md §1.1 (m).
     outer_race_contact_diameter_m : float
         Ball-track diameter on the outer ring, ``R`` (m), > inner.
     contact_angle_rad : float

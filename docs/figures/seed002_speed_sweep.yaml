@@ -1,7 +1,7 @@
 # Seed-002-style bifurcation run: JIS 6306 rotor, disc horizontal displacement x_d at the
 # Poincaré section against shaft speed, with and without outer-race waviness (N = 7,
 # Pmax = 1 µm), linear (k3 = 0) and cubic (k3 = 1e16 N/m^3) shaft. Balanced rotor, so the
-# section is taken once per VC period (section: auto, SPEC §5).
+# section is taken once per VC period (section: auto, docs/model.md §5).
 #   rotorcm study run docs/figures/seed002_speed_sweep.yaml && \
 #     rotorcm report out/seed002_speed_sweep -o out/seed002
 name: seed002_speed_sweep

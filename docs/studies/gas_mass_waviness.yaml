@@ -1,4 +1,4 @@
-# Gas journal bearing rotor (SPEC §6, seed 000): half rotor mass × circumferential bore
+# Gas journal bearing rotor (docs/model.md §6, seed 000): half rotor mass × circumferential bore
 # waviness amplitude (N = 5), seed windows 600 + 200 revolutions on the default 72 × 16 film
 # grid. 19 masses × 7 amplitudes = 133 points, ≈ 7 worker-s per point (docs/gas_bearing.md):
 # ≈ 8 min on 2 idle cores. Reduced, measured variant: gas_mass_waviness_small.yaml.

@@ -1,4 +1,4 @@
-# Bifurcation diagram of the disc x at the keyphasor section against shaft speed (SPEC §5,
+# Bifurcation diagram of the disc x at the keyphasor section against shaft speed (docs/model.md §5,
 # seed 002 Fig. "x_d vs rotating speed"): 60 speeds, continuation over runs of 10 speeds.
 #   rotorcm study run docs/studies/jis6306_speed_bifurcation.yaml
 #   rotorcm study plot out/studies/jis6306_speed_bifurcation -o bifurcation.png

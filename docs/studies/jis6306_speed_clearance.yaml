@@ -1,5 +1,5 @@
-# Stability map of the JIS 6306 rotor (SPEC §3, seed 002 model): shaft speed × radial gap.
-# Full seed-style map: 100 speeds × 20 gaps = 2000 points with the SPEC §5 windows
+# Stability map of the JIS 6306 rotor (docs/model.md §3, seed 002 model): shaft speed × radial gap.
+# Full seed-style map: 100 speeds × 20 gaps = 2000 points with the docs/model.md §5 windows
 # (200 revolutions discarded at a task's first point, 100 at the following ones, 100 kept).
 # Measured 2026-12-13: 182.9 s on the 2 local workers (0.18 worker-s/point, 3 min 14 s wall
 # with start-up); plot: docs/studies/jis6306_speed_clearance.png. Well under a minute on a
@@ -12,7 +12,7 @@ model: ball_bearing
 preset: jis6306
 seed: 0
 fixed:
-  eccentricity_m: 5.0e-5          # disc unbalance (SPEC §2.1, 0.05 mm)
+  eccentricity_m: 5.0e-5          # disc unbalance (docs/model.md §2.1, 0.05 mm)
 sweep:
   - parameter: shaft_speed_hz     # continuation axis (points of a task go up in speed)
     grid: {from: 10.0, to: 100.0, steps: 100}

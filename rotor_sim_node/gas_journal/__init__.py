@@ -1,4 +1,4 @@
-"""Gas journal bearing rotor on an elastomer suspension (SPEC §6, seed 000); no rclpy.
+"""Gas journal bearing rotor on an elastomer suspension (docs/model.md §6, seed 000); no rclpy.
 
 Public API: :class:`GasJournalParams` (validated SI parameters), :class:`FilmSolver`
 (compressible Reynolds film, steady and implicit transient), :class:`GasJournalModel`

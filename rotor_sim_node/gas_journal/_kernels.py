@@ -12,7 +12,7 @@ Array conventions
   ``η_j = −ℓ + j Δη`` (Δη = 2ℓ/n_eta, ℓ = L/D). Rows ``j = 0`` and ``j = n_eta`` are the
   bearing ends with ``P = 1``.
 - ``coef`` has shape ``(10, n_theta, n_eta + 1)``: the per-node coefficients of the
-  quadratic of SPEC §6.4 eq. (8) (see :func:`assemble_jit`).
+  quadratic of docs/model.md §6.4 eq. (8) (see :func:`assemble_jit`).
 - The mechanical state ``y`` holds ``(X_s, Y_s, X_b, Y_b, X_s', Y_s', X_b', Y_b')``,
   positions over C_r and derivatives with respect to τ = ωt.
 - ``prm`` (float64, length :data:`N_PRM`) holds the nondimensional groups, indices
@@ -25,7 +25,7 @@ Python twins of the kernels used as references in the tests live in
 
 References
 ----------
-.. [1] SPEC §6.3–6.6; Li et al., Shock and Vibration 2018, art. 8269384 (seed 000).
+.. [1] docs/model.md §6.3–6.6; Li et al., Shock and Vibration 2018, art. 8269384 (seed 000).
 """
 
 from __future__ import annotations
@@ -104,7 +104,7 @@ _JIT = {"cache": NUMBA_CACHE, "fastmath": FASTMATH}
 
 @njit(**_JIT)
 def waviness_jit(n_theta, n_eta, ell, circ_n, circ_amp, ax_k, ax_amp, out):
-    """Fill ``out[i, j] = Δ/C_r = a_c sin(N θ_i) + a_a sin(k_a η_j)`` (SPEC §6.2).
+    """Fill ``out[i, j] = Δ/C_r = a_c sin(N θ_i) + a_a sin(k_a η_j)`` (docs/model.md §6.2).
 
     ``circ_amp``, ``ax_amp`` are amplitudes over C_r; ``ax_k = 2πR/λ_a``. Returns 0.
     """
@@ -119,7 +119,7 @@ def waviness_jit(n_theta, n_eta, ell, circ_n, circ_amp, ax_k, ax_amp, out):
 
 @njit(**_JIT)
 def film_thickness_jit(xj, yj, cos_t, sin_t, wav, h):
-    """Fill ``h = 1 − X_j cos θ − Y_j sin θ − Δ/C_r`` (SPEC §6.2); return min h (-)."""
+    """Fill ``h = 1 − X_j cos θ − Y_j sin θ − Δ/C_r`` (docs/model.md §6.2); return min h (-)."""
     n_theta, n_nodes = h.shape
     hmin = np.inf
     for i in range(n_theta):
@@ -134,7 +134,7 @@ def film_thickness_jit(xj, yj, cos_t, sin_t, wav, h):
 
 @njit(**_JIT)
 def assemble_jit(h, h_old, p_old, lam, inv_dt, dth, ideta, coef):
-    """Per-node coefficients of the implicit scheme SPEC §6.4 eq. (8) at level n+1.
+    """Per-node coefficients of the implicit scheme docs/model.md §6.4 eq. (8) at level n+1.
 
     With ``S = P²`` and the four neighbours held fixed, (8) at node (i, j) reads
     ``A P² + B P + c = 0``, ``c = c0 + cES S_E + cWS S_W + cNS S_N + cSS S_S + cEP P_E + cWP P_W``:
@@ -182,7 +182,7 @@ def assemble_jit(h, h_old, p_old, lam, inv_dt, dth, ideta, coef):
 
 @njit(**_JIT)
 def sor_sweeps_jit(p, coef, omega, tol, max_sweeps):
-    """Gauss–Seidel/SOR sweeps of the per-node quadratic (SPEC §6.4) until max|ΔP| < tol.
+    """Gauss–Seidel/SOR sweeps of the per-node quadratic (docs/model.md §6.4) until max|ΔP| < tol.
 
     Each node takes the positive root ``P* = (−B − √(B² − 4Ac))/(2A)`` (A < 0, c > 0) or,
     where ``c ≤ 0``, one Newton step on the quadratic; then ``P ← P + ω(P* − P)``, kept
@@ -230,7 +230,7 @@ def sor_sweeps_jit(p, coef, omega, tol, max_sweeps):
 
 @njit(**_JIT)
 def film_force_jit(p, cos_t, sin_t, dth, w_eta):
-    """Film force on the sleeve ``F = (R/L)∬(P − 1)(cos θ, sin θ) dθ dη`` (SPEC §6.5 (9)).
+    """Film force on the sleeve ``F = (R/L)∬(P − 1)(cos θ, sin θ) dθ dη`` (docs/model.md §6.5 (9)).
 
     Trapezoid in θ (periodic, spectrally accurate); in η the quadrature weights ``w_eta``
     (length n_eta + 1, already multiplied by R/L = 1/(2ℓ)), Simpson for even n_eta (see
@@ -275,7 +275,7 @@ def solve_film_jit(p, p_old, h, h_old, lam, inv_dt, dth, ideta, omega, tol, max_
 
 @njit(**_JIT)
 def _accel(step, dtau, y, fgx, fgy, prm, out):
-    """Right-hand side of SPEC §6.6 (11) at τ = step·Δτ: ``out = y'`` (length 8)."""
+    """Right-hand side of docs/model.md §6.6 (11) at τ = step·Δτ: ``out = y'`` (length 8)."""
     tau = step * dtau
     ms = prm[I_MS]
     mb = prm[I_MB]

@@ -1,7 +1,7 @@
 """Once-per-revolution Poincaré sections and bifurcation sweeps of the gas journal model.
 
 The seed's bifurcation diagrams plot the rotor centre at τ = 2πn against the half rotor
-mass (SPEC §6.6, §6.8). :func:`poincare_run` discards a transient and returns the kept
+mass (docs/model.md §6.6, §6.8). :func:`poincare_run` discards a transient and returns the kept
 section; :func:`classify_section` names the motion; :func:`sweep` runs one parameter over a
 list of values (the hook for ``rotorcm sweep`` with ``model: gas_journal``) and
 :func:`periodicity_threshold` returns the first value at which period-1 motion is lost.

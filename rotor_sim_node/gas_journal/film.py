@@ -1,11 +1,11 @@
-"""Compressible Reynolds film of a self-acting gas journal bearing (SPEC §6.2–6.5).
+"""Compressible Reynolds film of a self-acting gas journal bearing (docs/model.md §6.2–6.5).
 
 Solves the isothermal compressible Reynolds equation in nondimensional form
 
 ``∂θ(P H³ ∂θ P) + ∂η(P H³ ∂η P) = Λ ∂θ(P H) + 2Λ ∂τ(P H)``
 
 on a (θ, η) grid, periodic in θ, ``P = 1`` at ``η = ±L/D``, with the finite-difference
-scheme of SPEC §6.4 (central differences, ``S = P²``, backward Euler in τ, per-node
+scheme of docs/model.md §6.4 (central differences, ``S = P²``, backward Euler in τ, per-node
 quadratic solved by Gauss–Seidel/SOR sweeps warm-started from the current field). The steady
 equation is the same scheme with ``1/Δτ = 0``.
 
@@ -14,7 +14,7 @@ References
 .. [1] Li et al., Shock and Vibration 2018, art. 8269384 (seed 000), eqs. (7)–(9).
 .. [2] Ausman, J. S., "An improved analytical solution for self-acting, gas-lubricated
    journal bearings of finite length", J. Basic Eng. 83 (1961) 188–194 (first-order
-   solution used in the tests, SPEC §6.9).
+   solution used in the tests, docs/model.md §6.9).
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ class FilmSolution(NamedTuple):
 
     @property
     def load(self) -> float:
-        """Load capacity W/(P_a L D) = |F|/2 (-), SPEC §6.9 convention."""
+        """Load capacity W/(P_a L D) = |F|/2 (-), docs/model.md §6.9 convention."""
         return 0.5 * math.hypot(self.force_x, self.force_y)
 
     def attitude_angle_rad(self, xj: float, yj: float) -> float:
@@ -92,7 +92,7 @@ class FilmSolver:
     --------
     >>> s = FilmSolver(bearing_number=1.0, length_to_diameter=1.0, n_theta=36, n_eta=12)
     >>> sol = s.steady(-0.01, 0.0)          # H = 1 + 0.01 cos θ
-    >>> round(sol.load / 0.01, 2)           # SPEC §6.9: 0.3599 (plus grid error)
+    >>> round(sol.load / 0.01, 2)           # docs/model.md §6.9: 0.3599 (plus grid error)
     0.36
     """
 
@@ -153,7 +153,7 @@ class FilmSolver:
         return (self.n_theta, self.n_eta + 1)
 
     def thickness(self, xj: float, yj: float) -> np.ndarray:
-        """Film H = 1 − X_j cos θ − Y_j sin θ − Δ/C_r on the grid (-), SPEC §6.2.
+        """Film H = 1 − X_j cos θ − Y_j sin θ − Δ/C_r on the grid (-), docs/model.md §6.2.
 
         Raises
         ------
@@ -169,7 +169,7 @@ class FilmSolver:
         return h
 
     def force(self, pressure: np.ndarray) -> tuple[float, float]:
-        """Film force on the sleeve over P_a R L (-), SPEC §6.5 (trapezoid)."""
+        """Film force on the sleeve over P_a R L (-), docs/model.md §6.5 (trapezoid)."""
         return K.film_force_jit(self._check_p(pressure), self.cos_t, self.sin_t, self.dtheta,
                                 self._weta)
 

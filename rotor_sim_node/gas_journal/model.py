@@ -1,6 +1,7 @@
 """Streaming simulator of the rigid rotor in a gas journal bearing on an elastomer ring.
 
-:class:`GasJournalModel` integrates SPEC §6.6 eq. (11) (rotor half mass, sleeve, compressible
+:class:`GasJournalModel` integrates docs/model.md §6.6 eq. (11) (rotor half mass, sleeve,
+compressible
 film of :mod:`.film`) with the seed's Taylor step or RK4 and hands out chunks on the same
 interface as :class:`rotor_sim_node.ball_rotor.BallBearingRotor`: ``advance(n) -> SimChunk``,
 ``reset()``, ``set_params()`` / ``update(**flat)`` continuing from the current state, and
@@ -19,7 +20,7 @@ at the state it had before the call (never a NaN run).
 
 References
 ----------
-.. [1] SPEC §6.6; Li et al., Shock and Vibration 2018, art. 8269384 (seed 000).
+.. [1] docs/model.md §6.6; Li et al., Shock and Vibration 2018, art. 8269384 (seed 000).
 """
 
 from __future__ import annotations
@@ -39,14 +40,14 @@ from rotorcm.validation import check_int
 
 __all__ = ["CHANNEL_NAMES", "Equilibrium", "GasJournalModel", "pack_params", "static_equilibrium"]
 
-#: output channels (displacement / velocity), SPEC TEAM topic conventions
+#: output channels (displacement / velocity), topic conventions of docs/TEAM.md
 CHANNEL_NAMES: tuple[str, ...] = ("rotor_x", "rotor_y", "sleeve_x", "sleeve_y")
 _TWO_PI = 2.0 * math.pi
 _SCHEME_CODE = {TimeScheme.SEED_TAYLOR: 0, TimeScheme.RK4: 1, TimeScheme.VERLET: 2}
 
 
 class Equilibrium(NamedTuple):
-    """Static equilibrium (external load + speed, no unbalance), SPEC §6.6.
+    """Static equilibrium (external load + speed, no unbalance), docs/model.md §6.6.
 
     Attributes
     ----------
@@ -95,7 +96,7 @@ def pack_params(params: GasJournalParams) -> np.ndarray:
 
 def static_equilibrium(params: GasJournalParams, *, film: FilmSolver | None = None,
                        tol: float = 1e-8, max_iter: int = 60) -> Equilibrium:
-    """Static equilibrium of rotor and sleeve under the static load at speed (SPEC §6.6).
+    """Static equilibrium of rotor and sleeve under the static load at speed (docs/model.md §6.6).
 
     Damped Newton iteration on ``F_g(X_j) = F_e`` (steady film, finite-difference Jacobian),
     then ``K X_b = F_g + F_b`` for the sleeve.

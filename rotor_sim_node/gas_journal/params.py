@@ -1,11 +1,12 @@
-"""Parameters of the gas journal bearing rotor on an elastomer suspension (SPEC §6, seed 000).
+"""Parameters of the gas journal bearing rotor on an elastomer suspension (docs/model.md §6, seed
+000).
 
-All values are SI. Values the seed does not give are tagged [A] in SPEC §6.7 and are
+All values are SI. Values the seed does not give are tagged [A] in docs/model.md §6.7 and are
 plain defaults here (R = 12.5 mm, C_r = 10 µm, m_b = 0.2 kg, axial wavelength L/2,
 air at 20 °C, ambient 1.013e5 Pa). The shaft speed default (``speed_rad_s``) is
 also [A]; ``docs/gas_bearing.md`` explains how it was chosen.
 
-Conventions (SPEC §6.2, §6.6, §9 item 8):
+Conventions (docs/model.md §6.2, §6.6, §9 item 8):
 
 - Frame fixed to the bearing sleeve; θ measured from +x towards +y, the journal surface
   moves in +θ. Film ``h = C_r − x_j cos θ − y_j sin θ − Δ(θ, η)`` with
@@ -45,7 +46,7 @@ STANDARD_GRAVITY_M_S2 = 9.80665
 
 
 class TimeScheme(Enum):
-    """Time integration of the equations of motion (SPEC §6.6).
+    """Time integration of the equations of motion (docs/model.md §6.6).
 
     SEED_TAYLOR
         The seed's explicit Taylor step per Δτ (``X ← X₀ + V₀Δτ + ½AΔτ²``,
@@ -69,7 +70,7 @@ class TimeScheme(Enum):
 
 
 class UnbalanceConvention(Enum):
-    """Direction of the unbalance force ``m_s e ω² u(τ)`` (SPEC §6.6, §9 item 7).
+    """Direction of the unbalance force ``m_s e ω² u(τ)`` (docs/model.md §6.6, §9 item 7).
 
     CO_ROTATING
         ``u = (−sin τ, cos τ)``: rotates with the shaft (+θ), along +y at τ = 0.
@@ -209,7 +210,7 @@ class GasJournalParams:
         if total >= 0.9 * self.clearance_m:
             raise ParameterError(
                 "circ_wave_amplitude_m + axial_wave_amplitude_m", total,
-                f"< 0.9·clearance_m = {0.9 * self.clearance_m:g} (SPEC §6.2: H_min > 0)")
+                f"< 0.9·clearance_m = {0.9 * self.clearance_m:g} (docs/model.md §6.2: H_min > 0)")
         nt = check_int("n_theta", self.n_theta, 8, 4096)
         if nw > 0 and nt < 8 * nw:
             raise ParameterError("n_theta", self.n_theta,
@@ -268,7 +269,7 @@ class GasJournalParams:
 
     @property
     def bearing_number(self) -> float:
-        """Λ = (6μω/P_a)(R/C_r)² (-), SPEC §6.3 / §8 check 23."""
+        """Λ = (6μω/P_a)(R/C_r)² (-), docs/model.md §6.3 / §8 check 23."""
         return bearing_number(self.viscosity_pa_s, self.speed_rad_s, self.ambient_pressure_pa,
                               self.radius_m, self.clearance_m)
 
@@ -304,7 +305,7 @@ class GasJournalParams:
         return 2.0 * math.pi / self.steps_per_revolution
 
     def nondimensional(self) -> dict[str, float]:
-        """Groups of SPEC §6.6 (11): M_s, M_b, K, C, ρ, F_ex, F_ey, F_bx, F_by, Λ, γ."""
+        """Groups of docs/model.md §6.6 (11): M_s, M_b, K, C, ρ, F_ex, F_ey, F_bx, F_by, Λ, γ."""
         scale = self.force_scale_n
         cw2 = self.clearance_m * self.speed_rad_s**2
         gam = self.damping_exponent
@@ -344,8 +345,8 @@ def bearing_number(viscosity_pa_s: float, speed_rad_s: float, ambient_pressure_p
     Returns
     -------
     float
-        Λ (-). SPEC §6.3 [S000]; e.g. μ = 1.8e-5, ω = 6283, P_a = 1.013e5, R/C_r = 1250
-        gives 10.5 (SPEC §8 check 23).
+        Λ (-). docs/model.md §6.3 [S000]; e.g. μ = 1.8e-5, ω = 6283, P_a = 1.013e5, R/C_r = 1250
+        gives 10.5 (docs/model.md §8 check 23).
     """
     return 6.0 * viscosity_pa_s * speed_rad_s / ambient_pressure_pa * (radius_m / clearance_m) ** 2
 

@@ -17,7 +17,9 @@ chunks before it are recovered by :class:`rotorcm.bag.reader.BagReader` and by
 References
 ----------
 .. [1] ros2/rosbag2 ``rosbag2_storage_mcap/src/mcap_storage.cpp`` (jazzy).
-.. [2] ``../shared/notes/ros-conventions.md`` §1.
+.. [2] ros2/rosbag2 ``rosbag2_cpp/src/rosbag2_cpp/writers/sequential_writer.cpp`` and
+   ``rosbag2_storage/include/rosbag2_storage/yaml.hpp`` (jazzy): bag directory and
+   ``metadata.yaml`` layout.
 """
 
 from __future__ import annotations

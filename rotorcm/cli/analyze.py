@@ -19,7 +19,7 @@ peaks[{freq_hz, amplitude, label}], bearing.
 Bearing: --bearing PRESET, else the preset stored by `rotorcm import` / `rotorcm simulate`
 in the bag's custom_data, else jis6306.
 
-Outer-race waviness makes no new line (SPEC §4.2): give --baseline HEALTHY_BAG, a record of
+Outer-race waviness makes no new line (docs/model.md §4.2): give --baseline HEALTHY_BAG, a record of
 the same machine when healthy at the same speed (within 1 %), analysed the same way; the
 VC harmonics of every channel are compared with it."""
 
@@ -39,8 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--topic", default=None, help="vibration topic (default: largest)")
     parser.add_argument("--window-s", type=float, default=None,
                         help="Welch segment length (s); default 75 shaft turns (bin 0.013 f_s, "
-                             "enough to part VC from 3X, SPEC §8 check 20), at least 1 s, at "
-                             "most half the record")
+                             "enough to part VC from 3X, docs/model.md §8 check 20), at least "
+                             "1 s, at most half the record")
     parser.add_argument("--peaks", type=int, default=12, help="peaks to print (default 12)")
     parser.add_argument("--baseline", default=None, metavar="HEALTHY_BAG",
                         help="bag of the same machine when healthy at the same speed: VC "

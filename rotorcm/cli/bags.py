@@ -21,7 +21,8 @@ HELP = "regenerate the example bags in bags/ (and bags/README.md)"
 DESCRIPTION = __doc__
 
 SPEED_HZ = 25.0
-#: Welch segment of the offline diagnosis (s): 75 shaft turns, bin 0.013 f_s (SPEC §8 check 20)
+#: Welch segment of the offline diagnosis (s): 75 shaft turns, bin 0.013 f_s (docs/model.md §8
+#: check 20)
 WINDOW_S = 3.0
 START_NS = 1_767_225_600_000_000_000  # 2026-01-01T00:00:00Z: reproducible stamps
 
@@ -52,8 +53,8 @@ CATALOG = (
             {"eccentricity_m": 0.0, "inner_waviness_pmax_m": 1e-6, "inner_waviness_order": 9}),
     Example("outer_waviness", "outer-race waviness N = 7, Pmax 1 µm", "outer_race_waviness",
             {"eccentricity_m": 0.0, "outer_waviness_pmax_m": 1e-6, "outer_waviness_order": 7},
-            note="outer-race waviness makes no new lines (SPEC §4.2): it is judged from the VC "
-                 "harmonics of every channel against the `healthy` bag, `--baseline "
+            note="outer-race waviness makes no new lines (docs/model.md §4.2): it is judged "
+                 "from the VC harmonics of every channel against the `healthy` bag, `--baseline "
                  "bags/healthy` (without it: healthy)", baseline="healthy"),
     Example("ball_waviness", "one ball with waviness N = 2, Pmax 1 µm", "ball_waviness",
             {"eccentricity_m": 0.0, "ball_waviness_pmax_m": 1e-6, "ball_waviness_order": 2}),

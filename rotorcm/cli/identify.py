@@ -1,6 +1,6 @@
 """``rotorcm identify``: bearing stiffness and damping from a stepped-sine excitation bag.
 
-Method of seed 001 (SPEC §7, ``docs/identification.md``): per step a harmonic regression of
+Method of seed 001 (docs/model.md §7, ``docs/identification.md``): per step a harmonic regression of
 force and response, then least squares for the 8 entries of K and B, eigenvalues of the
 identified model. When the bag carries ``rotorcm.sim_params`` the model's own linearized
 coefficients at the excited journal are printed beside the identified ones.

@@ -1,6 +1,6 @@
 """Write an imported record (VibrationBlock + ShaftReference) into a rosbag2 MCAP bag.
 
-Topics (relative names under ``namespace``, SPEC topic list): ``vibration/<quantity>``
+Topics (relative names under ``namespace``, topic list of docs/TEAM.md): ``vibration/<quantity>``
 (VibrationChunk, sensor-data QoS offer) and ``shaft/reference`` (ShaftReference). The record
 is cut into blocks of ``block_s`` seconds with contiguous ``first_sample_index``; log time =
 block stamp. Import metadata goes to ``custom_data["rotorcm.import"]`` (JSON).

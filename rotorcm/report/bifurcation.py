@@ -1,4 +1,4 @@
-"""Bifurcation diagrams: Poincaré samples against a swept parameter (SPEC §5, seed 002).
+"""Bifurcation diagrams: Poincaré samples against a swept parameter (docs/model.md §5, seed 002).
 
 At every value of the swept parameter a sweep keeps ~100 once-per-period section samples
 of one coordinate (seed 002: the disc horizontal displacement ``x_d`` against rotating
@@ -25,7 +25,7 @@ first swept axis is the parameter, every combination of the other swept axes is 
 
 References
 ----------
-.. [1] SPEC ``../shared/physics/SPEC.md`` §5 "Bifurcation diagram", §4.3 (seed 002 figures).
+.. [1] ``docs/model.md`` §5 "Bifurcation diagram", §4.3 (seed 002 figures).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Time-domain report figures: time history, orbit, Poincaré section, phase portraits.
 
-These are the seed figures (a), (c), (d) of SPEC §4.3 and the phase portraits of seed 000.
+These are the seed figures (a), (c), (d) of docs/model.md §4.3 and the phase portraits of seed 000.
 Each function takes arrays in SI units (the stored unit, scaled for display by
 :mod:`rotorcm.report.units`) and returns a :class:`matplotlib.figure.Figure`.
 """

@@ -6,7 +6,8 @@ start the model from the previous point's final state (continuation) or from sta
 equilibrium, discard the transient, keep ``kept_revolutions`` and reduce the kept window to
 the columns of :func:`result_schema`:
 
-- ``poincare_<coord>``: section values (SPEC §5: keyphasor instants, or the T_vc instants of
+- ``poincare_<coord>``: section values (docs/model.md §5: keyphasor instants, or the T_vc instants
+of
   the cage for a balanced ball-bearing rotor);
 - ``motion``: the analyzer's :func:`fault_analyzer_node.motion.classify_motion` on the section
   of all kept coordinates, each scaled by the RMS of its signal (period-k, quasi-periodic,

@@ -30,9 +30,9 @@ __all__ = ["FAILURE_ERRORS", "ModelAdapter", "StudyModel", "adapter", "warm_up"]
 class StudyModel(enum.Enum):
     """Simulator models available to studies."""
 
-    #: three-mass rotor on two Hertz ball bearings (SPEC §1–2)
+    #: three-mass rotor on two Hertz ball bearings (docs/model.md §1–2)
     BALL_BEARING = "ball_bearing"
-    #: rigid rotor half in a gas journal bearing on an elastomer ring (SPEC §6)
+    #: rigid rotor half in a gas journal bearing on an elastomer ring (docs/model.md §6)
     GAS_JOURNAL = "gas_journal"
 
 
@@ -101,7 +101,7 @@ class ModelAdapter:
         return float(params.shaft_hz)
 
     def has_unbalance(self, params: Any) -> bool:
-        """True when an unbalance imposes the shaft period (SPEC §5 section choice)."""
+        """True when an unbalance imposes the shaft period (docs/model.md §5 section choice)."""
         if self.model is StudyModel.BALL_BEARING:
             return params.unbalance.eccentricity_m > 0.0
         return params.unbalance_m > 0.0

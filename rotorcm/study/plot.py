@@ -1,7 +1,7 @@
 """Figures of study results: bifurcation diagram (1-D) and stability map (2-D).
 
 - 1-D study (one axis with more than one value): every kept Poincaré value of one
-  coordinate against the swept parameter (SPEC §5 "Bifurcation diagram"), dots coloured by
+  coordinate against the swept parameter (docs/model.md §5 "Bifurcation diagram"), dots coloured by
   the point's motion type.
 - 2-D study (two axes with more than one value): the motion type of every point as a
   categorical map (period-1, period-2, period-k ≥ 3, quasi-periodic, chaotic, unknown,

@@ -22,7 +22,7 @@ simulation windows, what to keep per point and where to write the results::
       continued_transient_revolutions: 100   # discarded at the following points
       kept_revolutions: 100        # section points and the analysed record
       samples_per_revolution: 64
-      section: auto                # auto | keyphasor | cage (SPEC §5 section choice)
+      section: auto                # auto | keyphasor | cage (docs/model.md §5 section choice)
     keep:
       poincare: [disc_x, disc_y]   # coordinates (channel or <channel>_velocity)
       motion: true                 # analyzer motion type from the section
@@ -96,7 +96,7 @@ class Distribution(enum.Enum):
 
 
 class Section(enum.Enum):
-    """Poincaré section instants (SPEC §5)."""
+    """Poincaré section instants (docs/model.md §5)."""
 
     #: keyphasor (T_s) when an unbalance is present, else the cage/VC period (ball model)
     AUTO = "auto"

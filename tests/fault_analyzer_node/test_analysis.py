@@ -80,7 +80,7 @@ def _unbalance_block(a1, *, journal=False):
 
 
 def test_displacement_unbalance_with_keyphasor_is_unbalance_and_quasi_periodic():
-    """VC dominant, 1X with VC ± 1X (SPEC §4.2 unbalance): unbalance, quasi-periodic."""
+    """VC dominant, 1X with VC ± 1X (docs/model.md §4.2 unbalance): unbalance, quasi-periodic."""
     d = _unbalance_block(1.5e-6)
     assert d.shaft_hz == pytest.approx(20.0)
     assert d.faults[0].type.value == "unbalance"
@@ -88,7 +88,8 @@ def test_displacement_unbalance_with_keyphasor_is_unbalance_and_quasi_periodic()
 
 
 def test_dominant_1x_over_vc_is_excessive_clearance():
-    """SPEC §4.3/§4.4: the dominant line moved from VC to 1X → excessive clearance first."""
+    """docs/model.md §4.3/§4.4: the dominant line moved from VC to 1X → excessive clearance
+    first."""
     d = _unbalance_block(5e-6)
     assert d.faults[0].type.value == "excessive_clearance"
     assert "1X dominates VC by 8.0 dB" in d.faults[0].evidence

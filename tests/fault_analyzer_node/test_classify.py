@@ -77,7 +77,7 @@ def _peaks(ratios_amps, fs=10.0):
 
 
 def test_unbalance_rule():
-    """SPEC §8 check 18: 1X with VC ± mX sidebands → unbalance."""
+    """docs/model.md §8 check 18: 1X with VC ± mX sidebands → unbalance."""
     pk = _peaks([(1.0, 1.5, "1X"), (3.0846, 2.0, "VC"), (2.0846, 0.5, "VC-1X"),
                  (4.0846, 0.5, "VC+1X")])
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.05, slip=0.01,
@@ -87,7 +87,7 @@ def test_unbalance_rule():
 
 
 def test_inner_waviness_rule_finds_order_9():
-    """SPEC §8 check 16: N = 9 lines 5.9154, 2.8308, 0.2538, 9.000 f_s."""
+    """docs/model.md §8 check 16: N = 9 lines 5.9154, 2.8308, 0.2538, 9.000 f_s."""
     pk = _peaks([(3.0846, 2.0, "VC"), (5.9154, 1.0, "BPFI+1X"), (2.8308, 0.4, ""),
                  (9.0, 0.3, "9X"), (0.2538, 0.2, "")])
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.02, slip=0.0,
@@ -97,7 +97,7 @@ def test_inner_waviness_rule_finds_order_9():
 
 
 def test_healthy_vc_only_gives_no_confident_fault():
-    """SPEC §8 check 14: perfect bearing, lines only at k·f_vc → nothing above 0.2."""
+    """docs/model.md §8 check 14: perfect bearing, lines only at k·f_vc → nothing above 0.2."""
     pk = _peaks([(3.0846 * k, 1.0 / k, f"{k}VC" if k > 1 else "VC") for k in range(1, 5)])
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.02, slip=0.01,
                              motion="period-1", th=TH)
@@ -214,7 +214,8 @@ def _unbalance_dominant_peaks(fs=50.0):
 
 
 def test_clearance_is_judged_geometrically_when_the_journal_excursion_is_measured():
-    """1X 30 dB above VC is the SPEC §4.4 clearance signature, but a large unbalance at speed
+    """1X 30 dB above VC is the docs/model.md §4.4 clearance signature, but a large unbalance at
+    speed
     gives it too. With the journal excursion measured: within 2 γ0 it is unbalance (no
     clearance hypothesis); beyond, excessive clearance ranks first even when 1X does not
     dominate VC. Without the measurement the spectral rule stands."""

@@ -1,4 +1,5 @@
-"""Tests of fault_analyzer_node.families: kinematic lines (SPEC §8) and labelling with slip."""
+"""Tests of fault_analyzer_node.families: kinematic lines (docs/model.md §8) and labelling with
+slip."""
 
 from __future__ import annotations
 
@@ -25,7 +26,7 @@ def _by_label(lines):
 
 
 def test_line_frequencies_match_spec_ratios():
-    """SPEC §8 checks 3 and 5: VC, BPFI, BSF, 2BSF, FTF ratios for JIS 6306."""
+    """docs/model.md §8 checks 3 and 5: VC, BPFI, BSF, 2BSF, FTF ratios for JIS 6306."""
     d = _by_label(kinematic_lines(1.0, JIS, fmax_hz=20.0))
     assert d["VC"] == pytest.approx(3.0846154, abs=1e-6)
     assert d["BPFI"] == pytest.approx(4.9153846, abs=1e-6)
@@ -34,7 +35,7 @@ def test_line_frequencies_match_spec_ratios():
     assert d["FTF"] == pytest.approx(0.3855769, abs=1e-6)
     assert d["BPFI-1X"] == pytest.approx(3.9153846, abs=1e-6)
     assert d["2BSF+FTF"] == pytest.approx(4.1409017 + 0.3855769, abs=1e-6)
-    assert d["VC-1X"] == pytest.approx(2.0846154, abs=1e-6)  # SPEC §8 check 18
+    assert d["VC-1X"] == pytest.approx(2.0846154, abs=1e-6)  # docs/model.md §8 check 18
     assert d["2VC+1X"] == pytest.approx(7.1692308, abs=1e-6)
     assert d["VC/2"] == pytest.approx(3.0846154 / 2, abs=1e-6)
 
@@ -47,7 +48,7 @@ def test_envelope_naming_uses_bpfo():
 
 
 def test_waviness_lines_reproduce_spec_4_2():
-    """N = 9 / N = 7 inner-race line sets of SPEC §4.2 (ratios to f_s)."""
+    """N = 9 / N = 7 inner-race line sets of docs/model.md §4.2 (ratios to f_s)."""
     got9 = sorted(round(ln.freq_hz, 4) for ln in waviness_lines(1.0, JIS, 9, fmax_hz=10.5,
                                                                max_n=1))
     for want in (5.9154, 2.8308, 0.2538, 9.0):

@@ -1,4 +1,4 @@
-"""Gas-film whirl recognised on the gas journal bearing model (issue 8, SPEC §6.8).
+"""Gas-film whirl recognised on the gas journal bearing model (issue 8, docs/model.md §6.8).
 
 Coarse grid (36 x 8, 100 steps per turn) to keep the test short; on it the smooth-bore
 rotor is stable at 0.12 kg and whirls at half speed at 0.4 kg.

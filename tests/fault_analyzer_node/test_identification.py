@@ -1,4 +1,4 @@
-"""Identification of K and B (SPEC §7.3, §8 check 28) on the exact 2-DOF steady state.
+"""Identification of K and B (docs/model.md §7.3, §8 check 28) on the exact 2-DOF steady state.
 
 Reference system (check 28, magnitudes of seed 001): M = 1.8 kg,
 K = [[1.6e6, 2e4], [−3e4, 2.2e6]] N/m, B = [[800, 10], [−5, 700]] N s/m, two orthogonal
@@ -36,7 +36,7 @@ M = 1.8
 K = np.array([[1.6e6, 2e4], [-3e4, 2.2e6]])
 B = np.array([[800.0, 10.0], [-5.0, 700.0]])
 FREQS = [30.0, 60.0, 90.0, 120.0]
-#: SPEC check 28: eigenvalues / 2π (Hz) and damping ratios
+#: docs/model.md §8 check 28: eigenvalues / 2π (Hz) and damping ratios
 EIG_HZ = np.array([-35.40 + 145.86j, -30.92 + 173.18j])
 ZETA = np.array([0.236, 0.176])
 CFG = IdentificationConfig(mass_kg=M)
@@ -74,7 +74,7 @@ class TestExactRecovery:
         assert m.stable
 
     def test_one_frequency_two_directions_is_exact_closed_form(self):
-        """Exactly determined case equals K + iΩB = G Q⁻¹ (SPEC §7.3 closed form)."""
+        """Exactly determined case equals K + iΩB = G Q⁻¹ (docs/model.md §7.3 closed form)."""
         recs = steady_state_records(M, K, B, [90.0])
         tests = [harmonic_test_from_record(r.t_s, r.force_n, r.response_m, r.frequency_hz)[0]
                  for r in recs]

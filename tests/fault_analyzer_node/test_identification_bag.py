@@ -1,7 +1,7 @@
 """Stepped-sine bags → identification, and the ``rotorcm identify`` command.
 
 A bag written with :class:`rotorcm.bag.BagWriter` from the exact check-28 steady state
-(SPEC §8) must identify K and B exactly, with and without the stored schedule; a bag
+(docs/model.md §8) must identify K and B exactly, with and without the stored schedule; a bag
 simulated by ``rotorcm identify --simulate-to`` prints the linearized comparison.
 """
 

@@ -1,4 +1,4 @@
-"""Harmonic regression (SPEC §7.1, eq. 12) against signals with closed-form amplitudes."""
+"""Harmonic regression (docs/model.md §7.1, eq. 12) against signals with closed-form amplitudes."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ class TestFitHarmonic:
         assert_allclose(fit.cos_amplitude, [3.0, 1e-6 * math.cos(0.3)], rtol=1e-10)
         q = fit.complex_amplitude
         assert_allclose(q[0], 3.0 - 2.0j, rtol=1e-12)
-        # Re(q e^{iΩτ}) reproduces the signal: the seed's convention (SPEC check 29)
+        # Re(q e^{iΩτ}) reproduces the signal: the seed's convention (docs/model.md §8 check 29)
         w = 2 * math.pi * 60.0
         recon = np.real(q[:, None] * np.exp(1j * w * (t - t[0])))
         assert_allclose(recon + fit.offset[:, None], y, atol=1e-10 * 3)

@@ -25,7 +25,7 @@ def test_isotropic_damped_oscillator_closed_form():
 
 
 def test_check_28_eigenvalues():
-    """SPEC check 28: −35.40 ± 145.86i and −30.92 ± 173.18i Hz, ζ 0.236 and 0.176."""
+    """docs/model.md §8 check 28: −35.40 ± 145.86i and −30.92 ± 173.18i Hz, ζ 0.236 and 0.176."""
     r = modal_analysis(1.8, [[1.6e6, 2e4], [-3e4, 2.2e6]], [[800, 10], [-5, 700]])
     assert_allclose(r.eigenfrequencies_hz, [145.86, 173.18], atol=0.006)
     assert_allclose(r.eigendampings_hz, [35.40, 30.92], atol=0.006)

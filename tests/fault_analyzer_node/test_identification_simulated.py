@@ -1,8 +1,8 @@
 """Identification on the real ball-bearing simulator vs its numerical linearization.
 
-The symmetric 4-DOF rotor (SPEC §2.2, JIS 6306, e = 0) is shaken at both journals by a
+The symmetric 4-DOF rotor (docs/model.md §2.2, JIS 6306, e = 0) is shaken at both journals by a
 5 N stepped sine at 400/600/800/1000 Hz (around the journal-on-balls modes, well above the
-198.6 Hz disc mode, SPEC §2.4) in x and y. The reference is the VC-averaged linearization
+198.6 Hz disc mode, docs/model.md §2.4) in x and y. The reference is the VC-averaged linearization
 condensed on the journal (:func:`rotor_sim_node.linearize.reference_coefficients`). The
 issue asks for the identified direct stiffness within 10 %; the residual difference comes
 from the contact nonlinearity and the varying compliance (the horizontal stiffness of the

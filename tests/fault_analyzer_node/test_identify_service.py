@@ -1,5 +1,5 @@
 """IdentifyBearing on the analyzer node: a stepped sine scripted through the simulator's
-excitation parameters is identified from the node's buffers (SPEC §7)."""
+excitation parameters is identified from the node's buffers (docs/model.md §7)."""
 
 from __future__ import annotations
 

@@ -66,7 +66,7 @@ def test_two_tone_quasi_periodic():
 
 
 def test_401_over_130_is_quasi_periodic_not_period_130():
-    """SPEC §4.2: f_vc/f_s = 401/130 with unbalance; 200 turns → quasi-periodic."""
+    """docs/model.md §4.2: f_vc/f_s = 401/130 with unbalance; 200 turns → quasi-periodic."""
     t = np.arange(200 * 64) / 64.0
     x = np.vstack([np.cos(2 * np.pi * t) + 0.3 * np.cos(2 * np.pi * 401 / 130 * t),
                    np.sin(2 * np.pi * t) + 0.3 * np.sin(2 * np.pi * 401 / 130 * t)])

@@ -5,7 +5,7 @@ report confidence 0.2 (docs/classification.md). Distributed faults are diagnosed
 displacement record; localized spalls from displacement + acceleration (the acceleration with
 a sensor noise floor of 5 % of its RMS, seeded: the simulator's acceleration is noise free).
 Every faulty run is given the healthy run at its speed as the VC baseline (``VcBaseline``):
-outer-race waviness creates no new lines (SPEC §4.2) and is judged from the VC harmonics of
+outer-race waviness creates no new lines (docs/model.md §4.2) and is judged from the VC harmonics of
 every channel against it, and the other faults must still come first. The journal channels
 are given to the analyzer (``journal_channels``): the simulator's journal displacement is
 measured from the housing centre, so excessive clearance is judged from the journal

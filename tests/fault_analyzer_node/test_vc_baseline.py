@@ -1,4 +1,4 @@
-"""VC harmonics per channel against a healthy baseline (outer-race waviness, SPEC §4.2)."""
+"""VC harmonics per channel against a healthy baseline (outer-race waviness, docs/model.md §4.2)."""
 
 from __future__ import annotations
 

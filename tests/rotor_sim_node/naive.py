@@ -2,7 +2,7 @@
 
 Written the straightforward way, from :class:`rotor_sim_node.params.SimParams` directly (not
 from the packed parameter array) and with every ball angle computed explicitly, so they check
-the packing, the trigonometric recurrences and the equations of SPEC §1.3–1.5 and §2.2.
+the packing, the trigonometric recurrences and the equations of docs/model.md §1.3–1.5 and §2.2.
 ``bench/sim_speed.py`` uses :func:`rhs` as the "what a user would otherwise write" baseline.
 """
 
@@ -28,7 +28,8 @@ def _angles(params: SimParams, t: float, shaft0: float, cage0: float | None, spi
 
 def bearing_force(params: SimParams, x: float, y: float, shaft: float, cage: float,
                   spin: float, *, faulty: bool = True) -> tuple[float, float]:
-    """Force of one bearing on its journal (N), SPEC eqs. (1)–(4), vectorised over balls."""
+    """Force of one bearing on its journal (N), docs/model.md eqs. (1)–(4), vectorised over
+    balls."""
     b, f = params.bearing, params.faults
     if params.rotor.bearing_model is BearingModel.LINEAR:
         k = params.rotor.linear_bearing_stiffness_n_per_m
@@ -72,7 +73,7 @@ def bearing_force(params: SimParams, x: float, y: float, shaft: float, cage: flo
 
 
 def shaft_force(params: SimParams, dx: float, dy: float) -> tuple[float, float]:
-    """Restoring force of one shaft half, SPEC eq. (5a)/(5b) (N)."""
+    """Restoring force of one shaft half, docs/model.md eq. (5a)/(5b) (N)."""
     k1, k3 = params.rotor.shaft_stiffness_n_per_m, params.rotor.cubic_stiffness_n_per_m3
     if params.rotor.shaft_law is ShaftLaw.ISOTROPIC:
         k = k1 + k3 * (dx * dx + dy * dy)
@@ -82,7 +83,7 @@ def shaft_force(params: SimParams, dx: float, dy: float) -> tuple[float, float]:
 
 def rhs(t: float, z: np.ndarray, params: SimParams, *, shaft0: float = 0.0,
         cage0: float | None = None, spin0: float = 0.0) -> np.ndarray:
-    """dz/dt of SPEC eq. (6) in first-order form (§2.3); 12 or 8 (symmetric) states."""
+    """dz/dt of docs/model.md eq. (6) in first-order form (§2.3); 12 or 8 (symmetric) states."""
     r, u = params.rotor, params.unbalance
     shaft, cage, spin = _angles(params, t, shaft0, cage0, spin0)
     omega = 2.0 * math.pi * params.speed.shaft_speed_hz
@@ -125,7 +126,7 @@ def make_rhs(params: SimParams):
 
 
 def linear_matrices(params: SimParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """M, C, K of the linear 6-DOF model, q = [x_d, y_d, x_L, y_L, x_R, y_R] (SPEC eq. 6
+    """M, C, K of the linear 6-DOF model, q = [x_d, y_d, x_L, y_L, x_R, y_R] (docs/model.md eq. 6
     with linear shaft halves k1 and linear bearings F_b = −k_lin q), written out by hand."""
     r = params.rotor
     k1, kl = r.shaft_stiffness_n_per_m, r.linear_bearing_stiffness_n_per_m

@@ -1,7 +1,7 @@
 """BallBearingRotor: linear-limit analytic response, energy, static numbers, streaming API.
 
-Analytic references: the linear 3-mass system ``M q̈ + C q̇ + K q = F e^{iωt}`` (SPEC eq. 6
-with the bearing replaced by a linear spring, k3 = 0) solved in closed form; SPEC §2.4 / §8
+Analytic references: the linear 3-mass system ``M q̈ + C q̇ + K q = F e^{iωt}`` (docs/model.md eq. 6
+with the bearing replaced by a linear spring, k3 = 0) solved in closed form; docs/model.md §2.4 / §8
 checks 10–12 (static sag, disc mode).
 """
 
@@ -100,7 +100,8 @@ def test_energy_conserved_undamped_unforced():
 @pytest.mark.parametrize(("gap_um", "bottom", "straddle"),
                          [(0.0, 4.00, 4.03), (10.0, 15.60, 15.15), (20.0, 26.01, 25.97)])
 def test_static_journal_sag_check10(gap_um, bottom, straddle):
-    """SPEC §8 check 10: journal sag under W = 196.7 N, ball at bottom / two balls straddling."""
+    """docs/model.md §8 check 10: journal sag under W = 196.7 N, ball at bottom / two balls
+    straddling."""
     for cage, want in ((-math.pi / 2, bottom), (-math.pi / 2 + math.pi / 8, straddle)):
         prm = SimParams.from_preset("jis6306", radial_gap_m=gap_um * 1e-6,
                                     cage_initial_angle_rad=cage)
@@ -110,7 +111,8 @@ def test_static_journal_sag_check10(gap_um, bottom, straddle):
 
 
 def test_disc_sag_check11():
-    """SPEC §8 check 11: disc sag relative to the journals m_d g/(2 k1) = 6.30 μm (k3 = 0)."""
+    """docs/model.md §8 check 11: disc sag relative to the journals m_d g/(2 k1) = 6.30 μm (k3 =
+    0)."""
     prm = SimParams.from_preset("jis6306", cubic_stiffness_n_per_m3=0.0)
     q = static_equilibrium(prm)
     assert (q[3] - q[1]) * 1e6 == pytest.approx(6.30, abs=0.005)
@@ -118,7 +120,7 @@ def test_disc_sag_check11():
 
 
 def test_disc_mode_with_journals_held_check12():
-    """SPEC §8 check 12: free disc vibration with (nearly) rigid bearings at 198.6 Hz."""
+    """docs/model.md §8 check 12: free disc vibration with (nearly) rigid bearings at 198.6 Hz."""
     prm = SimParams.from_preset("jis6306", bearing_model="linear",
                                 linear_bearing_stiffness_n_per_m=1e12, cubic_stiffness_n_per_m3=0.0,
                                 disc_damping_n_s_per_m=0.0, journal_damping_n_s_per_m=0.0,
@@ -205,7 +207,7 @@ def test_outputs_acceleration_forces_and_records(faulty):
     v = c.velocity[1]
     num = np.gradient(v, 1 / 20000.0)
     assert np.max(np.abs(num[5:-5] - c.acceleration[1][5:-5])) < 0.05 * np.ptp(c.acceleration[1])
-    # static balance on average: bearings carry the weight (SPEC §2.4: 196.7 N each)
+    # static balance on average: bearings carry the weight (docs/model.md §2.4: 196.7 N each)
     assert np.mean(c.bearing_force[1]) == pytest.approx(196.7, rel=0.01)
     disp, vel, shaft = chunk_to_records(c, start_ns=10**9)
     assert disp.quantity is Quantity.DISPLACEMENT and vel.unit == "m/s"

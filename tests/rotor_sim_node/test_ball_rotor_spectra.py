@@ -1,8 +1,10 @@
-"""Spectral signatures of the ball-bearing rotor (SPEC §4.2, §8 checks 14–19, issue tests 4–7).
+"""Spectral signatures of the ball-bearing rotor (docs/model.md §4.2, §8 checks 14–19, issue tests
+4–7).
 
 Expected lines are computed from the bearing geometry (``BearingGeometry.frequencies``), never
 hard-coded from a run: f_vc = Nb·FTF, BPFI, BSF, and the inner-race family |q f_vc − n N f_s|.
-Records hold 100 shaft revolutions (Hann window, bin 0.01 f_s, SPEC §5) after a 1 s transient.
+Records hold 100 shaft revolutions (Hann window, bin 0.01 f_s, docs/model.md §5) after a 1 s
+transient.
 Amplitude thresholds are relative to the largest line of the same record.
 """
 
@@ -79,7 +81,7 @@ def test_healthy_dominant_line_is_fvc_and_section_is_a_point():
 
 
 def test_healthy_1000rpm_only_vc_harmonics(healthy_1000):
-    """SPEC check 14 at the prototype speed: lines only at k·f_vc (k = 1, 2, 3, …)."""
+    """docs/model.md §8 check 14 at the prototype speed: lines only at k·f_vc (k = 1, 2, 3, …)."""
     prm, c, fs = healthy_1000
     for ch in ("disc_x", "disc_y"):
         f, amp = _spectrum(c.channel(ch), fs)
@@ -94,7 +96,7 @@ def test_healthy_1000rpm_only_vc_harmonics(healthy_1000):
 ])
 def test_inner_race_waviness_lines(order, dominant, family):
     """Issue test 5 / checks 16–17: inner waviness N = 9 (7): strongest non-VC line at
-    BPFI + f_s (BPFI − f_s); further members |q f_vc − n N f_s| of SPEC §4.2 present."""
+    BPFI + f_s (BPFI − f_s); further members |q f_vc − n N f_s| of docs/model.md §4.2 present."""
     prm, c, fs = _run(eccentricity_m=0.0, inner_waviness_pmax_m=1e-6, inner_waviness_order=order)
     fr = prm.bearing.frequencies(FS_SHAFT)
     f, amp = _spectrum(c.channel("disc_x"), fs)
@@ -182,7 +184,8 @@ def test_inner_spall_impacts_at_bpfi_modulated_at_1x(spall_runs):
 
 
 def test_clearance_moves_dominant_line_towards_1x():
-    """Issue test 7 / check 22 (SPEC §4.3): with unbalance (e = 50 μm, 1500 rpm) the 1X line of
+    """Issue test 7 / check 22 (docs/model.md §4.3): with unbalance (e = 50 μm, 1500 rpm) the 1X
+    line of
     x_d grows with the clearance, and between γ0 = 20 and 40 μm the dominant line moves from
     f_vc to 1X. (Below ≈ 10 μm the VC excitation itself nearly vanishes, so 1X dominates there
     as well; the monotone 1X growth holds over the whole range.)"""

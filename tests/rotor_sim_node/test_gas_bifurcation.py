@@ -1,4 +1,5 @@
-"""Stability thresholds of the gas journal rotor (SPEC §6.8, §8 checks 26–27), coarse sweep.
+"""Stability thresholds of the gas journal rotor (docs/model.md §6.8, §8 checks 26–27), coarse
+sweep.
 
 The seed reports the loss of periodic motion at m_s ≈ 0.19 kg (flat bore) and ≈ 0.75 kg with
 circumferential waviness N = 5, A = 1 µm; axial waviness barely moves it. Here the onset is

@@ -1,19 +1,20 @@
-"""Steady gas film vs the exact limits of its own equation (SPEC §6.9).
+"""Steady gas film vs the exact limits of its own equation (docs/model.md §6.9).
 
 Sources and tolerances:
 
-- First-order small-ε solution (Ausman 1961 method, SPEC §6.9 item 1):
+- First-order small-ε solution (Ausman 1961 method, docs/model.md §6.9 item 1):
   ``W/(p_a L D) = (πε/2)|G|``, ``φ = arg G``, ``G = iΛ/(1+iΛ)[1 − tanh(kℓ)/(kℓ)]``,
   ``k = √(1+iΛ)``. Solved at ε = 0.005 on grids N_θ = 48 and 96 (Δη ≈ Δθ, doubled together)
   and Richardson-extrapolated (second-order scheme): tolerance 1e-3 relative in W/ε and 0.02°
-  in φ, as SPEC §6.9 asks (observed: ≤ 4e-5 and ≤ 0.002°; the O(ε²) nonlinear part is
+  in φ, as docs/model.md §6.9 asks (observed: ≤ 4e-5 and ≤ 0.002°; the O(ε²) nonlinear part is
   ~1e-5 at ε = 0.005).
-- Λ → 0 full 2π film (SPEC §6.9 item 2): infinitely long ``W̃ = πε/((2+ε²)√(1−ε²))``, reached
+- Λ → 0 full 2π film (docs/model.md §6.9 item 2): infinitely long ``W̃ = πε/((2+ε²)√(1−ε²))``,
+reached
   as ``2W(2ℓ) − W(ℓ)`` from ℓ = 4 and 8 (the end boundary layer has O(1) width, so the end
   deficit is exactly ∝ 1/ℓ up to e^{−2ℓ}); tolerance 0.5 % = grid error at N_θ = 72
   (observed 0.04–0.32 %). Short bearing ``W̃ = πε ℓ²/(6(1−ε²)^{3/2})``: relative error → 0 as
   O(ℓ²).
-- Grid convergence (SPEC §6.9 item 3): observed order of W and φ between 1.8 and 2.2.
+- Grid convergence (docs/model.md §6.9 item 3): observed order of W and φ between 1.8 and 2.2.
 
 Raimondi–Boyd oil tables are deliberately not used (they assume cavitation).
 """
@@ -30,8 +31,8 @@ from rotor_sim_node.gas_journal.errors import FilmSolverError
 from rotor_sim_node.gas_journal.film import FilmSolver
 from rotorcm.errors import ParameterError
 
-#: SPEC §6.9 table: (Λ, L/D) -> (W/(p_a L D)/ε, φ in degrees)
-SPEC_TABLE = {
+#: docs/model.md §6.9 table: (Λ, L/D) -> (W/(p_a L D)/ε, φ in degrees)
+MANUAL_TABLE = {
     (0.1, 0.5): (0.011901, 89.480), (0.1, 1.0): (0.037433, 88.376), (0.1, 2.0): (0.081212, 86.550),
     (1.0, 0.5): (0.118514, 84.818), (1.0, 1.0): (0.359892, 74.191), (1.0, 2.0): (0.693457, 59.137),
     (3.0, 0.5): (0.344211, 74.793), (3.0, 1.0): (0.851071, 49.957), (3.0, 2.0): (1.176816, 30.581),
@@ -39,11 +40,11 @@ SPEC_TABLE = {
     (10.0, 2.0): (1.390056, 12.545),
 }
 
-CASE_IDS = [f"L{a}-LD{b}" for a, b in SPEC_TABLE]
+CASE_IDS = [f"L{a}-LD{b}" for a, b in MANUAL_TABLE]
 
 
 def first_order(lam: float, ell: float) -> tuple[float, float]:
-    """Small-ε solution of SPEC §6.9: (W/(p_a L D)/ε, φ in degrees)."""
+    """Small-ε solution of docs/model.md §6.9: (W/(p_a L D)/ε, φ in degrees)."""
     k = cmath.sqrt(1.0 + 1j * lam)
     g = 1j * lam / (1.0 + 1j * lam) * (1.0 - cmath.tanh(k * ell) / (k * ell))
     return 0.5 * math.pi * abs(g), math.degrees(cmath.phase(g))
@@ -57,17 +58,18 @@ def load_and_angle(lam: float, ell: float, eps: float, n_theta: int, n_eta: int,
     return sol.load, math.degrees(sol.attitude_angle_rad(-eps, 0.0))
 
 
-@pytest.mark.parametrize(("lam", "ell"), list(SPEC_TABLE), ids=CASE_IDS)
+@pytest.mark.parametrize(("lam", "ell"), list(MANUAL_TABLE), ids=CASE_IDS)
 def test_reference_formula_reproduces_spec_table(lam, ell):
-    """The closed form used below reproduces the printed SPEC §6.9 table to its digits."""
+    """The closed form used below reproduces the printed docs/model.md §6.9 table to its digits."""
     w, phi = first_order(lam, ell)
-    assert w == pytest.approx(SPEC_TABLE[lam, ell][0], abs=1e-6)
-    assert phi == pytest.approx(SPEC_TABLE[lam, ell][1], abs=1e-3)
+    assert w == pytest.approx(MANUAL_TABLE[lam, ell][0], abs=1e-6)
+    assert phi == pytest.approx(MANUAL_TABLE[lam, ell][1], abs=1e-3)
 
 
-@pytest.mark.parametrize(("lam", "ell"), list(SPEC_TABLE), ids=CASE_IDS)
+@pytest.mark.parametrize(("lam", "ell"), list(MANUAL_TABLE), ids=CASE_IDS)
 def test_small_eccentricity_matches_first_order_solution(lam, ell):
-    """W/ε and φ at ε = 0.005, Richardson-extrapolated from N_θ = 48 and 96 (SPEC §6.9.1)."""
+    """W/ε and φ at ε = 0.005, Richardson-extrapolated from N_θ = 48 and 96 (docs/model.md §6.9
+    item 1)."""
     eps = 0.005
     n_eta = 2 * math.ceil(ell * 48 / (2 * math.pi))
     w1, p1 = load_and_angle(lam, ell, eps, 48, n_eta, tol=1e-11)
@@ -75,15 +77,15 @@ def test_small_eccentricity_matches_first_order_solution(lam, ell):
     w_ex = (4 * w2 - w1) / 3 / eps
     p_ex = (4 * p2 - p1) / 3
     w_ref, p_ref = first_order(lam, ell)
-    assert w_ex == pytest.approx(w_ref, rel=1e-3), f"Λ={lam}, L/D={ell} vs SPEC §6.9 W/ε"
-    assert p_ex == pytest.approx(p_ref, abs=0.02), f"Λ={lam}, L/D={ell} vs SPEC §6.9 φ"
+    assert w_ex == pytest.approx(w_ref, rel=1e-3), f"Λ={lam}, L/D={ell} vs docs/model.md §6.9 W/ε"
+    assert p_ex == pytest.approx(p_ref, abs=0.02), f"Λ={lam}, L/D={ell} vs docs/model.md §6.9 φ"
     # the unextrapolated fine grid is already within its (second-order) grid error
     assert abs(w2 / eps / w_ref - 1) < 4 * abs(w_ex / w_ref - 1) + 3e-3
 
 
 @pytest.mark.parametrize(("eps", "w_ref"), [(0.2, 0.314350), (0.5, 0.806133), (0.8, 1.586663)])
 def test_low_bearing_number_long_bearing_limit(eps, w_ref):
-    """Λ → 0, ℓ → ∞: W/(Λ p_a L D) → πε/((2+ε²)√(1−ε²)), φ → 90° (SPEC §6.9.2)."""
+    """Λ → 0, ℓ → ∞: W/(Λ p_a L D) → πε/((2+ε²)√(1−ε²)), φ → 90° (docs/model.md §6.9 item 2)."""
     lam = 1e-3
     w = []
     for ell in (4.0, 8.0):
@@ -99,7 +101,8 @@ def test_low_bearing_number_long_bearing_limit(eps, w_ref):
 
 @pytest.mark.parametrize("eps", [0.2, 0.5, 0.8])
 def test_low_bearing_number_short_bearing_limit(eps):
-    """Λ → 0, ℓ → 0: W/(Λ p_a L D) → πεℓ²/(6(1−ε²)^{3/2}) with an O(ℓ²) error (SPEC §6.9.2)."""
+    """Λ → 0, ℓ → 0: W/(Λ p_a L D) → πεℓ²/(6(1−ε²)^{3/2}) with an O(ℓ²) error (docs/model.md §6.9
+    item 2)."""
     err = []
     for ell in (0.2, 0.1, 0.05):
         s = FilmSolver(bearing_number=1e-3, length_to_diameter=ell, n_theta=144, n_eta=8)
@@ -111,7 +114,8 @@ def test_low_bearing_number_short_bearing_limit(eps):
 
 
 def test_grid_convergence_is_second_order():
-    """Observed order log2((W₁−W₂)/(W₂−W₃)) ≈ 2 for Λ = 1, L/D = 1, ε = 0.5 (SPEC §6.9.3).
+    """Observed order log2((W₁−W₂)/(W₂−W₃)) ≈ 2 for Λ = 1, L/D = 1, ε = 0.5 (docs/model.md §6.9
+    item 3).
 
     Measured: W order 2.02 and 2.01, φ order 1.99 and 2.00 (grids 36×12 … 288×96).
     """

@@ -11,12 +11,13 @@ from rotor_sim_node.gas_journal import _kernels as K
 
 
 def naive_thickness(xj, yj, theta, wav):
-    """H = 1 − X cos θ − Y sin θ − Δ/C_r (SPEC §6.2)."""
+    """H = 1 − X cos θ − Y sin θ − Δ/C_r (docs/model.md §6.2)."""
     return 1.0 - xj * np.cos(theta)[:, None] - yj * np.sin(theta)[:, None] - wav
 
 
 def naive_residual(p, p_old, h, h_old, lam, dtau, dth, deta):
-    """Residual LHS − RHS of SPEC §6.4 eq. (8) at the interior nodes (NumPy, periodic θ)."""
+    """Residual LHS − RHS of docs/model.md §6.4 eq. (8) at the interior nodes (NumPy, periodic
+    θ)."""
     s = p * p
     roll = np.roll
     h_t = (roll(h, -1, 0) - roll(h, 1, 0)) / (2 * dth)
@@ -45,7 +46,7 @@ def grid():
 
 
 def test_waviness_field_matches_formula(grid):
-    """Δ/C_r = a_c sin(Nθ) + a_a sin(k_a η) (SPEC §6.2)."""
+    """Δ/C_r = a_c sin(Nθ) + a_a sin(k_a η) (docs/model.md §6.2)."""
     _, _, _, theta, eta, wav = grid
     want = 0.05 * np.sin(3 * theta)[:, None] + 0.03 * np.sin(4 * eta)[None, :]
     np.testing.assert_allclose(wav, want, atol=1e-15)

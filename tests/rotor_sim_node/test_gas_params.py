@@ -1,4 +1,5 @@
-"""Parameters of the gas journal model: defaults, derived groups (SPEC §8 checks 23–25), errors."""
+"""Parameters of the gas journal model: defaults, derived groups (docs/model.md §8 checks 23–25),
+errors."""
 
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ def test_damping_from_ratio_spec_check_25():
 
 
 def test_seed_and_assumed_defaults():
-    """[S000] values and [A] defaults of SPEC §6.4 / §6.7."""
+    """[S000] values and [A] defaults of docs/model.md §6.4 / §6.7."""
     p = GasJournalParams()
     assert (p.length_to_diameter, p.elastomer_stiffness_n_per_m, p.elastomer_damping_ratio,
             p.damping_exponent, p.unbalance_m) == (1.44, 4e6, 0.005, 1.0, 0.15e-6)
@@ -43,7 +44,7 @@ def test_seed_and_assumed_defaults():
 
 
 def test_nondimensional_groups():
-    """Groups of SPEC §6.6 (11) from their definitions; load along +y by default."""
+    """Groups of docs/model.md §6.6 (11) from their definitions; load along +y by default."""
     p = GasJournalParams(half_rotor_mass_kg=0.5, speed_rad_s=2000.0)
     g = p.nondimensional()
     scale = 1.013e5 * 12.5e-3 * 0.036
@@ -91,7 +92,7 @@ def test_invalid_values_name_parameter_and_range(key, value, match):
 
 
 def test_waviness_must_leave_a_film_and_be_resolved():
-    """A + A_a < 0.9 C_r (SPEC §6.2) and ≥ 8 grid points per circumferential wave."""
+    """A + A_a < 0.9 C_r (docs/model.md §6.2) and ≥ 8 grid points per circumferential wave."""
     with pytest.raises(ParameterError, match=r"0\.9"):
         GasJournalParams(circ_wave_amplitude_m=5e-6, axial_wave_amplitude_m=4.5e-6)
     with pytest.raises(ParameterError, match="n_theta"):

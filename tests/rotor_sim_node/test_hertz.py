@@ -1,4 +1,4 @@
-"""Hertz constant of one ball (SPEC §1.3, §8 check 13)."""
+"""Hertz constant of one ball (docs/model.md §1.3, §8 check 13)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import pytest
 from rotor_sim_node.hertz import ball_hertz_constant, point_contact_constant
 from rotorcm.errors import ParameterError
 
-DB, DP = 11.9e-3, 52.0e-3  # JIS 6306 from r = 40.1, R = 63.9 mm read as diameters (SPEC §1.1)
+# JIS 6306 from r = 40.1, R = 63.9 mm read as diameters (docs/model.md §1.1)
+DB, DP = 11.9e-3, 52.0e-3
 
 
 def test_jis6306_ball_constant_check13():

@@ -1,4 +1,4 @@
-"""Numba kernels of the ball-bearing rotor vs NumPy twins, SPEC §8 checks 7–9, DP5 order.
+"""Numba kernels of the ball-bearing rotor vs NumPy twins, docs/model.md §8 checks 7–9, DP5 order.
 
 The integrator checks use the linear limit (linear bearing springs, no cubic term, no gravity),
 whose exact solution is ``z(t) = expm(A t) z0``; the 5th-order claim is checked at fixed step
@@ -65,7 +65,8 @@ def _one_ball_params(**kw):
 
 
 def test_hertz_force_one_ball_check8():
-    """SPEC §8 check 8: δ = 4 μm, Kb = 13.34e9 → Q = 106.7 N (3 balls, only the bottom loaded)."""
+    """docs/model.md §8 check 8: δ = 4 μm, Kb = 13.34e9 → Q = 106.7 N (3 balls, only the bottom
+    loaded)."""
     p = pack_params(_one_ball_params())
     fx, fy = K.bearing_force_jit(p, K.P_HEADER, 0.0, -4e-6, 0.0, -math.pi / 2, 0.0)
     assert fy == pytest.approx(13.34e9 * (4e-6) ** 1.5, rel=1e-12)
@@ -74,7 +75,7 @@ def test_hertz_force_one_ball_check8():
 
 
 def test_no_force_without_contact_and_smooth_onset_check9():
-    """SPEC §8 check 9: Q = 0 for δ ≤ 0; dQ/dδ = 1.5 Kb √δ → 0 at contact onset."""
+    """docs/model.md §8 check 9: Q = 0 for δ ≤ 0; dQ/dδ = 1.5 Kb √δ → 0 at contact onset."""
     gap = 10e-6
     p = pack_params(_one_ball_params(radial_gap_m=gap))
     for y in (0.0, -0.5 * gap, -gap):
@@ -90,7 +91,7 @@ def test_no_force_without_contact_and_smooth_onset_check9():
 
 @pytest.mark.parametrize("j", range(8))
 def test_ball_spacing_check7(j):
-    """SPEC §8 check 7: balls are 2π/8 apart; pushing along θ_j loads ball j only."""
+    """docs/model.md §8 check 7: balls are 2π/8 apart; pushing along θ_j loads ball j only."""
     gap, cage = 10e-6, 0.2
     p = pack_params(SimParams.from_preset("jis6306", radial_gap_m=gap))
     theta = cage + 2 * math.pi * j / 8
@@ -109,7 +110,7 @@ def _linear_params(**kw):
 
 
 def _system_matrix(prm):
-    """A of ż = A z for the linear 6-DOF model (SPEC eq. 6 with F_b = −k_lin q)."""
+    """A of ż = A z for the linear 6-DOF model (docs/model.md eq. 6 with F_b = −k_lin q)."""
     m, c, kk = naive.linear_matrices(prm)
     a_mat = np.zeros((12, 12))
     a_mat[:6, 6:] = np.eye(6)

@@ -1,9 +1,10 @@
-"""Numerical linearization of the ball-bearing rotor against closed forms (SPEC §1.3, §2.4).
+"""Numerical linearization of the ball-bearing rotor against closed forms (docs/model.md §1.3,
+§2.4).
 
-Sources of the expected numbers: SPEC §8 check 10 (static journal sag under W = 196.7 N,
+Sources of the expected numbers: docs/model.md §8 check 10 (static journal sag under W = 196.7 N,
 Kb = 13.34e9: γ0 = 0 / 10 / 20 μm → 4.00 / 15.60 / 26.01 μm with a ball at the bottom,
 4.03 / 15.15 / 25.97 μm with two balls straddling), the Hertz ball stiffness
-``dQ/dδ = 1.5 Kb δ^{1/2}`` (Harris ch. 3) and the linear 3-mass assembly of SPEC eq. (6).
+``dQ/dδ = 1.5 Kb δ^{1/2}`` (Harris ch. 3) and the linear 3-mass assembly of docs/model.md eq. (6).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from rotor_sim_node.linearize import (
 from rotor_sim_node.params import SimParams
 from rotorcm.errors import ParameterError
 
-W = 196.7  # N, SPEC §2.4
+W = 196.7  # N, docs/model.md §2.4
 
 
 def _params(**kw):
@@ -80,7 +81,7 @@ def test_stiffness_falls_with_clearance_rises_with_load():
 
 
 def test_linear_rotor_assembly():
-    """Linear bearing, k3 = 0: K, C equal the assembled matrices of SPEC eq. (6)."""
+    """Linear bearing, k3 = 0: K, C equal the assembled matrices of docs/model.md eq. (6)."""
     prm = _params(bearing_model="linear", cubic_stiffness_n_per_m3=0.0)
     r = prm.rotor
     lin = linearize_rotor(prm, n_phases=2)
@@ -138,7 +139,7 @@ def coeffs():
 
 
 class TestGasFilm:
-    """Gas film K(Ω), B(Ω) by harmonic perturbation (SPEC §6)."""
+    """Gas film K(Ω), B(Ω) by harmonic perturbation (docs/model.md §6)."""
 
     def test_low_frequency_limit_is_the_static_stiffness(self, coeffs):
         """Ω → 0: the dynamic stiffness tends to ∂F/∂x of the steady film (0.5 %)."""

@@ -51,7 +51,7 @@ CASES = [(f.name, bad) for cls in GROUPS for f in dataclasses.fields(cls)
 
 
 def test_defaults_are_spec_values():
-    """[A]/[C] defaults of SPEC §3 (Table 3.1/3.2, §5 tolerances)."""
+    """[A]/[C] defaults of docs/model.md §3 (Table 3.1/3.2, §5 tolerances)."""
     p = SimParams.from_preset("jis6306")
     r = p.rotor
     assert (r.disc_mass_kg, r.journal_mass_kg, r.shaft_stiffness_n_per_m) == (32.1, 4.0, 2.5e7)

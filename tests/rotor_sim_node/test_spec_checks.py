@@ -1,4 +1,4 @@
-"""SPEC §8 checks 1–6 through the simulator's own kinematics (pack_params rates)."""
+"""docs/model.md §8 checks 1–6 through the simulator's own kinematics (pack_params rates)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ def jis():
 
 def test_cage_ratio_checks_1_2(jis):
     """Check 1: r/(r+R) = 0.3855769; check 2: (1 − Db/Dp)/2 is identical; the kernel's cage
-    speed is ω r/(r+R) (not the rejected ω(1 − r/R)/2 of SPEC §1.2)."""
+    speed is ω r/(r+R) (not the rejected ω(1 − r/R)/2 of docs/model.md §1.2)."""
     r, big = 40.1, 63.9
     assert r / (r + big) == pytest.approx(0.3855769, abs=1e-7)
     assert (1 - (big - r) / (big + r)) / 2 == pytest.approx(r / (r + big), rel=1e-15)

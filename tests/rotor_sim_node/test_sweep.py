@@ -16,7 +16,7 @@ KW = dict(n_points=20, discard_revolutions=20.0, min_discard_s=0.2)
 
 
 def test_auto_section_follows_the_forcing():
-    """SPEC §5: T_vc section for a balanced healthy rotor, keyphasor with unbalance."""
+    """docs/model.md §5: T_vc section for a balanced healthy rotor, keyphasor with unbalance."""
     assert auto_section(BASE) is SectionKind.VC
     assert auto_section(BASE.with_updates(eccentricity_m=1e-5)) is SectionKind.SHAFT
     assert auto_section(BASE.with_updates(inner_waviness_pmax_m=1e-6)) is SectionKind.SHAFT
@@ -36,7 +36,7 @@ def test_sweep_is_a_continued_run():
         rotor.advance(round(max(0.2, 20.0 / v) * sw._SWEEP_FS))
         pts = sw._collect(rotor, SectionKind.VC, 20)
     np.testing.assert_allclose(res.x_m[1], pts[:, 0], rtol=0, atol=1e-15)
-    # healthy balanced rotor: a period-1 point in the T_vc section (SPEC §4.4)
+    # healthy balanced rotor: a period-1 point in the T_vc section (docs/model.md §4.4)
     assert np.ptp(res.x_m, axis=1).max() < 1e-3 * np.abs(res.x_m).max()
 
 

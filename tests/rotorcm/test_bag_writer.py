@@ -1,7 +1,8 @@
 """BagWriter: round trips, and byte/record compatibility with what rosbag2 Jazzy writes.
 
-The reference layout is ``../shared/notes/ros-conventions.md`` §1 and the real
-rosbag2 bag ``shared/data/rosbag2/bag_with_topics_and_service_events`` (metadata v8,
+The reference layout is the one rosbag2 Jazzy writes (``rosbag2_cpp`` sequential writer,
+``rosbag2_storage`` ``yaml.hpp``) and the real rosbag2 bag
+``bag_with_topics_and_service_events`` of the shared test data (metadata v8,
 libmcap): same record kinds, channel metadata keys, schema encoding and text layout.
 """
 

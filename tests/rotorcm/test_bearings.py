@@ -1,4 +1,4 @@
-"""Bearing kinematics against SPEC §8 checks 1-7 and the CWRU manifest."""
+"""Bearing kinematics against docs/model.md §8 checks 1-7 and the CWRU manifest."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ def test_presets_listed():
 
 
 def test_jis6306_ratios_spec_checks_1_to_6():
-    """Cage ratio r/(r+R), f_vc/f_s, BPFI, BSF, 2BSF, FTF and BPFO+BPFI = Nb (SPEC §8)."""
+    """Cage ratio r/(r+R), f_vc/f_s, BPFI, BSF, 2BSF, FTF and BPFO+BPFI = Nb (docs/model.md §8)."""
     g = load_preset("jis6306")
     assert g.cage_ratio == pytest.approx(40.1 / (40.1 + 63.9), abs=1e-12)
     assert g.cage_ratio == pytest.approx(0.3855769, abs=1e-7)

@@ -3,9 +3,9 @@
 Physics checked through the report's peak table:
 
 - perfect bearing, balanced rotor, 1000 rpm, γ0 = 20 µm: the lines are the VC harmonics
-  ``k·f_vc``, f_vc = 3.0846 f_s = 51.41 Hz (SPEC §8 checks 4 and 14);
+  ``k·f_vc``, f_vc = 3.0846 f_s = 51.41 Hz (docs/model.md §8 checks 4 and 14);
 - inner-race waviness N = 9, Pmax = 1 µm: the dominant non-VC line is BPFI + f_s =
-  5.9154 f_s = 98.59 Hz (SPEC §8 check 16);
+  5.9154 f_s = 98.59 Hz (docs/model.md §8 check 16);
 - CWRU 105 (inner-race fault 0.007", 0 hp, 1797 rpm, drive-end SKF 6205): BPFI =
   5.4152 f_s = 162.2 Hz in the envelope spectrum (Smith & Randall 2015, Table 2).
 

@@ -4,7 +4,7 @@ With the linear bearing model (``bearing_model: linear``) and ``k3 = 0`` the rot
 linear 3-mass system; its steady unbalance response in x (the two journals move alike) is
 
     (2k1 − m_d ω² + iω c_d) X_d − 2k1 X_b = m_d e ω²
-    −k1 X_d + (k1 + k_lin − m_b ω² + iω c_b) X_b = 0             (SPEC §2.2 eq. 6)
+    −k1 X_d + (k1 + k_lin − m_b ω² + iω c_b) X_b = 0             (docs/model.md §2.2 eq. 6)
 
 so x_d(t) = Re(X_d e^{iωt}): the keyphasor section (ωt = 2πn) is the single point Re(X_d)
 (velocity −ω Im X_d), the record has RMS |X_d|/√2 and peak-to-peak 2|X_d|, and the
@@ -111,7 +111,7 @@ def test_task_continues_from_the_previous_state(linear_rows):
 
 
 def test_balanced_rotor_uses_the_cage_section():
-    """No unbalance: the automatic section is the T_vc (cage pitch) section, SPEC §5."""
+    """No unbalance: the automatic section is the T_vc (cage pitch) section, docs/model.md §5."""
     spec = parse_study(LINEAR.replace("eccentricity_m: 2.0e-5", "eccentricity_m: 0.0")
                        .replace("values: [30.0, 45.0]", "values: [30.0]"))
     row, _ = evaluate_point(spec, 0)
