@@ -38,7 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rotorcm.config import FASTMATH
+from rotorcm.config import FASTMATH, NUMBA_CACHE
 from rotorcm.numba_borrow import borrow
 
 __all__ = [
@@ -159,7 +159,7 @@ _BETA = 0.04
 _EXPO1 = 0.2 - 0.75 * _BETA
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _cis_power(c, s, n):
     """``(c + i s)^n`` for an integer ``n ≥ 0`` by binary exponentiation: cos and sin of
     ``n·θ`` from those of ``θ`` in ``O(log n)`` products, no trigonometric call."""
@@ -178,13 +178,13 @@ def _cis_power(c, s, n):
     return rc, rs
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _rotate(c, s, cb, sb):
     """cos and sin of ``a + b`` from those of ``a`` (``c, s``) and ``b`` (``cb, sb``)."""
     return c * cb - s * sb, s * cb + c * sb
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _add_harmonic(d, nb, amp, c, s, cstep, sstep):
     """``d[j] += amp·cos(a + j·b)`` for the balls ``j < nb``, from ``(c, s) = (cos a, sin a)``
     and ``(cstep, sstep) = (cos b, sin b)`` by rotation (race waviness, docs/model.md §1.4)."""
@@ -195,7 +195,7 @@ def _add_harmonic(d, nb, amp, c, s, cstep, sstep):
         c = t
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _subtract_inside(d, nb, depth, c, s, cstep, sstep, cc, sc, cos_half):
     """``d[j] −= depth`` for the balls whose angle θ_j lies within the half width of a spall
     centred at angle ψ: ``cos(θ_j − ψ) > cos(half width)``, with ``(c, s)`` = (cos, sin) θ_0,
@@ -208,7 +208,7 @@ def _subtract_inside(d, nb, depth, c, s, cstep, sstep, cc, sc, cos_half):
         c = t
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def bearing_pair_jit(p, o, x1, y1, x2, y2, cs, ss, c0, s0, spin, d):
     """Forces of one bearing design on two journals, docs/model.md §1.5 eqs. (1)–(3) with §1.4
     faults.
@@ -313,7 +313,7 @@ def bearing_pair_jit(p, o, x1, y1, x2, y2, cs, ss, c0, s0, spin, d):
     return fx1, fy1, fx2, fy2
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def bearing_force_jit(p, o, x, y, shaft, cage, spin):
     """Force of one bearing on its journal (N), see :func:`bearing_pair_jit`.
 
@@ -339,7 +339,7 @@ def bearing_force_jit(p, o, x, y, shaft, cage, spin):
     return fx, fy
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _shaft_force(dx, dy, k1, k3, law):
     """Restoring force of one shaft half on the journal side, docs/model.md eq. (5a)/(5b) (N)."""
     if law == 0.0:
@@ -348,7 +348,7 @@ def _shaft_force(dx, dy, k1, k3, law):
     return k1 * dx + k3 * dx * dx * dx, k1 * dy + k3 * dy * dy * dy
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def _bearings(p, xl, yl, xr, yr, cs, ss, c0, s0, spin, ws):
     """Forces of the left and right bearing on their journals (N); ``cs, ss``: cos, sin of the
     shaft angle, ``c0, s0``: of the cage angle; ``ws``: scratch (≥ Nb)."""
@@ -364,7 +364,7 @@ def _bearings(p, xl, yl, xr, yr, cs, ss, c0, s0, spin, ws):
     return bxl, byl, bxr, byr
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _rhs_body(u, z, zo, p, dz, do, fb, ws, cs, ss, cc, sc):
     """Right-hand side of docs/model.md eq. (6) in first-order form (§2.3); writes ``dz`` and
     ``fb``.
@@ -456,7 +456,7 @@ def _rhs_body(u, z, zo, p, dz, do, fb, ws, cs, ss, cc, sc):
     dz[do + 11] = (byr - cbb * z[zo + 11] + fyr + eyr) / mb - g
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def rhs_jit(u, z, p, dz, fb):
     """Right-hand side of docs/model.md eq. (6): :func:`_rhs_body` at local time ``u`` (s) for the
     whole state ``z`` into ``dz`` and the bearing forces ``fb`` (N), with its own scratch
@@ -464,13 +464,13 @@ def rhs_jit(u, z, p, dz, fb):
     _rhs_ws(u, z, p, dz, fb, np.empty(scratch_size(p)))
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def scratch_size(p):
     """Scratch entries the right-hand side needs: the larger ball count of the two blocks."""
     return max(int(p[int(p[P_OFF_L]) + B_NB]), int(p[int(p[P_OFF_R]) + B_NB]), 1)
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _angles_at(p, u):
     """cos, sin of the shaft angle (``1, 0`` unless ``P_NEED_SHAFT``) and of the cage angle at
     local time ``u`` (libm)."""
@@ -484,7 +484,7 @@ def _angles_at(p, u):
     return cs, ss, math.cos(cage), math.sin(cage)
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _small_cis(x):
     """cos x, sin x for a small increment: Taylor series through x¹³ when |x| < 1/4
     (truncation < 1e-19 relative), libm otherwise. Stage angles are the step-start angle
@@ -499,14 +499,14 @@ def _small_cis(x):
     return c, s
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def _rhs_ws(u, z, p, dz, fb, ws):
     """:func:`rhs_jit` with caller-provided scratch ``ws`` (no allocation)."""
     cs, ss, cc, sc = _angles_at(p, u)
     _rhs_body(u, z, 0, p, dz, 0, fb, ws, cs, ss, cc, sc)
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _err_norm(y, ynew, k, h, rtol, atol, n):
     acc = 0.0
     for i in range(n):
@@ -518,7 +518,7 @@ def _err_norm(y, ynew, k, h, rtol, atol, n):
     return math.sqrt(acc / n)
 
 
-@njit(cache=True, fastmath=FASTMATH, inline="always")
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
 def _dense_eval(y, q, h, theta, n, out, row):
     """y(u + θh) = y + h Σ_j Q[:, j] θ^{j+1}  (4th-order extension [3])."""
     t1 = theta
@@ -529,7 +529,20 @@ def _dense_eval(y, q, h, theta, n, out, row):
         out[row, i] = y[i] + h * (q[i, 0] * t1 + q[i, 1] * t2 + q[i, 2] * t3 + q[i, 3] * t4)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH, inline="always")
+def _store_extra(u, y, p, dtmp, fbs, ws, out_acc, out_fb, row, half):
+    """Accelerations (m/s²) and bearing forces (N) of the state ``y`` at local time ``u`` into
+    row ``row`` of ``out_acc`` / ``out_fb`` (each skipped when empty), from one RHS call."""
+    _rhs_ws(u, y, p, dtmp, fbs, ws)
+    if out_acc.shape[0] > 0:
+        for i in range(half):
+            out_acc[row, i] = dtmp[half + i]
+    if out_fb.shape[0] > 0:
+        for i in range(4):
+            out_fb[row, i] = fbs[i]
+
+
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def _initial_step(u, y, f0, p, rtol, atol, n, ytmp, f1, fb, ws, max_step):
     """Starting step size (Hairer et al. [4] II.4, as in SciPy's ``select_initial_step``)."""
     d0 = 0.0
@@ -557,7 +570,7 @@ def _initial_step(u, y, f0, p, rtol, atol, n, ytmp, f1, fb, ws, max_step):
     return min(100.0 * h0, h1, max_step)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def dp5_chunk_jit(z, p, u_end, h_start, rtol, atol, max_step, max_steps, n_samp, dt_samp,
                   t_ev, out_s, out_acc, out_fb, out_ev, info):
     """Integrate docs/model.md eq. (6) over ``[0, u_end]`` with adaptive Dormand–Prince 5(4) [2].
@@ -613,7 +626,7 @@ def dp5_chunk_jit(z, p, u_end, h_start, rtol, atol, max_step, max_steps, n_samp,
                      t_ev, out_s, out_acc, out_fb, out_ev, info, work)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=NUMBA_CACHE, fastmath=FASTMATH)
 def _dp5_core(z, p, u_end, h_start, rtol, atol, max_step, max_steps, n_samp, dt_samp,
               t_ev, out_s, out_acc, out_fb, out_ev, info, work):
     """Body of :func:`dp5_chunk_jit` on borrowed views of its arrays (all owned by the caller).
@@ -670,14 +683,8 @@ def _dp5_core(z, p, u_end, h_start, rtol, atol, max_step, max_steps, n_samp, dt_
         for i in range(n):
             out_s[i_s, i] = y[i]
         if want_extra:
-            _rhs_ws(0.0, y, p, dtmp, fbs, ws)
+            _store_extra(0.0, y, p, dtmp, fbs, ws, out_acc, out_fb, i_s, half)
             n_rhs += 1
-            if out_acc.shape[0] > 0:
-                for i in range(half):
-                    out_acc[i_s, i] = dtmp[half + i]
-            if out_fb.shape[0] > 0:
-                for i in range(4):
-                    out_fb[i_s, i] = fbs[i]
         i_s += 1
     while i_e < n_ev and t_ev[i_e] <= 0.0:
         for i in range(n):
@@ -773,14 +780,9 @@ def _dp5_core(z, p, u_end, h_start, rtol, atol, max_step, max_steps, n_samp, dt_
                     ts = i_s * dt_samp
                     _dense_eval(y, q, hh, (ts - u) / hh, n, out_s, i_s)
                     if want_extra:
-                        _rhs_ws(ts, out_s[i_s], p, dtmp, fbs, ws)
+                        _store_extra(ts, out_s[i_s], p, dtmp, fbs, ws, out_acc, out_fb, i_s,
+                                     half)
                         n_rhs += 1
-                        if out_acc.shape[0] > 0:
-                            for i in range(half):
-                                out_acc[i_s, i] = dtmp[half + i]
-                        if out_fb.shape[0] > 0:
-                            for i in range(4):
-                                out_fb[i_s, i] = fbs[i]
                     i_s += 1
                 while i_e < n_ev and t_ev[i_e] <= u_new:
                     _dense_eval(y, q, hh, (t_ev[i_e] - u) / hh, n, out_ev, i_e)
