@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -184,7 +185,7 @@ class Diagnosis:
     vc_hz: float
     motion: Motion
     faults: list[Hypothesis]
-    peaks: list[dict[str, object]]
+    peaks: list[dict[str, Any]]
     bearing: dict[str, object]
     channel: str
     window_s: float
@@ -199,7 +200,7 @@ class Diagnosis:
         """True when no fault hypothesis is left."""
         return not self.faults
 
-    def as_dict(self) -> dict[str, object]:
+    def as_dict(self) -> dict[str, Any]:
         """JSON contract of ``rotorcm analyze --json``."""
         return {
             "shaft_hz": round(self.shaft_hz, 6),
@@ -255,12 +256,12 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
         if defect in best and wavy in best:
             best[wavy] = _yield_to(best[wavy], best[defect].confidence,
                                    f"impacts point to a localized {defect.value}")
-    wavy = best.get(FaultType.OUTER_RACE_WAVINESS)
+    outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence, default=None)
-    if wavy is not None and other is not None and other.confidence > 0:
+    if outer is not None and other is not None and other.confidence > 0:
         best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
-            wavy, other.confidence,
+            outer, other.confidence,
             f"{other.type.value} explains a changed VC response with lines of its own")
     return sorted((h for h in best.values() if h.confidence >= th.report_confidence),
                   key=lambda h: h.confidence, reverse=True)

@@ -228,6 +228,6 @@ def identify_bag(data: ExcitationData, *, mass_kg: float | None = None,
     schedule = data.json_entry(EXCITATION_KEY)
     steps = None
     if schedule is not None and isinstance(schedule.get("steps"), list):
-        steps = list(schedule["steps"])  # type: ignore[arg-type]
+        steps = list(schedule["steps"])  # type: ignore[call-overload]
     return identify_time_series(data.t_s, data.force_n, response, mass_kg=float(mass_kg),
                                 steps=steps, method=method, refine=refine)

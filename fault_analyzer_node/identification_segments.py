@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from typing import cast
 
 import numpy as np
 
@@ -42,7 +43,7 @@ def _as_window(step: object) -> StepWindow:
     if isinstance(step, Mapping):
         return (float(step["frequency_hz"]), float(step["record_start_s"]),
                 float(step["end_s"]))
-    f, a, b = step  # type: ignore[misc]
+    f, a, b = cast("Sequence[float]", step)
     return float(f), float(a), float(b)
 
 

@@ -88,7 +88,7 @@ def steady_state_records(
             q_hat = np.linalg.solve(z, f_hat)
             force = np.real(f_hat[:, None] * phase)
             resp = np.real(q_hat[:, None] * phase)
-            if noise > 0:
+            if noise > 0 and rng is not None:  # rng checked above
                 force = force + noise * amp * rng.standard_normal(force.shape)
                 resp = resp + noise * np.max(np.abs(q_hat)) * rng.standard_normal(resp.shape)
             records.append(ExcitationRecord(t_s=t, force_n=force, response_m=resp,

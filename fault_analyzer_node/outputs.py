@@ -7,6 +7,8 @@ the envelope views were computed), the Poincaré section and the fault report.
 
 from __future__ import annotations
 
+from typing import Any
+
 from fault_analyzer_node.live import WindowResult
 from rotorcm.messages import (
     FAULT_REPORT_TYPE,
@@ -23,8 +25,8 @@ __all__ = ["window_messages"]
 
 def window_messages(r: WindowResult, machine_id: str) -> list[tuple[str, str, bytes]]:
     """``[(output, msgtype, raw)]`` with output in ``spectrum, envelope, poincare, report``."""
-    spec_cls = typestore().types[SPECTRUM_TYPE]
-    sec_cls = typestore().types[POINCARE_TYPE]
+    spec_cls: Any = typestore().types[SPECTRUM_TYPE]
+    sec_cls: Any = typestore().types[POINCARE_TYPE]
     d, frame = r.diagnosis, r.window.frame_id
     out: list[tuple[str, str, object]] = []
     amp = d.spectra["amplitude"]

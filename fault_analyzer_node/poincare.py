@@ -81,7 +81,7 @@ def poincare_section(
         msg = "give exactly one of keyphasor_s or period_s"
         raise SignalError(msg)
     if keyphasor_s is not None:
-        t = np.asarray(keyphasor_s, dtype=np.float64).reshape(-1)
+        t: np.ndarray = np.asarray(keyphasor_s, dtype=np.float64).reshape(-1)
         if t.size > 1 and np.any(np.diff(t) <= 0):
             msg = "keyphasor instants must be strictly ascending"
             raise SignalError(msg)

@@ -135,7 +135,7 @@ def vc_harmonic_levels(
         for r in np.flatnonzero(is_max):
             _, amp = refine_peaks(a[r], freq, k[r:r + 1], spectrum.window, res)
             if amp[0] >= max(a_min[r], min_snr * floor[r, k[r]]):
-                out[channel_names[r]][q] = float(amp[0])
+                out[channel_names[int(r)]][q] = float(amp[0])
     return out
 
 

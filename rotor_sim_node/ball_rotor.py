@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +24,9 @@ from rotor_sim_node.params import BearingModel, BearingSide, ShaftLaw, SimParams
 from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 from rotorcm.validation import check_int, check_range
+
+if TYPE_CHECKING:
+    from rotor_sim_node.excitation import HarmonicForce
 
 __all__ = [
     "CHANNEL_NAMES",
@@ -287,7 +291,7 @@ class SimChunk:
     keyphasor_states: np.ndarray = field(repr=False)
     vc_s: np.ndarray = field(repr=False)
     vc_states: np.ndarray = field(repr=False)
-    stats: dict[str, int]
+    stats: dict[str, float]
     channel_names: tuple[str, ...] = CHANNEL_NAMES
 
     @property
@@ -468,7 +472,8 @@ class BallBearingRotor:
         vc = vc[vc < duration]
         return kp, vc
 
-    def advance(self, n_samples: int, *, excitation: object | None = None) -> SimChunk:
+    def advance(self, n_samples: int, *,
+                excitation: HarmonicForce | None = None) -> SimChunk:
         """Integrate ``n_samples / sample_rate_hz`` seconds and return the samples.
 
         Parameters

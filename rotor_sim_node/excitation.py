@@ -271,7 +271,7 @@ class SteppedSine:
         object.__setattr__(self, "record_cycles",
                            check_range("record_cycles", self.record_cycles, 5.0, 1e7))
         object.__setattr__(self, "start_s", check_range("start_s", self.start_s, 0.0))
-        steps = []
+        steps: list[ExcitationStep] = []
         t = self.start_s
         for f in freqs:
             for d in dirs:
@@ -317,7 +317,8 @@ class SteppedSine:
         """
         fs = check_range("sample_rate_hz", sample_rate_hz, 0.0, lo_open=True)
         k0, k1 = round(t0_s * fs), round(t1_s * fs)
-        bounds = [(math.ceil(s.force.start_s * fs - 1e-9), s.force) for s in self.steps]
+        bounds: list[tuple[int, HarmonicForce | None]] = [
+            (math.ceil(s.force.start_s * fs - 1e-9), s.force) for s in self.steps]
         bounds.append((math.ceil(self.end_s * fs - 1e-9), None))
         edges: list[tuple[int, HarmonicForce | None]] = [(0, None), *bounds]
         for i, (k_start, force) in enumerate(edges):

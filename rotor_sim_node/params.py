@@ -318,7 +318,7 @@ def _default_bearing() -> BearingGeometry:
     return BearingGeometry(**_preset_bearing("jis6306"))  # type: ignore[arg-type]
 
 
-def _preset_bearing(name: str) -> dict[str, object]:
+def _preset_bearing(name: str) -> dict[str, Any]:
     table = dict(load_preset_table(name).get("bearing", {}))
     table["name"] = name
     return table

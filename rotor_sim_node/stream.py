@@ -94,8 +94,10 @@ class SimStream:
         """Apply an excitation from the next sample on (raises ParameterError if invalid)."""
         force = None
         if setting.amplitude_n > 0:
-            force = HarmonicForce(setting.amplitude_n, setting.frequency_hz, setting.direction,
-                                  setting.target, start_s=self.model.time_s)
+            force = HarmonicForce(setting.amplitude_n, setting.frequency_hz,
+                                  setting.direction,  # type: ignore[arg-type]  # coerced
+                                  setting.target,  # type: ignore[arg-type]  # coerced
+                                  start_s=self.model.time_s)
             check_target(self.model, force.target)
         self._force, self.excitation = force, setting
 

@@ -149,8 +149,9 @@ def _bar(done: int, total: int, t0: float, stream=sys.stderr) -> None:
     stream.flush()
 
 
-def run_sweep(base: SimParams, param: str, values: Sequence[float], *, n_points: int = 100,
-              discard_revolutions: float = 200.0, min_discard_s: float = 1.0,
+def run_sweep(base: SimParams, param: str, values: Sequence[float] | np.ndarray, *,
+              n_points: int = 100, discard_revolutions: float = 200.0,
+              min_discard_s: float = 1.0,
               section: SectionKind = SectionKind.AUTO, workers: int = 1,
               segments: int | None = None, scheduler: str | None = None,
               progress: Callable[[int, int], None] | None = None) -> SweepResult:

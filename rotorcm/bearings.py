@@ -20,6 +20,7 @@ import math
 import tomllib
 from dataclasses import asdict, dataclass
 from importlib import resources
+from typing import Any
 
 from rotorcm.errors import PresetError
 from rotorcm.validation import check_int, check_range
@@ -114,7 +115,7 @@ class BearingGeometry:
         pitch_diameter_m: float,
         contact_angle_rad: float = 0.0,
         name: str = "custom",
-        **kwargs: float,
+        **kwargs: Any,
     ) -> BearingGeometry:
         """Build from catalogue ball diameter Db and pitch diameter Dp (m)."""
         check_range("ball_diameter_m", ball_diameter_m, 0.0, 1.0, lo_open=True)

@@ -46,7 +46,7 @@ def _data_pointer(typingctx, address, like):
     return sig, codegen
 
 
-@overload(borrow, jit_options={"cache": True})
+@overload(borrow, jit_options={"cache": True})  # type: ignore[typeddict-unknown-key]
 def _borrow_impl(a):
     if not isinstance(a, types.Array) or a.layout != "C":
         raise TypingError(f"borrow() needs a C-contiguous array, got {a}")

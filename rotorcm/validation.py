@@ -10,10 +10,10 @@ from rotorcm.errors import ParameterError
 __all__ = ["check_choice", "check_finite", "check_int", "check_range"]
 
 
-def check_finite(name: str, value: float) -> float:
+def check_finite(name: str, value: object) -> float:
     """Return ``float(value)`` or raise if it is not a finite real number."""
     try:
-        v = float(value)
+        v = float(value)  # type: ignore[arg-type]  # anything else raises below
     except (TypeError, ValueError):
         raise ParameterError(name, value, "a finite real number") from None
     if not math.isfinite(v):
@@ -23,7 +23,7 @@ def check_finite(name: str, value: float) -> float:
 
 def check_range(
     name: str,
-    value: float,
+    value: object,
     lo: float = -math.inf,
     hi: float = math.inf,
     *,

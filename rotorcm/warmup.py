@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 import time
+from typing import Any
 
 import numpy as np
 
@@ -43,7 +44,7 @@ def _gas() -> None:
         return
     from rotor_sim_node.gas_journal import model as gas
 
-    params_cls = getattr(gas, "GasJournalParams", None)
+    params_cls: Any = getattr(gas, "GasJournalParams", None)
     if params_cls is None:
         from rotor_sim_node.gas_journal.params import GasJournalParams as params_cls
     m = gas.GasJournalModel(params_cls(), sample_rate_hz=None)

@@ -88,7 +88,7 @@ class WindowBuffer:
             return PushResult(Event.NONFINITE, True, block.n_samples)
         fmt = (block.sample_rate_hz, block.channel_names, block.unit, int(block.quantity))
         event, reset, dropped = Event.NONE, False, 0
-        if self._fmt is not None:
+        if self._fmt is not None and self._next_index is not None:
             if fmt != self._fmt:
                 event = Event.FORMAT
             elif self._last_stamp_ns is not None and block.stamp_ns < self._last_stamp_ns:

@@ -102,6 +102,6 @@ def test_citation_parser_rejects_a_missing_section():
     """The checker itself: a made-up section, equation and check are reported."""
     sections, equations, checks = _manual_index()
     (tail,) = _citations("see docs/model.md §12.7, eq. (99), §8 check 31")
-    assert [m.group(1) for m in _SECTION.finditer(tail)][0] not in sections
+    assert next(_SECTION.finditer(tail)).group(1) not in sections
     assert next(_EQ.finditer(tail)).group(1) not in equations
     assert int(next(_CHECK.finditer(tail)).group(1)) not in checks

@@ -31,6 +31,7 @@ References
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -99,7 +100,7 @@ N_PRM = 21
 #: columns of the per-step output of :func:`integrate_jit`: y (8), min H, F_gx, F_gy, sweeps
 N_OUT = 12
 
-_JIT = {"cache": NUMBA_CACHE, "fastmath": FASTMATH}
+_JIT: dict[str, Any] = {"cache": NUMBA_CACHE, "fastmath": FASTMATH}
 
 
 @njit(**_JIT)

@@ -27,6 +27,7 @@ import json
 import math
 from dataclasses import dataclass, fields, replace
 from enum import Enum
+from typing import Any
 
 from rotorcm.errors import ParameterError
 from rotorcm.paramspec import ParamSpec
@@ -233,7 +234,7 @@ class GasJournalParams:
             Unknown key (lists the valid keys) or invalid value.
         """
         by_name = {f.name: f for f in fields(self)}
-        changed: dict[str, object] = {}
+        changed: dict[str, Any] = {}
         for key, value in updates.items():
             if key not in by_name:
                 raise ParameterError(key, value, "one of " + ", ".join(sorted(by_name)))

@@ -12,6 +12,7 @@ one-line message; partial damage is logged as a warning on logger ``rotorcm.bag`
 
 from __future__ import annotations
 
+import functools
 import heapq
 import logging
 import mmap
@@ -38,7 +39,7 @@ class TopicInfo(NamedTuple):
 
     name: str
     msgtype: str
-    count: int
+    count: int  # type: ignore[assignment]  # shadows tuple.count, kept for the API
     serialization_format: str
     offered_qos: tuple[QosProfile, ...]
     type_hash: str
@@ -275,7 +276,7 @@ class BagReader:
             if contents.loose:
                 first = min(m[0] for m in contents.loose)
                 sources.append((first, fi, len(contents.chunks),
-                                lambda c=contents: list(c.loose)))
+                                functools.partial(list, contents.loose)))
         sources.sort(key=lambda s: s[:3])
         heap: list[tuple[int, int, int, int, str, RawMessage]] = []
         i = 0

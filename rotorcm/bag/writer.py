@@ -31,6 +31,7 @@ from dataclasses import replace
 from enum import StrEnum
 from pathlib import Path
 from types import TracebackType
+from typing import IO, cast
 
 from mcap.writer import CompressionType, Writer
 
@@ -168,7 +169,7 @@ class BagWriter:
         except OSError as exc:
             msg = f"cannot create bag {self.path}: {exc.strerror}"
             raise BagError(msg) from None
-        self._mcap = Writer(self._stream, chunk_size=chunk_size,
+        self._mcap = Writer(cast("IO[bytes]", self._stream), chunk_size=chunk_size,
                             compression=_MCAP_COMPRESSION[self.compression])
         self._mcap.start(profile="ros2", library=f"rotorcm-{__version__}")
         self._lock = threading.Lock()

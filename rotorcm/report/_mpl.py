@@ -16,6 +16,7 @@ import contextlib
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib as mpl
 import numpy as np
@@ -23,6 +24,9 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox, blended_transform_factory
+
+if TYPE_CHECKING:
+    from matplotlib.axes._secondary_axes import SecondaryAxis
 
 from rotorcm.report.palette import RC_PARAMS
 
@@ -32,7 +36,7 @@ __all__ = ["LabelItem", "add_order_axis", "new_figure", "place_labels", "save_pn
 @contextlib.contextmanager
 def style() -> Iterator[None]:
     """Report rc parameters for the artists created inside the block."""
-    with mpl.rc_context(RC_PARAMS):
+    with mpl.rc_context(RC_PARAMS):  # type: ignore[arg-type]  # keys checked by matplotlib
         yield
 
 
@@ -68,7 +72,7 @@ def save_png(fig: Figure, path: str | Path, *, dpi: float = 100.0, colours: int 
     return p
 
 
-def add_order_axis(ax: Axes, shaft_hz: float) -> Axes:
+def add_order_axis(ax: Axes, shaft_hz: float) -> SecondaryAxis:
     """Secondary top axis in shaft orders (``f / shaft_hz``) for a frequency axis in Hz."""
     fs = float(shaft_hz)
     sec = ax.secondary_xaxis("top", functions=(lambda f: np.asarray(f) / fs,

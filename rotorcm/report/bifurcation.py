@@ -212,8 +212,8 @@ def from_study(path: str | os.PathLike[str], *, coordinate: str | None = None) -
     from rotorcm.study.store import read_results, read_study
 
     try:
-        spec = read_study(path)
-        table = read_results(path)
+        spec = read_study(Path(path))
+        table = read_results(Path(path))
     except _Err as exc:
         msg = f"{path}: {exc}"
         raise BifurcationError(msg) from None
@@ -354,7 +354,7 @@ def plot_bifurcation(
         Unreadable or empty data.
     """
     d = data if isinstance(data, BifurcationData) else load_bifurcation(data)
-    return save_png(bifurcation_figure(d, title=title), path)
+    return save_png(bifurcation_figure(d, title=title), Path(path))
 
 
 def is_sweep_data(path: str | os.PathLike[str]) -> bool:

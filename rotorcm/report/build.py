@@ -13,6 +13,7 @@ import os
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -117,8 +118,8 @@ class Report:
 
     html: Path
     figures: list[FigureEntry]
-    summary: dict[str, object]
-    diagnosis: dict[str, object] | None
+    summary: dict[str, Any]
+    diagnosis: dict[str, Any] | None
     peaks: list[dict[str, object]]
     notes: list[str] = field(default_factory=list)
 

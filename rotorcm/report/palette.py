@@ -13,6 +13,7 @@ References
 from __future__ import annotations
 
 from enum import Enum
+from typing import Any
 
 from fault_analyzer_node.families import Family
 
@@ -78,7 +79,7 @@ _FAULT_KIND: dict[str, LineKind] = {
 FAULT_COLOURS: dict[str, str] = {k: FAMILY_COLOURS[v] for k, v in _FAULT_KIND.items()}
 
 #: matplotlib rc parameters applied (in a context, never globally) to every report figure
-RC_PARAMS: dict[str, object] = {
+RC_PARAMS: dict[str, Any] = {
     "font.size": 10.0,
     "axes.titlesize": 11.0,
     "axes.labelsize": 10.5,

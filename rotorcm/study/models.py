@@ -139,7 +139,7 @@ class ModelAdapter:
         if self.model is StudyModel.BALL_BEARING:
             from rotor_sim_node.ball_rotor import BallBearingRotor
 
-            model = BallBearingRotor(params, sample_rate_hz=fs)
+            model: Any = BallBearingRotor(params, sample_rate_hz=fs)
         else:
             from rotor_sim_node.gas_journal.model import GasJournalModel
 
