@@ -15,7 +15,7 @@ RUN_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST PYTHONDONTWRITEBYTECODE=1
 TEST_ENV := $(RUN_ENV) ROS_PYTHON_CHECK_FIELDS=1
 PYTEST_ARGS ?=
 
-.PHONY: all env demo test lint bench bags clean distclean
+.PHONY: all env demo test check lint bench bags clean distclean
 
 all: env
 
@@ -59,6 +59,16 @@ test: env
 
 lint: env
 	$(VENV)/bin/ruff check .
+
+# Static gates, run by .ci/run before `make test`: lint, types (config in pyproject.toml) and
+# one pass of the kernel-versus-twin tests with numba's JIT off (the Python source of every
+# marked kernel runs against its NumPy twin). The docstring examples run inside `make test`
+# (tests/test_doctests.py).
+check: env
+	@echo "[check] ruff" && $(VENV)/bin/ruff check .
+	@echo "[check] mypy" && $(VENV)/bin/mypy
+	@echo "[check] kernel-vs-twin tests with NUMBA_DISABLE_JIT=1" && \
+	  $(TEST_ENV) NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -m twin -p no:cacheprovider tests
 
 bench: env
 	@for b in bench/*.py; do echo "== $$b"; $(RUN_ENV) $(PY) $$b || exit 1; done

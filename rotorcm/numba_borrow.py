@@ -13,11 +13,17 @@ local array whose last use comes before the view's. Only C-contiguous arrays can
 
 Example
 -------
+>>> import numpy as np
+>>> from numba import njit
 >>> @njit
-... def _core(p, out):           # p, out are owned by the caller
-...     p = borrow(p)
-...     out = borrow(out)
-...     ...
+... def total(a):                # ``a`` is owned by the caller for the whole call
+...     a = borrow(a)
+...     s = 0.0
+...     for i in range(a.shape[0]):
+...         s += a[i]
+...     return s
+>>> total(np.arange(4.0))
+6.0
 """
 
 from __future__ import annotations

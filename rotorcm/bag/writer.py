@@ -135,9 +135,17 @@ class BagWriter:
 
     Examples
     --------
-    >>> with BagWriter(tmp / "bag") as w:                       # doctest: +SKIP
+    >>> import pathlib, tempfile
+    >>> from rotorcm.typestore import serialize, typestore
+    >>> msg = typestore().types["std_msgs/msg/String"](data="hi")
+    >>> raw_cdr = serialize(msg, "std_msgs/msg/String")
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
+    >>> with BagWriter(tmp / "bag") as w:
     ...     w.add_topic("/chatter", "std_msgs/msg/String")
     ...     w.write("/chatter", 1_000_000_000, raw_cdr)
+    1
+    >>> sorted(p.name for p in (tmp / "bag").iterdir())
+    ['bag_0.mcap', 'metadata.yaml']
     """
 
     def __init__(

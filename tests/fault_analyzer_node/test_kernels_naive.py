@@ -14,6 +14,9 @@ from fault_analyzer_node import _kernels
 sys.path.insert(0, str(Path(__file__).parent))
 import analyzer_naive as naive
 
+#: kernel vs NumPy twin: `make check` also runs these with NUMBA_DISABLE_JIT=1
+pytestmark = pytest.mark.twin
+
 
 def test_interp_cubic_matches_lagrange_and_is_exact_for_cubics():
     rng = np.random.default_rng(0)

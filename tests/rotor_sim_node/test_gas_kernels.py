@@ -9,6 +9,9 @@ import pytest
 
 from rotor_sim_node.gas_journal import _kernels as K
 
+#: kernel vs NumPy twin: `make check` also runs these with NUMBA_DISABLE_JIT=1
+pytestmark = pytest.mark.twin
+
 
 def naive_thickness(xj, yj, theta, wav):
     """H = 1 − X cos θ − Y sin θ − Δ/C_r (docs/model.md §6.2)."""

@@ -41,6 +41,7 @@ VARIANTS = {
 }
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_rhs_matches_numpy_twin(name):
     """rhs_jit (recurrences, packed array) equals naive.rhs (explicit angles) to round-off."""
@@ -64,6 +65,7 @@ def _one_ball_params(**kw):
     return SimParams.from_preset("jis6306", **base)
 
 
+@pytest.mark.twin
 def test_hertz_force_one_ball_check8():
     """docs/model.md §8 check 8: δ = 4 μm, Kb = 13.34e9 → Q = 106.7 N (3 balls, only the bottom
     loaded)."""
@@ -74,6 +76,7 @@ def test_hertz_force_one_ball_check8():
     assert abs(fx) < 1e-9 * fy
 
 
+@pytest.mark.twin
 def test_no_force_without_contact_and_smooth_onset_check9():
     """docs/model.md §8 check 9: Q = 0 for δ ≤ 0; dQ/dδ = 1.5 Kb √δ → 0 at contact onset."""
     gap = 10e-6
@@ -89,6 +92,7 @@ def test_no_force_without_contact_and_smooth_onset_check9():
     assert slopes[2] < 1.5 * 13.34e9 * math.sqrt(2e-13) * 1.01
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("j", range(8))
 def test_ball_spacing_check7(j):
     """docs/model.md §8 check 7: balls are 2π/8 apart; pushing along θ_j loads ball j only."""
@@ -141,6 +145,7 @@ def _exact(prm, times):
     return np.array([expm(a_mat * t) @ Z0 for t in times])
 
 
+@pytest.mark.twin
 def test_fixed_step_error_is_fifth_order():
     """Halving h divides the global error by ≈ 2⁵ (DP5 with local extrapolation) [2]."""
     prm = _linear_params()
@@ -182,6 +187,7 @@ def test_error_proportional_to_tolerance_and_dense_output_accurate():
         prev = dense_err
 
 
+@pytest.mark.twin
 def test_kernel_matches_scipy_rk45_on_naive_rhs():
     """Short faulty run: the kernel and solve_ivp(RK45) on the NumPy twin agree."""
     prm = SimParams.from_preset("jis6306", **dict(FAULTS, shaft_speed_hz=30.0))
@@ -203,6 +209,7 @@ def test_kernel_matches_scipy_rk45_on_naive_rhs():
     assert np.max(np.abs(out[:, :6] - ref[:, :6])) < 1e-5 * scale
 
 
+@pytest.mark.twin
 def test_nonfinite_state_reports_status_not_exception():
     """A diverging state returns a status code (the wrapper raises)."""
     prm = _linear_params()
@@ -214,6 +221,7 @@ def test_nonfinite_state_reports_status_not_exception():
     assert status in (K.STATUS_NONFINITE, K.STATUS_STEP_TOO_SMALL)
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("n", [0, 1, 2, 7, 9, 64, 500])
 def test_integer_power_of_the_cage_phasor(n):
     """cos/sin of n·θ from those of θ (waviness arguments without libm) to round-off."""
@@ -223,6 +231,7 @@ def test_integer_power_of_the_cage_phasor(n):
     assert_allclose(got[:, 1], np.sin(n * theta), atol=4e-15 * max(n, 1))
 
 
+@pytest.mark.twin
 def test_small_angle_rotation_matches_libm():
     """Stage-angle increments: Taylor branch below 1/4 rad, libm above, both to 1 ulp-ish."""
     x = np.r_[-np.geomspace(0.3, 1e-12, 60), 0.0, np.geomspace(1e-12, 0.3, 60), 2.0, -5.0]
