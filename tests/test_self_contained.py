@@ -78,7 +78,7 @@ def test_every_manual_citation_names_an_existing_section():
     bad = []
     n_cites = 0
     for name, text in _tracked_text_files():
-        if name == "docs/model.md":
+        if name in ("docs/model.md", "tests/test_self_contained.py"):
             continue
         for tail in _citations(text):
             n_cites += 1
