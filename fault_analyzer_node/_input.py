@@ -30,6 +30,11 @@ def as_float_array(x: object, name: str, *, ndim: tuple[int, ...] = (1, 2),
         Accepted numbers of dimensions.
     min_samples : int
         Minimum length of the last axis.
+
+    Raises
+    ------
+    SignalError
+        Not real numbers, wrong number of dimensions, too few samples, or NaN/inf samples.
     """
     arr = np.asarray(x)
     if arr.dtype.kind not in "biuf":
@@ -51,7 +56,13 @@ def as_float_array(x: object, name: str, *, ndim: tuple[int, ...] = (1, 2),
 
 
 def check_rate(sample_rate_hz: float) -> float:
-    """Return the sample rate as float if finite and > 0, else raise SignalError."""
+    """Return the sample rate as float if finite and > 0, else raise SignalError.
+
+    Raises
+    ------
+    SignalError
+        The sample rate is not finite or not > 0.
+    """
     try:
         fs = float(sample_rate_hz)
     except (TypeError, ValueError):

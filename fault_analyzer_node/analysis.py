@@ -390,7 +390,13 @@ def analyze_samples(
     channel: str | None = None,
     baseline: VcBaseline | None = None,
 ) -> Diagnosis:
-    """Array-level core of :func:`analyze` (same parameters, samples (channels × n))."""
+    """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
+
+    Raises
+    ------
+    SignalError
+        ``samples`` is not (n_channels, n), holds NaN/inf, or spans fewer than 3 shaft turns.
+    """
     cfg = config
     x = np.asarray(samples, dtype=np.float64)
     if x.ndim != 2 or x.shape[0] != len(channel_names):

@@ -77,7 +77,13 @@ class ExcitationData:
     displacement_topic: str
 
     def json_entry(self, key: str) -> dict[str, object] | None:
-        """Parsed ``custom_data[key]`` or None (raises IdentificationError if malformed)."""
+        """Parsed ``custom_data[key]`` or None (raises IdentificationError if malformed).
+
+        Raises
+        ------
+        IdentificationError
+            The entry is not valid JSON or not a JSON object.
+        """
         text = self.custom_data.get(key)
         if text is None:
             return None

@@ -63,6 +63,11 @@ def steady_state_records(
     -------
     list of ExcitationRecord
         ``2 × len(frequencies_hz)`` records: for each frequency x excitation, then y.
+
+    Raises
+    ------
+    ParameterError
+        ``noise_rel > 0`` without a seeded ``rng`` (and invalid parameters).
     """
     m = check_range("mass_kg", mass_kg, 0.0, lo_open=True)
     state_matrix(m, stiffness_n_per_m, damping_n_s_per_m)  # validates K, B

@@ -380,7 +380,13 @@ class SteppedSineRun:
     schedule: SteppedSine
 
     def channel(self, name: str) -> np.ndarray:
-        """Displacement of channel ``name`` (m)."""
+        """Displacement of channel ``name`` (m).
+
+        Raises
+        ------
+        ParameterError
+            No channel of that name (the message lists the channels).
+        """
         try:
             return self.displacement_m[self.channel_names.index(name)]
         except ValueError:

@@ -69,6 +69,12 @@ def create_model(kind: str | ModelKind, *, preset: str, sample_rate_hz: float,
 
     ``sample_rate_hz`` 0 selects the model's native rate (the gas model's step rate; an
     explicit rate must divide it).
+
+    Raises
+    ------
+    ParameterError
+        Unknown key or invalid value in ``overrides``, or no positive ``sample_rate_hz`` for the
+        ball-bearing model.
     """
     if _kind(kind) is ModelKind.GAS_JOURNAL:
         from rotor_sim_node.gas_journal import GasJournalModel, GasJournalParams

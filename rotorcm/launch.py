@@ -119,7 +119,13 @@ def parse_launch(data: Any, source: str = "<launch>") -> list[NodeSpec]:
 
 
 def load_launch_file(path: str | Path) -> list[NodeSpec]:
-    """Read and parse a launch YAML file (raises LaunchError with a one-line reason)."""
+    """Read and parse a launch YAML file (raises LaunchError with a one-line reason).
+
+    Raises
+    ------
+    LaunchError
+        The file does not exist or is not valid YAML.
+    """
     p = Path(path)
     try:
         data = yaml.safe_load(p.read_text("utf-8"))

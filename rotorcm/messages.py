@@ -49,7 +49,13 @@ def _cls(msgtype: str) -> Any:
 
 
 def ns_to_time(t_ns: int) -> Any:
-    """``builtin_interfaces/Time`` for ``t_ns`` nanoseconds (non-negative)."""
+    """``builtin_interfaces/Time`` for ``t_ns`` nanoseconds (non-negative).
+
+    Raises
+    ------
+    SignalError
+        ``t_ns`` is negative.
+    """
     t_ns = int(t_ns)
     if t_ns < 0:
         msg = f"time stamps must be >= 0 ns, got {t_ns}"
@@ -133,7 +139,13 @@ def encode_shaft(ref: ShaftReference) -> bytes:
 
 
 def decode_shaft(raw: bytes | memoryview) -> ShaftReference:
-    """ShaftReference from ``ShaftReference`` CDR bytes (raises SignalError if malformed)."""
+    """ShaftReference from ``ShaftReference`` CDR bytes (raises SignalError if malformed).
+
+    Raises
+    ------
+    SignalError
+        The payload is not a CDR ``ShaftReference``.
+    """
     try:
         msg = deserialize(raw, SHAFT_TYPE)
     except Exception as exc:
@@ -165,7 +177,13 @@ def make_spectrum(
     amplitude_unit: str = "",
     band_hz: tuple[float, float] = (0.0, 0.0),
 ) -> Any:
-    """``Spectrum`` message; ``amplitudes`` has shape (n_channels, n_bins)."""
+    """``Spectrum`` message; ``amplitudes`` has shape (n_channels, n_bins).
+
+    Raises
+    ------
+    SignalError
+        ``amplitudes`` has not one row per channel name.
+    """
     amps = np.atleast_2d(np.asarray(amplitudes, dtype=np.float64))
     if amps.shape[0] != len(channel_names):
         msg = f"amplitudes has {amps.shape[0]} rows for {len(channel_names)} channels"

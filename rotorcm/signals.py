@@ -102,7 +102,13 @@ class VibrationBlock:
         return self.stamp_ns + np.round(k * 1e9 / self.sample_rate_hz).astype(np.int64)
 
     def channel(self, name: str) -> np.ndarray:
-        """Samples of channel ``name``; raises SignalError listing the channels."""
+        """Samples of channel ``name``; raises SignalError listing the channels.
+
+        Raises
+        ------
+        SignalError
+            No channel of that name (the message lists the channels).
+        """
         try:
             return self.samples[self.channel_names.index(name)]
         except ValueError:

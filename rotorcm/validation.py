@@ -11,7 +11,13 @@ __all__ = ["check_choice", "check_finite", "check_int", "check_range"]
 
 
 def check_finite(name: str, value: object) -> float:
-    """Return ``float(value)`` or raise if it is not a finite real number."""
+    """Return ``float(value)`` or raise if it is not a finite real number.
+
+    Raises
+    ------
+    ParameterError
+        ``value`` is not a real number or not finite (NaN, ±inf).
+    """
     try:
         v = float(value)  # type: ignore[arg-type]  # anything else raises below
     except (TypeError, ValueError):
@@ -40,6 +46,11 @@ def check_range(
         Value to check.
     lo, hi : float
         Interval bounds (inclusive unless ``lo_open`` / ``hi_open``).
+
+    Raises
+    ------
+    ParameterError
+        ``value`` is not a finite real number or lies outside the interval.
     """
     v = check_finite(name, value)
     bad_lo = v <= lo if lo_open else v < lo
@@ -52,7 +63,14 @@ def check_range(
 
 
 def check_int(name: str, value: int, lo: int | None = None, hi: int | None = None) -> int:
-    """Return ``int(value)`` if it is an integer in [lo, hi], else raise ParameterError."""
+    """Return ``int(value)`` if it is an integer in [lo, hi], else raise ParameterError.
+
+    Raises
+    ------
+    ParameterError
+        ``value`` is not an integer (booleans and non-integral numbers included) or lies outside
+        [lo, hi].
+    """
     if isinstance(value, bool) or not (
         isinstance(value, int) or (isinstance(value, float) and value.is_integer())
     ):
@@ -66,7 +84,13 @@ def check_int(name: str, value: int, lo: int | None = None, hi: int | None = Non
 
 
 def check_choice(name: str, value: object, choices: Iterable[object]) -> object:
-    """Return ``value`` if it is one of ``choices``, else raise ParameterError listing them."""
+    """Return ``value`` if it is one of ``choices``, else raise ParameterError listing them.
+
+    Raises
+    ------
+    ParameterError
+        ``value`` is not one of ``choices`` (the message lists them).
+    """
     options = list(choices)
     if value not in options:
         raise ParameterError(name, value, "one of " + ", ".join(map(str, options)))

@@ -179,7 +179,14 @@ def _chunk_records(data: bytes, contents: McapContents | None) -> list[RawMessag
 
 
 def read_chunk(buf: mmap.mmap | bytes, ref: ChunkRef) -> list[RawMessage]:
-    """Messages of the chunk at ``ref`` in file order; raises ValueError if corrupt."""
+    """Messages of the chunk at ``ref`` in file order; raises ValueError if corrupt.
+
+    Raises
+    ------
+    ValueError
+        The chunk index points past the end of the file or at another record, or the chunk is
+        malformed.
+    """
     if ref.offset + ref.length > len(buf):
         msg = "chunk index points past the end of the file"
         raise ValueError(msg)

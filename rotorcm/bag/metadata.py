@@ -214,7 +214,14 @@ class BagMetadata:
 
     @classmethod
     def from_node(cls, node: Any, *, source: str = "metadata") -> BagMetadata:
-        """Parse a (possibly older-version) mapping; raises BagError naming ``source``."""
+        """Parse a (possibly older-version) mapping; raises BagError naming ``source``.
+
+        Raises
+        ------
+        BagError
+            Not a rosbag2 metadata mapping, ``custom_data`` not a map, or a malformed field; the
+            message names ``source``.
+        """
         if isinstance(node, dict) and _TOP_KEY in node:
             node = node[_TOP_KEY]
         if not isinstance(node, dict):

@@ -91,7 +91,13 @@ def topic_of(example: Example) -> str:
 
 def diagnose(path: Path, example: Example) -> dict:
     """``rotorcm analyze BAG --json --topic TOPIC [--baseline BASELINE]`` of an example bag,
-    as a dict (the baseline bag lies beside it)."""
+    as a dict (the baseline bag lies beside it).
+
+    Raises
+    ------
+    RotorcmError
+        ``rotorcm analyze`` exited with a non-zero status.
+    """
     import contextlib
     import io
 

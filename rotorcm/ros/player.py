@@ -35,7 +35,13 @@ CLOCK_TOPIC = "/clock"
 
 
 def parse_remaps(items: Iterable[str]) -> dict[str, str]:
-    """``["OLD:=NEW", ...]`` → ``{OLD: NEW}``; raises BagError on a malformed item."""
+    """``["OLD:=NEW", ...]`` → ``{OLD: NEW}``; raises BagError on a malformed item.
+
+    Raises
+    ------
+    BagError
+        An item is not of the form ``OLD:=NEW``.
+    """
     out = {}
     for item in items:
         old, sep, new = item.partition(":=")

@@ -131,7 +131,13 @@ class ResultStore:
         return frozenset(self._done)
 
     def write_task(self, task_id: int, rows: list[dict[str, Any]]) -> Path:
-        """Write the rows of one task atomically (replaces a previous part of that task)."""
+        """Write the rows of one task atomically (replaces a previous part of that task).
+
+        Raises
+        ------
+        StudyResultsError
+            The rows are not exactly the task's points.
+        """
         points = list(self.spec.task_points(task_id))
         got = [int(r["point_id"]) for r in rows]
         if got != points:
