@@ -1,8 +1,7 @@
 """Scaling of parameter studies: points per minute on 1 and 2 local Dask workers.
 
 The same ball-bearing study (JIS 6306, 20 speeds × 2 radial gaps, docs/model.md §5 windows
-shortened to
-100 + 100 revolutions, 2 points per task) runs
+shortened to 100 + 100 revolutions, 2 points per task) runs
 
 - serially in this process (per-point cost without Dask), and
 - on two loopback ``LocalCluster``s started side by side, one with 1 worker process and

@@ -1,10 +1,9 @@
 """Poincaré sections of sampled vibration: once per shaft turn or once per a given period.
 
 Section instants are the keyphasor instants (shaft angle 2πn, docs/model.md §5) or ``t0 + n T`` for
-a
-given period T (e.g. ``T_vc = 1/f_vc`` for a balanced rotor on a perfect bearing). The
-signal is evaluated there by 4-point cubic interpolation between samples, not by the
-nearest sample (docs/model.md §5: sections at exact times).
+a given period T (e.g. ``T_vc = 1/f_vc`` for a balanced rotor on a perfect bearing). The signal is
+evaluated there by 4-point cubic interpolation between samples, not by the nearest sample
+(docs/model.md §5: sections at exact times).
 """
 
 from __future__ import annotations

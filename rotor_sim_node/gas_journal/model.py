@@ -1,14 +1,12 @@
 """Streaming simulator of the rigid rotor in a gas journal bearing on an elastomer ring.
 
 :class:`GasJournalModel` integrates docs/model.md §6.6 eq. (11) (rotor half mass, sleeve,
-compressible
-film of :mod:`.film`) with the seed's Taylor step or RK4 and hands out chunks on the same
-interface as :class:`rotor_sim_node.ball_rotor.BallBearingRotor`: ``advance(n) -> SimChunk``,
+compressible film of :mod:`.film`) with the seed's Taylor step or RK4 and hands out chunks on the
+same interface as :class:`rotor_sim_node.ball_rotor.BallBearingRotor`: ``advance(n) -> SimChunk``,
 ``reset()``, ``set_params()`` / ``update(**flat)`` continuing from the current state, and
-:func:`rotor_sim_node.ball_rotor.chunk_to_records` for the ``VibrationBlock`` /
-``ShaftReference`` records. Channels: :data:`CHANNEL_NAMES` = rotor_x, rotor_y, sleeve_x,
-sleeve_y (m, m/s), in the sleeve-housing frame of :mod:`.params` (+y along the static load by
-default).
+:func:`rotor_sim_node.ball_rotor.chunk_to_records` for the ``VibrationBlock`` / ``ShaftReference``
+records. Channels: :data:`CHANNEL_NAMES` = rotor_x, rotor_y, sleeve_x, sleeve_y (m, m/s), in the
+sleeve-housing frame of :mod:`.params` (+y along the static load by default).
 
 One sample per time step: the sample rate is ``steps_per_revolution · ω/2π`` (or that divided
 by an integer decimation). The keyphasor falls on τ = 2πn, i.e. every

@@ -4,8 +4,7 @@
 Expected lines are computed from the bearing geometry (``BearingGeometry.frequencies``), never
 hard-coded from a run: f_vc = Nb·FTF, BPFI, BSF, and the inner-race family |q f_vc − n N f_s|.
 Records hold 100 shaft revolutions (Hann window, bin 0.01 f_s, docs/model.md §5) after a 1 s
-transient.
-Amplitude thresholds are relative to the largest line of the same record.
+transient. Amplitude thresholds are relative to the largest line of the same record.
 """
 
 from __future__ import annotations
@@ -185,10 +184,9 @@ def test_inner_spall_impacts_at_bpfi_modulated_at_1x(spall_runs):
 
 def test_clearance_moves_dominant_line_towards_1x():
     """Issue test 7 / check 22 (docs/model.md §4.3): with unbalance (e = 50 μm, 1500 rpm) the 1X
-    line of
-    x_d grows with the clearance, and between γ0 = 20 and 40 μm the dominant line moves from
-    f_vc to 1X. (Below ≈ 10 μm the VC excitation itself nearly vanishes, so 1X dominates there
-    as well; the monotone 1X growth holds over the whole range.)"""
+    line of x_d grows with the clearance, and between γ0 = 20 and 40 μm the dominant line moves from
+    f_vc to 1X. (Below ≈ 10 μm the VC excitation itself nearly vanishes, so 1X dominates there as
+    well; the monotone 1X growth holds over the whole range.)"""
     a1, avc = [], []
     for gap in (2e-6, 10e-6, 20e-6, 40e-6):
         prm, c, fs = _run(shaft_hz=25.0, eccentricity_m=5e-5, radial_gap_m=gap)
