@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -70,7 +71,7 @@ class AnalyzerConfig:
     ----------
     window_s : float
         Welch segment length of the amplitude spectra (s); resolution 1/window_s. Use
-        ≥ 100 shaft turns to separate VC from 3X (SPEC §8 check 20).
+        ≥ 100 shaft turns to separate VC from 3X (docs/model.md §8 check 20).
     overlap : float
         Welch overlap fraction in [0, 0.95].
     window : Window
@@ -184,7 +185,7 @@ class Diagnosis:
     vc_hz: float
     motion: Motion
     faults: list[Hypothesis]
-    peaks: list[dict[str, object]]
+    peaks: list[dict[str, Any]]
     bearing: dict[str, object]
     channel: str
     window_s: float
@@ -199,7 +200,7 @@ class Diagnosis:
         """True when no fault hypothesis is left."""
         return not self.faults
 
-    def as_dict(self) -> dict[str, object]:
+    def as_dict(self) -> dict[str, Any]:
         """JSON contract of ``rotorcm analyze --json``."""
         return {
             "shaft_hz": round(self.shaft_hz, 6),
@@ -261,12 +262,12 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
             if wavy in best:
                 best[wavy] = _yield_to(best[wavy], defect.confidence,
                                        f"impacts point to a localized {defect.type.value}")
-    wavy = best.get(FaultType.OUTER_RACE_WAVINESS)
+    outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence, default=None)
-    if wavy is not None and other is not None and other.confidence > 0:
+    if outer is not None and other is not None and other.confidence > 0:
         best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
-            wavy, other.confidence,
+            outer, other.confidence,
             f"{other.type.value} explains a changed VC response with lines of its own")
     return sorted((h for h in best.values() if h.confidence >= th.report_confidence),
                   key=lambda h: h.confidence, reverse=True)
@@ -304,7 +305,7 @@ def analyze(
     baseline : VcBaseline, optional
         VC-harmonic levels of the same machine when healthy, at the same speed
         (``VcBaseline.from_diagnosis`` of a healthy run): enables outer-race waviness,
-        which adds no new line (SPEC §4.2).
+        which adds no new line (docs/model.md §4.2).
 
     Returns
     -------
@@ -367,10 +368,10 @@ def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
     """Fraction of the power of spectrum row ``row`` within ±2 bins of the given lines (–).
 
     Near 1 for periodic and quasi-periodic motion (all power in discrete lines), lower for
-    a broadband (chaotic or noisy) response (SPEC §5). With ``harmonics_of_hz`` (the section
-    frequency, e.g. the shaft speed for a once-per-turn section) the bins within 2 bins of
-    its harmonics are left out of both sums: they are constant at the section, and a strong
-    1X line would otherwise hide a broadband rest; 1 when nothing else is left.
+    a broadband (chaotic or noisy) response (docs/model.md §5). With ``harmonics_of_hz`` (the
+    section frequency, e.g. the shaft speed for a once-per-turn section) the bins within 2
+    bins of its harmonics are left out of both sums: they are constant at the section, and a
+    strong 1X line would otherwise hide a broadband rest; 1 when nothing else is left.
     """
     a = np.asarray(spectrum.amplitude, dtype=np.float64)
     a = a[row] if a.ndim == 2 else a
@@ -412,6 +413,11 @@ def analyze_samples(
     ``journal_excursion`` (m) is the journal excursion measured on the run's displacement
     record (:func:`~fault_analyzer_node.classify.journal_excursion_m`); None = measure it
     here when ``config.journal_channels`` are given and the record is a displacement.
+
+    Raises
+    ------
+    SignalError
+        ``samples`` is not (n_channels, n), holds NaN/inf, or spans fewer than 3 shaft turns.
     """
     cfg = config
     x = np.asarray(samples, dtype=np.float64)
@@ -458,7 +464,7 @@ def analyze_samples(
          "spectrum": "amplitude", "channel": ch} for p in lpeaks]
 
     # 3. Poincaré section and motion type: once per turn, or once per VC period when the
-    #    response has no 1X line but a VC line (balanced rotor, SPEC §5)
+    #    response has no 1X line but a VC line (balanced rotor, docs/model.md §5)
     strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
     has_1x = any(p.label == "1X" for p in strong)
     vc_line = [p for p in strong if p.label == "VC"]

@@ -77,7 +77,13 @@ class ExcitationData:
     displacement_topic: str
 
     def json_entry(self, key: str) -> dict[str, object] | None:
-        """Parsed ``custom_data[key]`` or None (raises IdentificationError if malformed)."""
+        """Parsed ``custom_data[key]`` or None (raises IdentificationError if malformed).
+
+        Raises
+        ------
+        IdentificationError
+            The entry is not valid JSON or not a JSON object.
+        """
         text = self.custom_data.get(key)
         if text is None:
             return None
@@ -228,6 +234,6 @@ def identify_bag(data: ExcitationData, *, mass_kg: float | None = None,
     schedule = data.json_entry(EXCITATION_KEY)
     steps = None
     if schedule is not None and isinstance(schedule.get("steps"), list):
-        steps = list(schedule["steps"])  # type: ignore[arg-type]
+        steps = list(schedule["steps"])  # type: ignore[call-overload]
     return identify_time_series(data.t_s, data.force_n, response, mass_kg=float(mass_kg),
                                 steps=steps, method=method, refine=refine)

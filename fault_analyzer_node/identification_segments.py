@@ -1,6 +1,6 @@
 """Cut a continuous stepped-sine recording into per-step excitation records.
 
-A stepped-sine test (SPEC §7, seed 001) excites one direction at one frequency at a time.
+A stepped-sine test (docs/model.md §7, seed 001) excites one direction at one frequency at a time.
 With the schedule known (the simulator stores it in the bag's ``custom_data`` under
 ``rotorcm.excitation``) each step's record window is taken from it. Without a schedule the
 steps are found from the force itself: the signal is cut into short windows, each window
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from typing import cast
 
 import numpy as np
 
@@ -42,7 +43,7 @@ def _as_window(step: object) -> StepWindow:
     if isinstance(step, Mapping):
         return (float(step["frequency_hz"]), float(step["record_start_s"]),
                 float(step["end_s"]))
-    f, a, b = step  # type: ignore[misc]
+    f, a, b = cast("Sequence[float]", step)
     return float(f), float(a), float(b)
 
 

@@ -1,8 +1,8 @@
 """Synthetic excitation records of a linear 2-DOF bearing model (exact steady state).
 
 For ``M q̈ + B q̇ + K q = f̂ cos(Ωt) e_dir`` the steady-state response is
-``q(t) = Re(q̂ e^{iΩt})`` with ``q̂ = (K + iΩB − Ω²M)⁻¹ f̂`` (SPEC §7.2, eq. 13), sampled
-here on a uniform grid. Used by the tests of the identifier (SPEC §8 check 28) and by the
+``q(t) = Re(q̂ e^{iΩt})`` with ``q̂ = (K + iΩB − Ω²M)⁻¹ f̂`` (docs/model.md §7.2, eq. 13), sampled
+here on a uniform grid. Used by the tests of the identifier (docs/model.md §8 check 28) and by the
 ``rotorcm identify`` self-check; it is the analytic reference the identifier must invert.
 """
 
@@ -63,6 +63,11 @@ def steady_state_records(
     -------
     list of ExcitationRecord
         ``2 × len(frequencies_hz)`` records: for each frequency x excitation, then y.
+
+    Raises
+    ------
+    ParameterError
+        ``noise_rel > 0`` without a seeded ``rng`` (and invalid parameters).
     """
     m = check_range("mass_kg", mass_kg, 0.0, lo_open=True)
     state_matrix(m, stiffness_n_per_m, damping_n_s_per_m)  # validates K, B
@@ -88,7 +93,7 @@ def steady_state_records(
             q_hat = np.linalg.solve(z, f_hat)
             force = np.real(f_hat[:, None] * phase)
             resp = np.real(q_hat[:, None] * phase)
-            if noise > 0:
+            if noise > 0 and rng is not None:  # rng checked above
                 force = force + noise * amp * rng.standard_normal(force.shape)
                 resp = resp + noise * np.max(np.abs(q_hat)) * rng.standard_normal(resp.shape)
             records.append(ExcitationRecord(t_s=t, force_n=force, response_m=resp,

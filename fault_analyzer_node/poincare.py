@@ -1,9 +1,9 @@
 """Poincaré sections of sampled vibration: once per shaft turn or once per a given period.
 
-Section instants are the keyphasor instants (shaft angle 2πn, SPEC §5) or ``t0 + n T`` for a
-given period T (e.g. ``T_vc = 1/f_vc`` for a balanced rotor on a perfect bearing). The
-signal is evaluated there by 4-point cubic interpolation between samples, not by the
-nearest sample (SPEC §5: sections at exact times).
+Section instants are the keyphasor instants (shaft angle 2πn, docs/model.md §5) or ``t0 + n T`` for
+a given period T (e.g. ``T_vc = 1/f_vc`` for a balanced rotor on a perfect bearing). The signal is
+evaluated there by 4-point cubic interpolation between samples, not by the nearest sample
+(docs/model.md §5: sections at exact times).
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ def poincare_section(
         msg = "give exactly one of keyphasor_s or period_s"
         raise SignalError(msg)
     if keyphasor_s is not None:
-        t = np.asarray(keyphasor_s, dtype=np.float64).reshape(-1)
+        t: np.ndarray = np.asarray(keyphasor_s, dtype=np.float64).reshape(-1)
         if t.size > 1 and np.any(np.diff(t) <= 0):
             msg = "keyphasor instants must be strictly ascending"
             raise SignalError(msg)

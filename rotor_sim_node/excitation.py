@@ -5,7 +5,7 @@ A :class:`HarmonicForce` is ``F(t) = A cos(Ω (t − t_start) + φ) e_dir`` for
 a :class:`SteppedSine` schedule applies one such force per step — every frequency in both
 directions — with a settling time before each recorded window, as in the seed's tests
 where piezo actuators shake the bearing head horizontally and vertically at one frequency
-at a time (SPEC §7).
+at a time (docs/model.md §7).
 
 The integrators evaluate the force analytically inside their numba right-hand side from
 the five numbers of :meth:`HarmonicForce.kernel_params` (target code, x and y amplitudes,
@@ -17,7 +17,7 @@ any time grid (vectorised) for publishing it on ``excitation/force``.
 References
 ----------
 .. [1] L. Kozánek, J. Šimek, P. Steinbauer, A. Bílkovský, "Identification of stiffness and
-   damping coefficients of aerostatic journal bearing" (seed 001); SPEC §7.
+   damping coefficients of aerostatic journal bearing" (seed 001); docs/model.md §7.
 """
 
 from __future__ import annotations
@@ -279,7 +279,7 @@ class SteppedSine:
         object.__setattr__(self, "record_cycles",
                            check_range("record_cycles", self.record_cycles, 5.0, 1e7))
         object.__setattr__(self, "start_s", check_range("start_s", self.start_s, 0.0))
-        steps = []
+        steps: list[ExcitationStep] = []
         t = self.start_s
         for f in freqs:
             for d in dirs:
@@ -325,7 +325,8 @@ class SteppedSine:
         """
         fs = check_range("sample_rate_hz", sample_rate_hz, 0.0, lo_open=True)
         k0, k1 = round(t0_s * fs), round(t1_s * fs)
-        bounds = [(math.ceil(s.force.start_s * fs - 1e-9), s.force) for s in self.steps]
+        bounds: list[tuple[int, HarmonicForce | None]] = [
+            (math.ceil(s.force.start_s * fs - 1e-9), s.force) for s in self.steps]
         bounds.append((math.ceil(self.end_s * fs - 1e-9), None))
         edges: list[tuple[int, HarmonicForce | None]] = [(0, None), *bounds]
         for i, (k_start, force) in enumerate(edges):
@@ -387,7 +388,13 @@ class SteppedSineRun:
     schedule: SteppedSine
 
     def channel(self, name: str) -> np.ndarray:
-        """Displacement of channel ``name`` (m)."""
+        """Displacement of channel ``name`` (m).
+
+        Raises
+        ------
+        ParameterError
+            No channel of that name (the message lists the channels).
+        """
         try:
             return self.displacement_m[self.channel_names.index(name)]
         except ValueError:

@@ -25,9 +25,9 @@ __all__ = ["ModelKind", "create_model", "model_param_specs", "to_records"]
 class ModelKind(enum.Enum):
     """Simulator models."""
 
-    #: three-mass rotor on two Hertz ball bearings (SPEC §1–2)
+    #: three-mass rotor on two Hertz ball bearings (docs/model.md §1–2)
     BALL_BEARING = "ball_bearing"
-    #: rigid rotor in a self-acting gas journal bearing on an elastomer ring (SPEC §6)
+    #: rigid rotor in a self-acting gas journal bearing on an elastomer ring (docs/model.md §6)
     GAS_JOURNAL = "gas_journal"
 
 
@@ -66,6 +66,12 @@ def create_model(kind: str | ModelKind, *, preset: str, sample_rate_hz: float,
 
     ``sample_rate_hz`` 0 selects the model's native rate (the gas model's step rate; an
     explicit rate must divide it).
+
+    Raises
+    ------
+    ParameterError
+        Unknown key or invalid value in ``overrides``, or no positive ``sample_rate_hz`` for the
+        ball-bearing model.
     """
     if _kind(kind) is ModelKind.GAS_JOURNAL:
         from rotor_sim_node.gas_journal import GasJournalModel, GasJournalParams

@@ -3,7 +3,7 @@
 One source of truth for simulator and analyzer. Presets are data files in
 ``rotorcm/presets/<name>.toml`` (section ``[bearing]``).
 
-Kinematics (pure rolling, outer ring fixed, contact angle α), SPEC §1.2 and
+Kinematics (pure rolling, outer ring fixed, contact angle α), docs/model.md §1.2 and
 Harris, *Rolling Bearing Analysis*:
 
 - FTF  = (f_s/2)(1 − (Db/Dp) cos α) = f_s r/(r+R)         (cage)
@@ -20,6 +20,7 @@ import math
 import tomllib
 from dataclasses import asdict, dataclass
 from importlib import resources
+from typing import Any
 
 from rotorcm.errors import PresetError
 from rotorcm.paramspec import Range
@@ -86,7 +87,7 @@ class BearingGeometry:
     n_balls : int
         Number of balls Nb (≥ 3).
     inner_race_contact_diameter_m : float
-        Ball-track diameter on the inner ring, ``r`` of SPEC §1.1 (m).
+        Ball-track diameter on the inner ring, ``r`` of docs/model.md §1.1 (m).
     outer_race_contact_diameter_m : float
         Ball-track diameter on the outer ring, ``R`` (m), > inner.
     contact_angle_rad : float
@@ -124,7 +125,7 @@ class BearingGeometry:
         pitch_diameter_m: float,
         contact_angle_rad: float = 0.0,
         name: str = "custom",
-        **kwargs: float,
+        **kwargs: Any,
     ) -> BearingGeometry:
         """Build from catalogue ball diameter Db and pitch diameter Dp (m)."""
         check_range("ball_diameter_m", ball_diameter_m, 0.0, 1.0, lo_open=True)

@@ -17,7 +17,9 @@ chunks before it are recovered by :class:`rotorcm.bag.reader.BagReader` and by
 References
 ----------
 .. [1] ros2/rosbag2 ``rosbag2_storage_mcap/src/mcap_storage.cpp`` (jazzy).
-.. [2] ``../shared/notes/ros-conventions.md`` §1.
+.. [2] ros2/rosbag2 ``rosbag2_cpp/src/rosbag2_cpp/writers/sequential_writer.cpp`` and
+   ``rosbag2_storage/include/rosbag2_storage/yaml.hpp`` (jazzy): bag directory and
+   ``metadata.yaml`` layout.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from dataclasses import replace
 from enum import StrEnum
 from pathlib import Path
 from types import TracebackType
+from typing import IO, cast
 
 from mcap.writer import CompressionType, Writer
 
@@ -132,9 +135,17 @@ class BagWriter:
 
     Examples
     --------
-    >>> with BagWriter(tmp / "bag") as w:                       # doctest: +SKIP
+    >>> import pathlib, tempfile
+    >>> from rotorcm.typestore import serialize, typestore
+    >>> msg = typestore().types["std_msgs/msg/String"](data="hi")
+    >>> raw_cdr = serialize(msg, "std_msgs/msg/String")
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
+    >>> with BagWriter(tmp / "bag") as w:
     ...     w.add_topic("/chatter", "std_msgs/msg/String")
     ...     w.write("/chatter", 1_000_000_000, raw_cdr)
+    1
+    >>> sorted(p.name for p in (tmp / "bag").iterdir())
+    ['bag_0.mcap', 'metadata.yaml']
     """
 
     def __init__(
@@ -166,7 +177,7 @@ class BagWriter:
         except OSError as exc:
             msg = f"cannot create bag {self.path}: {exc.strerror}"
             raise BagError(msg) from None
-        self._mcap = Writer(self._stream, chunk_size=chunk_size,
+        self._mcap = Writer(cast("IO[bytes]", self._stream), chunk_size=chunk_size,
                             compression=_MCAP_COMPRESSION[self.compression])
         self._mcap.start(profile="ros2", library=f"rotorcm-{__version__}")
         self._lock = threading.Lock()

@@ -1,4 +1,4 @@
-"""Bifurcation diagrams: Poincaré samples against a swept parameter (SPEC §5, seed 002).
+"""Bifurcation diagrams: Poincaré samples against a swept parameter (docs/model.md §5, seed 002).
 
 At every value of the swept parameter a sweep keeps ~100 once-per-period section samples
 of one coordinate (seed 002: the disc horizontal displacement ``x_d`` against rotating
@@ -25,7 +25,7 @@ first swept axis is the parameter, every combination of the other swept axes is 
 
 References
 ----------
-.. [1] SPEC ``../shared/physics/SPEC.md`` §5 "Bifurcation diagram", §4.3 (seed 002 figures).
+.. [1] ``docs/model.md`` §5 "Bifurcation diagram", §4.3 (seed 002 figures).
 """
 
 from __future__ import annotations
@@ -212,8 +212,8 @@ def from_study(path: str | os.PathLike[str], *, coordinate: str | None = None) -
     from rotorcm.study.store import read_results, read_study
 
     try:
-        spec = read_study(path)
-        table = read_results(path)
+        spec = read_study(Path(path))
+        table = read_results(Path(path))
     except _Err as exc:
         msg = f"{path}: {exc}"
         raise BifurcationError(msg) from None
@@ -354,7 +354,7 @@ def plot_bifurcation(
         Unreadable or empty data.
     """
     d = data if isinstance(data, BifurcationData) else load_bifurcation(data)
-    return save_png(bifurcation_figure(d, title=title), path)
+    return save_png(bifurcation_figure(d, title=title), Path(path))
 
 
 def is_sweep_data(path: str | os.PathLike[str]) -> bool:

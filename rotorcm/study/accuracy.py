@@ -359,7 +359,7 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
 
 def _ece(pairs: Sequence[tuple[float, bool]], bins: int = 10) -> tuple[float, list[str]]:
     """Expected calibration error and the reliability-table rows of (confidence, right)."""
-    rows = []
+    rows: list[str] = []
     if not pairs:
         return 0.0, rows
     c = np.array([p[0] for p in pairs])

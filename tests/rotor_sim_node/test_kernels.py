@@ -1,4 +1,4 @@
-"""Numba kernels of the ball-bearing rotor vs NumPy twins, SPEC §8 checks 7–9, DP5 order.
+"""Numba kernels of the ball-bearing rotor vs NumPy twins, docs/model.md §8 checks 7–9, DP5 order.
 
 The integrator checks use the linear limit (linear bearing springs, no cubic term, no gravity),
 whose exact solution is ``z(t) = expm(A t) z0``; the 5th-order claim is checked at fixed step
@@ -41,6 +41,7 @@ VARIANTS = {
 }
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_rhs_matches_numpy_twin(name):
     """rhs_jit (recurrences, packed array) equals naive.rhs (explicit angles) to round-off."""
@@ -64,8 +65,10 @@ def _one_ball_params(**kw):
     return SimParams.from_preset("jis6306", **base)
 
 
+@pytest.mark.twin
 def test_hertz_force_one_ball_check8():
-    """SPEC §8 check 8: δ = 4 μm, Kb = 13.34e9 → Q = 106.7 N (3 balls, only the bottom loaded)."""
+    """docs/model.md §8 check 8: δ = 4 μm, Kb = 13.34e9 → Q = 106.7 N (3 balls, only the bottom
+    loaded)."""
     p = pack_params(_one_ball_params())
     fx, fy = K.bearing_force_jit(p, K.P_HEADER, 0.0, -4e-6, 0.0, -math.pi / 2, 0.0)
     assert fy == pytest.approx(13.34e9 * (4e-6) ** 1.5, rel=1e-12)
@@ -73,8 +76,9 @@ def test_hertz_force_one_ball_check8():
     assert abs(fx) < 1e-9 * fy
 
 
+@pytest.mark.twin
 def test_no_force_without_contact_and_smooth_onset_check9():
-    """SPEC §8 check 9: Q = 0 for δ ≤ 0; dQ/dδ = 1.5 Kb √δ → 0 at contact onset."""
+    """docs/model.md §8 check 9: Q = 0 for δ ≤ 0; dQ/dδ = 1.5 Kb √δ → 0 at contact onset."""
     gap = 10e-6
     p = pack_params(_one_ball_params(radial_gap_m=gap))
     for y in (0.0, -0.5 * gap, -gap):
@@ -88,9 +92,10 @@ def test_no_force_without_contact_and_smooth_onset_check9():
     assert slopes[2] < 1.5 * 13.34e9 * math.sqrt(2e-13) * 1.01
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("j", range(8))
 def test_ball_spacing_check7(j):
-    """SPEC §8 check 7: balls are 2π/8 apart; pushing along θ_j loads ball j only."""
+    """docs/model.md §8 check 7: balls are 2π/8 apart; pushing along θ_j loads ball j only."""
     gap, cage = 10e-6, 0.2
     p = pack_params(SimParams.from_preset("jis6306", radial_gap_m=gap))
     theta = cage + 2 * math.pi * j / 8
@@ -109,7 +114,7 @@ def _linear_params(**kw):
 
 
 def _system_matrix(prm):
-    """A of ż = A z for the linear 6-DOF model (SPEC eq. 6 with F_b = −k_lin q)."""
+    """A of ż = A z for the linear 6-DOF model (docs/model.md eq. 6 with F_b = −k_lin q)."""
     m, c, kk = naive.linear_matrices(prm)
     a_mat = np.zeros((12, 12))
     a_mat[:6, 6:] = np.eye(6)
@@ -140,6 +145,7 @@ def _exact(prm, times):
     return np.array([expm(a_mat * t) @ Z0 for t in times])
 
 
+@pytest.mark.twin
 def test_fixed_step_error_is_fifth_order():
     """Halving h divides the global error by ≈ 2⁵ (DP5 with local extrapolation) [2]."""
     prm = _linear_params()
@@ -181,6 +187,7 @@ def test_error_proportional_to_tolerance_and_dense_output_accurate():
         prev = dense_err
 
 
+@pytest.mark.twin
 def test_kernel_matches_scipy_rk45_on_naive_rhs():
     """Short faulty run: the kernel and solve_ivp(RK45) on the NumPy twin agree."""
     prm = SimParams.from_preset("jis6306", **dict(FAULTS, shaft_speed_hz=30.0))
@@ -202,6 +209,7 @@ def test_kernel_matches_scipy_rk45_on_naive_rhs():
     assert np.max(np.abs(out[:, :6] - ref[:, :6])) < 1e-5 * scale
 
 
+@pytest.mark.twin
 def test_nonfinite_state_reports_status_not_exception():
     """A diverging state returns a status code (the wrapper raises)."""
     prm = _linear_params()
@@ -213,6 +221,7 @@ def test_nonfinite_state_reports_status_not_exception():
     assert status in (K.STATUS_NONFINITE, K.STATUS_STEP_TOO_SMALL)
 
 
+@pytest.mark.twin
 @pytest.mark.parametrize("n", [0, 1, 2, 7, 9, 64, 500])
 def test_integer_power_of_the_cage_phasor(n):
     """cos/sin of n·θ from those of θ (waviness arguments without libm) to round-off."""
@@ -222,6 +231,7 @@ def test_integer_power_of_the_cage_phasor(n):
     assert_allclose(got[:, 1], np.sin(n * theta), atol=4e-15 * max(n, 1))
 
 
+@pytest.mark.twin
 def test_small_angle_rotation_matches_libm():
     """Stage-angle increments: Taylor branch below 1/4 rad, libm above, both to 1 ulp-ish."""
     x = np.r_[-np.geomspace(0.3, 1e-12, 60), 0.0, np.geomspace(1e-12, 0.3, 60), 2.0, -5.0]
