@@ -5,7 +5,8 @@ rosbag2 writes ``metadata.yaml`` and the ``serialized_metadata`` of the MCAP
 sequences indented under their key, ``""`` for empty strings, ``~`` for an empty map,
 and no trailing newline. :func:`emit_yaml` reproduces that layout so files written
 here are textually like rosbag2's. Reading accepts versions 1–9 (v≤8 store the QoS
-offers as one YAML string, v9 as a list).
+offers as one YAML string, v9 as a list); any other version is refused with a BagError
+naming the supported range (a newer rosbag2 may change the meaning of the fields).
 
 References
 ----------
@@ -29,6 +30,7 @@ from rotorcm.errors import BagError
 __all__ = [
     "METADATA_FILE",
     "METADATA_VERSION",
+    "MIN_METADATA_VERSION",
     "ROS_DISTRO",
     "TIME_MAX_NS",
     "BagMetadata",
@@ -40,6 +42,8 @@ __all__ = [
 
 METADATA_FILE = "metadata.yaml"
 METADATA_VERSION = 9
+#: oldest ``metadata.yaml`` version read (rosbag2's first); ``METADATA_VERSION`` is the newest
+MIN_METADATA_VERSION = 1
 ROS_DISTRO = "jazzy"
 #: ``time_point::max()``: rosbag2's starting_time of a bag without messages
 TIME_MAX_NS = 9223372036854775807
@@ -221,7 +225,7 @@ class BagMetadata:
             msg = f"{source}: not a rosbag2 metadata mapping"
             raise BagError(msg)
         try:
-            version = int(node.get("version", 1))
+            version = _version(node.get("version", 1), source)
             topics = [_topic(item, version) for item in node.get("topics_with_message_count")
                       or []]
             files = [FileEntry(path=str(f["path"]),
@@ -250,6 +254,23 @@ class BagMetadata:
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             msg = f"{source}: malformed rosbag2 metadata ({type(exc).__name__}: {exc})"
             raise BagError(msg) from None
+
+
+def _version(value: Any, source: str) -> int:
+    """The metadata version, checked against the supported range (raises BagError)."""
+    if isinstance(value, bool) or not isinstance(value, int | str):
+        msg = f"{source}: metadata version {value!r} is not an integer"
+        raise BagError(msg)
+    try:
+        version = int(value)
+    except ValueError:
+        msg = f"{source}: metadata version {value!r} is not an integer"
+        raise BagError(msg) from None
+    if not MIN_METADATA_VERSION <= version <= METADATA_VERSION:
+        msg = (f"{source}: unsupported rosbag2 metadata version {version}; supported "
+               f"{MIN_METADATA_VERSION}..{METADATA_VERSION} (ROS 2 up to {ROS_DISTRO})")
+        raise BagError(msg)
+    return version
 
 
 def _topic(item: Any, version: int) -> TopicEntry:

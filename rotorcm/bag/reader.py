@@ -6,6 +6,10 @@ rosbags, and single ``.mcap`` files. A file whose writer was killed (no footer) 
 recovered transparently: every complete chunk is read and :attr:`BagReader.finished`
 is False. Messages come out in log-time order across all files of the bag.
 
+Only files inside the bag directory are read: a ``relative_file_paths`` entry that is
+absolute, contains ``..`` or is a symbolic link leading out of the directory raises
+:class:`rotorcm.errors.BagError` (:func:`rotorcm.bag.members.bag_member`).
+
 Damage that leaves nothing readable raises :class:`rotorcm.errors.BagError` with a
 one-line message; partial damage is logged as a warning on logger ``rotorcm.bag``.
 """
@@ -23,6 +27,7 @@ from types import TracebackType
 from typing import Any, NamedTuple
 
 from rotorcm.bag._mcapfile import ChunkRef, McapContents, RawMessage, open_mcap, read_chunk
+from rotorcm.bag.members import bag_member
 from rotorcm.bag.metadata import METADATA_FILE, BagMetadata, read_metadata_file
 from rotorcm.bag.qos import QosProfile, parse_offers
 from rotorcm.bag.schemas import Schema, register_schema
@@ -103,20 +108,22 @@ class BagReader:
     # ------------------------------------------------------------------ layout
     def _directory_files(self) -> list[Path]:
         meta_path = self.path / METADATA_FILE
-        if meta_path.is_file():
+        if meta_path.is_file() or meta_path.is_symlink():
+            meta_path = bag_member(self.path, METADATA_FILE)
             self.metadata = read_metadata_file(meta_path)
             if self.metadata.storage_identifier not in ("mcap", ""):
                 msg = (f"{self.path}: storage {self.metadata.storage_identifier!r} is not "
                        "supported (only mcap)")
                 raise BagError(msg)
-            files = [self.path / rel for rel in self.metadata.relative_file_paths]
+            files = [bag_member(self.path, rel) for rel in self.metadata.relative_file_paths]
             missing = [f.name for f in files if not f.is_file()]
             if missing:
                 msg = f"{self.path}: file(s) listed in metadata.yaml are missing: {missing}"
                 raise BagError(msg)
             if files:
                 return files
-        files = sorted(self.path.glob("*.mcap"), key=_natural_key)
+        files = [bag_member(self.path, f.name)
+                 for f in sorted(self.path.glob("*.mcap"), key=_natural_key)]
         if not files:
             msg = f"{self.path}: no metadata.yaml and no .mcap file; not a bag"
             raise BagError(msg)

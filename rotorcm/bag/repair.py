@@ -4,7 +4,9 @@ The recovered messages are rewritten, payloads unchanged, into a new MCAP with a
 summary and a ``metadata.yaml``; topics keep their type, schema text, type hash and
 QoS offers, and the bag keeps its ``custom_data``. In place (the default) the damaged
 files are kept beside the new one with the suffix ``.unfinished`` (no data is
-deleted); with ``output`` the repaired bag goes to a new directory.
+deleted); with ``output`` the repaired bag goes to a new directory. Only files inside the
+bag directory are read, renamed or written (:func:`rotorcm.bag.members.bag_member`): a bag
+naming files elsewhere is refused before anything is touched.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from rotorcm.bag.members import bag_member
 from rotorcm.bag.reader import BagReader
 from rotorcm.bag.writer import BagWriter, Compression
 from rotorcm.errors import BagError
@@ -92,10 +95,12 @@ def repair_bag(
             shutil.rmtree(tmp)
         staged = tmp / src.name
         writer = _copy(reader, staged, Compression(compression))
-        originals = reader.files
+        # every file renamed below must be a member of the bag (the reader checked the
+        # names it read; checked again here, right where files are moved)
+        originals = [bag_member(src, str(f.relative_to(src))) for f in reader.files]
     # the reader is closed (files unmapped) before anything is moved
     kept = []
-    for f in [*originals, src / "metadata.yaml"]:
+    for f in [*originals, bag_member(src, "metadata.yaml")]:
         if f.exists():
             target = f.with_name(f.name + ".unfinished")
             os.replace(f, target)

@@ -124,3 +124,42 @@ def test_unknown_type_bag_plays_with_warning_only(tmp_path, capfd):
     err = capfd.readouterr().err  # rclpy's logger writes to fd 2
     assert "skipping /u: message type 'nope_msgs/msg/Missing' is not installed" in err
     assert "ERROR: nothing to play" in err and "Traceback" not in err
+
+
+def _crafted(tmp_path, how):
+    """A victim bag beside a crafted bag that names the victim's file (issue 17)."""
+    import yaml
+
+    victim, bag = tmp_path / "victim", tmp_path / "crafted"
+    write_synthetic_bag(victim, 5)
+    write_synthetic_bag(bag, 3)
+    target = victim / "victim_0.mcap"
+    meta = bag / "metadata.yaml"
+    if how == "symlink":
+        os.remove(meta)
+        os.remove(bag / "crafted_0.mcap")
+        os.symlink("../victim/victim_0.mcap", bag / "crafted_0.mcap")
+    else:
+        node = yaml.safe_load(meta.read_text())
+        rel = "../victim/victim_0.mcap" if how == "dotdot" else str(target)
+        node["rosbag2_bagfile_information"]["relative_file_paths"] = ["crafted_0.mcap", rel]
+        meta.write_text(yaml.safe_dump(node))
+    return bag, target
+
+
+@pytest.mark.parametrize(("how", "reason"), [("dotdot", "contains '..'"),
+                                             ("absolute", "is absolute"),
+                                             ("symlink", "leads outside the bag directory")])
+@pytest.mark.parametrize("command", [["repair", "--force"], ["info"], ["repair"]])
+def test_files_outside_the_bag_are_never_touched(how, reason, command, tmp_path, capsys):
+    """repair / info of a bag naming a file outside its directory: one ERROR line with the
+    reason, and the outside file is neither renamed nor changed."""
+    bag, target = _crafted(tmp_path, how)
+    before = target.read_bytes()
+    assert main([command[0], str(bag), *command[1:]]) == 1
+    err = capsys.readouterr().err
+    assert [line for line in err.splitlines() if line.startswith("ERROR:")] == [
+        line for line in err.splitlines() if reason in line], err
+    assert target.read_bytes() == before
+    assert sorted(p.name for p in target.parent.iterdir()) == ["metadata.yaml",
+                                                                "victim_0.mcap"]

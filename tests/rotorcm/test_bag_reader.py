@@ -180,6 +180,9 @@ def test_corrupt_chunk_is_skipped_not_fatal(tmp_path, caplog):
     ("cut_before_chunk", "nothing to recover"),
     ("listed_missing", "listed in metadata.yaml are missing"),
     ("bad_yaml", "not valid YAML"),
+    ("version_99", r"unsupported rosbag2 metadata version 99; supported 1\.\.9"),
+    ("version_0", r"unsupported rosbag2 metadata version 0; supported 1\.\.9"),
+    ("version_text", "metadata version 'nine' is not an integer"),
 ])
 def test_bad_input_raises_one_line_bag_error(case, match, tmp_path):
     """Each unreadable input raises BagError with a one-line message."""
@@ -193,6 +196,11 @@ def test_bad_input_raises_one_line_bag_error(case, match, tmp_path):
     elif case == "garbage":
         bag.mkdir()
         (bag / "bag_0.mcap").write_bytes(bytes(range(256)) * 10)
+    elif case.startswith("version_"):
+        write_synthetic_bag(bag, 5)
+        meta = bag / "metadata.yaml"
+        value = {"version_99": "99", "version_0": "0", "version_text": "nine"}[case]
+        meta.write_text(meta.read_text().replace("version: 9", f"version: {value}", 1))
     elif case in ("header_only_cut", "cut_before_chunk", "listed_missing", "bad_yaml"):
         write_synthetic_bag(bag, 5)
         f = bag / "bag_0.mcap"
