@@ -9,8 +9,18 @@ import sys
 from collections.abc import Callable, Iterator
 from typing import Any
 
-__all__ = ["add_domain_argument", "quiet_bag_warnings", "ros_context", "stop_on_signals",
-           "warnings_to_stderr"]
+__all__ = ["add_domain_argument", "bag_not_found", "quiet_bag_warnings", "ros_context",
+           "stop_on_signals", "warnings_to_stderr"]
+
+
+def bag_not_found(path: str | None, what: str = "bag") -> str | None:
+    """``validate`` message when the bag ``path`` does not exist (None if it does, or if no
+    path was given): ``"<what> not found: <path>"``."""
+    from pathlib import Path
+
+    if path is None or Path(path).exists():
+        return None
+    return f"{what} not found: {path}"
 
 
 @contextlib.contextmanager

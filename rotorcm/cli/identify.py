@@ -9,10 +9,13 @@ coefficients at the excited journal are printed beside the identified ones.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 from pathlib import Path
 from typing import Any
+
+from rotorcm.cli._bagcli import bag_not_found
 
 HELP = "identify bearing stiffness and damping from an excitation bag"
 DESCRIPTION = """\
@@ -59,8 +62,8 @@ def validate(args: argparse.Namespace) -> str | None:
     """Exactly one of BAG / --simulate-to; positive mass; KEY=VALUE overrides."""
     if (args.bag is None) == (args.simulate_to is None):
         return "give either BAG or --simulate-to OUT_BAG"
-    if args.bag is not None and not Path(args.bag).exists():
-        return f"bag not found: {args.bag}"
+    if problem := bag_not_found(args.bag):
+        return problem
     if args.simulate_to is not None and Path(args.simulate_to).exists():
         return f"output bag {args.simulate_to} already exists"
     if args.mass_kg is not None and not (math.isfinite(args.mass_kg) and args.mass_kg > 0):
@@ -161,14 +164,19 @@ def run(args: argparse.Namespace) -> int:
     """Identify (after simulating a bag with --simulate-to) and print the result."""
     from fault_analyzer_node.identification_bag import identify_bag, read_excitation_bag
     from rotorcm.cli._bagcli import quiet_bag_warnings
+    from rotorcm.cli._output import new_output
 
-    bag = _simulate(args) if args.simulate_to is not None else Path(args.bag)
-    with quiet_bag_warnings():
-        data = read_excitation_bag(bag, force_topic=args.force_topic,
-                                   displacement_topic=args.displacement_topic)
-    result, _ = identify_bag(data, mass_kg=args.mass_kg,
-                             channels=tuple(args.channels) if args.channels else None,
-                             method=args.method, refine=not args.no_refine)
+    # --simulate-to: the bag this run creates is removed again if the run fails
+    created = new_output(args.simulate_to) if args.simulate_to is not None \
+        else contextlib.nullcontext()
+    with created:
+        bag = _simulate(args) if args.simulate_to is not None else Path(args.bag)
+        with quiet_bag_warnings():
+            data = read_excitation_bag(bag, force_topic=args.force_topic,
+                                       displacement_topic=args.displacement_topic)
+        result, _ = identify_bag(data, mass_kg=args.mass_kg,
+                                 channels=tuple(args.channels) if args.channels else None,
+                                 method=args.method, refine=not args.no_refine)
     summary = {"bag": str(bag), **result.as_dict(),
                "linearized_reference": _reference(data, result)}
     if args.json:

@@ -54,14 +54,16 @@ def validate(args: argparse.Namespace) -> str | None:
 
 def run(args: argparse.Namespace) -> int:
     """Read the record and write the bag; prints a one-line summary."""
+    from rotorcm.cli._output import new_output
     from rotorcm.importers.bag import write_record_bag
     from rotorcm.importers.cwru import read_cwru
 
     rec = read_cwru(args.file, channel=args.channel, rpm=args.rpm,
                     sample_rate_hz=args.sample_rate_hz, bearing=args.bearing,
                     keep_g=args.keep_g)
-    n = write_record_bag(args.out, rec.block, rec.shaft, rec.metadata,
-                         namespace=args.namespace, block_s=args.block_s)
+    with new_output(args.out):  # a failed write leaves no bag behind
+        n = write_record_bag(args.out, rec.block, rec.shaft, rec.metadata,
+                             namespace=args.namespace, block_s=args.block_s)
     m = rec.metadata
     print(f"imported {m['file']}:{m['variable']} ({m['sample_rate_hz']:.0f} Hz, "
           f"{rec.block.duration_s:.2f} s, {rec.rpm:.0f} rpm, unit {m['unit']}, bearing "

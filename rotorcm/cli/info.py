@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from rotorcm.cli._bagcli import quiet_bag_warnings
+from rotorcm.cli._bagcli import bag_not_found, quiet_bag_warnings
 
 HELP = "summarize a bag (topics, counts, rates, stored parameters)"
 
@@ -17,9 +16,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def validate(args: argparse.Namespace) -> str | None:
     """The bag must exist."""
-    if not Path(args.bag).exists():
-        return f"bag not found: {args.bag}"
-    return None
+    return bag_not_found(args.bag)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -10,7 +10,7 @@ import sys
 import threading
 import time
 
-from rotorcm.launch import load_launch_file
+from rotorcm.launch import LaunchError, load_launch_file
 
 HELP = "start the simulator and analyzer nodes together from a YAML file"
 DESCRIPTION = HELP + "\n\n" + (__import__("rotorcm.launch").launch.__doc__ or "")
@@ -62,8 +62,13 @@ def run(args: argparse.Namespace) -> int:
     try:
         for spec in specs:
             print(f"[launch] starting {spec.label}: {' '.join(spec.argv())}", flush=True)
-            p = subprocess.Popen(spec.argv(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                 text=True, env=env)
+            try:
+                p = subprocess.Popen(spec.argv(), stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True, env=env)
+            except OSError as exc:  # missing, not executable, a directory: the ones started stop
+                msg = (f"cannot start node {spec.label}: {spec.argv()[0]}: "
+                       f"{exc.strerror or type(exc).__name__}")
+                raise LaunchError(msg) from None
             procs.append(p)
             threading.Thread(target=_pump, args=(spec.label, p.stdout), daemon=True).start()
         t_end = time.monotonic() + args.duration_s if args.duration_s else None

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from rotorcm.cli._bagcli import (
     add_domain_argument,
+    bag_not_found,
     ros_context,
     stop_on_signals,
     warnings_to_stderr,
@@ -39,8 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def validate(args: argparse.Namespace) -> str | None:
     """Existing bag, positive rate, non-negative offsets."""
-    if not Path(args.bag).exists():
-        return f"bag not found: {args.bag}"
+    if problem := bag_not_found(args.bag):
+        return problem
     if not args.rate > 0:
         return f"invalid --rate {args.rate}: allowed > 0"
     if not args.start_offset >= 0:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from rotorcm.cli._bagcli import warnings_to_stderr
+from rotorcm.cli._bagcli import bag_not_found, warnings_to_stderr
 
 HELP = "salvage the complete chunks of an unfinished bag (writer killed)"
 DESCRIPTION = (
@@ -27,8 +27,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def validate(args: argparse.Namespace) -> str | None:
     """The bag must exist; the output must not."""
-    if not Path(args.bag).exists():
-        return f"bag not found: {args.bag}"
+    if problem := bag_not_found(args.bag):
+        return problem
     if args.output is not None and Path(args.output).exists():
         return f"output bag {args.output} already exists"
     return None

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from rotorcm.cli._bagcli import quiet_bag_warnings
+from rotorcm.cli._bagcli import bag_not_found, quiet_bag_warnings
 
 HELP = "write an HTML report with figures for a bag"
 DESCRIPTION = """\
@@ -52,8 +52,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def validate(args: argparse.Namespace) -> str | None:
     """The bag must exist, the output must not be a file, rpm must be positive."""
-    if not Path(args.bag).exists():
-        return f"bag not found: {args.bag}"
+    if problem := bag_not_found(args.bag):
+        return problem
     if Path(args.out).exists() and not Path(args.out).is_dir():
         return f"output {args.out} exists and is not a directory"
     if args.rpm is not None and not args.rpm > 0:
@@ -62,19 +62,23 @@ def validate(args: argparse.Namespace) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the report; a corrupt bag or missing speed raises a RotorcmError (exit 1)."""
+    """Write the report; a corrupt bag, a missing speed or an output directory that cannot
+    be created or written raises a RotorcmError (exit 1); a directory this run created is
+    removed again when it fails."""
+    from rotorcm.cli._output import output_dir
     from rotorcm.report.bifurcation import bifurcation_report, is_sweep_data
     from rotorcm.report.build import Probe, ReportOptions, make_report
 
     if is_sweep_data(args.bag):
-        html, data = bifurcation_report(args.bag, args.out)
+        with output_dir(args.out, what="report directory"):
+            html, data = bifurcation_report(args.bag, args.out)
         print(f"wrote {html} (bifurcation diagram: {data.n_points} points, "
               f"{len(data.case_labels)} case(s))")
         return 0
     probe = None if args.probe is None else Probe(args.probe)
     opts = ReportOptions(probe=probe, channel=args.channel, bearing=args.bearing, rpm=args.rpm,
                          embed=args.embed)
-    with quiet_bag_warnings():
+    with output_dir(args.out, what="report directory"), quiet_bag_warnings():
         report = make_report(args.bag, args.out, opts)
     drawn = [f for f in report.figures if f.file]
     print(f"wrote {report.html} ({len(drawn)} of {len(report.figures)} figures)")

@@ -21,6 +21,7 @@ References
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -98,6 +99,41 @@ def _sample_rate(name: str, number: int, given: float | None) -> tuple[float, st
     raise SignalError(msg)
 
 
+def _real_vector(value: object, where: str) -> np.ndarray:
+    """The samples of a .mat variable as a float64 vector; anything else is a SignalError.
+
+    A MATLAB string (char array), cell array or struct, a logical array, complex numbers
+    (whose imaginary part a conversion would silently drop) and a matrix with more than
+    one column are refused, naming the variable and what it holds.
+    """
+    if not isinstance(value, np.ndarray):
+        msg = f"{where} is a {type(value).__name__}, not a numeric array"
+        raise SignalError(msg)
+    kind = value.dtype.kind
+    what = {"U": "a string (char array)", "S": "a string (char array)",
+            "O": "a cell array or struct", "V": "a struct", "b": "a logical array",
+            "c": "complex numbers (a real sampled signal is expected; importing would drop "
+                 "the imaginary part)"}.get(kind)
+    if what is not None or kind not in "iuf":
+        msg = f"{where} holds {what or f'dtype {value.dtype}'}, not real numbers"
+        raise SignalError(msg)
+    if sum(n > 1 for n in value.shape) > 1:
+        msg = (f"{where} has shape {value.shape}: one channel (a vector) is expected, not a "
+               "matrix")
+        raise SignalError(msg)
+    return value.astype(np.float64).reshape(-1)
+
+
+def _rpm_value(value: object, where: str) -> float:
+    """The stored shaft speed: one finite, positive real number (rev/min)."""
+    v = _real_vector(value, where)
+    if v.size != 1 or not (math.isfinite(v[0]) and v[0] > 0):
+        msg = (f"{where} must hold one finite shaft speed > 0 rev/min, got "
+               f"{v.tolist() if v.size <= 4 else f'{v.size} values'}; pass rpm")
+        raise SignalError(msg)
+    return float(v[0])
+
+
 def read_cwru(
     path: str | Path,
     *,
@@ -135,7 +171,8 @@ def read_cwru(
     ------
     SignalError
         Missing file, unreadable .mat, missing channel or rpm (the message lists the
-        variables the file holds for this number), non-finite samples.
+        variables the file holds for this number), non-finite samples, data or rpm that
+        are not real numbers (a string, cell array, struct, complex values, a matrix).
     ParameterError
         Unknown channel.
     """
@@ -158,7 +195,7 @@ def read_cwru(
         have = sorted(k for k in mat if not k.startswith("__"))
         msg = f"{p.name} has no variable {var!r} (channel {channel}); it holds {', '.join(have)}"
         raise SignalError(msg)
-    x = np.asarray(mat[var], dtype=np.float64).reshape(-1)
+    x = _real_vector(mat[var], f"{p.name}:{var}")
     if x.size == 0 or not np.all(np.isfinite(x)):
         msg = f"{p.name}:{var} is empty or holds NaN/inf samples"
         raise SignalError(msg)
@@ -166,7 +203,7 @@ def read_cwru(
     if rpm is not None:
         speed_rpm, rpm_source = check_range("rpm", rpm, 0.0, lo_open=True), "given"
     elif rpm_var in mat:
-        speed_rpm, rpm_source = float(np.asarray(mat[rpm_var]).reshape(-1)[0]), rpm_var
+        speed_rpm, rpm_source = _rpm_value(mat[rpm_var], f"{p.name}:{rpm_var}"), rpm_var
     else:
         msg = f"{p.name} has no {rpm_var}; pass rpm"
         raise SignalError(msg)
