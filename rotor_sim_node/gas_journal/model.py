@@ -225,9 +225,11 @@ class GasJournalModel:
         step_rate = params.sample_rate_hz
         ratio = step_rate / float(self._req_rate)
         d = round(ratio)
-        if d < 1 or abs(ratio - d) > 1e-9 * ratio:
+        # relative tolerance: a rate typed to 7 significant digits (23873.25 for
+        # 47746.4829.../2) is that divisor; the output rate is then exactly step_rate / d
+        if d < 1 or abs(ratio - d) > 1e-6 * ratio:
             raise ParameterError("sample_rate_hz", self._req_rate,
-                                 f"step rate {step_rate:g} Hz divided by an integer ≥ 1")
+                                 f"step rate {step_rate:.8g} Hz divided by an integer ≥ 1")
         return d
 
     def _build_film(self) -> None:

@@ -55,3 +55,126 @@ def test_simulate_cli_errors(tmp_path, capsys, argv, msg):
     rc = main(["simulate", *argv, "--duration", "0.1", "--out", str(tmp_path / "x")])
     err = capsys.readouterr().err
     assert rc == 1 and err.startswith("ERROR:") and msg in err and "Traceback" not in err
+
+
+# ---------------------------------------------------------------- sample rates (issue 17)
+def _gas_step_hz():
+    from rotor_sim_node.gas_journal import GasJournalParams
+
+    return GasJournalParams().sample_rate_hz
+
+
+def test_resolve_sample_rate_per_model():
+    """Default 20 kHz for the ball-bearing model; gas_journal: the nearest step-rate divisor
+    with a note, a rate typed to 7 digits accepted as that divisor, 0 = the step rate."""
+    from rotor_sim_node.recording import resolve_sample_rate
+    from rotorcm.errors import ParameterError
+
+    step = _gas_step_hz()
+    assert resolve_sample_rate("ball_bearing", None) == (20000.0, None)
+    assert resolve_sample_rate("ball_bearing", 5000.0) == (5000.0, None)
+    with pytest.raises(ParameterError, match="no native rate"):
+        resolve_sample_rate("ball_bearing", 0.0)
+    rate, note = resolve_sample_rate("gas_journal", None)
+    assert rate == step / 2 and "nearest" in note and "20000" in note  # 23873 vs 15915
+    rate, note = resolve_sample_rate("gas_journal", 23873.25)
+    assert rate == step / 2 and "requested 23873.25" in note
+    assert resolve_sample_rate("gas_journal", step / 3) == (step / 3, None)
+    assert resolve_sample_rate("gas_journal", 0.0) == (step, None)
+    with pytest.raises(ParameterError, match=r"nearest: 23873\.241 or 15915\.494 Hz"):
+        resolve_sample_rate("gas_journal", 20000.0)
+    # the step rate follows the overrides
+    rate, _ = resolve_sample_rate("gas_journal", None, overrides={"steps_per_revolution": 100})
+    assert rate == pytest.approx(step / 2)  # 23873 Hz is now the step rate itself
+
+
+def test_gas_model_accepts_a_rounded_divisor():
+    """The model's own divisibility test has a relative tolerance (23873.25 = step/2)."""
+    from rotor_sim_node.gas_journal import GasJournalModel, GasJournalParams
+
+    m = GasJournalModel(GasJournalParams(n_theta=24, n_eta=4), sample_rate_hz=23873.25)
+    assert m.sample_rate_hz == _gas_step_hz() / 2
+
+
+def test_simulate_gas_journal_with_its_default_rate(tmp_path, capsys):
+    """`simulate --model gas_journal` without --sample-rate works and says which rate."""
+    out = tmp_path / "g"
+    assert main(["simulate", "--model", "gas_journal", "--duration", "0.02", "--out",
+                 str(out), "--set", "n_theta=24", "--set", "n_eta=4"]) == 0
+    captured = capsys.readouterr()
+    assert "note: sample rate 23873.2 Hz" in captured.err
+    with BagReader(out) as r:
+        b = decode_block(next(iter(r.messages(["/vibration/displacement"]))).raw)
+    assert b.sample_rate_hz == _gas_step_hz() / 2
+
+
+def test_simulate_sample_rate_zero_agrees_with_help(tmp_path, capsys):
+    """0 = native rate: the gas model's step rate; for ball_bearing an error saying so, and
+    --help says the same."""
+    rc = main(["simulate", "--sample-rate", "0", "--duration", "0.1", "--out",
+               str(tmp_path / "x")])
+    err = capsys.readouterr().err
+    assert rc == 1 and "gas_journal only" in err and not (tmp_path / "x").exists()
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "0 selects the step rate itself (the ball_bearing model has no native rate" \
+        in help_text
+    assert main(["simulate", "--model", "gas_journal", "--sample-rate", "0", "--duration",
+                 "0.005", "--out", str(tmp_path / "g"), "--set", "n_theta=24",
+                 "--set", "n_eta=4"]) == 0
+    assert f"at {_gas_step_hz():g} Hz" in capsys.readouterr().out
+
+
+def test_simulate_help_lists_the_chosen_models_keys(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--model", "gas_journal", "--help"])
+    gas = capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    ball = capsys.readouterr().out
+    assert "rub_film_ratio" in gas and "radial_gap_m" not in gas
+    assert "radial_gap_m" in ball and "rub_film_ratio" not in ball
+
+
+def test_failed_simulate_leaves_no_bag_and_the_retry_works(tmp_path, capsys):
+    """--start-ns -5 fails without leaving a bag; the same command with a valid stamp runs."""
+    out = tmp_path / "b"
+    argv = ["simulate", "--duration", "0.05", "--sample-rate", "2000", "--out", str(out)]
+    assert main([*argv, "--start-ns", "-5"]) == 1
+    assert "--start-ns must be >= 0" in capsys.readouterr().err
+    assert not out.exists()
+    assert main([*argv, "--start-ns", "5"]) == 0
+
+
+@pytest.mark.parametrize("exc", ["error", "interrupt"])
+def test_simulate_failing_mid_write_removes_its_bag(exc, tmp_path, capsys, monkeypatch):
+    """An error (or Ctrl-C) after the bag was opened: the half-written bag is removed."""
+    import rotor_sim_node.recording as recording
+    from rotorcm.errors import SignalError
+
+    calls = []
+
+    def fail(ref):
+        calls.append(ref)
+        if len(calls) == 2:
+            raise SignalError("encoder broke") if exc == "error" else KeyboardInterrupt
+        return encode_shaft(ref)
+
+    from rotorcm.messages import encode_shaft
+
+    monkeypatch.setattr(recording, "encode_shaft", fail)
+    out = tmp_path / "b"
+    rc = main(["simulate", "--duration", "0.05", "--sample-rate", "2000", "--chunk-samples",
+               "20", "--out", str(out)])
+    assert rc == (1 if exc == "error" else 130)
+    assert len(calls) == 2 and not out.exists()
+
+
+def test_record_simulation_rejects_negative_start_before_writing(tmp_path):
+    from rotor_sim_node.recording import record_simulation
+    from rotorcm.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="start_ns"):
+        record_simulation(tmp_path / "b", duration_s=0.01, sample_rate_hz=1000.0, start_ns=-5)
+    assert not (tmp_path / "b").exists()

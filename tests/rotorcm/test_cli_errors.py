@@ -105,7 +105,7 @@ def test_report_into_an_unwritable_path_is_one_error(small_bag, capsys):
     """An unwritable place (PermissionError before). /sys refuses new entries even to root
     (EPERM), where permission bits would not stop root."""
     target = "/sys/rotorcm-report-test/out"
-    if not os.path.isdir("/sys") or os.access("/sys", os.W_OK) and _can_mkdir("/sys"):
+    if not os.path.isdir("/sys") or _can_mkdir("/sys"):
         pytest.skip("/sys is writable here")
     assert main(["report", str(small_bag), "-o", target]) == 1
     _one_error(capsys, "cannot write report directory", target)
