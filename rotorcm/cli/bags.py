@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -70,16 +69,56 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="recorded seconds per bag (default 5: 125 shaft turns; the "
                              "accelerometer bag 4 s)")
     parser.add_argument("--only", nargs="*", default=None, help="names to regenerate")
+    parser.add_argument("--force", action="store_true",
+                        help="replace OUT/<name> and OUT/README.md even when they are not "
+                             "example bags written by `rotorcm bags` (nothing else in OUT is "
+                             "touched)")
+
+
+#: first line of the README.md this command writes (one we may overwrite)
+README_TITLE = "# Example bags"
+
+
+def replace_refusal(out: Path, names: list[str]) -> str | None:
+    """Why regenerating ``names`` into ``out`` would destroy data that is not ours.
+
+    Regenerating deletes ``out/<name>`` and rewrites ``out/README.md``: each must be
+    absent, or an example bag this command wrote (``rotorcm.sim_params`` in its
+    custom_data, nothing but its files and ``expected.json``), or our README.
+    """
+    from rotorcm.cli._output import replaceable_bag
+
+    if out.exists() and not out.is_dir():
+        return f"--out {out} is a file, not a folder"
+    problems = [why for name in names
+                if (why := replaceable_bag(out / name, marker="rotorcm.sim_params",
+                                           extra_files=("expected.json",)))]
+    readme = out / "README.md"
+    if readme.is_symlink() or readme.exists():
+        try:
+            first = readme.read_text(encoding="utf-8").partition("\n")[0].strip()
+        except (OSError, UnicodeDecodeError):
+            first = ""
+        if readme.is_symlink() or first != README_TITLE:
+            problems.append(f"{readme} is not the README this command writes")
+    if not problems:
+        return None
+    return (f"refusing to replace data in {out}: {'; '.join(problems)}. Give a new or empty "
+            "folder, or --force to replace these (nothing else in the folder is touched)")
 
 
 def validate(args: argparse.Namespace) -> str | None:
-    """Known names, positive duration."""
+    """Known names, positive duration; the bags and README.md to be replaced are ours
+    (or --force)."""
     names = {e.name for e in CATALOG}
     unknown = set(args.only or ()) - names
     if unknown:
         return f"unknown example(s) {', '.join(sorted(unknown))}; valid: {', '.join(sorted(names))}"
     if not args.duration_s > 0:
         return f"--duration-s must be > 0, got {args.duration_s}"
+    if not args.force:
+        todo = [e.name for e in CATALOG if args.only is None or e.name in args.only]
+        return replace_refusal(Path(args.out), todo)
     return None
 
 
@@ -109,7 +148,7 @@ def diagnose(path: Path, example: Example) -> dict:
 
 def _write_readme(out: Path, rows: list[tuple[Example, dict, float]], duration_s: float) -> None:
     lines = [
-        "# Example bags",
+        README_TITLE,
         "",
         "rosbag2-layout MCAP bags of the JIS 6306 three-mass rotor at 1500 rpm (25 Hz), "
         f"{duration_s:g} s each after a 1 s transient, written by `rotorcm simulate` with the",
@@ -142,6 +181,7 @@ def _write_readme(out: Path, rows: list[tuple[Example, dict, float]], duration_s
 def run(args: argparse.Namespace) -> int:
     """Write every example bag, diagnose it, and write bags/README.md."""
     from rotor_sim_node.recording import record_simulation
+    from rotorcm.cli._output import remove_replaced
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -149,8 +189,7 @@ def run(args: argparse.Namespace) -> int:
     for ex in CATALOG:
         path = out / ex.name
         if args.only is None or ex.name in args.only:
-            if path.exists():
-                shutil.rmtree(path)
+            remove_replaced(path)  # checked by validate (or --force)
             noise = None
             if ex.accelerometer:
                 noise = 0.05 * 20.0  # 5 % of the ~20 m/s^2 journal acceleration RMS

@@ -10,7 +10,6 @@ truth and the ``rotorcm info`` summary of the bag.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 import threading
 import time
@@ -43,15 +42,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration-s", type=float, default=60.0,
                         help="wall time of the demo (s, default 60); the fault changes halfway")
     parser.add_argument("--speed-rpm", type=float, default=1000.0, help="shaft speed (rpm)")
-    parser.add_argument("--out", default="bags/demo", help="bag directory (default bags/demo)")
+    parser.add_argument("--out", default="bags/demo", help="bag directory (default bags/demo); "
+                        "an existing one is replaced only if it is a demo bag")
+    parser.add_argument("--force", action="store_true",
+                        help="replace --out even if it is not a bag written by rotorcm demo")
 
 
 def validate(args: argparse.Namespace) -> str | None:
-    """Positive duration (≥ 20 s for two analysis windows per phase) and speed."""
+    """Positive duration (≥ 20 s for two analysis windows per phase) and speed; an existing
+    --out only if it is a demo bag (or --force)."""
     if args.duration_s < 20:
         return f"--duration-s must be >= 20 (two phases of >= 10 s), got {args.duration_s}"
     if not args.speed_rpm > 0:
         return f"--speed-rpm must be > 0, got {args.speed_rpm}"
+    from rotorcm.cli._output import replaceable_bag
+
+    why = None if args.force else replaceable_bag(args.out, marker="rotorcm.demo")
+    if why:
+        return (f"refusing to replace --out {args.out}: {why}. Give a new path, or --force "
+                "to replace it")
     return None
 
 
@@ -101,12 +110,12 @@ def run(args: argparse.Namespace) -> int:
     from fault_analyzer_node.node import FaultAnalyzerNode
     from rotor_sim_node.node import RotorSimNode
     from rotorcm.bag import BagReader, describe
+    from rotorcm.cli._output import remove_replaced
     from rotorcm.ros.recorder import Recorder
     from rotorcm.ros.testing import RosGraph
 
     out = Path(args.out)
-    if out.exists():
-        shutil.rmtree(out)
+    remove_replaced(out)  # a demo bag (checked by validate) or --force
     out.parent.mkdir(parents=True, exist_ok=True)
     shaft_hz = args.speed_rpm / 60.0
     first = PHASES[0]
