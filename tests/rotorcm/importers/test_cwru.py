@@ -71,3 +71,27 @@ def test_real_records_match_manifest():
     r105 = read_cwru(CWRU / "12k_Drive_End_IR007_0_105.mat", keep_g=True)
     assert (r105.block.sample_rate_hz, r105.block.n_samples, r105.rpm) == (12000.0, 121265, 1797)
     assert r105.block.unit == "g"
+
+
+@pytest.mark.parametrize(("data", "rpm", "match"), [
+    ("abc", np.array([[1797]]), r"X105_DE_time holds a string \(char array\)"),
+    (np.array([np.ones(2), "x"], dtype=object), np.array([[1797]]), "cell array or struct"),
+    (np.ones((8, 1)) * (1 - 1j), np.array([[1797]]), "complex numbers"),
+    (np.ones((8, 3)), np.array([[1797]]), r"shape \(8, 3\)"),
+    (np.ones((8, 1)), "1797", "X105RPM holds a string"),
+    (np.ones((8, 1)), np.array([[1797, 1750]]), "one finite shaft speed"),
+    (np.ones((8, 1)), np.array([[-5.0]]), "one finite shaft speed"),
+    (np.ones((8, 1)), np.array([[1797 + 1j]]), "X105RPM holds complex numbers"),
+])
+def test_non_real_data_or_rpm_is_refused(tmp_path, data, rpm, match):
+    """Nothing but real numbers is imported: no silent cast, no dropped imaginary part."""
+    p = _fake(tmp_path, "12k_105.mat", X105_DE_time=data, X105RPM=rpm)
+    with pytest.raises(SignalError, match=match):
+        read_cwru(p)
+
+
+def test_integer_samples_and_row_vectors_are_read(tmp_path):
+    p = _fake(tmp_path, "12k_105.mat", X105_DE_time=np.arange(6, dtype=np.int16)[None, :],
+              X105RPM=np.array([[1797.0]]))
+    rec = read_cwru(p, keep_g=True)
+    assert rec.block.samples.tolist() == [[0.0, 1.0, 2.0, 3.0, 4.0, 5.0]]
