@@ -16,6 +16,13 @@ subscriber in the same graph; msgs/s = messages published / play time, and the
 number the subscriber received is printed. Baseline: rosbags' ``Reader`` iterating the
 same bag (read only, no publishing).
 
+SIGKILL: ``rotorcm record`` (a child process, default settings) records the simulator's
+stream (6 channels × 1000 samples at 20 kHz = 20 messages/s of 48 kB, reliable) for 6 s
+and is killed with SIGKILL (:func:`rotorcm.ros.crashcheck.sigkill_record`); the fraction of
+the published messages readable from the unfinished bag is printed as
+``sigkill_recovered_fraction: X`` (issue 17 keeps ≥ 0.97; also a test in
+tests/rotorcm/test_recorder_crash.py).
+
 Last line: ``record_mb_s: X loss: N play_msgs_s: Y``.
 """
 
@@ -37,6 +44,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rotorcm.bag import BagWriter
 from rotorcm.bag.synthetic import RELIABLE_OFFER, vibration_stream, write_synthetic_bag
 from rotorcm.messages import VIBRATION_TYPE
+from rotorcm.ros.crashcheck import sigkill_record
 from rotorcm.ros.player import Player
 from rotorcm.ros.recorder import Recorder
 from rotorcm.ros.testing import next_domain_id, wait_for
@@ -178,6 +186,10 @@ def main() -> None:
               f"({delivered} of {N_PLAY} received by a reliable subscriber); "
               f"rosbags Reader read-only {reader_rate:.0f} msgs/s "
               f"(ratio {play_rate / reader_rate:.2f})")
+        crash = sigkill_record(tmp / "crash", rate_hz=20.0, duration_s=6.0)
+        print(f"SIGKILL of rotorcm record (defaults) after {crash.recording_s:.1f} s at 20 "
+              f"msgs/s of 48 kB: recovered {crash.recovered} of {crash.published} messages")
+        print(f"sigkill_recovered_fraction: {crash.fraction:.3f}")
         print(f"record_mb_s: {rec_mb_s:.1f} loss: {lost} play_msgs_s: {play_rate:.0f}")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

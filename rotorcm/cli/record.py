@@ -38,8 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="log time from /clock instead of the receive time stamp")
     parser.add_argument("--duration", type=float, default=None, metavar="S",
                         help="stop after S seconds of wall time")
-    parser.add_argument("--flush-period", type=float, default=1.0, metavar="S",
-                        help="close the open chunk every S s (bounds a crash's loss; 0 = off)")
+    parser.add_argument("--flush-period", type=float, default=0.1, metavar="S",
+                        help="close the open chunk every S s (bounds what a SIGKILL loses; "
+                        "default 0.1; 0 = only full chunks)")
     add_domain_argument(parser)
 
 

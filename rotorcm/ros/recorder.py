@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 import os
 import threading
+import time
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -27,11 +28,13 @@ from rotorcm.bag.writer import BagWriter, Compression
 from rotorcm.messages import VIBRATION_TYPE
 from rotorcm.ros.bagtools import from_rclpy, message_class, to_rclpy
 
-__all__ = ["NOISE_TOPICS", "Recorder"]
+__all__ = ["DEFAULT_FLUSH_PERIOD_S", "NOISE_TOPICS", "Recorder"]
 
 #: graph housekeeping topics skipped with ``skip_noise=True``
 NOISE_TOPICS = frozenset({"/rosout", "/parameter_events"})
 _log = logging.getLogger("rotorcm.bag")
+#: default period of chunk closing (s): what a SIGKILL can lose (issue 17: ≥ 97 % of 5 s)
+DEFAULT_FLUSH_PERIOD_S = 0.1
 
 
 class Recorder(Node):
@@ -54,7 +57,10 @@ class Recorder(Node):
     discovery_period_s : float
         Period of the topic discovery timer (s).
     flush_period_s : float
-        Close the open chunk this often (s), bounding what a crash can lose; 0 = never.
+        Close the open chunk at least this often (s), bounding what a crash can lose to
+        about this much of the stream; 0 = only when the chunk is full. Checked by a timer
+        and after every message, so a busy executor does not stretch it. Default
+        :data:`DEFAULT_FLUSH_PERIOD_S` (0.1 s: a SIGKILL after 5 s keeps ≥ 97 %).
     depth : int, optional
         Subscription history depth (KEEP_LAST); default None = KEEP_ALL, so a burst
         the recorder cannot take at once is queued, not overwritten (history does not
@@ -70,7 +76,7 @@ class Recorder(Node):
         self, output: str | os.PathLike[str], *, topics: Iterable[str] = (),
         all_topics: bool = False, compression: Compression | str = Compression.NONE,
         skip_noise: bool = False, exclude: Iterable[str] = (), discovery_period_s: float = 0.2,
-        flush_period_s: float = 1.0, depth: int | None = None,
+        flush_period_s: float = DEFAULT_FLUSH_PERIOD_S, depth: int | None = None,
         custom_data: Mapping[str, str] | None = None, node_name: str = "rotorcm_recorder",
         **node_kwargs: Any,
     ) -> None:
@@ -92,7 +98,9 @@ class Recorder(Node):
         self._use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self._discover()
         self._timer = self.create_timer(float(discovery_period_s), self._discover)
-        self._flush_timer = (self.create_timer(float(flush_period_s), self._flush)
+        self._flush_period_s = float(flush_period_s)
+        self._last_flush = time.monotonic()
+        self._flush_timer = (self.create_timer(self._flush_period_s, self._flush)
                              if flush_period_s > 0 else None)
 
     # --------------------------------------------------------------- discovery
@@ -150,6 +158,9 @@ class Recorder(Node):
                 return
             self.writer.write(topic, log_time, raw, source)
             self.counts[topic] += 1
+            if self._flush_period_s > 0 \
+                    and time.monotonic() - self._last_flush >= self._flush_period_s:
+                self._flush_locked()
         if topic in self._vibration:
             missing = self.drops.feed(topic, raw)
             if missing:
@@ -158,8 +169,13 @@ class Recorder(Node):
 
     def _flush(self) -> None:
         with self._lock:
-            if not self._stopped and self.writer.message_count:
-                self.writer.flush()
+            self._flush_locked()
+
+    def _flush_locked(self) -> None:
+        """Close the open chunk (the caller holds the lock)."""
+        self._last_flush = time.monotonic()
+        if not self._stopped and self.writer.message_count:
+            self.writer.flush()
 
     # -------------------------------------------------------------------- stop
     @property

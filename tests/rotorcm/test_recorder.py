@@ -158,3 +158,28 @@ def test_record_cli_namespace_from_ros_args(ros_graph, tmp_path, capsys):
     assert "/m1/vib:" in capsys.readouterr().out
     with BagReader(tmp_path / "ns") as r:
         assert set(r.topics) == {"/m1/vib"} and r.topics["/m1/vib"].count > 0
+
+
+def test_default_flush_puts_received_messages_on_disk_within_a_fraction_of_a_second(
+        ros_graph, tmp_path):
+    """What a SIGKILL can lose is bounded by the flush period: with the defaults, messages
+    are readable from the still-open bag 0.4 s after they were received (the old 1 s
+    default held small messages in memory for up to a second)."""
+    _node, pub = _vib_publisher(ros_graph, "src", RELIABLE)
+    rec = _recorder(ros_graph, tmp_path / "bag", topics=[TOPIC])
+    try:
+        assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+        time.sleep(0.3)  # off the timer's first tick
+        for _round in range(3):
+            raws = [v for _, v, _ in vibration_stream(5, samples_per_block=64)]
+            n_before = rec.message_count
+            for raw in raws:
+                pub.publish(raw)
+            want = n_before + len(raws)
+            assert wait_for(lambda w=want: rec.message_count == w, 10.0)
+            time.sleep(0.4)
+            with BagReader(tmp_path / "bag") as r:  # the bag as a SIGKILL would leave it
+                assert not r.finished
+                assert sum(1 for _ in r.messages()) == rec.message_count
+    finally:
+        rec.stop()
