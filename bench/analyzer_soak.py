@@ -1,7 +1,7 @@
 """Soak: resident memory of ``fault_analyzer_node`` at 20 kHz × 6 channels (issue 17).
 
-The analyzer node runs in this process (its own ROS graph and domain, default parameters:
-4 s windows every 1 s). A feeder node publishes, paced to the wall clock, the synthetic
+The analyzer node runs in this process (its own ROS graph, domain and namespace, default
+parameters: 4 s windows every 1 s). A feeder node publishes, paced to the wall clock, the synthetic
 two-tone stream of :func:`rotorcm.bag.synthetic.vibration_stream` (6 channels, 20 kHz,
 1000-sample chunks = 20 VibrationChunk messages/s, one ShaftReference per chunk) for
 ``--minutes`` (default 5). The process RSS (``VmRSS`` of ``/proc/self/status``) is sampled
@@ -56,9 +56,10 @@ def soak(minutes: float, sample_s: float, warmup_min: float) -> dict[str, object
     """Run the node for ``minutes`` of wall time; returns the RSS samples and counts."""
     reports = [0]
     samples: list[tuple[float, float]] = []
+    ns = f"/soak{os.getpid()}"  # a namespace of its own: no cross-talk on a shared domain
     with RosGraph() as g:
-        ana = g.add(FaultAnalyzerNode(context=g.context))
-        feeder = g.node("soak_feeder")
+        ana = g.add(FaultAnalyzerNode(context=g.context, namespace=ns))
+        feeder = g.node("soak_feeder", namespace=ns)
         vib = feeder.create_publisher(VibrationChunk, "vibration/displacement",
                                       qos_profile_sensor_data)
         shaft = feeder.create_publisher(ShaftReference, "shaft/reference",
@@ -67,7 +68,7 @@ def soak(minutes: float, sample_s: float, warmup_min: float) -> dict[str, object
         def on_report(_msg: FaultReport) -> None:
             reports[0] += 1
 
-        g.node("soak_watch").create_subscription(FaultReport, "analysis/fault_report",
+        g.node("soak_watch", namespace=ns).create_subscription(FaultReport, "analysis/fault_report",
                                                  on_report, 10)
         if not wait_for(lambda: vib.get_subscription_count() > 0, 20.0):
             raise RuntimeError("analyzer did not subscribe")
