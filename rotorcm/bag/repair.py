@@ -21,7 +21,10 @@ from rotorcm.bag.reader import BagReader
 from rotorcm.bag.writer import BagWriter, Compression
 from rotorcm.errors import BagError
 
-__all__ = ["RepairReport", "repair_bag"]
+__all__ = ["STAGING_DIR", "RepairReport", "repair_bag"]
+
+#: folder inside the bag directory where the repaired file is written before it is moved
+STAGING_DIR = ".rotorcm-repair-tmp"
 
 
 @dataclass
@@ -90,8 +93,12 @@ def repair_bag(
                 raise BagError(msg)
             writer = _copy(reader, dest, Compression(compression))
             return RepairReport(dest, False, writer.message_count, _counts(dest), problems)
-        tmp = src.parent / f".{src.name}.repair-tmp"
-        if tmp.exists():
+        # staged inside the bag directory (never beside it): a leftover of an interrupted
+        # repair is ours to remove
+        tmp = bag_member(src, STAGING_DIR)
+        if tmp.is_symlink():
+            tmp.unlink()
+        elif tmp.exists():
             shutil.rmtree(tmp)
         staged = tmp / src.name
         writer = _copy(reader, staged, Compression(compression))

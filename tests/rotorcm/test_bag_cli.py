@@ -163,3 +163,18 @@ def test_files_outside_the_bag_are_never_touched(how, reason, command, tmp_path,
     assert target.read_bytes() == before
     assert sorted(p.name for p in target.parent.iterdir()) == ["metadata.yaml",
                                                                 "victim_0.mcap"]
+
+
+def test_repair_in_place_stages_inside_the_bag_only(tmp_path, capsys):
+    """The in-place repair writes and removes its staging folder inside the bag directory:
+    a folder beside the bag (even one named like the old staging folder) is not touched."""
+    bag = tmp_path / "k"
+    _kill_writer(bag)
+    beside = tmp_path / ".k.repair-tmp"
+    beside.mkdir()
+    (beside / "thesis.tex").write_text("mine")
+    assert main(["repair", str(bag)]) == 0
+    assert (beside / "thesis.tex").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".k.repair-tmp", "k"]
+    assert sorted(p.name for p in bag.iterdir()) == ["k_0.mcap", "k_0.mcap.unfinished",
+                                                     "metadata.yaml"]
