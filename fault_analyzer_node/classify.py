@@ -614,7 +614,8 @@ def classify_distributed(
     irregular = motion == "chaotic" or (motion.startswith("period-") and motion != "period-1")
     dominant = ratio_db is not None and ratio_db > 20 * math.log10(th.dominant_ratio)
     c_extra = 10 * math.log10(1 + 10 * frac_sub) + (3.0 if irregular else 0.0)
-    # spectral clearance signature: the dominant line moves from VC to 1X [docs/model.md §4.3, §4.4].
+    # spectral clearance signature: the dominant line moves from VC to 1X
+    # [docs/model.md §4.3, §4.4].
     # 1X over VC is necessary but grows with unbalance × ω² just as well, so it gives no
     # contrast between the two; only the nonlinear signs of a loose bearing (subharmonics,
     # irregular motion; docs/model.md §4.3) do
