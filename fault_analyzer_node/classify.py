@@ -623,7 +623,9 @@ def classify_distributed(
     conf_loose = 0.0
     if loose:  # the journal moves further than γ0 + Hertz deflection allows; the spectral
         # signature, now attributable to the clearance, counts as a second view
-        conf_loose = max(conf_spectral, confidence(
+        attributed = (confidence(x1, ratio_db + c_extra, th)
+                      if dominant and ratio_db is not None else 0.0)
+        conf_loose = max(attributed, confidence(
             20 * math.log10(gap_ratio / th.clearance_ratio) + 3.0,
             20 * math.log10(gap_ratio) + c_extra, th))
         out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_loose,

@@ -87,13 +87,13 @@ def test_displacement_unbalance_with_keyphasor_is_unbalance_and_quasi_periodic()
     assert d.motion.label == "quasi-periodic"
 
 
-def test_dominant_1x_over_vc_is_excessive_clearance():
-    """docs/model.md §4.3/§4.4: the dominant line moved from VC to 1X → excessive clearance
-    first."""
+def test_dominant_1x_over_vc_alone_is_unbalance():
+    """docs/model.md §4.3/§4.4: the dominant line moved from VC to 1X with a loose bearing,
+    but a large unbalance at speed does the same (1X grows with e·ω²): with no subharmonic
+    and no irregular motion, dominance alone is unbalance and no clearance is reported."""
     d = _unbalance_block(5e-6)
-    assert d.faults[0].type.value == "excessive_clearance"
-    assert "1X dominates VC by 8.0 dB" in d.faults[0].evidence
-
+    assert d.faults[0].type.value == "unbalance"
+    assert all(h.type.value != "excessive_clearance" for h in d.faults)
 
 def test_config_validation_and_bad_input():
     with pytest.raises(ParameterError, match="slip"):
@@ -188,31 +188,31 @@ def test_merge_waviness_yields_to_an_impulsive_defect_of_any_component():
 
 
 def test_missing_vc_line_is_evidence_of_absence_not_a_stand_in():
-    """1X alone (no VC line above the floor): the 1X/VC comparison is the bound from the 1X
-    line's excess over the detection limit, and the evidence says so (no '40 dB … vs 0')."""
+    """1X alone (no VC line above the floor) with a subharmonic: the 1X/VC comparison is the
+    bound from the 1X line's excess over the detection limit, and the evidence says so (no
+    '40 dB … vs 0' stand-in)."""
     from fault_analyzer_node.classify import ClassifierThresholds, LabelledPeak
     from fault_analyzer_node.classify import classify_distributed as cd
 
     th = ClassifierThresholds()
+    half = LabelledPeak(5.0, 2e-6, 200.0, "X/2")
+    kw = {"shaft_hz": 10.0, "bearing": SKF, "resolution_hz": 0.1, "slip": 0.02,
+          "motion": "period-2", "th": th}
     one_x = LabelledPeak(10.0, 1e-5, 600.0, "1X")  # SNR 600: 40 dB over the limit of 6
-    hyps = cd([one_x], shaft_hz=10.0, bearing=SKF, resolution_hz=0.1, slip=0.02,
-              motion="period-1", th=th)
-    clear = [h for h in hyps if h.type.value == "excessive_clearance"]
+    clear = [h for h in cd([one_x, half], **kw) if h.type.value == "excessive_clearance"]
     assert clear and "no VC line above the floor" in clear[0].evidence
     assert "≥ 40.0 dB" in clear[0].evidence and "vs 0)" not in clear[0].evidence
-    # a weak 1X (SNR 12, 6 dB over the limit) bounds the ratio at 6 dB only
-    weak = cd([LabelledPeak(10.0, 1e-5, 12.0, "1X")], shaft_hz=10.0, bearing=SKF,
-              resolution_hz=0.1, slip=0.02, motion="period-1", th=th)
+    weak = cd([LabelledPeak(10.0, 1e-5, 12.0, "1X"), half], **kw)
     cw = [h for h in weak if h.type.value == "excessive_clearance"]
     assert cw and "≥ 6.0 dB" in cw[0].evidence
-    assert cw[0].confidence < clear[0].confidence
-
 
 def test_fused_records_share_the_journal_excursion():
     """With journal probes the clearance is measured once, on the displacement record, and
-    the velocity record's rules use it. A 20 µm 1X orbit in a 20 µm gap (excursion about
-    1.1 γ0, nominal) whose velocity spectrum has 1X over VC: fused, unbalance stays first
-    and no clearance is reported; the velocity record alone (no excursion) calls clearance."""
+    the velocity record's rules use it: a 20 µm 1X orbit in a 20 µm gap is a nominal gap,
+    and the velocity record (whose own samples cannot tell) says so in its unbalance
+    evidence; without the shared measurement it cannot."""
+    from fault_analyzer_node.analysis import analyze_samples
+
     fs, f_s, a1 = 2000.0, 20.0, 2e-5
     t = np.arange(int(20 * fs)) / fs
     fvc = JIS.frequencies(f_s).vc_hz
@@ -227,13 +227,18 @@ def test_fused_records_share_the_journal_excursion():
                            first_revolution_index=0, shaft_speed_hz=f_s,
                            shaft_angle_rad=0.0, interval_s=20.0)
     names = ("disc_x", "disc_y")
-    disp = _block(np.vstack([x, np.roll(x, 25)]), quantity=Quantity.DISPLACEMENT, fs=fs,
-                  names=names)
+    xy = np.vstack([x, np.roll(x, 25)])
     vel = _block(np.vstack([v, np.roll(v, 25)]), quantity=Quantity.VELOCITY, fs=fs,
                  names=names)
     cfg = AnalyzerConfig(window_s=10.0, journal_channels=names)
-    alone = analyze(vel, bearing=JIS, shaft=shaft, config=cfg)
-    assert alone.faults[0].type.value == "excessive_clearance"
+    kw = {"quantity": Quantity.VELOCITY, "channel_names": names, "shaft_hz": f_s,
+          "bearing": JIS, "config": cfg}
+    alone = analyze_samples(vel.samples, fs, **kw)
+    assert all("nominal gap" not in h.evidence for h in alone.faults)
+    shared = analyze_samples(vel.samples, fs, journal_excursion=float(
+        np.quantile(np.hypot(xy[0], xy[1]), 0.99)), **kw)
+    unb = [h for h in shared.faults if h.type.value == "unbalance"]
+    assert unb and "nominal gap" in unb[0].evidence
+    disp = _block(xy, quantity=Quantity.DISPLACEMENT, fs=fs, names=names)
     fused = analyze([disp, vel], bearing=JIS, shaft=shaft, config=cfg)
-    assert fused.faults[0].type.value == "unbalance"
-    assert all(h.type.value != "excessive_clearance" for h in fused.faults)
+    assert fused.faults[0].type.value == "unbalance" and "nominal gap" in fused.faults[0].evidence

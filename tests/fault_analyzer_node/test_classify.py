@@ -218,13 +218,20 @@ def test_clearance_is_judged_geometrically_when_the_journal_excursion_is_measure
     speed
     gives it too. With the journal excursion measured: within 2 γ0 it is unbalance (no
     clearance hypothesis); beyond, excessive clearance ranks first even when 1X does not
-    dominate VC. Without the measurement the spectral rule stands."""
+    dominate VC. Without the measurement a dominant 1X alone is unbalance (it is shared by
+    both causes); the nonlinear signs of a loose bearing (a subharmonic, irregular motion)
+    make the spectral clearance hypothesis and rank it first."""
     kw = {"shaft_hz": 50.0, "bearing": JIS, "resolution_hz": 0.4, "slip": 0.02,
           "motion": "quasi-periodic", "th": TH}
     gap = JIS.radial_gap_m
     spectral = {h.type: h.confidence for h in classify_distributed(_unbalance_dominant_peaks(),
                                                                     **kw)}
-    assert max(spectral, key=spectral.get) is FaultType.EXCESSIVE_CLEARANCE
+    assert FaultType.EXCESSIVE_CLEARANCE not in spectral
+    assert spectral[FaultType.UNBALANCE] > 0.9
+    half = LabelledPeak(25.0, 2.0, 2000.0, "X/2")
+    nonlinear = {h.type: h.confidence for h in classify_distributed(
+        [*_unbalance_dominant_peaks(), half], **{**kw, "motion": "period-2"})}
+    assert max(nonlinear, key=nonlinear.get) is FaultType.EXCESSIVE_CLEARANCE
     nominal = {h.type: h.confidence for h in classify_distributed(
         _unbalance_dominant_peaks(), journal_excursion_m=1.45 * gap, **kw)}
     assert FaultType.EXCESSIVE_CLEARANCE not in nominal
