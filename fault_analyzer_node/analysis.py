@@ -10,7 +10,13 @@
 3. Poincaré section once per turn (keyphasor instants, or the shaft period from
    ``shaft_hz``) and the motion type (:mod:`~fault_analyzer_node.motion`);
 4. hypotheses sorted by confidence; those below ``report_confidence`` are dropped
-   (``faults == []`` means healthy).
+   (``faults == []`` means healthy, when a verdict was given).
+
+Before any of it, :func:`analyze` checks the sensor (:mod:`~fault_analyzer_node.sensor_health`:
+non-finite samples, flat line, clipping, dropouts) and the record length (at least
+``config.min_turns`` shaft turns, SPEC §8 check 20). A record that fails either gets a
+:class:`Diagnosis` without a fault verdict: ``faults == []``, ``no_verdict`` says why, the
+reason is in ``notes`` and ``healthy`` is False.
 
 The JSON contract of :meth:`Diagnosis.as_dict` is the one of ``rotorcm analyze --json``:
 ``shaft_hz, vc_hz, motion, faults[{type, confidence, severity, evidence}], peaks[{freq_hz,
@@ -41,6 +47,7 @@ from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_
 from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
+from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
 from fault_analyzer_node.vc_baseline import (
     VcBaseline,
@@ -106,6 +113,12 @@ class AnalyzerConfig:
         difference of shaft speed from the baseline run (–, 0–0.5): VC amplitudes follow the
         rotor's resonances. Simulated healthy JIS 6306 rotor, 1000–3600 rpm: 1 % off moves a
         VC harmonic by at most 3.8 dB, 2 % off by up to 5.8 dB, next to the 6 dB alarm.
+    min_turns : float
+        Shaft turns a record must hold for a fault verdict (≥ 3): fewer cannot part VC from
+        3X (bin < 0.02 f_s needs ≥ 50 turns, SPEC §8 check 20); a shorter record is
+        analysed (spectra, peaks) but gets no verdict and a note.
+    sensor : SensorLimits
+        Thresholds of the sensor-health checks (:mod:`~fault_analyzer_node.sensor_health`).
     """
 
     window_s: float = 1.0
@@ -122,6 +135,8 @@ class AnalyzerConfig:
     fluid_film: bool = False
     journal_channels: tuple[str, ...] = ()
     baseline_speed_tol: float = 0.01
+    min_turns: float = 50.0
+    sensor: SensorLimits = field(default_factory=SensorLimits)
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -142,6 +157,9 @@ class AnalyzerConfig:
                 or not all(isinstance(c, str) and c for c in jc)):
             raise ParameterError("journal_channels", jc, "a tuple of (x, y) channel-name pairs")
         check_range("baseline_speed_tol", self.baseline_speed_tol, 0.0, 0.5)
+        check_range("min_turns", self.min_turns, 3.0, 1e6)
+        if not isinstance(self.sensor, SensorLimits):
+            raise ParameterError("sensor", self.sensor, "a SensorLimits")
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,7 +195,12 @@ class Diagnosis:
         rules ran (not for acceleration envelope records, not for fluid-film bearings); a
         healthy run's make a :class:`~fault_analyzer_node.vc_baseline.VcBaseline`.
     notes : list of str
-        Why a given input was not used (e.g. a baseline at another speed).
+        Why a given input was not used (e.g. a baseline at another speed), why no verdict
+        was given.
+    sensor : SensorHealth
+        Sensor checks of the record(s) (``rotorcm analyze --json``: ``sensor``).
+    no_verdict : str
+        Why the record got no fault verdict (sensor fault, too short); "" = a verdict.
     """
 
     shaft_hz: float
@@ -193,11 +216,18 @@ class Diagnosis:
     quantity: Quantity = Quantity.DISPLACEMENT
     vc_levels: dict[str, dict[int, float]] = field(default_factory=dict, repr=False)
     notes: list[str] = field(default_factory=list)
+    sensor: SensorHealth = field(default_factory=SensorHealth)
+    no_verdict: str = ""
+
+    @property
+    def has_verdict(self) -> bool:
+        """True when the record was fit for a fault verdict (sensor sound, long enough)."""
+        return not self.no_verdict
 
     @property
     def healthy(self) -> bool:
-        """True when no fault hypothesis is left."""
-        return not self.faults
+        """True when a verdict was given and no fault hypothesis is left."""
+        return not self.faults and not self.no_verdict
 
     def as_dict(self) -> dict[str, object]:
         """JSON contract of ``rotorcm analyze --json``."""
@@ -211,6 +241,12 @@ class Diagnosis:
                       for p in self.peaks],
             "bearing": self.bearing,
         }
+
+    def as_json(self, notes: Sequence[str] | None = None) -> dict[str, object]:
+        """``rotorcm analyze --json``: :meth:`as_dict` plus ``sensor: {status, problems[]}``
+        and ``notes[]`` (default :attr:`notes`; the CLI adds the bag reader's notes)."""
+        return {**self.as_dict(), "sensor": self.sensor.as_dict(),
+                "notes": list(self.notes if notes is None else notes)}
 
 
 def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndarray | None:
@@ -275,6 +311,7 @@ def analyze(
     config: AnalyzerConfig | None = None,
     channel: str | None = None,
     baseline: VcBaseline | None = None,
+    stream_health: SensorHealth | None = None,
 ) -> Diagnosis:
     """Diagnose one machine from one or several simultaneous vibration records.
 
@@ -299,6 +336,10 @@ def analyze(
         VC-harmonic levels of the same machine when healthy, at the same speed
         (``VcBaseline.from_diagnosis`` of a healthy run): enables outer-race waviness,
         which adds no new line (SPEC §4.2).
+    stream_health : SensorHealth, optional
+        Checks of the stream the record came from (sample-rate changes, lost samples,
+        :func:`~fault_analyzer_node.sensor_health.check_rates` / ``check_gaps``); its
+        problems count like those of the samples.
 
     Returns
     -------
@@ -307,8 +348,10 @@ def analyze(
     Raises
     ------
     SignalError
-        No shaft speed available, record shorter than 3 shaft turns, NaN samples,
-        unknown channel, no record.
+        No shaft speed available, record shorter than 3 shaft turns, unknown channel, no
+        record, a record without channels or samples. (NaN samples, a dead or clipped
+        sensor and a record shorter than ``config.min_turns`` give a Diagnosis without a
+        verdict instead, see the module docstring.)
     """
     cfg = config or AnalyzerConfig()
     blocks = [block] if isinstance(block, VibrationBlock) else list(block)
@@ -325,23 +368,73 @@ def analyze(
     else:
         msg = "no shaft speed: give a ShaftReference with keyphasor instants or shaft_hz"
         raise SignalError(msg)
-    diags = []
-    for b, kp in zip(blocks, kps, strict=True):
+    sensor = stream_health or SensorHealth()
+    for b in blocks:
+        if not b.channel_names or b.n_samples == 0:
+            msg = (f"record {b.frame_id!r} holds no data ({len(b.channel_names)} channels x "
+                   f"{b.n_samples} samples)")
+            raise SignalError(msg)
         if channel is not None and channel not in b.channel_names:
             msg = f"no channel {channel!r}; channels are {', '.join(b.channel_names)}"
             raise SignalError(msg)
+        _check_turns(b.duration_s, f_s)
+        sensor += check_samples(b.samples, b.channel_names, quantity=b.quantity, unit=b.unit,
+                                limits=cfg.sensor)
+    if not sensor.ok:
+        return _without_verdict(blocks[0], sensor.message + "; no fault diagnosis on this data",
+                                shaft_hz=f_s, bearing=bearing, channel=channel, sensor=sensor)
+    turns = min(b.duration_s for b in blocks) * f_s
+    short = ""
+    if turns < cfg.min_turns:
+        short = (f"record of {min(b.duration_s for b in blocks):.3g} s holds {turns:.1f} "
+                 f"shaft turns at {f_s:.4g} Hz; a fault verdict needs at least "
+                 f"{cfg.min_turns:g} (SPEC §8 check 20: VC apart from 3X); no fault verdict")
+    diags = []
+    for b, kp in zip(blocks, kps, strict=True):
         diags.append(analyze_samples(b.samples, b.sample_rate_hz, quantity=b.quantity,
                                      channel_names=b.channel_names, shaft_hz=f_s,
                                      keyphasor_s=kp, bearing=bearing,
                                      config=cfg, channel=channel, baseline=baseline))
     if len(diags) == 1:
-        return diags[0]
-    faults = merge_hypotheses([d.all_hypotheses for d in diags], cfg.thresholds)
-    spectra = dict(diags[0].spectra)
-    for d in diags[1:]:
-        spectra.update({k: v for k, v in d.spectra.items() if k not in spectra})
-    return replace(diags[0], faults=faults, peaks=[p for d in diags for p in d.peaks],
-                   spectra=spectra, notes=[n for d in diags for n in d.notes])
+        out = diags[0]
+    else:
+        faults = merge_hypotheses([d.all_hypotheses for d in diags], cfg.thresholds)
+        spectra = dict(diags[0].spectra)
+        for d in diags[1:]:
+            spectra.update({k: v for k, v in d.spectra.items() if k not in spectra})
+        out = replace(diags[0], faults=faults, peaks=[p for d in diags for p in d.peaks],
+                      spectra=spectra, notes=[n for d in diags for n in d.notes])
+    if short:
+        out = replace(out, faults=[], notes=[*out.notes, short], no_verdict=short)
+    return out
+
+
+def _check_turns(duration_s: float, shaft_hz: float) -> None:
+    """SignalError when a record is too short for any analysis (< 3 shaft turns)."""
+    if duration_s * shaft_hz < 3:
+        msg = (f"record of {duration_s:.3g} s holds fewer than 3 shaft turns at "
+               f"{shaft_hz:.4g} Hz; give a longer window")
+        raise SignalError(msg)
+
+
+def _bearing_info(bearing: BearingGeometry) -> dict[str, object]:
+    """``bearing`` of the JSON contract: preset name, geometry and frequency orders."""
+    return {"name": bearing.name, "n_balls": bearing.n_balls,
+            "ball_diameter_m": bearing.ball_diameter_m,
+            "pitch_diameter_m": bearing.pitch_diameter_m,
+            "contact_angle_rad": bearing.contact_angle_rad,
+            "orders": {k: round(v, 6) for k, v in bearing.frequencies(1.0).as_dict().items()}}
+
+
+def _without_verdict(block: VibrationBlock, reason: str, *, shaft_hz: float,
+                     bearing: BearingGeometry, channel: str | None,
+                     sensor: SensorHealth) -> Diagnosis:
+    """Diagnosis of a record unfit for analysis: no spectra, peaks or faults; ``reason``."""
+    return Diagnosis(shaft_hz=float(shaft_hz), vc_hz=float(bearing.frequencies(shaft_hz).vc_hz),
+                     motion=Motion(MotionKind.UNKNOWN), faults=[], peaks=[],
+                     bearing=_bearing_info(bearing), channel=channel or "",
+                     window_s=float(block.duration_s), quantity=block.quantity, notes=[reason],
+                     sensor=sensor, no_verdict=reason)
 
 
 def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
@@ -399,21 +492,13 @@ def analyze_samples(
         raise SignalError(msg)
     fs = float(sample_rate_hz)
     duration = x.shape[1] / fs
-    if duration * shaft_hz < 3:
-        msg = (f"record of {duration:.3g} s holds fewer than 3 shaft turns at "
-               f"{shaft_hz:.4g} Hz; give a longer window")
-        raise SignalError(msg)
+    _check_turns(duration, shaft_hz)
     rms = np.std(x, axis=1)
     ci = channel_names.index(channel) if channel is not None else int(np.argmax(rms))
     ch = channel_names[ci]
     fr = bearing.frequencies(shaft_hz)
     th = cfg.thresholds
-    bearing_info = {"name": bearing.name, "n_balls": bearing.n_balls,
-                    "ball_diameter_m": bearing.ball_diameter_m,
-                    "pitch_diameter_m": bearing.pitch_diameter_m,
-                    "contact_angle_rad": bearing.contact_angle_rad,
-                    "orders": {k: round(v, 6) for k, v in bearing.frequencies(1.0).as_dict()
-                               .items()}}
+    bearing_info = _bearing_info(bearing)
 
     # 1. amplitude spectra and labelled peaks
     nps = min(x.shape[1], max(16, round(cfg.window_s * fs)))

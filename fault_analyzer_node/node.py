@@ -3,8 +3,11 @@
 Thin ROS shell over :class:`fault_analyzer_node.live.LiveAnalyzer`: subscribes (sensor-data
 QoS, raw CDR) to a vibration topic and the shaft reference, analyses sliding windows and
 publishes the amplitude and envelope spectra, the Poincaré section, the fault report and a
-``DiagnosticArray`` (as diagnostic_updater would: name ``<node>: bearing <id>``, hardware id
-= machine id) every ``diagnostics_period_s`` of wall time, STALE without input.
+``DiagnosticArray`` (as diagnostic_updater would: name ``<fully qualified node name>: bearing
+<id>``, hardware id = machine id, by default the namespace) every ``diagnostics_period_s`` of
+wall time; the status semantics (STALE, sensor fault, analysis failed, previous verdict)
+are those of :class:`~fault_analyzer_node.live.LiveAnalyzer`. The analysis thread never dies:
+a failing window becomes the status ERROR "analysis failed: …" and the next one is analysed.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from fault_analyzer_node.offline import baseline_from_bag
 from fault_analyzer_node.outputs import window_messages
 from rotorcm.bearings import BearingGeometry, load_preset
 from rotorcm.errors import ParameterError, RotorcmError
-from rotorcm.health import HealthPolicy
+from rotorcm.health import HealthPolicy, hardware_id
 from rotorcm.messages import decode_block, decode_shaft
 from rotorcm.ros.diagnostics import to_array
 from rotorcm.ros.main import run_node
@@ -84,8 +87,15 @@ class FaultAnalyzerNode(Node):
 
     @property
     def status_name(self) -> str:
-        """``<node>: bearing <id>``."""
-        return f"{self.get_name()}: bearing {self._p['bearing_id'] or self._p['bearing']}"
+        """``<fully qualified node name>: bearing <id>`` (unique per namespace)."""
+        return (f"{self.get_fully_qualified_name()}: bearing "
+                f"{self._p['bearing_id'] or self._p['bearing']}")
+
+    @property
+    def hardware_id(self) -> str:
+        """``machine_id``, or the namespace while ``machine_id`` keeps its default."""
+        default = next(s.default for s in SPECS if s.name == "machine_id")
+        return hardware_id(self._p["machine_id"], self.get_namespace(), default=str(default))
 
     def _build(self, p: dict) -> LiveAnalyzer:
         if p["n_balls"]:
@@ -139,7 +149,7 @@ class FaultAnalyzerNode(Node):
             live = self._build(new)
         except RotorcmError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        self._p, self._live = new, live
+        self._p, self._live = new, self._live.adopt(live)  # restart only if analysis changed
         return SetParametersResult(successful=True)
 
     def _on_shaft(self, raw: bytes) -> None:
@@ -182,7 +192,11 @@ class FaultAnalyzerNode(Node):
                 self._exc.push_response(block)
             except RotorcmError:
                 pass  # the response channels are not in this stream: no identification
-        res = self._live.push_block(block, time.monotonic())
+        try:
+            res = self._live.push_block(block, time.monotonic())
+        except RotorcmError as exc:
+            self.get_logger().warning(f"vibration chunk skipped: {exc}", throttle_duration_sec=5.0)
+            return
         if res.event is not Event.NONE:
             lost = f", {res.dropped_samples} samples" if res.dropped_samples else ""
             self.get_logger().warning(f"{res.event.value}{lost}; analysis window restarted",
@@ -191,35 +205,44 @@ class FaultAnalyzerNode(Node):
             self._due.set()
 
     def _analysis_loop(self) -> None:
-        """Analyse due windows off the receive path (a slow window skips, never drops input)."""
+        """Analyse due windows off the receive path (a slow window skips, never drops input).
+
+        Never dies: a failure of analysis or publishing is the status ERROR "analysis
+        failed: …" (LiveAnalyzer.run_step), logged throttled, with the traceback of an
+        unexpected error type once; the next due window is analysed as usual.
+        """
         while not self._stop.is_set():
-            if not self._due.wait(0.1):
-                continue
-            self._due.clear()
             try:
-                result = self._live.step()
-                if result is not None:
-                    self._publish_results(result)
-                    for note in result.diagnosis.notes:
+                if not self._due.wait(0.1):
+                    continue
+                self._due.clear()
+                out = self._live.run_step(self._publish_results)
+                if not self.context.ok():
+                    return  # shut down under us (publishing failed for that reason)
+                if out.trace:
+                    self.get_logger().error(f"analysis failed (logged once):\n{out.trace}")
+                if out.error:
+                    self.get_logger().error(f"analysis failed: {out.error}",
+                                            throttle_duration_sec=5.0)
+                elif out.result is not None:
+                    for note in out.result.diagnosis.notes:
                         self.get_logger().warning(note, throttle_duration_sec=30.0)
-            except RotorcmError as exc:
-                self.get_logger().warning(f"window not analysed: {exc}",
-                                          throttle_duration_sec=5.0)
-            except Exception:  # context shut down while publishing: stop quietly
-                if self.context.ok():
-                    raise
-                return
+            except Exception:  # logging itself failed: the worker goes on
+                if not self.context.ok():
+                    return
 
     def _publish_results(self, r: WindowResult) -> None:
-        for name, _, raw in window_messages(r, self._p["machine_id"]):
-            self._pubs[name].publish(raw)
+        keep = r.outputs
+        for name, _, raw in window_messages(r, self.hardware_id) if keep else ():
+            if name in keep:
+                self._pubs[name].publish(raw)
 
     def _status_loop(self) -> None:
         while not self._stop.wait(self._p["diagnostics_period_s"]):
             status = self._live.status(time.monotonic())
             try:
                 self._diag.publish(to_array(self.get_clock().now(), self.status_name,
-                                            self._p["machine_id"], status))
+                                            self.hardware_id, status))
             except Exception:  # context shut down under us: stop quietly
                 return
 

@@ -4,7 +4,9 @@ Used by ``rotorcm analyze`` and, for a healthy baseline (:func:`baseline_from_ba
 analyzer node. Vibration messages of the chosen topic are concatenated while
 ``first_sample_index`` is contiguous and the format (rate, channels, quantity, unit) is
 unchanged; the longest such run is analysed and what was skipped is reported. Keyphasor
-instants of all ShaftReference messages in that time span are merged.
+instants of all ShaftReference messages in that time span are merged. The stream's sample
+rates, stamps and gaps are checked over all messages of the topic
+(:func:`~fault_analyzer_node.sensor_health.check_rates`, ``check_gaps``): ``BagRecord.sensor``.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fault_analyzer_node.sensor_health import SensorHealth, check_gaps, check_rates
 from rotorcm.errors import BagError, SignalError
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, decode_block, decode_shaft
 from rotorcm.signals import ShaftReference, VibrationBlock
@@ -38,6 +41,9 @@ class BagRecord:
         Bag ``custom_data`` (JSON values decoded where possible).
     notes : list of str
         Skipped blocks, gaps, format changes.
+    sensor : SensorHealth
+        Stream checks over all blocks of the topic (sample-rate changes, stamps against the
+        declared rate, samples lost in gaps); pass it to ``analyze(stream_health=...)``.
     """
 
     block: VibrationBlock = field(repr=False)
@@ -45,6 +51,7 @@ class BagRecord:
     topic: str
     custom_data: dict[str, object]
     notes: list[str]
+    sensor: SensorHealth = field(default_factory=SensorHealth)
 
 
 def _fmt(b: VibrationBlock) -> tuple[object, ...]:
@@ -77,12 +84,16 @@ def read_bag_record(path: str | os.PathLike[str], *, topic: str | None = None) -
             raise BagError(msg)
         shaft_topics = [n for n, i in r.topics.items() if i.msgtype == SHAFT_TYPE]
         runs: list[list[VibrationBlock]] = []
+        meta: list[tuple[int, int, int, float]] = []  # stamp, first index, n, rate per block
         refs: list[ShaftReference] = []
         bad = 0
+        first_error = ""
         for m in r.messages(topics=[topic, *shaft_topics]):
             try:
                 if m.topic == topic:
                     b = decode_block(m.raw)
+                    meta.append((b.stamp_ns, b.first_sample_index, b.n_samples,
+                                 b.sample_rate_hz))
                     last = runs[-1][-1] if runs else None
                     if (last is not None and b.first_sample_index == last.next_sample_index
                             and _fmt(b) == _fmt(last)):
@@ -95,6 +106,7 @@ def read_bag_record(path: str | os.PathLike[str], *, topic: str | None = None) -
                     refs.append(decode_shaft(m.raw))
             except (SignalError, ValueError, KeyError) as exc:
                 bad += 1
+                first_error = first_error or str(exc)
                 if bad <= 3:
                     notes.append(f"skipped undecodable {m.topic} message: {exc}")
         custom: dict[str, object] = {}
@@ -104,7 +116,8 @@ def read_bag_record(path: str | os.PathLike[str], *, topic: str | None = None) -
             except (ValueError, TypeError):
                 custom[k] = v
     if not runs:
-        msg = f"{path}: topic {topic} holds no decodable vibration message"
+        why = f" ({bad} undecodable, e.g. {first_error})" if bad else ""
+        msg = f"{path}: topic {topic} holds no decodable vibration message{why}"
         raise SignalError(msg)
     run = max(runs, key=lambda rr: sum(b.n_samples for b in rr))
     if len(runs) > 1:
@@ -126,7 +139,11 @@ def read_bag_record(path: str | os.PathLike[str], *, topic: str | None = None) -
                                keyphasor_ns=kp, first_revolution_index=0,
                                shaft_speed_hz=float(np.mean(speeds)) if speeds else 0.0,
                                shaft_angle_rad=0.0, interval_s=block.duration_s)
-    return BagRecord(block=block, shaft=shaft, topic=topic, custom_data=custom, notes=notes)
+    stamps, index, count, rate = (np.array(c, dtype=np.float64)
+                                  for c in zip(*meta, strict=True))
+    sensor = check_rates(stamps, index, count, rate) + check_gaps(index, count)
+    return BagRecord(block=block, shaft=shaft, topic=topic, custom_data=custom, notes=notes,
+                     sensor=sensor)
 
 
 def baseline_from_bag(path: str | os.PathLike[str], *, bearing, config, topic: str | None = None,
@@ -142,7 +159,8 @@ def baseline_from_bag(path: str | os.PathLike[str], *, bearing, config, topic: s
     Raises
     ------
     BagError, SignalError
-        As :func:`read_bag_record`, and when the run cannot be analysed.
+        As :func:`read_bag_record`, and when the run cannot be analysed or gets no verdict
+        (sensor fault, too short).
     ParameterError
         The run shows no VC harmonic.
     """
@@ -151,5 +169,8 @@ def baseline_from_bag(path: str | os.PathLike[str], *, bearing, config, topic: s
 
     rec = read_bag_record(path, topic=topic)
     d = analyze(rec.block, bearing=bearing, shaft=rec.shaft, shaft_hz=shaft_hz, config=config,
-                channel=channel)
+                channel=channel, stream_health=rec.sensor)
+    if not d.has_verdict:
+        msg = f"{os.fspath(path)} cannot serve as a baseline: {d.no_verdict}"
+        raise SignalError(msg)
     return VcBaseline.from_diagnosis(d, source=os.fspath(path)), d

@@ -1,8 +1,15 @@
 """Map a diagnosis onto a diagnostic status (level, one-line message, key values), no ROS.
 
 Levels follow ros/diagnostics: OK = no fault hypothesis; WARN = a hypothesis below the
-confirmation confidence (incipient / low confidence); ERROR = fault confirmed (top
-confidence ≥ ``confirm_confidence``); STALE = no analyzer input for ``stale_timeout_s``.
+confirmation confidence (incipient / low confidence) or a window without a fault verdict
+(too short); ERROR = fault confirmed (top confidence ≥ ``confirm_confidence``), a sensor
+fault (:func:`sensor_fault_status`) or a failed analysis (:func:`analysis_failed_status`);
+STALE = no analyzer input for ``stale_timeout_s``, and "no verdict yet" (collecting the
+first window: nothing is known about the machine, which is not OK).
+
+A verdict from before a window restart (gap, looping bag, parameter change) keeps its
+level but is marked "re-evaluating" (:func:`previous_verdict_status`): an alarm does not
+drop to OK because the window restarted, and an old verdict is never shown as current.
 Keys carry units, values are strings, as diagnostic_updater publishes them.
 """
 
@@ -14,7 +21,19 @@ from typing import Any
 
 from rotorcm.validation import check_range
 
-__all__ = ["HealthPolicy", "Level", "Status", "stale_status", "status_from_diagnosis"]
+__all__ = [
+    "HealthPolicy",
+    "Level",
+    "Status",
+    "analysis_failed_status",
+    "collecting_status",
+    "hardware_id",
+    "no_verdict_status",
+    "previous_verdict_status",
+    "sensor_fault_status",
+    "stale_status",
+    "status_from_diagnosis",
+]
 
 
 class Level(IntEnum):
@@ -98,3 +117,52 @@ def stale_status(age_s: float | None, timeout_s: float) -> Status:
     what = "no input received yet" if age_s is None else f"no input for {age_s:.1f} s"
     return Status(Level.STALE, f"{what} (timeout {timeout_s:g} s)",
                   (("input age (s)", "inf" if age_s is None else f"{age_s:.1f}"),))
+
+
+def collecting_status(buffered_s: float, window_s: float) -> Status:
+    """STALE "collecting the first window": input arrives, but no verdict exists yet."""
+    return Status(Level.STALE, f"collecting the first window ({buffered_s:.1f} of "
+                  f"{window_s:g} s buffered); no verdict yet",
+                  (("buffered (s)", f"{buffered_s:.1f}"), ("window (s)", f"{window_s:g}")))
+
+
+def sensor_fault_status(message: str, values: tuple[tuple[str, str], ...] = ()) -> Status:
+    """ERROR for a sensor fault; ``message`` starts with ``sensor fault:``."""
+    return Status(Level.ERROR, message, (("fault verdict", "none (sensor fault)"), *values))
+
+
+def analysis_failed_status(reason: str, values: tuple[tuple[str, str], ...] = ()) -> Status:
+    """ERROR ``analysis failed: <reason>`` (the analysis of the latest window raised)."""
+    return Status(Level.ERROR, f"analysis failed: {reason}",
+                  (("fault verdict", "none (analysis failed)"), *values))
+
+
+def no_verdict_status(reason: str) -> Status:
+    """WARN ``no fault verdict: <reason>`` (the window was analysed but is unfit for one)."""
+    return Status(Level.WARN, f"no fault verdict: {reason}", (("fault verdict", "none"),))
+
+
+def previous_verdict_status(previous: Status, why: str, age_s: float | None = None) -> Status:
+    """``previous`` (the last verdict's status) kept at its level, marked as not current.
+
+    Parameters
+    ----------
+    previous : Status
+        Status of the last verdict.
+    why : str
+        What restarted the window (e.g. ``window restarted: sample-index gap``).
+    age_s : float, optional
+        Age of that verdict (s).
+    """
+    age = "" if age_s is None else f", verdict {age_s:.1f} s old"
+    return Status(previous.level, f"{previous.message} [previous verdict; re-evaluating: "
+                  f"{why}{age}]", (("verdict", f"previous (re-evaluating: {why})"),
+                                   *previous.values))
+
+
+def hardware_id(machine_id: str, namespace: str, *, default: str) -> str:
+    """``hardware_id`` of a status: ``machine_id`` when set, else the node namespace
+    (``/plant/m1`` → ``plant/m1``), else ``machine_id`` (the default) in the root namespace."""
+    if machine_id and machine_id != default:
+        return machine_id
+    return namespace.strip("/") or machine_id or default

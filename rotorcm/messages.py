@@ -89,8 +89,9 @@ def decode_block(raw: bytes | memoryview) -> VibrationBlock:
     Raises
     ------
     SignalError
-        Sample count inconsistent with channel count × samples_per_channel, unknown
-        quantity, or a malformed payload.
+        No channel, no sample, repeated channel names, sample count inconsistent with
+        channel count × samples_per_channel, unknown quantity, invalid rate or index, or a
+        malformed payload.
     """
     try:
         msg = deserialize(raw, VIBRATION_TYPE)
@@ -98,6 +99,13 @@ def decode_block(raw: bytes | memoryview) -> VibrationBlock:
         err = f"malformed VibrationChunk payload ({len(raw)} bytes): {exc}"
         raise SignalError(err) from None
     n_ch, n = len(msg.channel_names), int(msg.samples_per_channel)
+    if n_ch == 0 or n == 0:
+        err = (f"VibrationChunk holds no data: {n_ch} channels x {n} samples per channel "
+               "(channel_names and samples_per_channel must both be non-empty)")
+        raise SignalError(err)
+    if len(set(msg.channel_names)) != n_ch:
+        err = f"VibrationChunk repeats channel names: {list(msg.channel_names)}"
+        raise SignalError(err)
     if msg.samples.size != n_ch * n:
         err = (f"VibrationChunk holds {msg.samples.size} samples, expected "
                f"{n_ch} channels x {n} = {n_ch * n}")

@@ -14,7 +14,12 @@ Reads the longest contiguous run of the VibrationChunk topic (or --topic), the s
 reference (keyphasor instants; --rpm when there is none), and prints shaft speed, VC
 frequency, motion type, fault hypotheses with evidence and the labelled peaks. --json prints
 one object: shaft_hz, vc_hz, motion, faults[{type, confidence, severity, evidence}],
-peaks[{freq_hz, amplitude, label}], bearing.
+peaks[{freq_hz, amplitude, label}], bearing, sensor{status, problems[]}, notes[].
+
+No fault verdict (faults empty, "diagnosis: none" with the reason; not "healthy") when the
+sensor is at fault (NaN/Inf samples, a flat or dead channel, clipping, dropouts, sample-rate
+changes: sensor.status "fault") or the record holds fewer than 50 shaft turns (SPEC §8
+check 20); the reason is in notes[].
 
 Bearing: --bearing PRESET, else the preset stored by `rotorcm import` / `rotorcm simulate`
 in the bag's custom_data, else jis6306.
@@ -59,6 +64,8 @@ def validate(args: argparse.Namespace) -> str | None:
         return f"--rpm must be > 0, got {args.rpm}"
     if args.window_s is not None and not args.window_s > 0:
         return f"--window-s must be > 0, got {args.window_s}"
+    if args.peaks < 0:
+        return f"--peaks must be >= 0, got {args.peaks}"
     if args.bearing is not None and args.bearing not in available_presets():
         return f"unknown bearing preset {args.bearing!r}: valid {', '.join(available_presets())}"
     return None
@@ -125,11 +132,12 @@ def run(args: argparse.Namespace) -> int:
                          journal_channels=channel_list(args.journal_channels))
     baseline = _baseline(args, bearing, cfg, shaft_hz) if args.baseline else None
     d = analyze(rec.block, bearing=bearing, shaft=rec.shaft, shaft_hz=shaft_hz, config=cfg,
-                channel=args.channel, baseline=baseline)
-    for note in [*rec.notes, *d.notes]:
+                channel=args.channel, baseline=baseline, stream_health=rec.sensor)
+    notes = [*rec.notes, *d.notes]
+    for note in notes:
         print(f"WARNING: {note}", file=sys.stderr)
     if args.json:
-        print(json.dumps(d.as_dict(), indent=2))
+        print(json.dumps(d.as_json(notes), indent=2))
         return 0
     b = rec.block
     print(f"bag {args.bag}: topic {rec.topic}, channel {d.channel} of "
@@ -142,7 +150,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"shaft {d.shaft_hz:.3f} Hz ({60 * d.shaft_hz:.0f} rpm)   VC (=BPFO) "
               f"{d.vc_hz:.3f} Hz   bearing {name} ({source})")
     print(f"motion: {d.motion.label}")
-    if d.healthy:
+    print(f"sensor: {d.sensor.status}")
+    for problem in d.sensor.problems:
+        print(f"  - {problem}")
+    if not d.has_verdict:
+        print(f"diagnosis: none ({d.no_verdict})")
+    elif d.healthy:
         print("diagnosis: healthy (no fault hypothesis above the report confidence)")
     else:
         print("diagnosis (most likely first):")
@@ -155,4 +168,6 @@ def run(args: argparse.Namespace) -> int:
     for p in sorted(d.peaks, key=lambda q: -float(q["snr"]))[: args.peaks]:
         print(f"  {float(p['freq_hz']):10.3f} Hz  {p['spectrum']:9s} "
               f"amp {float(p['amplitude']):.4g}  SNR {float(p['snr']):6.1f}  {p['label'] or '-'}")
+    for note in notes:
+        print(f"note: {note}")
     return 0

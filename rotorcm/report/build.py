@@ -195,6 +195,9 @@ def _context(data: BagData, options: ReportOptions) -> _Context:
     notes = list(data.notes)
     rec = data.main
     names = rec.block.channel_names
+    if not names or rec.block.n_samples == 0:
+        msg = f"{data.path}: {rec.topic} holds no channels or no samples; nothing to report"
+        raise SignalError(msg)
     if options.channel is not None and options.channel not in names:
         msg = (f"no channel {options.channel!r} in {rec.topic}; channels are "
                f"{', '.join(names)}")
@@ -235,12 +238,16 @@ def _diagnose(ctx: _Context) -> Diagnosis | None:
         cfg = AnalyzerConfig(window_s=window, n_harmonics=_N_HARMONICS)
         shaft = ctx.record.shaft
         usable = shaft is not None and (shaft.keyphasor_ns.size >= 2 or shaft.shaft_speed_hz > 0)
-        return analyze(ctx.block, bearing=ctx.bearing, shaft=shaft,
+        diag = analyze(ctx.block, bearing=ctx.bearing, shaft=shaft,
                        shaft_hz=rpm_hz if usable else ctx.shaft_hz, config=cfg,
                        channel=ctx.channel)
     except RotorcmError as exc:
         ctx.notes.append(f"the analyzer could not diagnose this record: {exc}")
         return None
+    if not diag.has_verdict:  # sensor fault or too short: no "healthy" in the report
+        ctx.notes.append(f"the analyzer gives no fault verdict: {diag.no_verdict}")
+        return None
+    return diag
 
 
 def _fmax(ctx: _Context) -> float:
@@ -561,7 +568,7 @@ def make_report(
         ctx.notes.append(f"no keyphasor: shaft speed {60 * ctx.shaft_hz:.1f} rev/min from "
                          f"the {ctx.shaft_hz_source}; sections and orbits cannot be formed")
     report = Report(html=out / "report.html", figures=figures, summary=summary,
-                    diagnosis=None if diag is None else diag.as_dict(),
+                    diagnosis=None if diag is None else diag.as_json(),
                     peaks=_peak_table(ctx, diag), notes=ctx.notes)
     write_html(report, data, embed=opts.embed)
     (out / "report.json").write_text(json.dumps(report.as_dict(), indent=2, default=str),
