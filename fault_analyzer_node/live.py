@@ -7,8 +7,9 @@ diagnostic status by a clock the caller passes in (so tests inject time):
 
 - STALE: no input for ``stale_timeout_s``, or no verdict yet (collecting the first window);
 - ERROR "sensor fault: …": the newest blocks are non-finite, or the newest window failed the
-  sensor checks (:mod:`~fault_analyzer_node.sensor_health`, with the stream's sample-rate
-  changes and lost samples);
+  sensor checks (:mod:`~fault_analyzer_node.sensor_health`: non-finite, flat, clipped,
+  held samples, and the stream's stamps against the declared rate and repeated format
+  changes; samples lost in gaps restart the window instead, see below);
 - ERROR "analysis failed: …": analysing the newest window raised (any exception; the
   worker never dies, :meth:`LiveAnalyzer.run_step`); cleared by the next analysed window;
 - WARN "no fault verdict: …": the window is too short for a verdict;
@@ -34,7 +35,6 @@ from fault_analyzer_node.sensor_health import (
     Problem,
     SensorHealth,
     SensorProblem,
-    check_gaps,
     check_rates,
 )
 from fault_analyzer_node.vc_baseline import VcBaseline
@@ -239,8 +239,9 @@ class LiveAnalyzer:
         if not self._blocks:
             return SensorHealth()
         stamps, index, count, rate = zip(*self._blocks, strict=True)
-        health = check_rates(stamps, index, count, rate, limits=self.config.sensor) + \
-            check_gaps(index, count, limits=self.config.sensor)
+        # lost samples (gaps) are not counted here: every window is contiguous (a gap
+        # restarts it, shown in the status), unlike a bag read offline (check_gaps)
+        health = check_rates(stamps, index, count, rate, limits=self.config.sensor)
         horizon = 10.0 * self.buffer.window_s
         recent = [t for t in self._format_changes if now_s is None or now_s - t <= horizon]
         if len(recent) >= FORMAT_CHANGES_MAX:

@@ -21,8 +21,8 @@ Checks (per channel, vectorised over all channels at once, no per-sample loop):
   samples lost in stream gaps the caller counted, as a fraction of the record plus the lost
   samples, above ``dropout_fraction``;
 - **sample rate**: the declared rate changes between blocks by more than ``rate_tol``, or
-  the rate implied by consecutive block stamps (median over contiguous block pairs) differs
-  from the declared one by more than ``rate_tol``.
+  the rate implied by consecutive block stamps differs from the declared one by more than
+  ``rate_tol`` (median ratio over contiguous block pairs of equal declared rate).
 
 Heavily oversampled, coarsely quantised signals sit on one ADC level near every peak; the
 run lengths (default 8 and 16 samples) keep those apart from clipping and dropouts down to
@@ -257,8 +257,8 @@ def check_rates(stamps_ns: Sequence[int] | np.ndarray,
     -------
     SensorHealth
         A SAMPLE_RATE problem when the declared rate changes between blocks, or when the
-        median rate implied by the stamps of contiguous block pairs differs from the
-        declared one, by more than ``limits.rate_tol``.
+        rate implied by the stamps of contiguous block pairs differs from the declared one
+        (median ratio), by more than ``limits.rate_tol``.
     """
     lim = limits or SensorLimits()
     rates = np.asarray(rates_hz, dtype=np.float64).reshape(-1)
@@ -278,9 +278,11 @@ def check_rates(stamps_ns: Sequence[int] | np.ndarray,
         dt_s = np.diff(t) * 1e-9
         pair = (k[1:] == k[:-1] + m[:-1]) & (dt_s > 0) & (rates[1:] == rates[:-1])
         if np.any(pair):
-            implied = float(np.median(m[:-1][pair] / dt_s[pair]))
-            declared = float(np.median(rates[:-1][pair]))
-            if abs(implied / declared - 1.0) > lim.rate_tol:
+            ratio = m[:-1][pair] / dt_s[pair] / rates[:-1][pair]
+            i = int(np.argsort(ratio)[ratio.size // 2])  # the median pair
+            declared = float(rates[:-1][pair][i])
+            implied = float(ratio[i]) * declared
+            if abs(ratio[i] - 1.0) > lim.rate_tol:
                 problems.append(SensorProblem(Problem.SAMPLE_RATE, "",
                                               f"stamps imply {implied:.6g} Hz, blocks "
                                               f"declare {declared:g} Hz"))
