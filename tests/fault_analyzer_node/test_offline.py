@@ -83,3 +83,144 @@ def test_baseline_option_of_analyze(capsys):
     assert "is not healthy (unbalance" in capsys.readouterr().err
     assert main(["analyze", wavy, "--baseline", str(bags / "no_such_bag")]) == 1
     assert "baseline bag not found" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------- issue 17: truthful offline
+FS_T, F_T = 5000.0, 25.0
+
+
+def _record_bag(path, kind: str, duration_s: float = 4.0) -> str:
+    """JIS 6306 displacement record at 25 Hz (1X 1 µm over VC 0.2 µm) with a keyphasor:
+    ``good``, ``flat`` (dead sensor, all zero), ``nan`` (100 NaN samples), ``clip``."""
+    from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
+
+    t = np.arange(int(duration_s * FS_T)) / FS_T
+    x = (1e-6 * np.cos(2 * np.pi * F_T * t) + 2e-7 * np.cos(2 * np.pi * 3.0846154 * F_T * t)
+         + 1e-9 * np.random.default_rng(1).standard_normal(t.size))
+    x = np.vstack([x, np.roll(x, 50)])
+    if kind == "flat":
+        x = np.zeros_like(x)
+    elif kind == "nan":
+        x[0, 1000:1100] = np.nan
+    elif kind == "clip":
+        x = np.clip(x, -0.8e-6, 0.8e-6)
+    block = VibrationBlock(stamp_ns=0, frame_id="disc", quantity=Quantity.DISPLACEMENT,
+                           unit="m", sample_rate_hz=FS_T, first_sample_index=0,
+                           channel_names=("disc_x", "disc_y"), samples=x)
+    kp = (np.arange(int(duration_s * F_T) + 1) / F_T * 1e9).astype(np.int64)
+    shaft = ShaftReference(stamp_ns=0, frame_id="shaft", keyphasor_ns=kp,
+                           first_revolution_index=0, shaft_speed_hz=F_T, shaft_angle_rad=0.0,
+                           interval_s=duration_s)
+    write_record_bag(path, block, shaft, {"bearing": "jis6306"})
+    return str(path)
+
+
+def _empty_channel_bag(path) -> str:
+    """Chunks with channel_names [] and samples_per_channel 500 (issue 17)."""
+    from rotorcm.bag.synthetic import SENSOR_OFFER
+    from rotorcm.bag.writer import BagWriter
+    from rotorcm.messages import VIBRATION_TYPE, _cls, header
+    from rotorcm.typestore import serialize
+
+    with BagWriter(path) as w:
+        w.add_topic("/vibration/displacement", VIBRATION_TYPE, (SENSOR_OFFER,))
+        for k in range(5):
+            msg = _cls(VIBRATION_TYPE)(header=header(k * 100_000_000, "x"), quantity=0,
+                                       unit="m", sample_rate_hz=5000.0,
+                                       first_sample_index=k * 500, samples_per_channel=500,
+                                       channel_names=[], samples=np.zeros(0))
+            w.write("/vibration/displacement", k * 100_000_000,
+                    serialize(msg, VIBRATION_TYPE))
+    return str(path)
+
+
+def _analyze_json(bag, capsys, *extra):
+    assert main(["analyze", bag, "--json", *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_sound_record_keeps_the_contract_and_adds_sensor_and_notes(tmp_path, capsys):
+    out = _analyze_json(_record_bag(tmp_path / "good", "good"), capsys)
+    assert {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing"} <= set(out)
+    assert out["sensor"] == {"status": "ok", "problems": []} and out["notes"] == []
+    assert out["faults"][0]["type"] == "excessive_clearance"
+
+
+@pytest.mark.parametrize(("kind", "problem"), [("flat", "disc_x: flat line"),
+                                               ("nan", "disc_x: non-finite samples"),
+                                               ("clip", "disc_x: clipping")])
+def test_sensor_fault_declines_the_diagnosis(tmp_path, capsys, kind, problem):
+    """A dead sensor was "healthy, period-1"; NaN samples an error; a clipped 1X a fault
+    verdict. Now: sensor fault, no verdict, the reason in notes[], text output says so."""
+    bag = _record_bag(tmp_path / kind, kind)
+    out = _analyze_json(bag, capsys)
+    assert out["sensor"]["status"] == "fault"
+    assert any(p.startswith(problem) for p in out["sensor"]["problems"])
+    assert out["faults"] == [] and out["motion"] == "unknown"
+    assert any("no fault diagnosis on this data" in n for n in out["notes"])
+    assert main(["analyze", bag]) == 0
+    text = capsys.readouterr().out
+    assert "sensor: fault" in text and "diagnosis: none (sensor fault:" in text
+    assert "healthy" not in text
+
+
+def test_short_record_gets_a_note_and_no_verdict(tmp_path, capsys):
+    """0.2 s (5 shaft turns at 25 Hz) said "healthy" without a warning."""
+    bag = _record_bag(tmp_path / "short", "good", duration_s=0.2)
+    out = _analyze_json(bag, capsys)
+    assert out["faults"] == [] and out["sensor"]["status"] == "ok"
+    assert any("5.0 shaft turns" in n and "at least 50" in n for n in out["notes"])
+    assert main(["analyze", bag]) == 0
+    text = capsys.readouterr().out
+    assert "diagnosis: none (record of 0.2 s" in text and "healthy" not in text
+
+
+@pytest.mark.parametrize("command", ["analyze", "report"])
+def test_bag_of_empty_channel_chunks_is_one_error_line(tmp_path, capsys, command):
+    """Was a traceback (argmax of an empty sequence; IndexError in report/build.py)."""
+    bag = _empty_channel_bag(tmp_path / "empty")
+    extra = ["-o", str(tmp_path / "rep")] if command == "report" else []
+    assert main([command, bag, "--rpm", "1500", *extra]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("ERROR:") and "Traceback" not in err and len(err.splitlines()) == 1
+
+
+def test_negative_peaks_rejected(tmp_path, capsys):
+    bag = _record_bag(tmp_path / "good", "good")
+    assert main(["analyze", bag, "--peaks", "-3"]) == 1
+    assert "--peaks must be >= 0, got -3" in capsys.readouterr().err
+
+
+def test_faulty_sensor_bag_cannot_be_a_baseline(tmp_path, capsys):
+    good = _record_bag(tmp_path / "good", "good")
+    flat = _record_bag(tmp_path / "flat", "flat")
+    assert main(["analyze", good, "--baseline", flat]) == 1
+    assert "cannot serve as a baseline: sensor fault" in capsys.readouterr().err
+
+
+def test_stream_checks_of_a_bag_record(tmp_path):
+    """read_bag_record checks the stream: blocks whose stamps run 10 % fast of the
+    declared rate are a sample-rate problem that analyze() counts."""
+    from fault_analyzer_node.analysis import analyze
+    from rotorcm.bag.synthetic import SENSOR_OFFER
+    from rotorcm.bag.writer import BagWriter
+    from rotorcm.bearings import load_preset
+    from rotorcm.messages import VIBRATION_TYPE, encode_block
+    from rotorcm.signals import Quantity, VibrationBlock
+
+    t = np.arange(int(4 * FS_T)) / FS_T
+    x = 1e-6 * np.cos(2 * np.pi * F_T * t) + 1e-9 * np.random.default_rng(2).standard_normal(
+        t.size)
+    with BagWriter(tmp_path / "fast") as w:
+        w.add_topic("/vibration/displacement", VIBRATION_TYPE, (SENSOR_OFFER,))
+        for k in range(40):
+            stamp = int(k * 0.1 * 0.9 * 1e9)
+            w.write("/vibration/displacement", stamp, encode_block(VibrationBlock(
+                stamp_ns=stamp, frame_id="d", quantity=Quantity.DISPLACEMENT, unit="m",
+                sample_rate_hz=FS_T, first_sample_index=k * 500, channel_names=("x",),
+                samples=x[None, k * 500:(k + 1) * 500])))
+    rec = read_bag_record(tmp_path / "fast")
+    assert not rec.sensor.ok and "stamps imply 5555.56 Hz" in rec.sensor.message
+    d = analyze(rec.block, bearing=load_preset("jis6306"), shaft_hz=F_T,
+                stream_health=rec.sensor)
+    assert not d.has_verdict and d.faults == [] and not d.sensor.ok

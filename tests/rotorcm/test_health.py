@@ -62,3 +62,43 @@ def test_array_uses_byte_level_constants(level):
                         DiagnosticStatus.STALE][int(level)]
     assert (arr.header.stamp.sec, arr.header.stamp.nanosec) == (12, 5)
     assert st.hardware_id == "m1" and st.values[0].key == "k (Hz)"
+
+
+def test_no_verdict_yet_is_stale_not_ok():
+    """Collecting the first window said OK: nothing is known about the machine yet."""
+    from rotorcm.health import collecting_status
+
+    st = collecting_status(1.5, 4.0)
+    assert st.level is Level.STALE and "1.5 of 4 s buffered" in st.message
+
+
+def test_previous_verdict_keeps_its_level_and_is_marked():
+    """A confirmed fault from before a window restart stays ERROR, marked re-evaluating."""
+    from rotorcm.health import previous_verdict_status
+
+    fault = {"type": "unbalance", "confidence": 0.9, "severity": 0.5, "evidence": "1X"}
+    old = status_from_diagnosis({**BASE, "faults": [fault]})
+    st = previous_verdict_status(old, "window restarted (sample-index gap)", 3.25)
+    assert st.level is Level.ERROR and st.message.startswith("unbalance confirmed")
+    assert "[previous verdict; re-evaluating: window restarted (sample-index gap), verdict " \
+           "3.2 s old]" in st.message
+    assert dict(st.values)["verdict"].startswith("previous") and dict(st.values)["evidence"]
+
+
+def test_sensor_and_analysis_failures_are_errors_without_verdict():
+    from rotorcm.health import analysis_failed_status, no_verdict_status, sensor_fault_status
+
+    st = sensor_fault_status("sensor fault: x: flat line (RMS 0 m)")
+    assert st.level is Level.ERROR and dict(st.values)["fault verdict"].startswith("none")
+    st = analysis_failed_status("ValueError: boom")
+    assert st.level is Level.ERROR and st.message == "analysis failed: ValueError: boom"
+    assert no_verdict_status("too short").level is Level.WARN
+
+
+@pytest.mark.parametrize(("machine", "ns", "expected"), [
+    ("machine", "/m1", "m1"), ("machine", "/plant/m2", "plant/m2"), ("machine", "/", "machine"),
+    ("pump7", "/m1", "pump7"), ("", "/m3", "m3")])
+def test_hardware_id_defaults_to_the_namespace(machine, ns, expected):
+    from rotorcm.health import hardware_id
+
+    assert hardware_id(machine, ns, default="machine") == expected

@@ -111,3 +111,22 @@ def test_fault_report_builder():
     assert time_to_ns(msg.header.stamp) == 2_500_000_000
     assert msg.hypotheses[0].fault_type == "unbalance" and msg.peaks[0].label == "1X"
     assert len(serialize(msg, FAULT_REPORT_TYPE)) > 0
+
+
+@pytest.mark.parametrize(("names", "per_channel", "match"), [
+    ([], 500, "holds no data: 0 channels x 500"),
+    (["a"], 0, "holds no data: 1 channels x 0"),
+    (["a", "a"], 3, "repeats channel names"),
+])
+def test_empty_or_ambiguous_chunks_rejected(names, per_channel, match):
+    """Zero-channel chunks (samples_per_channel 500, no samples) decoded to a (0, 500) block
+    that killed the analyzer's worker thread (issue 17); no-sample and repeated-name chunks
+    are rejected too."""
+    from rotorcm.messages import VIBRATION_TYPE, _cls, header
+
+    msg = _cls(VIBRATION_TYPE)(header=header(0, "x"), quantity=0, unit="m",
+                               sample_rate_hz=1000.0, first_sample_index=0,
+                               samples_per_channel=per_channel, channel_names=names,
+                               samples=np.zeros(len(names) * per_channel))
+    with pytest.raises(SignalError, match=match):
+        decode_block(serialize(msg, VIBRATION_TYPE))
