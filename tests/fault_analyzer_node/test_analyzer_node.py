@@ -95,7 +95,7 @@ def test_live_diagnosis_reaches_injected_fault(ros_graph, case):
     last = w.top(3)  # sliding windows: the majority of the latest three names the fault
     assert last.count(truth) >= 2, last
     st = w.last_status("bearing jis6306")
-    assert st.name == "fault_analyzer_node: bearing jis6306" and st.hardware_id == "m1"
+    assert st.name == "/fault_analyzer_node: bearing jis6306" and st.hardware_id == "m1"
     keys = {kv.key for kv in st.values}
     assert {"shaft speed (Hz)", "VC frequency (Hz)", "motion type", "top peaks"} <= keys
     expected = Level.OK if truth == "healthy" else Level.ERROR
@@ -143,17 +143,31 @@ def test_two_namespaced_machines_diagnosed_independently(ros_graph):
 
 
 def test_bad_input_is_skipped_and_node_keeps_running(ros_graph):
-    """Garbage bytes, NaN chunks and gaps are skipped with warnings; good data is analysed."""
+    """Garbage bytes, NaN chunks, zero-channel chunks and gaps are skipped with warnings;
+    good data is analysed. (A dozen zero-channel chunks killed the analysis thread before
+    issue 17: no report followed.) The status name is the fully qualified node name, the
+    hardware id defaults to the namespace's (root: the default machine id)."""
+    from rotorcm.messages import VIBRATION_TYPE, _cls, header
+    from rotorcm.typestore import serialize
+
     ana = ros_graph.add(FaultAnalyzerNode(context=ros_graph.context, parameter_overrides=[
-        *ANA, Parameter("shaft_speed_rpm", value=1200.0), Parameter("window_s", value=1.0),
-        Parameter("spectrum_segment_s", value=1.0), Parameter("hop_s", value=0.5)]))
+        *ANA, Parameter("shaft_speed_rpm", value=1200.0), Parameter("window_s", value=3.0),
+        Parameter("spectrum_segment_s", value=3.0), Parameter("hop_s", value=0.5),
+        Parameter("machine_id", value="machine")]))
     w = Watch(ros_graph.node("watch"))
     pub = ros_graph.node("feeder").create_publisher(VibrationChunk, "vibration/displacement",
                                                     SENSOR_QOS)
     assert wait_for(lambda: pub.get_subscription_count() >= 1, 10.0)
     fs, n = 2000.0, 200
-    t = np.arange(20 * n) / fs
+    t = np.arange(60 * n) / fs
     x = 1e-6 * np.sin(2 * np.pi * 20.0 * t)
+    for k in range(14):  # 3.5 s of zero-channel chunks: a full window
+        empty = _cls(VIBRATION_TYPE)(header=header(k * 250_000_000, "s"), quantity=0,
+                                     unit="m", sample_rate_hz=fs, first_sample_index=k * 500,
+                                     samples_per_channel=500, channel_names=[],
+                                     samples=np.zeros(0))
+        pub.publish(serialize(empty, VIBRATION_TYPE))
+        threading.Event().wait(0.01)
 
     def block(k, data):
         return encode_block(VibrationBlock(stamp_ns=int(k * n / fs * 1e9), frame_id="s",
@@ -163,11 +177,39 @@ def test_bad_input_is_skipped_and_node_keeps_running(ros_graph):
 
     pub.publish(b"\x00\x01\x00\x00 definitely not a chunk")
     pub.publish(block(0, np.full(n, np.nan)))
-    for k in range(20):
+    for k in range(60):
         if k != 5:  # a gap
             pub.publish(block(k, x[k * n:(k + 1) * n]))
         threading.Event().wait(0.01)
     assert wait_for(lambda: w.count() >= 1, 30.0), "good data after bad input was not analysed"
-    assert ana.context.ok()
+    assert ana.context.ok() and ana._worker.is_alive()
     with w.lock:
         assert w.reports[-1].shaft_hz == pytest.approx(20.0)
+    st = w.last_status("jis6306")
+    assert st.name == "/fault_analyzer_node: bearing jis6306" and st.hardware_id == "machine"
+    # a parameter set to its current value keeps the window and the verdict; a change that
+    # alters the analysis restarts the window but keeps the verdict, marked re-evaluating
+    live = ana._live
+    assert ana.set_parameters([Parameter("window_s", value=3.0)])[0].successful
+    assert ana._live is live and "re-evaluating" not in ana._live.status(
+        live.last_input_s).message
+    assert ana.set_parameters([Parameter("window_s", value=2.9)])[0].successful
+    assert ana._live is not live
+    assert "re-evaluating: analysis parameters changed" in ana._live.status(
+        live.last_input_s).message
+
+
+def test_namespaced_default_machine_ids_give_distinct_statuses(ros_graph):
+    """Two analyzers in /m1 and /m2 with the default machine_id: names and hardware ids
+    differ (they were identical); with no input the status is STALE."""
+    for ns in ("/m1", "/m2"):
+        ros_graph.add(FaultAnalyzerNode(context=ros_graph.context, namespace=ns,
+                                        parameter_overrides=ANA))
+    w = Watch(ros_graph.node("watch"))
+    assert wait_for(lambda: w.last_status("/m1/") is not None
+                    and w.last_status("/m2/") is not None, 15.0)
+    s1, s2 = w.last_status("/m1/"), w.last_status("/m2/")
+    assert s1.name == "/m1/fault_analyzer_node: bearing jis6306"
+    assert s2.name == "/m2/fault_analyzer_node: bearing jis6306"
+    assert (s1.hardware_id, s2.hardware_id) == ("m1", "m2")
+    assert level_of(s1) is Level.STALE and "no input received yet" in s1.message
