@@ -4,25 +4,23 @@ RotorcmError from decode_block, analyze and LiveAnalyzer (issue 17).
 Before issue 17 a chunk with ``channel_names = []`` and ``samples_per_channel = 500``
 decoded to a (0, 500) block and analyze() raised a bare ValueError (argmax of an empty
 sequence), which killed the analyzer node's worker thread. Derandomized (a fixed example
-sequence per test), so CI is reproducible; a few seconds in all.
+sequence per test), so CI is reproducible; a few seconds in all. hypothesis is pinned in
+requirements.txt (``make test`` installs it).
 """
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-from hypothesis.extra import numpy as hnp  # noqa: E402
-
-from fault_analyzer_node.analysis import AnalyzerConfig, analyze  # noqa: E402
-from fault_analyzer_node.live import LiveAnalyzer  # noqa: E402
-from rotorcm.bearings import load_preset  # noqa: E402
-from rotorcm.errors import RotorcmError  # noqa: E402
-from rotorcm.messages import VIBRATION_TYPE, _cls, decode_block  # noqa: E402
-from rotorcm.typestore import serialize  # noqa: E402
+from fault_analyzer_node.analysis import AnalyzerConfig, analyze
+from fault_analyzer_node.live import LiveAnalyzer
+from rotorcm.bearings import load_preset
+from rotorcm.errors import RotorcmError
+from rotorcm.messages import VIBRATION_TYPE, _cls, decode_block
+from rotorcm.typestore import serialize
 
 JIS = load_preset("jis6306")
 PROFILE = settings(max_examples=80, deadline=None, derandomize=True, database=None,
