@@ -157,16 +157,17 @@ class SensorHealth:
 
 
 def _runs(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Runs of ≥ 2 equal consecutive samples of every row: (row, start, length) arrays."""
+    """Runs of ≥ 2 equal consecutive samples of every row: (row, first sample, length)."""
     n_ch, n = x.shape
-    eq = np.zeros((n_ch, n + 1), dtype=np.int8)
-    eq[:, 1:n] = x[:, 1:] == x[:, :-1]  # eq[:, k] = x[k] == x[k-1]
-    d = np.diff(eq, axis=1, prepend=0).reshape(-1)  # +1 where a run of equalities begins
-    starts = np.flatnonzero(d == 1)
-    ends = np.flatnonzero(d == -1)  # one past the last equality, same row (eq[:, n] == 0)
-    row = starts // (n + 1)
-    start = starts % (n + 1) - 1  # first sample of the run
-    return row, start, ends - starts + 1
+    eq = x[:, 1:] == x[:, :-1]  # eq[:, k]: x[k + 1] == x[k]
+    if not eq.any():  # the usual case of a live signal: no run at all
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty
+    e = np.zeros((n_ch, n + 1), dtype=bool)
+    e[:, 1:n] = eq  # e[:, j] = x[j] == x[j - 1]; False at both ends of every row
+    edges = np.flatnonzero(e[:, 1:] != e[:, :-1])  # pairs (run start, run end) per row
+    first, last = edges[0::2], edges[1::2]
+    return first // n, first % n, last - first + 1
 
 
 def check_samples(samples: np.ndarray, channel_names: Sequence[str], *, quantity: Quantity,
@@ -205,7 +206,7 @@ def check_samples(samples: np.ndarray, channel_names: Sequence[str], *, quantity
     for i in np.flatnonzero(n_bad):
         problems.append(SensorProblem(Problem.NONFINITE, names[i],
                                       f"{n_bad[i]} of {n} samples NaN/Inf"))
-    xf = np.where(finite, x, 0.0)
+    xf = x if not n_bad.any() else np.where(finite, x, 0.0)
     rms = np.std(xf, axis=1)
     peak = np.max(np.abs(xf), axis=1)
     floor = np.maximum(lim.floor(quantity, unit), 1e-9 * peak)

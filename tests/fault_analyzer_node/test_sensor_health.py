@@ -128,3 +128,16 @@ def test_limits_validation():
     with pytest.raises(ParameterError, match="rate_tol"):
         SensorLimits(rate_tol=0.0)
     assert SensorLimits(flat_rms_floor=1e-3).floor(Quantity.DISPLACEMENT, "m") == 1e-3
+
+
+def test_runs_of_equal_samples_per_row():
+    """(row, first sample, length) of every run of ≥ 2 equal samples; runs end at rows."""
+    from fault_analyzer_node.sensor_health import _runs
+
+    x = np.array([[1.0, 1.0, 2.0, 3.0, 3.0, 3.0],
+                  [3.0, 0.0, 0.0, 0.0, 0.0, 5.0],
+                  [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]])
+    row, first, length = _runs(x)
+    assert list(zip(row.tolist(), first.tolist(), length.tolist(), strict=True)) == [
+        (0, 0, 2), (0, 3, 3), (1, 1, 4)]
+    assert all(a.size == 0 for a in _runs(x[2:]))
