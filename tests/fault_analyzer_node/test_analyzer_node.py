@@ -121,8 +121,9 @@ def test_stale_when_simulator_stops_and_recovery(ros_graph):
     w = Watch(ros_graph.node("watch"))
     assert wait_for(lambda: w.count() >= 1, 120.0)
     ros_graph.executor.remove_node(sim)
-    assert wait_for(lambda: level_of(w.last_status("jis6306")) is Level.STALE, 15.0)
-    assert "no input for" in w.last_status("jis6306").message
+    # STALE also means "no verdict yet" (collecting the first window): wait for the timeout
+    assert wait_for(lambda: level_of(w.last_status("jis6306")) is Level.STALE
+                    and "no input for" in w.last_status("jis6306").message, 15.0)
     ros_graph.executor.add_node(sim)
     assert wait_for(lambda: level_of(w.last_status("jis6306")) is not Level.STALE, 30.0)
 
