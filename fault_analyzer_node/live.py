@@ -51,6 +51,7 @@ from rotorcm.health import (
     stale_status,
     status_from_diagnosis,
 )
+from rotorcm.messages import check_sample_rate
 from rotorcm.signals import ShaftReference, VibrationBlock
 from rotorcm.validation import check_range
 from rotorcm.window_buffer import Event, PushResult, WindowBuffer
@@ -198,7 +199,18 @@ class LiveAnalyzer:
 
     # ------------------------------------------------------------------ input
     def push_block(self, block: VibrationBlock, now_s: float) -> PushResult:
-        """Buffer one block received at monotonic time ``now_s`` (s)."""
+        """Buffer one block received at monotonic time ``now_s`` (s).
+
+        Raises
+        ------
+        SignalError
+            A block without channels or samples, or a sample rate outside
+            :data:`rotorcm.messages.SAMPLE_RATE_RANGE_HZ` (the buffer is left unchanged).
+        """
+        if not block.channel_names or block.n_samples == 0:
+            msg = f"block holds no data ({len(block.channel_names)} x {block.n_samples})"
+            raise SignalError(msg)
+        check_sample_rate(block.sample_rate_hz)
         with self._lock:
             self.last_input_s = now_s
             result = self.buffer.push(block)

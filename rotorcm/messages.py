@@ -20,9 +20,11 @@ __all__ = [
     "BEARING_COEFFICIENTS_TYPE",
     "FAULT_REPORT_TYPE",
     "POINCARE_TYPE",
+    "SAMPLE_RATE_RANGE_HZ",
     "SHAFT_TYPE",
     "SPECTRUM_TYPE",
     "VIBRATION_TYPE",
+    "check_sample_rate",
     "decode_block",
     "decode_shaft",
     "encode_block",
@@ -42,6 +44,9 @@ SPECTRUM_TYPE = "rotorcm_msgs/msg/Spectrum"
 POINCARE_TYPE = "rotorcm_msgs/msg/PoincareSection"
 FAULT_REPORT_TYPE = "rotorcm_msgs/msg/FaultReport"
 BEARING_COEFFICIENTS_TYPE = "rotorcm_msgs/msg/BearingCoefficients"
+#: sample rates a received chunk may declare (Hz): beyond them the stamp arithmetic of a
+#: window (n · 1e9 / rate ns) overflows or is meaningless
+SAMPLE_RATE_RANGE_HZ = (1e-3, 1e9)
 
 
 def _cls(msgtype: str) -> Any:
@@ -83,6 +88,15 @@ def encode_block(block: VibrationBlock) -> bytes:
     return serialize(msg, VIBRATION_TYPE)
 
 
+def check_sample_rate(rate_hz: float) -> float:
+    """``rate_hz`` if within :data:`SAMPLE_RATE_RANGE_HZ`, else SignalError naming the range."""
+    lo, hi = SAMPLE_RATE_RANGE_HZ
+    if not lo <= rate_hz <= hi:  # False for NaN too
+        err = f"sample_rate_hz={rate_hz!r} outside the supported [{lo:g}, {hi:g}] Hz"
+        raise SignalError(err)
+    return float(rate_hz)
+
+
 def decode_block(raw: bytes | memoryview) -> VibrationBlock:
     """VibrationBlock from ``VibrationChunk`` CDR bytes.
 
@@ -90,8 +104,8 @@ def decode_block(raw: bytes | memoryview) -> VibrationBlock:
     ------
     SignalError
         No channel, no sample, repeated channel names, sample count inconsistent with
-        channel count × samples_per_channel, unknown quantity, invalid rate or index, or a
-        malformed payload.
+        channel count × samples_per_channel, unknown quantity, a sample rate outside
+        :data:`SAMPLE_RATE_RANGE_HZ`, or a malformed payload.
     """
     try:
         msg = deserialize(raw, VIBRATION_TYPE)
@@ -120,7 +134,7 @@ def decode_block(raw: bytes | memoryview) -> VibrationBlock:
         frame_id=msg.header.frame_id,
         quantity=quantity,
         unit=msg.unit,
-        sample_rate_hz=float(msg.sample_rate_hz),
+        sample_rate_hz=check_sample_rate(float(msg.sample_rate_hz)),
         first_sample_index=int(msg.first_sample_index),
         channel_names=tuple(msg.channel_names),
         samples=np.asarray(msg.samples, dtype=np.float64).reshape(n_ch, n),

@@ -81,8 +81,9 @@ def test_worker_survives_an_empty_channel_window_and_recovers():
     sequence), which killed the node's analysis thread. Now run_step returns the failure,
     the status is ERROR "analysis failed: …", and the next valid window recovers."""
     live = _live()
-    for k in range(30):
-        live.push_block(_block(k, names=()), 0.1 * k)
+    for k in range(30):  # the old push path (push_block refuses such blocks now)
+        live.buffer.push(_block(k, names=()))
+        live.last_input_s = 0.1 * k
     out = live.run_step()
     assert out.result is None and "holds no data" in out.error
     st = live.status(3.0)
@@ -212,3 +213,18 @@ def test_no_shaft_speed_is_an_analysis_failure_status(speed):
     outs, t = _feed(live, range(30))
     assert outs[-1].error.startswith("no shaft speed")
     assert live.status(t).level is Level.ERROR
+
+
+def test_push_rejects_blocks_the_window_cannot_hold():
+    """A block of 1e-300 Hz raised OverflowError out of the buffer (not a RotorcmError)."""
+    from rotorcm.errors import SignalError
+
+    live = _live()
+    odd = VibrationBlock(stamp_ns=0, frame_id="", quantity=Quantity.DISPLACEMENT, unit="m",
+                         sample_rate_hz=1e-300, first_sample_index=0, channel_names=("x",),
+                         samples=np.ones((1, 5)))
+    with pytest.raises(SignalError, match="sample_rate_hz"):
+        live.push_block(odd, 0.0)
+    with pytest.raises(SignalError, match="no data"):
+        live.push_block(_block(0, names=()), 0.0)
+    assert live.blocks_received == 0 and live.last_input_s is None

@@ -130,3 +130,15 @@ def test_empty_or_ambiguous_chunks_rejected(names, per_channel, match):
                                samples=np.zeros(len(names) * per_channel))
     with pytest.raises(SignalError, match=match):
         decode_block(serialize(msg, VIBRATION_TYPE))
+
+
+@pytest.mark.parametrize("rate", [1e-300, 0.0, -5.0, float("nan"), float("inf"), 1e12])
+def test_implausible_sample_rate_rejected(rate):
+    """1e-300 Hz decoded and overflowed the window arithmetic (found by the property test)."""
+    from rotorcm.messages import VIBRATION_TYPE, _cls, header
+
+    msg = _cls(VIBRATION_TYPE)(header=header(0, "x"), quantity=0, unit="m",
+                               sample_rate_hz=rate, first_sample_index=0,
+                               samples_per_channel=2, channel_names=["a"], samples=np.zeros(2))
+    with pytest.raises(SignalError, match="sample_rate_hz"):
+        decode_block(serialize(msg, VIBRATION_TYPE))

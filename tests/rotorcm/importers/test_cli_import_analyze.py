@@ -24,7 +24,9 @@ def test_import_then_analyze_text_and_json(tmp_path, capsys):
     assert "outer_race_defect" in text and "bearing skf6205 (custom_data rotorcm.import)" in text
     assert main(["analyze", str(bag), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing"}
+    assert set(out) == {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing", "sensor",
+                        "notes"}
+    assert out["sensor"] == {"status": "ok", "problems": []}
     assert out["faults"][0]["type"] == "outer_race_defect"
     assert out["shaft_hz"] == pytest.approx(1796 / 60)
     assert main(["analyze", str(bag), "--json", "--rpm", "1750"]) == 0
