@@ -1,6 +1,7 @@
 """``rotor_sim_node``: streams a simulated rotor as a sensor would (thin ROS shell).
 
-Publishes displacement and velocity ``VibrationChunk`` s and the ``ShaftReference``
+Publishes the ``VibrationChunk`` s of its ``sensors`` (displacement and velocity by default,
+acceleration on request) and the ``ShaftReference``
 (keyphasor) on relative topics, paced by ``real_time_factor`` (1 = wall clock, N = N×
 faster, 0 = as fast as possible), optionally ``/clock``. Every physical and fault
 parameter of the model is a ROS parameter; a change is applied between chunks and the
@@ -22,19 +23,23 @@ from rosgraph_msgs.msg import Clock
 from rotorcm_msgs.msg import ShaftReference, VibrationChunk
 from std_srvs.srv import Trigger
 
+from rotor_sim_node.excitation import AMPLITUDE_RANGE, FREQUENCY_RANGE, ExcitationTarget
 from rotor_sim_node.models import model_param_specs
-from rotor_sim_node.stream import ExcitationSetting, SimStream
-from rotorcm.errors import RotorcmError
+from rotor_sim_node.stream import ExcitationSetting, SimStream, check_excitation
+from rotorcm.bearings import available_presets
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.messages import encode_block, encode_shaft
-from rotorcm.paramspec import ParamSpec
+from rotorcm.paramspec import ParamSpec, renamed
 from rotorcm.ros.main import run_node
-from rotorcm.ros.params import declare_all
+from rotorcm.ros.params import RuntimeParams, declare_all
 from rotorcm.ros.qos import CLOCK_QOS, SENSOR_QOS
+from rotorcm.signals import Quantity, parse_sensors
 
 NODE_SPECS = [
     ParamSpec("model", "ball_bearing", "simulator model", read_only=True,
               choices=("ball_bearing", "gas_journal")),
-    ParamSpec("preset", "jis6306", "bearing/rotor preset (rotorcm/presets)", read_only=True),
+    ParamSpec("preset", "jis6306", "bearing/rotor preset (rotorcm/presets)", read_only=True,
+              choices=tuple(available_presets())),
     ParamSpec("sample_rate_hz", 20000.0, "sensor sample rate (0 = the model's native rate; "
               "gas_journal: its step rate or an integer divisor)", "Hz", 0.0, 1e6, read_only=True),
     ParamSpec("chunk_samples", 1000, "samples per published chunk", "", 10, 1_000_000,
@@ -42,16 +47,24 @@ NODE_SPECS = [
     ParamSpec("real_time_factor", 1.0, "pace: 1 = wall clock, N = N x faster, 0 = as fast as "
               "possible", "", 0.0, 1000.0),
     ParamSpec("publish_clock", False, "publish /clock with the simulated time"),
+    ParamSpec("sensors", "displacement,velocity", "published vibration quantities, "
+              "comma-separated: displacement, velocity, acceleration (on vibration/<quantity>; "
+              "acceleration: ball_bearing model, noise noise_acceleration_m_per_s2)",
+              read_only=True),
     ParamSpec("machine_id", "machine", "machine id (frame and diagnostics hardware id)",
               read_only=True),
-    ParamSpec("excitation_amplitude_n", 0.0, "harmonic excitation force amplitude (0 = off), "
-              "published on excitation/force", "N", 0.0, 1e6),
-    ParamSpec("excitation_frequency_hz", 50.0, "excitation frequency", "Hz", 0.01, 1e5),
+    ParamSpec.ranged("excitation_amplitude_n", 0.0, "harmonic excitation force amplitude "
+                     "(0 = off), published on excitation/force", "N", AMPLITUDE_RANGE),
+    ParamSpec.ranged("excitation_frequency_hz", 50.0, "excitation frequency", "Hz",
+                     FREQUENCY_RANGE),
     ParamSpec("excitation_direction", "x", "excitation direction", choices=("x", "y")),
     ParamSpec("excitation_target", "journals", "excited mass (journals, journal_left, "
-              "journal_right, disc; gas model: sleeve, rotor)"),
+              "journal_right, disc; gas model: sleeve, rotor)",
+              choices=tuple(t.value for t in ExcitationTarget)),
 ]
 _EXC = {f"excitation_{f.name}": f.name for f in dataclasses.fields(ExcitationSetting)}
+#: core (HarmonicForce / ExcitationSetting) field name -> ROS parameter name
+_EXC_ROS_NAMES = {field: key for key, field in _EXC.items()}
 _NODE_KEYS = {s.name for s in NODE_SPECS}
 
 
@@ -64,13 +77,16 @@ class RotorSimNode(Node):
         specs = model_param_specs(cfg["model"], cfg["preset"])
         model_values = declare_all(self, specs)
         self._defaults = {s.name: s.default for s in specs}
+        self._params = RuntimeParams(self, [*NODE_SPECS, *specs])
         self._cfg = cfg
         self._lock = threading.Lock()
+        self._sensors = parse_sensors(cfg["sensors"])
         self._stream = SimStream(model=cfg["model"], preset=cfg["preset"],
                                  sample_rate_hz=cfg["sample_rate_hz"],
                                  start_ns=self.get_clock().now().nanoseconds,
                                  frame_id=cfg["machine_id"],
-                                 overrides=self._changed(model_values))
+                                 overrides=self._changed(model_values),
+                                 with_acceleration=Quantity.ACCELERATION in self._sensors)
         self._stream.set_excitation(self._excitation(cfg))
         self._model = self._stream.model
         self._wall0 = time.monotonic()
@@ -78,8 +94,8 @@ class RotorSimNode(Node):
         self._last_lag_log = 0.0
         self._warm = False
         self.add_on_set_parameters_callback(self._on_set)
-        self._pub_d = self.create_publisher(VibrationChunk, "vibration/displacement", SENSOR_QOS)
-        self._pub_v = self.create_publisher(VibrationChunk, "vibration/velocity", SENSOR_QOS)
+        self._pub_vib = {q: self.create_publisher(VibrationChunk, q.topic, SENSOR_QOS)
+                         for q in self._sensors}
         self._pub_s = self.create_publisher(ShaftReference, "shaft/reference", SENSOR_QOS)
         self._pub_c = self.create_publisher(Clock, "/clock", CLOCK_QOS)
         self._pub_f = self.create_publisher(VibrationChunk, "excitation/force", SENSOR_QOS)
@@ -98,22 +114,34 @@ class RotorSimNode(Node):
         return ExcitationSetting(**{field: values[key] for key, field in _EXC.items()})
 
     def _on_set(self, params) -> SetParametersResult:
-        flat = {p.name: p.value for p in params if p.name not in _NODE_KEYS}
-        exc = {p.name: p.value for p in params if p.name in _EXC}
+        """Validate every parameter of the set (ROS names in the reason), then apply it.
+
+        The excitation is checked against the model before anything changes, so a
+        rejected set leaves the stream as it was."""
         try:
+            changes = self._params.check(params)
+            old = {k: self.get_parameter(k).value for k in changes}
+            flat = {k: v for k, v in changes.items() if k not in _NODE_KEYS}
+            exc = {k: v for k, v in changes.items() if k in _EXC}
             with self._lock:
-                if exc:
-                    self._stream.set_excitation(self._excitation({**self._cfg, **exc}))
-                    self._cfg.update(exc)
+                setting = self._excitation({**self._cfg, **exc}) if exc else None
+                if setting is not None:
+                    check_excitation(setting, self._stream.model)
                 if flat:
                     self._stream.update(**flat)
-        except RotorcmError as exc_err:
-            return SetParametersResult(successful=False, reason=str(exc_err))
-        for p in params:
-            if p.name == "real_time_factor":
-                self._repace(p.value)
-            elif p.name == "publish_clock":
-                self._cfg["publish_clock"] = p.value
+                if setting is not None:
+                    self._stream.set_excitation(setting)
+                    self._cfg.update(exc)
+        except ParameterError as err:
+            return SetParametersResult(successful=False,
+                                       reason=str(renamed(err, _EXC_ROS_NAMES)))
+        except RotorcmError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        if "real_time_factor" in changes:
+            self._repace(changes["real_time_factor"])
+        if "publish_clock" in changes:
+            self._cfg["publish_clock"] = changes["publish_clock"]
+        self._params.log_accepted(old, changes)
         return SetParametersResult(successful=True)
 
     def _repace(self, rtf: float) -> None:
@@ -141,8 +169,11 @@ class RotorSimNode(Node):
                         return
                 out = self._stream.advance(self._cfg["chunk_samples"])
                 sim_ns = self._stream.start_ns + int(round(self._sim_time() * 1e9))
-            self._pub_d.publish(encode_block(out.displacement))
-            self._pub_v.publish(encode_block(out.velocity))
+            for q, block in ((Quantity.DISPLACEMENT, out.displacement),
+                             (Quantity.VELOCITY, out.velocity),
+                             (Quantity.ACCELERATION, out.acceleration)):
+                if q in self._pub_vib and block is not None:
+                    self._pub_vib[q].publish(encode_block(block))
             self._pub_s.publish(encode_shaft(out.shaft))
             if out.force is not None:
                 self._pub_f.publish(encode_block(out.force))

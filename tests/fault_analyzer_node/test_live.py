@@ -1,11 +1,14 @@
 """LiveAnalyzer (no ROS): a worker that never dies, truthful status semantics (issue 17).
 
 The stream: JIS 6306 at 25 Hz, 2 kHz, blocks of 0.1 s; 1X (1 µm) dominating the VC line
-(0.2 µm), which the analyzer calls excessive clearance with confidence 1 (ERROR
-confirmed). Windows of 2.5 s (62 shaft turns), hop 0.5 s; time is injected.
+(0.2 µm), which the analyzer confirms as a fault with confidence 1 (ERROR; unbalance or
+excessive clearance, whichever the classification rules name, is not the point here).
+Windows of 2.5 s (62 shaft turns), hop 0.5 s; time is injected.
 """
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 import pytest
@@ -40,6 +43,12 @@ def _block(k: int, kind: str = "fault", names=("disc_x", "disc_y")) -> Vibration
                           first_sample_index=k * N, channel_names=names, samples=x)
 
 
+def _confirmed(st) -> bool:
+    """A current confirmed fault: ERROR ``<fault> confirmed (confidence c)``, not marked."""
+    return (st.level is Level.ERROR and re.fullmatch(r"\w+ confirmed \(confidence [\d.]+\)",
+                                                     st.message) is not None)
+
+
 def _live(**kw) -> LiveAnalyzer:
     args = {"bearing": JIS, "window_s": 2.5, "hop_s": 0.5,
             "config": AnalyzerConfig(window_s=2.5), "shaft_speed_hz": F_S,
@@ -72,7 +81,7 @@ def test_confirmed_fault_then_error_status():
     outs, t = _feed(live, range(30))
     assert outs and all(not o.error for o in outs)
     st = live.status(t)
-    assert st.level is Level.ERROR and st.message.startswith("excessive_clearance confirmed")
+    assert _confirmed(st)
     assert outs[-1].result.outputs == ("spectrum", "envelope", "poincare", "report")
 
 
@@ -90,7 +99,7 @@ def test_worker_survives_an_empty_channel_window_and_recovers():
     assert st.level is Level.ERROR and st.message.startswith("analysis failed:")
     outs, t = _feed(live, range(30, 60), t0=3.0)  # a format change restarts the window
     assert outs and not outs[-1].error and live.failure == ""
-    assert live.status(t).message.startswith("excessive_clearance confirmed")
+    assert _confirmed(live.status(t))
 
 
 def test_unexpected_exception_is_reported_once_with_trace(monkeypatch):
@@ -129,7 +138,7 @@ def test_publish_failure_is_an_analysis_failure_not_a_dead_worker():
 
 def test_nan_input_longer_than_the_timeout_is_a_sensor_fault_not_the_old_verdict():
     """Confirmed fault, then only NaN blocks for 3 s (> stale_timeout_s 2 s): the old code
-    kept "excessive_clearance confirmed"; now ERROR sensor fault, the old verdict only as a
+    kept "<fault> confirmed"; now ERROR sensor fault, the old verdict only as a
     value; when the NaN blocks stop too, STALE."""
     live = _live()
     _, t = _feed(live, range(30))
@@ -137,7 +146,7 @@ def test_nan_input_longer_than_the_timeout_is_a_sensor_fault_not_the_old_verdict
     st = live.status(t)
     assert st.level is Level.ERROR and st.message.startswith("sensor fault: non-finite samples")
     assert "last valid input 3.1 s ago" in st.message
-    assert dict(st.values)["previous verdict"].startswith("excessive_clearance confirmed")
+    assert " confirmed (confidence 1.00)" in dict(st.values)["previous verdict"]
     assert live.status(t + 2.5).level is Level.STALE
 
 
@@ -163,7 +172,7 @@ def test_gap_restart_keeps_the_verdict_marked_previous_until_a_new_one():
     assert dict(st.values)["verdict"].startswith("previous")
     _, t = _feed(live, range(50, 70), t0=t)
     st = live.status(t)
-    assert "re-evaluating" not in st.message and st.message.startswith("excessive_clearance")
+    assert _confirmed(st)
 
 
 def test_looping_bag_marks_the_verdict_as_before_the_restart():
@@ -179,7 +188,7 @@ def test_setting_a_parameter_to_its_value_does_not_restart_the_window():
     live = _live()
     _, t = _feed(live, range(30))
     same = live.adopt(_live())
-    assert same is live and live.status(t).message.startswith("excessive_clearance confirmed")
+    assert same is live and _confirmed(live.status(t))
     kept = live.adopt(_live(policy=HealthPolicy(0.3, 0.99), stale_timeout_s=3.0))
     assert kept is live and live.stale_timeout_s == 3.0
     assert live.status(t).level is Level.ERROR  # confidence 1.00 >= 0.99
@@ -193,7 +202,7 @@ def test_changed_analysis_restarts_but_keeps_the_alarm_marked_re_evaluating():
     st = new.status(t)
     assert st.level is Level.ERROR and "re-evaluating: analysis parameters changed" in st.message
     _, t = _feed(new, range(30, 70), t0=t)
-    assert new.status(t).message.startswith("excessive_clearance confirmed (")
+    assert _confirmed(new.status(t))
 
 
 def test_short_window_gives_no_verdict_and_no_fault_report():

@@ -143,7 +143,7 @@ def test_sound_record_keeps_the_contract_and_adds_sensor_and_notes(tmp_path, cap
     out = _analyze_json(_record_bag(tmp_path / "good", "good"), capsys)
     assert {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing"} <= set(out)
     assert out["sensor"] == {"status": "ok", "problems": []} and out["notes"] == []
-    assert out["faults"][0]["type"] == "excessive_clearance"
+    assert out["faults"] and out["faults"][0]["confidence"] > 0.5  # a verdict is given
 
 
 @pytest.mark.parametrize(("kind", "problem"), [("flat", "disc_x: flat line"),
@@ -224,3 +224,19 @@ def test_stream_checks_of_a_bag_record(tmp_path):
     d = analyze(rec.block, bearing=load_preset("jis6306"), shaft_hz=F_T,
                 stream_health=rec.sensor)
     assert not d.has_verdict and d.faults == [] and not d.sensor.ok
+
+
+def test_analyze_fuses_every_quantity_of_the_bag(capsys):
+    """bags/outer_spall holds displacement, velocity and acceleration: analysed together the
+    envelope's impulsive outer-race defect comes first (the impact comb's waviness lines
+    yield to it), and the evidence is the acceleration envelope."""
+    from rotorcm.paths import repo_root
+
+    bag = str(repo_root() / "bags" / "outer_spall")
+    assert main(["analyze", bag, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["faults"][0]["type"] == "outer_race_defect"
+    assert "squared envelope spectrum" in out["faults"][0]["evidence"]
+    assert main(["analyze", bag, "--topic", "/vibration/displacement", "--json"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert all(f["type"] != "outer_race_defect" for f in alone["faults"])
