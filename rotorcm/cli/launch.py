@@ -53,7 +53,14 @@ def stop_all(procs: list[subprocess.Popen], grace_s: float) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Start every node, forward their output with a prefix, stop them on Ctrl-C/SIGTERM."""
+    """Start every node, forward their output with a prefix, stop them on Ctrl-C/SIGTERM.
+
+    Raises
+    ------
+    LaunchError
+        A node's command cannot be started (missing, not executable); the nodes already
+        started are stopped first.
+    """
     specs = load_launch_file(args.file)
     procs: list[subprocess.Popen] = []
     stop = threading.Event()

@@ -196,6 +196,9 @@ def _context(data: BagData, options: ReportOptions) -> _Context:
     notes = list(data.notes)
     rec = data.main
     names = rec.block.channel_names
+    if not names or rec.block.n_samples == 0:
+        msg = f"{data.path}: {rec.topic} holds no channels or no samples; nothing to report"
+        raise SignalError(msg)
     if options.channel is not None and options.channel not in names:
         msg = (f"no channel {options.channel!r} in {rec.topic}; channels are "
                f"{', '.join(names)}")
@@ -239,13 +242,17 @@ def _diagnose(ctx: _Context) -> Diagnosis | None:
         # every quantity of the bag, fused as ``rotorcm analyze`` does (the main record first)
         blocks = [ctx.block] + [r.block for q, r in sorted(ctx.data.records.items())
                                 if r is not ctx.record and q in SENSOR_QUANTITIES]
-        return analyze(blocks if len(blocks) > 1 else ctx.block, bearing=ctx.bearing,
+        diag = analyze(blocks if len(blocks) > 1 else ctx.block, bearing=ctx.bearing,
                        shaft=shaft,
                        shaft_hz=rpm_hz if usable else ctx.shaft_hz, config=cfg,
                        channel=ctx.channel)
     except RotorcmError as exc:
         ctx.notes.append(f"the analyzer could not diagnose this record: {exc}")
         return None
+    if not diag.has_verdict:  # sensor fault or too short: no "healthy" in the report
+        ctx.notes.append(f"the analyzer gives no fault verdict: {diag.no_verdict}")
+        return None
+    return diag
 
 
 def _fmax(ctx: _Context) -> float:
@@ -566,7 +573,7 @@ def make_report(
         ctx.notes.append(f"no keyphasor: shaft speed {60 * ctx.shaft_hz:.1f} rev/min from "
                          f"the {ctx.shaft_hz_source}; sections and orbits cannot be formed")
     report = Report(html=out / "report.html", figures=figures, summary=summary,
-                    diagnosis=None if diag is None else diag.as_dict(),
+                    diagnosis=None if diag is None else diag.as_json(),
                     peaks=_peak_table(ctx, diag), notes=ctx.notes)
     write_html(report, data, embed=opts.embed)
     (out / "report.json").write_text(json.dumps(report.as_dict(), indent=2, default=str),

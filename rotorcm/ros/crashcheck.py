@@ -67,6 +67,11 @@ def sigkill_record(
         Recorded topic.
     startup_timeout_s : float
         Longest wait for the recorder to subscribe (s).
+
+    Raises
+    ------
+    RuntimeError
+        The recorder did not subscribe within ``startup_timeout_s``.
     """
     import rclpy
     from rclpy.context import Context
