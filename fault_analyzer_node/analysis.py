@@ -50,6 +50,7 @@ from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
+from fault_analyzer_node.unbalance import RotorModel, UnbalanceEstimate, estimate_eccentricity
 from fault_analyzer_node.vc_baseline import (
     VcBaseline,
     outer_waviness_hypothesis,
@@ -114,6 +115,16 @@ class AnalyzerConfig:
         difference of shaft speed from the baseline run (–, 0–0.5): VC amplitudes follow the
         rotor's resonances. Simulated healthy JIS 6306 rotor, 1000–3600 rpm: 1 % off moves a
         VC harmonic by at most 3.8 dB, 2 % off by up to 5.8 dB, next to the 6 dB alarm.
+    rotor : RotorModel or None
+        Disc mass, shaft law and damping of the monitored rotor: with DC-coupled probes at
+        the disc and both journals (:data:`~fault_analyzer_node.unbalance.ROTOR_CHANNELS`)
+        the disc's mass eccentricity is measured from its force balance
+        (:func:`~fault_analyzer_node.unbalance.estimate_eccentricity`) and unbalance is
+        reported only above ``unbalance_alarm_m``; None = judged from the lines only.
+    unbalance_alarm_m : float
+        Permissible residual eccentricity of the disc (m) [A]: 10 µm, i.e. the ISO 21940-11
+        grade G 2.5 at 2400 rpm (G 6.3 at 6000 rpm); set it from the machine's balance
+        tolerance.
     min_turns : float
         Shaft turns a record must hold for a fault verdict (≥ 3): fewer cannot part VC from
         3X (bin < 0.02 f_s needs ≥ 50 turns, docs/model.md §8 check 20); a shorter record is
@@ -135,6 +146,8 @@ class AnalyzerConfig:
     motion: MotionThresholds = field(default_factory=MotionThresholds)
     fluid_film: bool = False
     journal_channels: tuple[str, ...] = ()
+    rotor: RotorModel | None = None
+    unbalance_alarm_m: float = 10e-6
     baseline_speed_tol: float = 0.01
     min_turns: float = 50.0
     sensor: SensorLimits = field(default_factory=SensorLimits)
@@ -159,6 +172,9 @@ class AnalyzerConfig:
             raise ParameterError("journal_channels", jc, "a tuple of (x, y) channel-name pairs")
         check_range("baseline_speed_tol", self.baseline_speed_tol, 0.0, 0.5)
         check_range("min_turns", self.min_turns, 3.0, 1e6)
+        if self.rotor is not None and not isinstance(self.rotor, RotorModel):
+            raise ParameterError("rotor", self.rotor, "a RotorModel or None")
+        check_range("unbalance_alarm_m", self.unbalance_alarm_m, 0.0, 1e-2, lo_open=True)
         if not isinstance(self.sensor, SensorLimits):
             raise ParameterError("sensor", self.sensor, "a SensorLimits")
 
@@ -219,6 +235,7 @@ class Diagnosis:
     notes: list[str] = field(default_factory=list)
     sensor: SensorHealth = field(default_factory=SensorHealth)
     no_verdict: str = ""
+    unbalance: UnbalanceEstimate | None = None
 
     @property
     def has_verdict(self) -> bool:
@@ -246,8 +263,14 @@ class Diagnosis:
     def as_json(self, notes: Sequence[str] | None = None) -> dict[str, object]:
         """``rotorcm analyze --json``: :meth:`as_dict` plus ``sensor: {status, problems[]}``
         and ``notes[]`` (default :attr:`notes`; the CLI adds the bag reader's notes)."""
-        return {**self.as_dict(), "sensor": self.sensor.as_dict(),
-                "notes": list(self.notes if notes is None else notes)}
+        out = {**self.as_dict(), "sensor": self.sensor.as_dict(),
+               "notes": list(self.notes if notes is None else notes)}
+        if self.unbalance is not None:
+            u = self.unbalance
+            out["unbalance"] = {"eccentricity_m": u.eccentricity_m,
+                                "grade_mm_s": round(u.grade_mm_s, 4),
+                                "phase_rad": round(u.phase_rad, 4)}
+        return out
 
 
 def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndarray | None:
@@ -405,6 +428,13 @@ def analyze(
         if disp:
             excursion = journal_excursion_m(disp[0].samples, disp[0].channel_names,
                                             cfg.journal_channels)
+    # the disc's mass eccentricity from its force balance, also one measurement of the run
+    unbalance = None
+    if cfg.rotor is not None and not cfg.fluid_film:
+        disp = [b for b in blocks if b.quantity is Quantity.DISPLACEMENT]
+        if disp:
+            unbalance = estimate_eccentricity(disp[0].samples, disp[0].channel_names,
+                                              disp[0].sample_rate_hz, f_s, cfg.rotor)
     diags = []
     for b, kp in zip(blocks, kps, strict=True):
         # a baseline serves the records of its own quantity (VC levels are in its unit)
@@ -414,7 +444,7 @@ def analyze(
                                      channel_names=b.channel_names, shaft_hz=f_s,
                                      keyphasor_s=kp, bearing=bearing,
                                      config=cfg, channel=channel, baseline=base,
-                                     journal_excursion=excursion))
+                                     journal_excursion=excursion, unbalance=unbalance))
     if len(diags) == 1:
         out = diags[0]
     else:
@@ -501,12 +531,15 @@ def analyze_samples(
     channel: str | None = None,
     baseline: VcBaseline | None = None,
     journal_excursion: float | None = None,
+    unbalance: UnbalanceEstimate | None = None,
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
     ``journal_excursion`` (m) is the journal excursion measured on the run's displacement
     record (:func:`~fault_analyzer_node.classify.journal_excursion_m`); None = measure it
     here when ``config.journal_channels`` are given and the record is a displacement.
+    ``unbalance`` is the disc's eccentricity measured on that record
+    (:func:`~fault_analyzer_node.unbalance.estimate_eccentricity`; None = not measured).
 
     Raises
     ------
@@ -580,7 +613,10 @@ def analyze_samples(
         hyps = classify_distributed(lpeaks, shaft_hz=shaft_hz, bearing=bearing,
                                     resolution_hz=amp.resolution, slip=cfg.slip,
                                     motion=motion.label, th=th,
-                                    journal_excursion_m=excursion)
+                                    journal_excursion_m=excursion,
+                                    eccentricity_m=(unbalance.eccentricity_m
+                                                    if unbalance is not None else None),
+                                    unbalance_alarm_m=cfg.unbalance_alarm_m)
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
@@ -628,4 +664,5 @@ def analyze_samples(
     return Diagnosis(shaft_hz=float(shaft_hz), vc_hz=float(fr.vc_hz), motion=motion,
                      faults=faults, peaks=peaks_out, bearing=bearing_info, channel=ch,
                      window_s=float(duration), spectra=spectra, all_hypotheses=hyps,
-                     quantity=quantity, vc_levels=vc_levels, notes=notes)
+                     quantity=quantity, vc_levels=vc_levels, notes=notes,
+                     unbalance=unbalance)

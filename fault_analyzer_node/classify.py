@@ -528,6 +528,8 @@ def classify_distributed(
     motion: str,
     th: ClassifierThresholds,
     journal_excursion_m: float | None = None,
+    eccentricity_m: float | None = None,
+    unbalance_alarm_m: float = 10e-6,
 ) -> list[Hypothesis]:
     """Hypotheses for unbalance, clearance and waviness from labelled peaks (rolling bearings;
     fluid-film whirl is scored by :func:`classify_fluid_film`).
@@ -558,6 +560,13 @@ def classify_distributed(
         When given, excessive clearance is decided geometrically against
         ``clearance_ratio · bearing.radial_gap_m`` instead of by the 1X/VC ratio (which
         also grows with unbalance and speed).
+    eccentricity_m : float, optional
+        Mass eccentricity of the disc measured from its force balance (m,
+        :func:`~fault_analyzer_node.unbalance.estimate_eccentricity`). When given, unbalance
+        is reported only when it reaches ``unbalance_alarm_m`` (m), with the excess over
+        it as the evidence; a 1X line below the alarm is a tolerated residual unbalance.
+    unbalance_alarm_m : float
+        Permissible residual eccentricity (m).
 
     Returns
     -------
@@ -637,16 +646,25 @@ def classify_distributed(
     unb = [p for p in strong if _is_unbalance_label(p.label)]
     if a1 > 0:
         frac = _sum2(unb) / total
-        conf = confidence(x1, 10 * math.log10(1 + 10 * frac), th)
+        c_lines = 10 * math.log10(1 + 10 * frac)
         text = (f"1X line and unbalance sidebands qVC±mX hold {100 * frac:.0f} % "
                 f"of the line energy: {_fmt(unb)}")
-        if loose:  # a loose bearing ranks before the unbalance response it amplifies
+        conf = confidence(x1, c_lines, th)
+        if eccentricity_m is not None:  # the force balance measures the cause itself
+            g = eccentricity_m * 2 * math.pi * shaft_hz * 1e3
+            conf = (confidence(20 * math.log10(eccentricity_m / unbalance_alarm_m) + 3.0,
+                               c_lines, th) if eccentricity_m >= unbalance_alarm_m else 0.0)
+            text = (f"disc eccentricity {eccentricity_m * 1e6:.1f} µm (G {g:.2g} at "
+                    f"{60 * shaft_hz:.0f} rpm) from its force balance, alarm "
+                    f"{unbalance_alarm_m * 1e6:.1f} µm; " + text)
+        elif loose:  # a loose bearing ranks before the unbalance response it amplifies
             conf *= 1.0 - 0.5 * conf_loose
         elif geometric:
             text += f"; {gap_text}: nominal gap, the 1X level is unbalance response"
         elif dominant:  # a loose bearing's signs rank it before the unbalance it amplifies
             conf *= 1.0 - 0.5 * conf_spectral
-        out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc), text))
+        if conf > 0:  # below the alarm a measured eccentricity is a tolerated residual
+            out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc), text))
 
         # excessive clearance without a geometric measurement: the spectral signature alone
         if dominant and ratio_db is not None and conf_spectral > 0 and not geometric:

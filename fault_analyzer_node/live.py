@@ -343,7 +343,7 @@ class LiveAnalyzer:
         age = None if last is None else now_s - last
         if age is None or age > self.stale_timeout_s:
             return stale_status(age, self.stale_timeout_s)
-        previous = ()
+        previous: tuple[tuple[str, str], ...] = ()
         if verdict is not None:
             old = status_from_diagnosis(verdict.diagnosis.as_dict(), self.policy)
             previous = (("previous verdict", old.message),)

@@ -18,11 +18,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fault_analyzer_node.sensor_health import SensorHealth, check_gaps, check_rates
-from rotorcm.errors import BagError, SignalError
+from rotorcm.errors import BagError, ParameterError, SignalError
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, decode_block, decode_shaft
 from rotorcm.signals import SENSOR_QUANTITIES, ShaftReference, VibrationBlock
 
-__all__ = ["BagRecord", "baseline_from_bag", "read_bag_record", "read_bag_records"]
+__all__ = ["BagRecord", "baseline_from_bag", "read_bag_record", "read_bag_records",
+           "rotor_from_custom_data"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,6 +145,23 @@ def read_bag_record(path: str | os.PathLike[str], *, topic: str | None = None) -
     sensor = check_rates(stamps, index, count, rate) + check_gaps(index, count)
     return BagRecord(block=block, shaft=shaft, topic=topic, custom_data=custom, notes=notes,
                      sensor=sensor)
+
+
+def rotor_from_custom_data(custom: dict[str, object]):
+    """The rotor model a simulated bag carries (``rotorcm.sim_params`` of a ``ball_bearing``
+    run, :class:`~fault_analyzer_node.unbalance.RotorModel`); None for a measured or imported
+    record or another model: a measured machine's rotor is not known, and none is assumed.
+    """
+    from fault_analyzer_node.unbalance import RotorModel
+
+    params = custom.get("rotorcm.sim_params")
+    if custom.get("rotorcm.model", "ball_bearing") != "ball_bearing" or not isinstance(
+            params, dict):
+        return None
+    try:
+        return RotorModel.from_mapping(params)
+    except (ParameterError, TypeError, ValueError):
+        return None
 
 
 def read_bag_records(path: str | os.PathLike[str]) -> list[BagRecord]:

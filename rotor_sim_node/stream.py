@@ -47,8 +47,9 @@ def check_excitation(setting: ExcitationSetting, model: object) -> None:
     """Raise :class:`~rotorcm.errors.ParameterError` if ``setting`` cannot be applied to
     ``model`` (what :meth:`SimStream.set_excitation` would refuse), changing nothing."""
     if setting.amplitude_n > 0:
-        force = HarmonicForce(setting.amplitude_n, setting.frequency_hz, setting.direction,
-                              setting.target)
+        force = HarmonicForce(setting.amplitude_n, setting.frequency_hz,
+                              setting.direction,  # type: ignore[arg-type]  # coerced
+                              setting.target)  # type: ignore[arg-type]  # coerced
         check_target(model, force.target)
 
 

@@ -429,8 +429,8 @@ def param_specs(params: GasJournalParams | None = None) -> list[ParamSpec]:
         head = doc.split(f"    {f.name} :", 1)
         text = head[1].split("\n", 2)[1].strip() if len(head) == 2 else f.name
         rng = RANGES.get(f.name)
-        bounds = ({"lo": rng.lo, "hi": rng.hi, "lo_open": rng.lo_open, "hi_open": rng.hi_open}
-                  if rng else {})
+        bounds: dict[str, Any] = ({"lo": rng.lo, "hi": rng.hi, "lo_open": rng.lo_open,
+                                   "hi_open": rng.hi_open} if rng else {})
         specs.append(ParamSpec(name=f.name, default=value, description=text,
                                unit=_UNITS.get(f.name, ""), choices=choices, **bounds))
     return specs

@@ -120,7 +120,11 @@ def run(args: argparse.Namespace) -> int:
     """Analyze and print (text or JSON)."""
     from fault_analyzer_node._input import channel_list
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
-    from fault_analyzer_node.offline import read_bag_record, read_bag_records
+    from fault_analyzer_node.offline import (
+        read_bag_record,
+        read_bag_records,
+        rotor_from_custom_data,
+    )
     from rotorcm.bearings import load_preset
     from rotorcm.cli._bagcli import quiet_bag_warnings
 
@@ -134,7 +138,8 @@ def run(args: argparse.Namespace) -> int:
     cfg = AnalyzerConfig(window_s=min(args.window_s or _default_segment_s(rec, shaft_hz),
                                       rec.block.duration_s),
                          fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal",
-                         journal_channels=channel_list(args.journal_channels))
+                         journal_channels=channel_list(args.journal_channels),
+                         rotor=rotor_from_custom_data(rec.custom_data))
     baseline = _baseline(args, bearing, cfg, shaft_hz, rec.topic) if args.baseline else None
     blocks = [r.block for r in records]
     stream = sum((r.sensor for r in records[1:]), records[0].sensor)

@@ -317,8 +317,9 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
 def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
     """Simulate, analyse and score one scenario (never raises: failures become ``error``)."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
+    from fault_analyzer_node.unbalance import RotorModel
     from fault_analyzer_node.vc_baseline import VcBaseline
-    from rotorcm.bearings import load_preset
+    from rotorcm.bearings import load_preset, load_preset_table
 
     t0 = time.perf_counter()
     out = Outcome(sc)
@@ -337,9 +338,12 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
             out.declinable = "outer-race waviness without a baseline adds no line"
         preset, geo = GEOMETRIES[sc.geometry]
         bearing = load_preset(preset, **geo, radial_gap_m=sc.gap_m)
+        # the machine model a simulated bag carries (custom_data), as rotorcm analyze uses it
+        rotor = RotorModel.from_mapping(load_preset_table(preset)["rotor"])
         cfg = AnalyzerConfig(window_s=min(max(1.0, 75.0 / sc.speed_hz), duration / 2),
                              journal_channels=(("journal_l_x", "journal_l_y", "journal_r_x",
-                                                "journal_r_y") if sc.journal else ()))
+                                                "journal_r_y") if sc.journal else ()),
+                             rotor=rotor)
         rng = np.random.default_rng(sc.seed)
         blocks, shaft = _blocks(faulty, sc, rng)
         baseline = None
