@@ -95,7 +95,13 @@ def encode_block(block: VibrationBlock) -> bytes:
 
 
 def check_sample_rate(rate_hz: float) -> float:
-    """``rate_hz`` if within :data:`SAMPLE_RATE_RANGE_HZ`, else SignalError naming the range."""
+    """``rate_hz`` (Hz) if within :data:`SAMPLE_RATE_RANGE_HZ`.
+
+    Raises
+    ------
+    SignalError
+        Outside the range (or NaN); the message names the range.
+    """
     lo, hi = SAMPLE_RATE_RANGE_HZ
     if not lo <= rate_hz <= hi:  # False for NaN too
         err = f"sample_rate_hz={rate_hz!r} outside the supported [{lo:g}, {hi:g}] Hz"
