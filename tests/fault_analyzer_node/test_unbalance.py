@@ -66,7 +66,7 @@ def test_residual_unbalance_below_the_alarm_is_not_a_fault():
     eccentricity is reported in the JSON. A 40 µm one is reported with e in the evidence."""
     bearing = load_preset("jis6306")
     for e_m, want in ((6e-6, False), (40e-6, True)):
-        chunk, f_s = _run(shaft_speed_hz=75.0, eccentricity_m=e_m)
+        chunk, _ = _run(shaft_speed_hz=75.0, eccentricity_m=e_m)
         disp, _, shaft = chunk_to_records(chunk)
         cfg = AnalyzerConfig(window_s=1.0)
         lines_only = analyze(disp, bearing=bearing, shaft=shaft, config=cfg)
