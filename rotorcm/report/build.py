@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 from fault_analyzer_node.analysis import AnalyzerConfig, Diagnosis, analyze
 from fault_analyzer_node.envelope import squared_envelope_spectrum
 from fault_analyzer_node.families import Line, kinematic_lines, waviness_lines
+from fault_analyzer_node.offline import rotor_from_custom_data
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.spectra import Spectrum, amplitude_spectrum, full_spectrum
 from rotorcm.bearings import BearingGeometry, available_presets, load_preset
@@ -236,7 +237,9 @@ def _diagnose(ctx: _Context) -> Diagnosis | None:
     rpm_hz = ctx.shaft_hz if ctx.shaft_hz_source == "--rpm" else None
     window = min(_default_segment_s(ctx.record, rpm_hz), ctx.block.duration_s)
     try:
-        cfg = AnalyzerConfig(window_s=window, n_harmonics=_N_HARMONICS)
+        rotor = rotor_from_custom_data({"rotorcm.model": ctx.data.custom_data.get(
+            "rotorcm.model", "ball_bearing"), "rotorcm.sim_params": ctx.data.sim_params})
+        cfg = AnalyzerConfig(window_s=window, n_harmonics=_N_HARMONICS, rotor=rotor)
         shaft = ctx.record.shaft
         usable = shaft is not None and (shaft.keyphasor_ns.size >= 2 or shaft.shaft_speed_hz > 0)
         # every quantity of the bag, fused as ``rotorcm analyze`` does (the main record first)

@@ -51,8 +51,10 @@ def test_journal_channels_option_of_analyze(capsys):
     bag = str(repo_root() / "bags" / "clearance")
     names = "journal_l_x,journal_l_y,journal_r_x,journal_r_y"
     assert main(["analyze", bag, "--json", "--journal-channels", names]) == 0
-    top = json.loads(capsys.readouterr().out)["faults"][0]
-    assert top["type"] == "excessive_clearance" and "journal excursion" in top["evidence"]
+    faults = {f["type"]: f for f in json.loads(capsys.readouterr().out)["faults"]}
+    clear = faults["excessive_clearance"]  # the bag holds a 50 µm unbalance as well
+    assert clear["confidence"] > 0.6 and "journal excursion" in clear["evidence"]
+    assert "disc eccentricity 50.0 µm" in faults["unbalance"]["evidence"]
     assert main(["analyze", bag, "--journal-channels", "journal_l_x"]) == 1
     assert "journal_channels" in capsys.readouterr().err
 
