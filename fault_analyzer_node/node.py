@@ -37,7 +37,8 @@ from fault_analyzer_node.live import LiveAnalyzer, WindowResult
 from fault_analyzer_node.node_params import SPECS, baseline_key, check_analyzer_params
 from fault_analyzer_node.offline import baseline_from_bag
 from fault_analyzer_node.outputs import window_messages
-from rotorcm.bearings import BearingGeometry, load_preset
+from fault_analyzer_node.unbalance import RotorModel
+from rotorcm.bearings import BearingGeometry, load_preset, load_preset_table
 from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.health import HealthPolicy, hardware_id
 from rotorcm.messages import decode_block, decode_shaft
@@ -114,9 +115,12 @@ class FaultAnalyzerNode(Node):
                 name=p["bearing_id"] or "custom")
         else:
             bearing = load_preset(p["bearing"])
+        rotor = (RotorModel.from_mapping(load_preset_table(p["rotor_model"]).get("rotor", {}))
+                 if p["rotor_model"] else None)
         config = AnalyzerConfig(window_s=min(p["spectrum_segment_s"], p["window_s"]),
                                 fluid_film=p["fluid_film"],
-                                journal_channels=channel_list(p["journal_channels"]))
+                                journal_channels=channel_list(p["journal_channels"]),
+                                rotor=rotor, unbalance_alarm_m=p["unbalance_alarm_m"])
         return LiveAnalyzer(
             bearing=bearing, window_s=p["window_s"], hop_s=p["hop_s"],
             config=config, shaft_speed_hz=p["shaft_speed_rpm"] / 60.0, channel=p["channel"],

@@ -41,6 +41,13 @@ SPECS = [
     ParamSpec("journal_channels", "", "DC-coupled journal displacement channels x,y[,x,y] "
               "measured from the housing centre: excessive clearance from the journal "
               "excursion vs the nominal gap (empty = not measured)"),
+    ParamSpec("rotor_model", "", "rotor model for the disc's force balance: a preset whose "
+              "[rotor] table describes this rotor (e.g. jis6306; needs DC-coupled disc and "
+              "journal probes disc_x..journal_r_y); unbalance is then reported only above "
+              "unbalance_alarm_m (empty = judged from the lines only)",
+              choices=("", *available_presets()), read_only=True),
+    ParamSpec("unbalance_alarm_m", 10e-6, "permissible residual eccentricity of the disc "
+              "(with rotor_model)", "m", 1e-8, 1e-2, protected=True),
     ParamSpec("baseline_bag", "", "bag of this machine when healthy at the running speed "
               "(within 1 %): VC harmonics are compared with it for outer-race waviness "
               "(empty = none); at run time only a bag under baseline_dir", protected=True),

@@ -129,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
     sim_params += [Parameter(k, value=v) for k, v in first.params.items()]
     ana_params = [Parameter("window_s", value=10.0), Parameter("hop_s", value=2.0),
                   Parameter("spectrum_segment_s", value=10.0),
-                  Parameter("machine_id", value="demo_rotor")]
+                  Parameter("machine_id", value="demo_rotor"),
+                  Parameter("rotor_model", value="jis6306")]
     finals: list[tuple[Phase, object]] = []
     tty = sys.stdout.isatty()
     with RosGraph() as graph:

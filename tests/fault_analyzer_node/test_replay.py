@@ -42,6 +42,7 @@ def test_replayed_bag_gives_offline_diagnosis(ros_graph, example):
         Parameter("window_s", value=(end_ns - start_ns) * 1e-9 - 0.2),
         Parameter("hop_s", value=1.0), Parameter("spectrum_segment_s", value=WINDOW_S),
         Parameter("machine_id", value="jis6306_rotor"),
+        Parameter("rotor_model", value="jis6306"),  # as offline: the bags carry this rotor
         Parameter("baseline_bag", value=str(BAGS / example.baseline) if example.baseline
                   else "")]))
     reports: list[FaultReport] = []
@@ -62,6 +63,8 @@ def test_replayed_bag_gives_offline_diagnosis(ros_graph, example):
         report = reports[-1]
     got = report.hypotheses[0].fault_type if report.hypotheses else "healthy"
     assert got == want, [(h.fault_type, h.confidence) for h in report.hypotheses]
+    if want == "unbalance":  # measured from the disc's force balance, live as offline
+        assert "disc eccentricity 50.0 µm" in report.hypotheses[0].evidence
     assert start_ns <= time_to_ns(report.header.stamp) <= end_ns + 1_000_000_000
     assert ana.get_clock().now().nanoseconds >= start_ns
     assert any(start_ns <= s <= end_ns + 2_000_000_000 for s in diag_stamps)
