@@ -502,6 +502,10 @@ def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
     return [p for p in peaks if np.min(np.abs(freqs - p.freq_hz)) <= tol_hz]
 
 
+#: a comb at this many ball orders N is a localized ball defect, not waviness: a dent's
+#: impact train at 2·BSF has harmonics (several orders), a wavy ball's profile one order
+BALL_DEFECT_MIN_ORDERS = 2
+
 #: harmonics m of 2·BSF in the single-ball comb ``|m·2BSF + k·FTF|`` (as the envelope ball
 #: family ``2h·BSF``, h ≤ 4)
 BALL_COMB_HARMONICS = 4
@@ -684,6 +688,7 @@ def classify_distributed(
                       or np.min(np.abs(f_unb - p.freq_hz)) <= tol]
     best_ball: tuple[float, int, list[LabelledPeak], str] = (0.0, 0, [], "")
     ball_any: list[LabelledPeak] = []
+    ball_orders: list[int] = []  # every order with a cage-modulated comb (breadth)
     for nw in nw_orders:
         f = nw * f_b + ks * f_c
         t = tol + slip_tol * nw * f_b
@@ -696,18 +701,29 @@ def classify_distributed(
         why = ("N·BSF ± FTF pair" if {-1, 1} & k_hit else
                "three lines spaced by FTF" if any({k, k + 1, k + 2} <= k_hit for k in ks)
                else "")
+        if len(hit) >= 2 and why:
+            ball_orders.append(int(nw))
         if len(hit) >= 2 and why and _sum2(hit) > best_ball[0]:
             best_ball = (_sum2(hit), int(nw), hit, why)
     ball_set = best_ball[2]
     if ball_set:
         frac = best_ball[0] / total
         n = len(ball_set)
-        out.append(Hypothesis(FaultType.BALL_WAVINESS,
-                              confidence(10 * math.log10(1 + 20 * frac) + 3.0 * (n - 1),
-                                         3.0 * (n - 1), th),
-                              min(1.0, 2 * frac),
-                              f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]} "
-                              f"({best_ball[3]}): {_fmt(ball_set)}", wave_order=best_ball[1]))
+        conf = confidence(10 * math.log10(1 + 20 * frac) + 3.0 * (n - 1), 3.0 * (n - 1), th)
+        orders = ", ".join(map(str, ball_orders))
+        if len(ball_orders) >= BALL_DEFECT_MIN_ORDERS:
+            # breadth of the comb: a dent strikes the races once per ball turn each, an
+            # impact train at 2·BSF whose harmonics make cage-modulated combs at several
+            # even orders; a wavy ball's profile has one order
+            out.append(Hypothesis(FaultType.BALL_DEFECT, conf, min(1.0, 2 * frac),
+                                  f"cage-modulated combs N·BSF ± k·FTF at {len(ball_orders)} "
+                                  f"ball orders N = {orders} (an impact train at 2·BSF and its "
+                                  f"harmonics; a wavy ball has one order): {_fmt(ball_set)}"))
+        else:
+            out.append(Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac),
+                                  f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]} "
+                                  f"({best_ball[3]}): {_fmt(ball_set)}; orders with a comb: "
+                                  f"{orders}", wave_order=best_ball[1]))
 
     # inner-race waviness of order N: |q f_vc − N f_s| (q ≥ 1) not explained otherwise
     cand = [p for p in strong if p not in explained and not _is_unbalance_label(p.label)
@@ -725,9 +741,12 @@ def classify_distributed(
     d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
     best: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
     t_inner = tol + slip_tol * 4 * f_vc
+    inner_orders: list[int] = []  # every order with ≥ 2 lines (breadth of the comb)
     for order in range(n_min, 4 * bearing.n_balls + 3):
         f = _inner_lines(f_vc, shaft_hz, order)
         hit = [p for p in _hits(cand, f, t_inner) if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
+        if len(hit) >= 2:
+            inner_orders.append(order)
         if len(hit) >= 2 and _sum2(hit) > best[0]:
             best = (_sum2(hit), order, hit)
     if best[1]:
@@ -755,7 +774,8 @@ def classify_distributed(
                               f"lines |q·f_vc − N·f_s| of wave order N = {best[1]}: "
                               + _fmt(best[2], name=lambda p, order=best[1]: _combination_name(
                                   p.freq_hz, f_vc, shaft_hz, order))
-                              + (f"; {best[1]}X present" if nx else "") + standout,
+                              + (f"; {best[1]}X present" if nx else "") + standout
+                              + f"; orders with lines: {', '.join(map(str, inner_orders))}",
                               wave_order=best[1]))
 
     return out
