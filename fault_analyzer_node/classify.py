@@ -502,10 +502,6 @@ def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
     return [p for p in peaks if np.min(np.abs(freqs - p.freq_hz)) <= tol_hz]
 
 
-#: a comb at this many ball orders N is a localized ball defect, not waviness: a dent's
-#: impact train at 2·BSF has harmonics (several orders), a wavy ball's profile one order
-BALL_DEFECT_MIN_ORDERS = 2
-
 #: harmonics m of 2·BSF in the single-ball comb ``|m·2BSF + k·FTF|`` (as the envelope ball
 #: family ``2h·BSF``, h ≤ 4)
 BALL_COMB_HARMONICS = 4
@@ -711,19 +707,10 @@ def classify_distributed(
         n = len(ball_set)
         conf = confidence(10 * math.log10(1 + 20 * frac) + 3.0 * (n - 1), 3.0 * (n - 1), th)
         orders = ", ".join(map(str, ball_orders))
-        if len(ball_orders) >= BALL_DEFECT_MIN_ORDERS:
-            # breadth of the comb: a dent strikes the races once per ball turn each, an
-            # impact train at 2·BSF whose harmonics make cage-modulated combs at several
-            # even orders; a wavy ball's profile has one order
-            out.append(Hypothesis(FaultType.BALL_DEFECT, conf, min(1.0, 2 * frac),
-                                  f"cage-modulated combs N·BSF ± k·FTF at {len(ball_orders)} "
-                                  f"ball orders N = {orders} (an impact train at 2·BSF and its "
-                                  f"harmonics; a wavy ball has one order): {_fmt(ball_set)}"))
-        else:
-            out.append(Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac),
-                                  f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]} "
-                                  f"({best_ball[3]}): {_fmt(ball_set)}; orders with a comb: "
-                                  f"{orders}", wave_order=best_ball[1]))
+        out.append(Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac),
+                              f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]} "
+                              f"({best_ball[3]}): {_fmt(ball_set)}; orders with a comb: "
+                              f"{orders}", wave_order=best_ball[1]))
 
     # inner-race waviness of order N: |q f_vc − N f_s| (q ≥ 1) not explained otherwise
     cand = [p for p in strong if p not in explained and not _is_unbalance_label(p.label)

@@ -46,6 +46,7 @@ from rotorcm.health import (
     analysis_failed_status,
     collecting_status,
     no_verdict_status,
+    pending_confirmation_status,
     previous_verdict_status,
     sensor_fault_status,
     stale_status,
@@ -53,7 +54,7 @@ from rotorcm.health import (
 )
 from rotorcm.messages import check_sample_rate
 from rotorcm.signals import ShaftReference, VibrationBlock
-from rotorcm.validation import check_range
+from rotorcm.validation import check_int, check_range
 from rotorcm.window_buffer import Event, PushResult, WindowBuffer
 
 __all__ = ["LiveAnalyzer", "StepOutcome", "WindowResult"]
@@ -139,12 +140,17 @@ class LiveAnalyzer:
         Input age (s) after which the status is STALE.
     baseline : VcBaseline, optional
         VC levels of the healthy machine (outer-race waviness, docs/model.md §4.2).
+    confirm_windows : int
+        A fault is ERROR ("confirmed") only after it has been the confirmed top hypothesis
+        of this many consecutive windows; until then WARN "awaiting confirmation". A
+        window restart (gap, loop, NaN, parameter change) starts the count afresh.
     """
 
     def __init__(self, *, bearing: BearingGeometry, window_s: float, hop_s: float,
                  config: AnalyzerConfig | None = None, shaft_speed_hz: float = 0.0,
                  channel: str = "", policy: HealthPolicy | None = None,
-                 stale_timeout_s: float = 5.0, baseline: VcBaseline | None = None) -> None:
+                 stale_timeout_s: float = 5.0, baseline: VcBaseline | None = None,
+                 confirm_windows: int = 3) -> None:
         self.bearing = bearing
         self.buffer = WindowBuffer(window_s=window_s, hop_s=hop_s)
         self.config = config or AnalyzerConfig()
@@ -154,6 +160,8 @@ class LiveAnalyzer:
         self.stale_timeout_s = check_range("stale_timeout_s", stale_timeout_s, 0.0, 3600.0,
                                            lo_open=True)
         self.baseline = baseline
+        self.confirm_windows = check_int("confirm_windows", confirm_windows, 1, 1000)
+        self._streak: tuple[str, int] = ("", 0)  # confirmed top type, consecutive windows
         #: newest analysed window (with or without a verdict)
         self.latest: WindowResult | None = None
         self.last_input_s: float | None = None
@@ -189,6 +197,7 @@ class LiveAnalyzer:
         """
         if new.settings == self.settings:
             self.policy, self.stale_timeout_s = new.policy, new.stale_timeout_s
+            self.confirm_windows = new.confirm_windows
             return self
         new.last_input_s, new.last_valid_input_s = self.last_input_s, self.last_valid_input_s
         new.event_counts, new.blocks_received = self.event_counts, self.blocks_received
@@ -237,7 +246,9 @@ class LiveAnalyzer:
             self.buffer.push_shaft(ref)
 
     def _restart(self, why: str) -> None:
-        """The window restarted: the last verdict is no longer current."""
+        """The window restarted: the last verdict is no longer current, and a confirmation
+        starts afresh."""
+        self._streak = ("", 0)
         if self._verdict is not None:
             self._restarted = f"window restarted ({why})"
 
@@ -308,6 +319,7 @@ class LiveAnalyzer:
             self.failure = ""
             if diag.has_verdict:
                 self._verdict, self._verdict_s, self._restarted = result, now_s, ""
+                self._streak = self._confirmation(diag)
         return result
 
     def run_step(self, publish: Callable[[WindowResult], object] | None = None) -> StepOutcome:
@@ -332,6 +344,15 @@ class LiveAnalyzer:
                 self.failures += 1
             return StepOutcome(None, reason, trace)
 
+    def _confirmation(self, diag) -> tuple[str, int]:
+        """The streak after a window's verdict: its top fault at the confirm confidence
+        extends the count of the same fault, anything else resets it."""
+        top = diag.faults[0] if diag.faults else None
+        if top is None or top.confidence < self.policy.confirm_confidence:
+            return ("", 0)
+        kind, count = self._streak
+        return (top.type.value, count + 1 if kind == top.type.value else 1)
+
     # ------------------------------------------------------------------ status
     def status(self, now_s: float) -> Status:
         """Diagnostic status at monotonic time ``now_s`` (see the module docstring)."""
@@ -339,6 +360,7 @@ class LiveAnalyzer:
             last, valid = self.last_input_s, self.last_valid_input_s
             nonfinite, failure, latest = self._nonfinite, self.failure, self.latest
             verdict, verdict_s, restarted = self._verdict, self._verdict_s, self._restarted
+            streak = self._streak[1]
             buffered = self.buffer.buffered_s
         age = None if last is None else now_s - last
         if age is None or age > self.stale_timeout_s:
@@ -363,4 +385,4 @@ class LiveAnalyzer:
         if restarted:
             return previous_verdict_status(current, restarted,
                                            None if verdict_s is None else now_s - verdict_s)
-        return current
+        return pending_confirmation_status(current, streak, self.confirm_windows)

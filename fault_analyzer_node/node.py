@@ -125,7 +125,8 @@ class FaultAnalyzerNode(Node):
             bearing=bearing, window_s=p["window_s"], hop_s=p["hop_s"],
             config=config, shaft_speed_hz=p["shaft_speed_rpm"] / 60.0, channel=p["channel"],
             policy=HealthPolicy(p["warn_confidence"], p["confirm_confidence"]),
-            stale_timeout_s=p["stale_timeout_s"], baseline=self._baseline(p, bearing, config))
+            stale_timeout_s=p["stale_timeout_s"], baseline=self._baseline(p, bearing, config),
+            confirm_windows=p["confirm_windows"])
 
     def _baseline(self, p: dict, bearing: BearingGeometry, config: AnalyzerConfig):
         """VC baseline from ``baseline_bag`` (None when empty); reused while unchanged.

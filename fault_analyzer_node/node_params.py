@@ -63,6 +63,9 @@ SPECS = [
               0.0, 1.0, protected=True),
     ParamSpec("confirm_confidence", 0.6, "ERROR (confirmed) from this confidence", "", 0.0, 1.0,
               protected=True),
+    ParamSpec("confirm_windows", 3, "ERROR only after the fault held the confirm confidence in "
+              "this many consecutive windows (WARN 'awaiting confirmation' before)", "", 1, 1000,
+              protected=True),
     ParamSpec("identification_mass_kg", 4.0, "mass of the excited body for ~/identify_bearing",
               "kg", 0.0, 1e6),
     ParamSpec("identification_channels", "journal_l_x,journal_l_y", "response channels x,y "

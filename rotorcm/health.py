@@ -29,6 +29,7 @@ __all__ = [
     "collecting_status",
     "hardware_id",
     "no_verdict_status",
+    "pending_confirmation_status",
     "previous_verdict_status",
     "sensor_fault_status",
     "stale_status",
@@ -166,3 +167,14 @@ def hardware_id(machine_id: str, namespace: str, *, default: str) -> str:
     if machine_id and machine_id != default:
         return machine_id
     return namespace.strip("/") or machine_id or default
+
+
+def pending_confirmation_status(current: Status, held: int, needed: int) -> Status:
+    """``current`` (an ERROR "confirmed" status) held back to WARN until its fault has been
+    the confirmed top hypothesis in ``needed`` consecutive windows (``held`` so far), as
+    industrial monitors confirm an alarm before raising it."""
+    if current.level is not Level.ERROR or held >= needed:
+        return current
+    message = current.message.replace(" confirmed ", " suspected ", 1)
+    return Status(Level.WARN, f"{message}; awaiting confirmation ({held} of {needed} windows)",
+                  (*current.values, ("confirmation (windows)", f"{held} of {needed}")))

@@ -52,7 +52,7 @@ def _confirmed(st) -> bool:
 def _live(**kw) -> LiveAnalyzer:
     args = {"bearing": JIS, "window_s": 2.5, "hop_s": 0.5,
             "config": AnalyzerConfig(window_s=2.5), "shaft_speed_hz": F_S,
-            "stale_timeout_s": 2.0}
+            "stale_timeout_s": 2.0, "confirm_windows": 1}  # persistence: its own test
     args.update(kw)
     return LiveAnalyzer(**args)
 
@@ -83,6 +83,29 @@ def test_confirmed_fault_then_error_status():
     st = live.status(t)
     assert _confirmed(st)
     assert outs[-1].result.outputs == ("spectrum", "envelope", "poincare", "report")
+
+
+def test_a_fault_is_confirmed_only_after_it_held_in_confirm_windows_windows():
+    """confirm_windows = 3: the first two confirmed windows give WARN "awaiting confirmation
+    (k of 3 windows)", the third ERROR; a gap restarts the window and the count."""
+    live = _live(confirm_windows=3)
+    levels = []
+    t = 0.0
+    for k in range(60):
+        live.push_block(_block(k, "fault"), t)
+        t += 0.1
+        if live.ready() and live.run_step().result is not None:
+            levels.append(live.status(t))
+    assert len(levels) >= 4
+    assert [s.level for s in levels[:2]] == [Level.WARN, Level.WARN]
+    assert "awaiting confirmation (1 of 3 windows)" in levels[0].message
+    assert "suspected" in levels[1].message and "(2 of 3 windows)" in levels[1].message
+    assert _confirmed(levels[2]) and _confirmed(levels[-1])
+    live.push_block(_block(200, "fault"), t)  # a gap: the window and the count restart
+    outs, t = _feed(live, range(201, 230), t0=t + 0.1)
+    assert any(o.result is not None for o in outs)
+    st = live.status(t)
+    assert st.level is Level.WARN and "awaiting confirmation" in st.message
 
 
 def test_worker_survives_an_empty_channel_window_and_recovers():
