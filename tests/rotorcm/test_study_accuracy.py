@@ -96,3 +96,22 @@ def test_odd_ball_waviness_has_no_effect_and_is_declinable():
                                               "ball_waviness_order": 4})
     out_even = run_scenario(even, sample_rate_hz=8000.0)
     assert not out_even.error and out_even.declinable == ""
+
+
+@pytest.mark.slow
+def test_fixed_seed_draw_guards_against_regressions():
+    """About 60 scenarios of the randomized benchmark with a fixed seed (the benchmark itself
+    draws a new seed each run). The floors are not this seed's figures: they lie 2.5 standard
+    errors of a 60-scenario proportion below what three fresh 300-scenario draws measured on
+    2026-12-16 (type 0.48-0.50, confidently wrong 0.12-0.14), so only a real regression fails.
+    A scenario may fail to run only by the simulator's static-equilibrium limit."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    scenarios = draw_scenarios(20261216, 60)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        outs = list(pool.map(run_scenario, scenarios, chunksize=2))
+    bad = [o.error for o in outs if o.error and "static equilibrium" not in o.error]
+    assert not bad, bad
+    _, fig = summarize(outs)
+    assert fig["type_accuracy"] >= 0.30, fig
+    assert fig["confidently_wrong"] <= 0.30, fig
