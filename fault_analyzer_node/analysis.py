@@ -42,6 +42,7 @@ from fault_analyzer_node.classify import (
     journal_excursion_m,
     score_defects,
 )
+from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
 from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
@@ -435,6 +436,15 @@ def analyze(
         if disp:
             unbalance = estimate_eccentricity(disp[0].samples, disp[0].channel_names,
                                               disp[0].sample_rate_hz, f_s, cfg.rotor)
+    # with the rotor known, the bearing load and so the journal's Hertz deflection are known:
+    # the gap itself is measured from the excursion
+    deflection = None
+    if excursion is not None and cfg.rotor is not None:
+        r = cfg.rotor
+        load = bearing_load_n(disc_mass_kg=r.disc_mass_kg, journal_mass_kg=r.journal_mass_kg,
+                              gravity_m_per_s2=r.gravity_m_per_s2, shaft_hz=f_s,
+                              eccentricity_m=unbalance.eccentricity_m if unbalance else 0.0)
+        deflection = hertz_deflection_m(load, bearing.radial_gap_m, bearing)
     diags = []
     for b, kp in zip(blocks, kps, strict=True):
         # a baseline serves the records of its own quantity (VC levels are in its unit)
@@ -444,7 +454,8 @@ def analyze(
                                      channel_names=b.channel_names, shaft_hz=f_s,
                                      keyphasor_s=kp, bearing=bearing,
                                      config=cfg, channel=channel, baseline=base,
-                                     journal_excursion=excursion, unbalance=unbalance))
+                                     journal_excursion=excursion, unbalance=unbalance,
+                                     hertz_deflection=deflection))
     if len(diags) == 1:
         out = diags[0]
     else:
@@ -532,6 +543,7 @@ def analyze_samples(
     baseline: VcBaseline | None = None,
     journal_excursion: float | None = None,
     unbalance: UnbalanceEstimate | None = None,
+    hertz_deflection: float | None = None,
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
@@ -539,7 +551,9 @@ def analyze_samples(
     record (:func:`~fault_analyzer_node.classify.journal_excursion_m`); None = measure it
     here when ``config.journal_channels`` are given and the record is a displacement.
     ``unbalance`` is the disc's eccentricity measured on that record
-    (:func:`~fault_analyzer_node.unbalance.estimate_eccentricity`; None = not measured).
+    (:func:`~fault_analyzer_node.unbalance.estimate_eccentricity`; None = not measured);
+    ``hertz_deflection`` (m) the journal's deflection under the known bearing load
+    (:func:`~fault_analyzer_node.clearance.hertz_deflection_m`; None = load unknown).
 
     Raises
     ------
@@ -616,7 +630,8 @@ def analyze_samples(
                                     journal_excursion_m=excursion,
                                     eccentricity_m=(unbalance.eccentricity_m
                                                     if unbalance is not None else None),
-                                    unbalance_alarm_m=cfg.unbalance_alarm_m)
+                                    unbalance_alarm_m=cfg.unbalance_alarm_m,
+                                    hertz_deflection_m=hertz_deflection)
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz

@@ -153,6 +153,11 @@ class ClassifierThresholds:
         the clearance has grown (excessive clearance): a nominal bearing lets the journal
         reach γ0 plus the Hertz deflection of the loaded balls (docs/model.md §1.3: 4–6 µm at the
         static load, ≈ 1.3 γ0 for the 6306), so 2 (the gap doubled) (–).
+    clearance_gap_ratio : float
+        The same alarm when the gap itself is measured (the excursion less the Hertz
+        deflection under the known bearing load, :mod:`~fault_analyzer_node.clearance`): 1.5,
+        the step from the normal to the next radial internal clearance group (ISO 5753-1:
+        mean C3 ≈ 1.6 × mean CN for a 30 mm bore) (–).
     """
 
     excess_scale_db: float = 3.0
@@ -165,6 +170,7 @@ class ClassifierThresholds:
     kurtosis_scale: float = 1.0
     dynamic_range_db: float = 60.0
     clearance_ratio: float = 2.0
+    clearance_gap_ratio: float = 1.5
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -177,6 +183,7 @@ class ClassifierThresholds:
         check_range("kurtosis_scale", self.kurtosis_scale, 0.0, 1e3, lo_open=True)
         check_range("dynamic_range_db", self.dynamic_range_db, 0.0, 400.0, lo_open=True)
         check_range("clearance_ratio", self.clearance_ratio, 1.0, 100.0, lo_open=True)
+        check_range("clearance_gap_ratio", self.clearance_gap_ratio, 1.0, 100.0, lo_open=True)
 
 
 def confidence(excess_db: float, contrast_db: float, th: ClassifierThresholds) -> float:
@@ -530,6 +537,7 @@ def classify_distributed(
     journal_excursion_m: float | None = None,
     eccentricity_m: float | None = None,
     unbalance_alarm_m: float = 10e-6,
+    hertz_deflection_m: float | None = None,
 ) -> list[Hypothesis]:
     """Hypotheses for unbalance, clearance and waviness from labelled peaks (rolling bearings;
     fluid-film whirl is scored by :func:`classify_fluid_film`).
@@ -567,6 +575,10 @@ def classify_distributed(
         it as the evidence; a 1X line below the alarm is a tolerated residual unbalance.
     unbalance_alarm_m : float
         Permissible residual eccentricity (m).
+    hertz_deflection_m : float, optional
+        Hertz deflection of the journal under the known bearing load (m,
+        :func:`~fault_analyzer_node.clearance.hertz_deflection_m`): the gap is then the
+        excursion less it, judged against ``th.clearance_gap_ratio``.
 
     Returns
     -------
@@ -613,11 +625,21 @@ def classify_distributed(
 
     # clearance measured geometrically: journal excursion over the nominal gap [docs/model.md §1.3]
     geometric = journal_excursion_m is not None and bearing.radial_gap_m > 0
-    gap_ratio = journal_excursion_m / bearing.radial_gap_m if geometric else 0.0
-    loose = geometric and gap_ratio >= th.clearance_ratio
-    gap_text = (f"journal excursion {journal_excursion_m * 1e6:.1f} µm = {gap_ratio:.2f} × the "
-                f"nominal gap {bearing.radial_gap_m * 1e6:.1f} µm (alarm "
-                f"{th.clearance_ratio:g} ×)" if geometric else "")
+    gap0 = bearing.radial_gap_m
+    limit = th.clearance_ratio
+    gap_ratio = journal_excursion_m / gap0 if geometric else 0.0  # type: ignore[operator]
+    gap_text = ""
+    if geometric and hertz_deflection_m is not None:  # the gap itself: excursion − δ(W)
+        gap_m = journal_excursion_m - hertz_deflection_m  # type: ignore[operator]
+        gap_ratio, limit = gap_m / gap0, th.clearance_gap_ratio
+        gap_text = (f"journal excursion {journal_excursion_m * 1e6:.1f} µm less the Hertz "
+                    f"deflection {hertz_deflection_m * 1e6:.1f} µm under the bearing load: gap "
+                    f"{gap_m * 1e6:.1f} µm = {gap_ratio:.2f} × the nominal {gap0 * 1e6:.1f} µm "
+                    f"(alarm {limit:g} ×)")
+    loose = geometric and gap_ratio >= limit
+    if geometric and not gap_text:
+        gap_text = (f"journal excursion {journal_excursion_m * 1e6:.1f} µm = {gap_ratio:.2f} "
+                    f"× the nominal gap {gap0 * 1e6:.1f} µm (alarm {limit:g} ×)")
     sub = [p for p in strong if "/" in p.label]
     frac_sub = _sum2(sub) / total
     irregular = motion == "chaotic" or (motion.startswith("period-") and motion != "period-1")
@@ -635,7 +657,7 @@ def classify_distributed(
         attributed = (confidence(x1, ratio_db + c_extra, th)
                       if dominant and ratio_db is not None else 0.0)
         conf_loose = max(attributed, confidence(
-            20 * math.log10(gap_ratio / th.clearance_ratio) + 3.0,
+            20 * math.log10(gap_ratio / limit) + 3.0,
             20 * math.log10(gap_ratio) + c_extra, th))
         out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_loose,
                               min(1.0, 20 * math.log10(gap_ratio) / 20.0),

@@ -58,6 +58,10 @@ class RotorModel:
         Viscous damping ``c_d`` of the disc (N s/m).
     shaft_law : str
         ``isotropic`` (5a) or ``component_wise`` (5b).
+    journal_mass_kg : float
+        Mass of each journal ``m_b`` (kg); with gravity, the bearings' static load.
+    gravity_m_per_s2 : float
+        Gravity along −y (m/s²).
     """
 
     disc_mass_kg: float
@@ -65,6 +69,8 @@ class RotorModel:
     cubic_stiffness_n_per_m3: float = 0.0
     disc_damping_n_s_per_m: float = 0.0
     shaft_law: str = "isotropic"
+    journal_mass_kg: float = 0.0
+    gravity_m_per_s2: float = 9.81
 
     def __post_init__(self) -> None:
         check_range("disc_mass_kg", self.disc_mass_kg, 0.0, 1e4, lo_open=True)
@@ -72,6 +78,8 @@ class RotorModel:
                     lo_open=True)
         check_range("cubic_stiffness_n_per_m3", self.cubic_stiffness_n_per_m3, 0.0, 1e22)
         check_range("disc_damping_n_s_per_m", self.disc_damping_n_s_per_m, 0.0, 1e7)
+        check_range("journal_mass_kg", self.journal_mass_kg, 0.0, 1e4)
+        check_range("gravity_m_per_s2", self.gravity_m_per_s2, 0.0, 100.0)
         if self.shaft_law not in ("isotropic", "component_wise"):
             raise ParameterError("shaft_law", self.shaft_law, "isotropic or component_wise")
 
@@ -95,7 +103,11 @@ class RotorModel:
                        values.get("cubic_stiffness_n_per_m3", 0.0)),  # type: ignore[arg-type]
                    disc_damping_n_s_per_m=float(
                        values.get("disc_damping_n_s_per_m", 0.0)),  # type: ignore[arg-type]
-                   shaft_law=str(getattr(law, "value", law)))
+                   shaft_law=str(getattr(law, "value", law)),
+                   journal_mass_kg=float(
+                       values.get("journal_mass_kg", 0.0)),  # type: ignore[arg-type]
+                   gravity_m_per_s2=float(
+                       values.get("gravity_m_per_s2", 9.81)))  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True, slots=True)
