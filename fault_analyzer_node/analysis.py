@@ -51,6 +51,7 @@ from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
+from fault_analyzer_node.stationarity import nonstationary_reason
 from fault_analyzer_node.unbalance import RotorModel, UnbalanceEstimate, estimate_eccentricity
 from fault_analyzer_node.vc_baseline import (
     VcBaseline,
@@ -467,6 +468,12 @@ def analyze(
                       spectra=spectra, notes=[n for d in diags for n in d.notes])
     if short:
         out = replace(out, faults=[], notes=[*out.notes, short], no_verdict=short)
+    elif changed := nonstationary_reason(
+            blocks[0].samples, blocks[0].sample_rate_hz, kps[0],
+            lines_hz=np.array([f_s, bearing.frequencies(f_s).vc_hz])):
+        why = f"nonstationary window (a change of operating state): {changed}; no fault verdict"
+        out = replace(out, faults=[], motion=Motion(MotionKind.NONSTATIONARY),
+                      notes=[*out.notes, why], no_verdict=why)
     return out
 
 

@@ -57,6 +57,8 @@ class MotionKind(Enum):
     QUASI_PERIODIC = "quasi-periodic"
     CHAOTIC = "chaotic"
     UNKNOWN = "unknown"
+    #: the window spans a change of operating state (no motion type, no fault verdict)
+    NONSTATIONARY = "nonstationary"
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,7 +93,7 @@ class Motion:
 
     @property
     def label(self) -> str:
-        """``period-<k>``, ``quasi-periodic``, ``chaotic`` or ``unknown``."""
+        """``period-<k>``, ``quasi-periodic``, ``chaotic``, ``unknown`` or ``nonstationary``."""
         if self.kind is MotionKind.PERIODIC:
             return f"period-{self.period}"
         return self.kind.value

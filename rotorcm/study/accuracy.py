@@ -425,6 +425,9 @@ def summarize(outcomes: Iterable[Outcome]) -> tuple[list[str], dict[str, float]]
     for t, row in sorted(per_type.items()):
         up = [o for o in row if o.scenario.size_u >= 0.2]
         lines.append(f"  {t:24s} {sum(o.type_right for o in up)}/{len(up)}")
+    motions = Counter(o.motion for o in ran)
+    lines.append("motion types of the analysed windows: "
+                 + ", ".join(f"{m} {n}" for m, n in motions.most_common()))
     pairs = [(c, t in o.scenario.faults) for o in ran for t, c in o.calls]
     ece, rel = _ece(pairs)
     lines.append("reliability of the reported hypotheses (right = an injected fault type):")
