@@ -16,8 +16,9 @@ Two checks, each between the first and the second half of the window:
   beat, 1X against VC, averages out); 3.5 dB is far outside that;
 - **lines**: a strong directly forced line — 1X (the unbalance) or VC (the varying
   compliance), which a steady state repeats whatever its motion, while in a chaotic response
-  the nonlinear harmonics such as 2X wander by 10 dB between halves — within :data:`LINE_RANGE_DB` = 20 dB of the strongest bin of the
-  channel with the largest RMS, in either half, changes by more than :data:`LINE_RISE_DB`
+  the nonlinear harmonics such as 2X wander by 10 dB between halves — within
+  :data:`LINE_RANGE_DB` = 20 dB of the strongest bin of the channel with the largest RMS,
+  in either half, changes by more than :data:`LINE_RISE_DB`
   = 6 dB (a doubling, the analyzer's baseline alarm). A line that far above the floor is
   measured to within about 1/SNR (≤ 1.4 dB at the rules' SNR of 6), so a doubling is a new
   or vanished line, e.g. an unbalance that appears beside the VC response.
