@@ -76,10 +76,17 @@ def ros_context(domain_id: int | None, ros_args: list[str] | None = None) -> Ite
     ``ros_args`` are the words after ``--ros-args`` (remaps such as ``-r __ns:=/m1``,
     parameters such as ``-p use_sim_time:=true``), as ``rotorcm launch`` passes them.
     """
+    import os
+
     import rclpy
     from rclpy.context import Context
     from rclpy.signals import SignalHandlerOptions
 
+    from rotorcm.ros.main import default_discovery_range
+
+    note = default_discovery_range(os.environ)  # as the nodes: LOCALHOST unless chosen
+    if note:
+        print(f"note: {note}", file=sys.stderr)
     ctx = Context()
     args = ["rotorcm", "--ros-args", *ros_args] if ros_args else []
     rclpy.init(context=ctx, args=args, domain_id=domain_id,

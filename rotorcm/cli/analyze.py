@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 HELP = "diagnose a bag offline (spectra, peaks, envelope, Poincare, faults)"
 DESCRIPTION = """Diagnose the vibration record of a bag.
@@ -58,11 +57,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def validate(args: argparse.Namespace) -> str | None:
     """Bag must exist; numbers positive; preset known."""
     from rotorcm.bearings import available_presets
+    from rotorcm.cli._bagcli import bag_not_found
 
-    if not Path(args.bag).exists():
-        return f"bag not found: {args.bag}"
-    if args.baseline is not None and not Path(args.baseline).exists():
-        return f"baseline bag not found: {args.baseline}"
+    missing = bag_not_found(args.bag) or bag_not_found(args.baseline, "baseline bag")
+    if missing:
+        return missing
     if args.rpm is not None and not args.rpm > 0:
         return f"--rpm must be > 0, got {args.rpm}"
     if args.window_s is not None and not args.window_s > 0:

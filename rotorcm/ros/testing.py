@@ -19,6 +19,8 @@ from rclpy.context import Context
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
+from rotorcm.ros.main import default_discovery_range
+
 __all__ = ["RosGraph", "next_domain_id", "wait_for"]
 
 _counter = itertools.count()
@@ -52,6 +54,9 @@ class RosGraph:
 
     def __init__(self, domain_id: int | None = None, num_threads: int = 4) -> None:
         self.domain_id = next_domain_id() if domain_id is None else int(domain_id)
+        note = default_discovery_range(os.environ)  # as the nodes: LOCALHOST unless chosen
+        if note:
+            print(f"note: {note}", file=sys.stderr)
         self.context = Context()
         rclpy.init(context=self.context, args=[], domain_id=self.domain_id)
         self.executor = MultiThreadedExecutor(num_threads=num_threads, context=self.context)
