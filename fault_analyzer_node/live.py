@@ -53,7 +53,7 @@ from rotorcm.health import (
     status_from_diagnosis,
 )
 from rotorcm.messages import check_sample_rate
-from rotorcm.signals import ShaftReference, VibrationBlock
+from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 from rotorcm.validation import check_int, check_range
 from rotorcm.window_buffer import Event, PushResult, WindowBuffer
 
@@ -178,6 +178,9 @@ class LiveAnalyzer:
         self._verdict_s: float | None = None
         self._restarted = ""  # why the window restarted since that verdict ("" = it did not)
         self._blocks: deque[tuple[int, int, int, float]] = deque(maxlen=STREAM_BLOCKS)
+        #: other quantities of the same machine (e.g. acceleration beside displacement),
+        #: analysed with each window of the main stream (fused, as rotorcm analyze does)
+        self._companions: dict[Quantity, WindowBuffer] = {}
         self._format_changes: deque[float] = deque(maxlen=16)
 
     # ------------------------------------------------------------------ settings
@@ -240,6 +243,47 @@ class LiveAnalyzer:
                                      block.n_samples, block.sample_rate_hz))
         return result
 
+    def push_companion(self, block: VibrationBlock) -> PushResult:
+        """Buffer a block of another sensor quantity of the machine (its own window ring);
+        each window of the main stream is analysed together with the companions' windows
+        that end within ``hop_s`` of it. Non-finite or discontinuous input restarts that
+        companion's ring only.
+
+        Raises
+        ------
+        SignalError
+            A block without data, a rate outside the supported range, or the quantity of
+            the main stream.
+        """
+        if not block.channel_names or block.n_samples == 0:
+            msg = f"block holds no data ({len(block.channel_names)} x {block.n_samples})"
+            raise SignalError(msg)
+        check_sample_rate(block.sample_rate_hz)
+        with self._lock:
+            main = self.buffer.template
+            if main is not None and main.quantity is block.quantity:
+                msg = (f"a companion stream of the main stream's quantity "
+                       f"{block.quantity.name.lower()}")
+                raise SignalError(msg)
+            ring = self._companions.get(block.quantity)
+            if ring is None:
+                ring = self._companions[block.quantity] = WindowBuffer(
+                    window_s=self.buffer.window_s, hop_s=self.buffer.hop_s)
+            return ring.push(block)
+
+    def _companion_windows(self, main: VibrationBlock) -> list[VibrationBlock]:
+        """Full companion windows that end within ``hop_s`` of ``main`` (lock held)."""
+        end = main.stamp_ns + round(main.duration_s * 1e9)
+        out = []
+        for ring in self._companions.values():
+            if not ring.fs or ring.buffered_s + 1e-9 < ring.window_s:
+                continue
+            block = ring.window()[0]
+            if abs(block.stamp_ns + round(block.duration_s * 1e9) - end) <= \
+                    self.buffer.hop_s * 1e9:
+                out.append(block)
+        return out
+
     def push_shaft(self, ref: ShaftReference) -> None:
         """Buffer a shaft reference."""
         with self._lock:
@@ -286,6 +330,7 @@ class LiveAnalyzer:
             if not self.buffer.ready():
                 return None
             block, kp_ns, speed = self.buffer.window()
+            companions = self._companion_windows(block)
             stream = self._stream_health(self.last_input_s)
             now_s = self.last_input_s
         shaft_hz = self.shaft_speed_hz or None
@@ -298,7 +343,8 @@ class LiveAnalyzer:
                                  first_revolution_index=0,
                                  shaft_speed_hz=speed if math.isfinite(speed) else 0.0,
                                  shaft_angle_rad=0.0, interval_s=block.duration_s)
-        diag = analyze(block, bearing=self.bearing, shaft=ref, shaft_hz=shaft_hz,
+        diag = analyze([block, *companions] if companions else block, bearing=self.bearing,
+                       shaft=ref, shaft_hz=shaft_hz,
                        config=self.config, channel=self.channel, baseline=self.baseline,
                        stream_health=stream)
         section = None

@@ -77,6 +77,9 @@ class FaultAnalyzerNode(Node):
                                  SENSOR_QOS, raw=True)
         self.create_subscription(ShaftReference, self._p["shaft_topic"], self._on_shaft,
                                  SENSOR_QOS, raw=True)
+        for topic in channel_list(self._p["fusion_topics"]):
+            self.create_subscription(VibrationChunk, topic, self._on_companion, SENSOR_QOS,
+                                     raw=True)
         self._exc = ExcitationBuffer(
             capacity_s=self._p["identification_buffer_s"],
             response_channels=channel_list(self._p["identification_channels"])[:2])
@@ -235,6 +238,14 @@ class FaultAnalyzerNode(Node):
         response.coefficients = deserialize_message(raw, BearingCoefficients)
         response.success, response.message = True, text
         return response
+
+    def _on_companion(self, raw: bytes) -> None:
+        """A chunk of a fusion topic: buffered beside the main stream (a bad one is skipped
+        with a throttled warning)."""
+        try:
+            self._live.push_companion(decode_block(raw))
+        except RotorcmError as exc:
+            self.get_logger().warning(f"fusion chunk skipped: {exc}", throttle_duration_sec=5.0)
 
     def _on_chunk(self, raw: bytes) -> None:
         try:

@@ -31,6 +31,10 @@ SPECS = [
     ParamSpec("vibration_topic", "vibration/displacement", "vibration input (any quantity)",
               read_only=True),
     ParamSpec("shaft_topic", "shaft/reference", "shaft reference input", read_only=True),
+    ParamSpec("fusion_topics", "", "further vibration topics of the same machine, "
+              "comma-separated (e.g. vibration/acceleration): their windows are analysed with "
+              "each window of vibration_topic (acceleration: envelope analysis of localized "
+              "defects; empty = none)", read_only=True),
     ParamSpec("shaft_speed_rpm", 0.0, "fixed shaft speed when there is no reference (0 = use "
               "the reference)", "rpm", 0.0, 600000.0),
     ParamSpec("window_s", 4.0, "analysed window length", "s", 0.05, 600.0),

@@ -353,3 +353,18 @@ def test_startup_baseline_must_lie_under_baseline_dir(ros_graph, tmp_path):
         _analyzer(ros_graph, baseline_dir=str(tmp_path),
                   baseline_bag=str(repo_root() / "bags" / "healthy"))
     assert str(tmp_path) not in str(info.value)
+
+
+def test_fusion_topics_bring_the_accelerometer_into_each_window(ros_graph):
+    """Simulator with sensors displacement,acceleration and a 5 µm outer-race spall; the
+    analyzer fuses vibration/acceleration with its displacement windows: the envelope's
+    outer-race defect is reported live (displacement alone shows no impacts)."""
+    ros_graph.add(RotorSimNode(context=ros_graph.context, parameter_overrides=[
+        *SIM, Parameter("sensors", value="displacement,acceleration"),
+        Parameter("shaft_speed_hz", value=25.0), Parameter("eccentricity_m", value=0.0),
+        Parameter("outer_spall_depth_m", value=5e-6)]))
+    ros_graph.add(FaultAnalyzerNode(context=ros_graph.context, parameter_overrides=[
+        *ANA, Parameter("fusion_topics", value="vibration/acceleration")]))
+    w = Watch(ros_graph.node("watch"))
+    assert wait_for(lambda: w.count() >= 4, 120.0), "no fault reports"
+    assert w.top(3).count("outer_race_defect") >= 2, w.top(3)
