@@ -238,6 +238,7 @@ class Diagnosis:
     sensor: SensorHealth = field(default_factory=SensorHealth)
     no_verdict: str = ""
     unbalance: UnbalanceEstimate | None = None
+    envelope_db: dict[str, dict[str, float]] = field(default_factory=dict, repr=False)
 
     @property
     def has_verdict(self) -> bool:
@@ -342,7 +343,7 @@ def analyze(
     shaft_hz: float | None = None,
     config: AnalyzerConfig | None = None,
     channel: str | None = None,
-    baseline: VcBaseline | None = None,
+    baseline: VcBaseline | Sequence[VcBaseline] | None = None,
     stream_health: SensorHealth | None = None,
 ) -> Diagnosis:
     """Diagnose one machine from one or several simultaneous vibration records.
@@ -364,10 +365,11 @@ def analyze(
     config : AnalyzerConfig, optional
     channel : str, optional
         Channel for the fault rules (default: the one with the largest RMS).
-    baseline : VcBaseline, optional
-        VC-harmonic levels of the same machine when healthy, at the same speed
-        (``VcBaseline.from_diagnosis`` of a healthy run): enables outer-race waviness,
-        which adds no new line (docs/model.md §4.2).
+    baseline : VcBaseline or sequence of VcBaseline, optional
+        VC-harmonic levels and lines of the same machine when healthy, at the same speed
+        (``VcBaseline.from_diagnosis`` of a healthy run), one per quantity: enables
+        outer-race waviness, which adds no new line (docs/model.md §4.2), and keeps the
+        lines the healthy machine already had out of the waviness rules.
     stream_health : SensorHealth, optional
         Checks of the stream the record came from (sample-rate changes, lost samples,
         :func:`~fault_analyzer_node.sensor_health.check_rates` / ``check_gaps``); its
@@ -430,6 +432,7 @@ def analyze(
         if disp:
             excursion = journal_excursion_m(disp[0].samples, disp[0].channel_names,
                                             cfg.journal_channels)
+    baselines = ([baseline] if isinstance(baseline, VcBaseline) else list(baseline or []))
     # the disc's mass eccentricity from its force balance, also one measurement of the run
     unbalance = None
     if cfg.rotor is not None and not cfg.fluid_film:
@@ -449,8 +452,8 @@ def analyze(
     diags = []
     for b, kp in zip(blocks, kps, strict=True):
         # a baseline serves the records of its own quantity (VC levels are in its unit)
-        base = baseline if len(blocks) == 1 or (
-            baseline is not None and baseline.quantity is b.quantity) else None
+        base = next((x for x in baselines if x.quantity is b.quantity),
+                    baselines[0] if len(blocks) == 1 and len(baselines) == 1 else None)
         diags.append(analyze_samples(b.samples, b.sample_rate_hz, quantity=b.quantity,
                                      channel_names=b.channel_names, shaft_hz=f_s,
                                      keyphasor_s=kp, bearing=bearing,
@@ -475,6 +478,16 @@ def analyze(
         out = replace(out, faults=[], motion=Motion(MotionKind.NONSTATIONARY),
                       notes=[*out.notes, why], no_verdict=why)
     return out
+
+
+def _baseline_lines(baseline: VcBaseline | None, quantity: Quantity, channel: str,
+                    shaft_hz: float, cfg: AnalyzerConfig) -> tuple[tuple[float, float], ...]:
+    """The healthy baseline's lines when they describe this record: same quantity, same
+    analysis channel, speed within ``cfg.baseline_speed_tol`` (else none)."""
+    if (baseline is None or baseline.quantity is not quantity or baseline.channel != channel
+            or abs(baseline.shaft_hz - shaft_hz) > cfg.baseline_speed_tol * shaft_hz):
+        return ()
+    return baseline.lines
 
 
 def _check_turns(duration_s: float, shaft_hz: float) -> None:
@@ -638,7 +651,9 @@ def analyze_samples(
                                     eccentricity_m=(unbalance.eccentricity_m
                                                     if unbalance is not None else None),
                                     unbalance_alarm_m=cfg.unbalance_alarm_m,
-                                    hertz_deflection_m=hertz_deflection)
+                                    hertz_deflection_m=hertz_deflection,
+                                    baseline_lines=_baseline_lines(baseline, quantity, ch,
+                                                                   shaft_hz, cfg))
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
@@ -653,6 +668,7 @@ def analyze_samples(
             hyps += [wavy] if wavy is not None else []
             notes += [note] if note else []
     spectra: dict[str, Spectrum] = {"amplitude": amp}
+    envelope_db: dict[str, dict[str, float]] = {}
 
     # 2. envelope views for localized defects
     use_env = cfg.envelope if cfg.envelope is not None else quantity is Quantity.ACCELERATION
@@ -669,7 +685,11 @@ def analyze_samples(
                      "cpw": squared_envelope_spectrum(xe, fs, whiten=True)}
         scores = score_defects(views, shaft_hz=shaft_hz, bearing=bearing, slip=cfg.slip,
                                n_harmonics=cfg.n_harmonics)
-        hyps += classify_defects(scores, th, kurtosis=kurt)
+        envelope_db = {sc.view: {t.value: e for t, e in sc.energy_db.items()} for sc in scores}
+        base_env = (baseline.envelope_db if baseline is not None and baseline.quantity is
+                    quantity and abs(baseline.shaft_hz - shaft_hz)
+                    <= cfg.baseline_speed_tol * shaft_hz else {})
+        hyps += classify_defects(scores, th, kurtosis=kurt, baseline_db=base_env)
         spectra.update({f"envelope_{k}": v for k, v in views.items()})
         ses = views["raw"]
         epk = find_peaks(ses, min_snr=4.0, floor_width_bins=max(15, int(2 * shaft_hz
@@ -687,4 +707,4 @@ def analyze_samples(
                      faults=faults, peaks=peaks_out, bearing=bearing_info, channel=ch,
                      window_s=float(duration), spectra=spectra, all_hypotheses=hyps,
                      quantity=quantity, vc_levels=vc_levels, notes=notes,
-                     unbalance=unbalance)
+                     unbalance=unbalance, envelope_db=envelope_db)

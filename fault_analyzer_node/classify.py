@@ -358,7 +358,9 @@ def impulsiveness(kurtosis: float, th: ClassifierThresholds) -> float:
 
 
 def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
-                     kurtosis: float | None = None) -> list[Hypothesis]:
+                     kurtosis: float | None = None,
+                     baseline_db: Mapping[str, Mapping[str, float]] | None = None,
+                     ) -> list[Hypothesis]:
     """Hypotheses for localized defects from the SES family energies.
 
     Rule: in each view v and for each family F, excess ``x = E_F − 1.59 dB`` and contrast
@@ -369,7 +371,11 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
     ``x_max`` below ``min_excess_db`` are not reported. With ``kurtosis`` (the spectral
     kurtosis of the kurtogram band) the confidence is multiplied by :func:`impulsiveness`:
     a localized defect must produce impacts; periodic but smooth excitation (the VC lines
-    of a healthy bearing, which sit at BPFO) gives none.
+    of a healthy bearing, which sit at BPFO) gives none. With ``baseline_db`` (``{view:
+    {type: dB}}`` of the same machine when healthy) the evidence of a family is its rise
+    over the healthy machine's, ``x = E − E_healthy − baseline_rise_db + 3 dB`` as for
+    outer-race waviness: a loaded bearing's balls already strike as they enter the load zone,
+    at BPFO = f_vc, so a family the healthy machine shows as strongly is no defect.
     """
     if not scores:
         return []
@@ -382,6 +388,9 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
             others = [v for k, v in sc.energy_db.items() if k is not ftype]
             contrast = e - max(others) if others else e - NOISE_EXCESS_DB
             excess = e - NOISE_EXCESS_DB
+            base = (baseline_db or {}).get(sc.view, {}).get(ftype.value)
+            if base is not None:
+                excess = min(excess, e - base - th.baseline_rise_db + 3.0)
             confs.append(confidence(excess, contrast, th))
             if excess > best[0]:
                 best = (excess, contrast, sc.view, sc.detail.get(ftype, ""))
@@ -502,6 +511,24 @@ def _inner_lines(f_vc: float, shaft_hz: float, order: int) -> np.ndarray:
     return _inner_family(f_vc, shaft_hz, order)[0]
 
 
+def _in_baseline(peaks: Sequence[LabelledPeak], lines: Sequence[tuple[float, float]],
+                 shaft_hz: float, tol_hz: float, rise_db: float) -> list[LabelledPeak]:
+    """The peaks a healthy baseline already had: a baseline line (shaft order, amplitude)
+    within ``tol_hz`` of the peak's frequency (orders scale with the speed) that the peak
+    does not exceed by ``rise_db``."""
+    if not lines:
+        return []
+    f = np.array([o for o, _ in lines]) * shaft_hz
+    a = np.array([amp for _, amp in lines])
+    out = []
+    for p in peaks:
+        d = np.abs(f - p.freq_hz)
+        i = int(np.argmin(d))
+        if d[i] <= tol_hz and p.amplitude <= a[i] * 10 ** (rise_db / 20):
+            out.append(p)
+    return out
+
+
 def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
           ) -> list[LabelledPeak]:
     if freqs.size == 0:
@@ -538,6 +565,7 @@ def classify_distributed(
     eccentricity_m: float | None = None,
     unbalance_alarm_m: float = 10e-6,
     hertz_deflection_m: float | None = None,
+    baseline_lines: Sequence[tuple[float, float]] = (),
 ) -> list[Hypothesis]:
     """Hypotheses for unbalance, clearance and waviness from labelled peaks (rolling bearings;
     fluid-film whirl is scored by :func:`classify_fluid_film`).
@@ -579,6 +607,11 @@ def classify_distributed(
         Hertz deflection of the journal under the known bearing load (m,
         :func:`~fault_analyzer_node.clearance.hertz_deflection_m`): the gap is then the
         excursion less it, judged against ``th.clearance_gap_ratio``.
+    baseline_lines : sequence of (order, amplitude)
+        Lines of the same machine when healthy (shaft orders, amplitudes): a peak the
+        healthy run already had within the matching tolerance and not raised by
+        ``th.baseline_rise_db`` is no evidence for the waviness rules (the torus lines of a
+        residual unbalance, the machine's own resonances).
 
     Returns
     -------
@@ -699,6 +732,9 @@ def classify_distributed(
     nw_orders = np.arange(2, 21, 2)
     ks = np.arange(-4, 5)
     explained = [p for p in strong if _is_shaft_label(p.label) or p in vc]
+    healthy_lines = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
+                                 th.baseline_rise_db)
+    explained += healthy_lines
     if a1 > 0:  # with unbalance, |q f_vc ± m f_s| (m ≤ 3) are unbalance lines [docs/model.md §4.2]
         qq, mm = np.meshgrid(np.arange(0, 5), np.arange(-3, 4))
         f_unb = np.abs(qq * f_vc + mm * shaft_hz).ravel()
@@ -724,6 +760,8 @@ def classify_distributed(
         if len(hit) >= 2 and why and _sum2(hit) > best_ball[0]:
             best_ball = (_sum2(hit), int(nw), hit, why)
     ball_set = best_ball[2]
+    kept = (f"; {len(healthy_lines)} lines already in the healthy baseline left out"
+            if healthy_lines else "")
     if ball_set:
         frac = best_ball[0] / total
         n = len(ball_set)
@@ -732,7 +770,7 @@ def classify_distributed(
         out.append(Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac),
                               f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]} "
                               f"({best_ball[3]}): {_fmt(ball_set)}; orders with a comb: "
-                              f"{orders}", wave_order=best_ball[1]))
+                              f"{orders}{kept}", wave_order=best_ball[1]))
 
     # inner-race waviness of order N: |q f_vc − N f_s| (q ≥ 1) not explained otherwise
     cand = [p for p in strong if p not in explained and not _is_unbalance_label(p.label)
@@ -784,7 +822,8 @@ def classify_distributed(
                               + _fmt(best[2], name=lambda p, order=best[1]: _combination_name(
                                   p.freq_hz, f_vc, shaft_hz, order))
                               + (f"; {best[1]}X present" if nx else "") + standout
-                              + f"; orders with lines: {', '.join(map(str, inner_orders))}",
+                              + f"; orders with lines: {', '.join(map(str, inner_orders))}"
+                              + kept,
                               wave_order=best[1]))
 
     return out

@@ -54,12 +54,26 @@ class VcBaseline:
         ``{channel: {q: amplitude}}`` of the ``q·f_vc`` lines (unit of the record).
     source : str
         Where the baseline came from (e.g. the bag path), for the evidence text.
+    lines : tuple of (order, amplitude)
+        The labelled amplitude-spectrum peaks of the healthy run's analysis channel, as
+        shaft orders (–) and amplitudes (unit of the record): a line the healthy machine
+        already had, not raised by 6 dB, is no fault evidence for the waviness rules.
+    channel : str
+        The analysis channel of ``lines``.
+    envelope_db : mapping
+        ``{view: {fault type: family energy (dB)}}`` of the squared envelope spectra of an
+        acceleration record of the healthy run: a localized defect must raise its family
+        over the healthy machine's, whose ball passages through the load zone already put
+        impulses at BPFO = f_vc.
     """
 
     shaft_hz: float
     quantity: Quantity
     levels: Levels = field(repr=False)
     source: str = ""
+    lines: tuple[tuple[float, float], ...] = field(default=(), repr=False)
+    channel: str = ""
+    envelope_db: Mapping[str, Mapping[str, float]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         check_range("baseline shaft_hz", self.shaft_hz, 0.0, 1e5, lo_open=True)
@@ -71,10 +85,11 @@ class VcBaseline:
                 if not (isinstance(q, int) and q >= 1 and math.isfinite(a) and a > 0):
                     raise ParameterError(f"baseline level {ch}[{q}]", a,
                                          "harmonic q ≥ 1 with a finite amplitude > 0")
-        if not any(self.levels.values()):
+        if not any(self.levels.values()) and not self.envelope_db:
             raise ParameterError("baseline levels", dict(self.levels),
                                  "at least one VC harmonic on one channel (a healthy run "
-                                 "of a rolling bearing shows the VC line)")
+                                 "of a rolling bearing shows the VC line) or envelope "
+                                 "family energies")
 
     @classmethod
     def from_diagnosis(cls, diagnosis, *, source: str = "") -> VcBaseline:
@@ -85,8 +100,14 @@ class VcBaseline:
         ParameterError
             The diagnosis holds no VC harmonic (e.g. a fluid-film bearing).
         """
-        return cls(shaft_hz=diagnosis.shaft_hz, quantity=diagnosis.quantity,
-                   levels={c: dict(v) for c, v in diagnosis.vc_levels.items()}, source=source)
+        f_s = diagnosis.shaft_hz
+        lines = tuple((float(p["freq_hz"]) / f_s, float(p["amplitude"]))
+                      for p in diagnosis.peaks if p.get("spectrum") == "amplitude"
+                      and p.get("channel") == diagnosis.channel)
+        return cls(shaft_hz=f_s, quantity=diagnosis.quantity,
+                   levels={c: dict(v) for c, v in diagnosis.vc_levels.items()}, source=source,
+                   lines=lines, channel=diagnosis.channel,
+                   envelope_db={v: dict(e) for v, e in diagnosis.envelope_db.items()})
 
 
 def vc_harmonic_levels(

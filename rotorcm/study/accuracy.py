@@ -347,10 +347,11 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
         rng = np.random.default_rng(sc.seed)
         blocks, shaft = _blocks(faulty, sc, rng)
         baseline = None
-        if sc.baseline:
+        if sc.baseline:  # one per quantity of the sensor set, as rotorcm analyze --baseline
             tb, tshaft = _blocks(twin, sc, rng)
-            healthy = analyze(tb[0], bearing=bearing, shaft=tshaft, config=cfg)
-            baseline = VcBaseline.from_diagnosis(healthy, source="healthy twin")
+            baseline = [VcBaseline.from_diagnosis(analyze(b, bearing=bearing, shaft=tshaft,
+                                                          config=cfg), source="healthy twin")
+                        for b in tb]
         d = analyze(blocks, bearing=bearing, shaft=shaft, config=cfg, baseline=baseline)
         out.calls = [(h.type.value, float(h.confidence)) for h in d.faults]
         out.motion = d.motion.label
