@@ -98,21 +98,37 @@ def _default_segment_s(rec, shaft_hz: float | None) -> float:
     return min(max(1.0, 75.0 / f_s), rec.block.duration_s / 2)
 
 
-def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None, topic: str):
-    """VcBaseline of the --baseline bag, analysed like the record (topic, bearing, config);
-    a warning when the baseline itself is not healthy."""
+def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None,
+              topics: list[str]) -> list:
+    """One VcBaseline per analysed topic that the --baseline bag also holds (the first,
+    the main record's, must be there), analysed like the record (bearing, config); a
+    warning when the baseline itself is not healthy.
+
+    Raises
+    ------
+    BagError, SignalError, ParameterError
+        As :func:`~fault_analyzer_node.offline.baseline_from_bag` for the main topic.
+    """
     from fault_analyzer_node.offline import baseline_from_bag
+    from rotorcm.bag.reader import BagReader
     from rotorcm.cli._bagcli import quiet_bag_warnings
 
     with quiet_bag_warnings():
-        base, d = baseline_from_bag(args.baseline, bearing=bearing, config=cfg, topic=topic,
-                                    channel=args.channel, shaft_hz=shaft_hz)
-    if not d.healthy:
-        top = d.faults[0]
-        print(f"WARNING: baseline {args.baseline} is not healthy ({top.type.value} "
-              f"{top.confidence:.2f}); it is used as the reference all the same",
-              file=sys.stderr)
-    return base
+        with BagReader(args.baseline) as r:
+            present = set(r.topics)
+        out = []
+        for k, topic in enumerate(topics):
+            if k and topic not in present:
+                continue
+            base, d = baseline_from_bag(args.baseline, bearing=bearing, config=cfg,
+                                        topic=topic, channel=args.channel, shaft_hz=shaft_hz)
+            out.append(base)
+            if k == 0 and not d.healthy:
+                top = d.faults[0] if d.faults else None
+                what = f"{top.type.value} {top.confidence:.2f}" if top else d.no_verdict
+                print(f"WARNING: baseline {args.baseline} is not healthy ({what}); it is used "
+                      "as the reference all the same", file=sys.stderr)
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -139,7 +155,8 @@ def run(args: argparse.Namespace) -> int:
                          fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal",
                          journal_channels=channel_list(args.journal_channels),
                          rotor=rotor_from_custom_data(rec.custom_data))
-    baseline = _baseline(args, bearing, cfg, shaft_hz, rec.topic) if args.baseline else None
+    baseline = (_baseline(args, bearing, cfg, shaft_hz, [r.topic for r in records])
+                if args.baseline else None)
     blocks = [r.block for r in records]
     stream = sum((r.sensor for r in records[1:]), records[0].sensor)
     d = analyze(blocks if len(blocks) > 1 else blocks[0], bearing=bearing, shaft=rec.shaft,

@@ -298,3 +298,46 @@ def test_inner_waviness_beside_unbalance_must_stand_out_of_the_torus(amps, wavy)
     assert w, "the order-4 lines must be scored"
     assert (w[0].confidence >= TH.report_confidence) is wavy, w[0]
     assert "torus orders N ± 1" in w[0].evidence
+
+
+def test_lines_of_the_healthy_baseline_are_no_waviness_evidence():
+    """Four lines on the N = 5 inner-race family |q f_vc ∓ 5 f_s| beside a VC line: alone
+    they are inner-race waviness; when the healthy baseline of the machine holds the same
+    lines (as orders) at the same level they are its own lines and no evidence; raised by
+    more than 6 dB they are evidence again."""
+    fs, res = 30.0, 0.25
+    fr = JIS.frequencies(fs)
+    q = np.arange(1, 5)
+    f5 = np.abs(q * fr.vc_hz - 5 * fs)
+    kw = {"shaft_hz": fs, "bearing": JIS, "resolution_hz": res, "slip": 0.02,
+          "motion": "quasi-periodic", "th": TH}
+    peaks = [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")] + [
+        LabelledPeak(float(f), 0.2, 100.0, "") for f in f5]
+
+    def inner(baseline_lines):
+        return [h for h in classify_distributed(peaks, baseline_lines=baseline_lines, **kw)
+                if h.type is FaultType.INNER_RACE_WAVINESS]
+    assert inner(()) and inner(())[0].wave_order == 5
+    same = [(float(f) / fs, 0.2) for f in f5]
+    assert not inner(same)
+    quieter = [(float(f) / fs, 0.05) for f in f5]  # the lines rose 12 dB since
+    assert inner(quieter) and inner(quieter)[0].wave_order == 5
+
+
+def test_envelope_family_must_rise_over_the_healthy_baseline():
+    """BPFO is f_vc: a healthy loaded bearing's balls strike the load zone at that rate, so
+    its envelope shows the outer-race family too. With the healthy machine's family energies
+    as baseline only a rise counts: the same energy gives no defect, +16 dB does."""
+    def scores(outer_db):
+        e = {FaultType.OUTER_RACE_DEFECT: outer_db, FaultType.INNER_RACE_DEFECT: 2.0,
+             FaultType.BALL_DEFECT: 2.0}
+        return [DefectScore(view=v, energy_db=dict(e)) for v in ("raw", "cpw", "kurtogram")]
+
+    healthy = {v: {"outer_race_defect": 14.0, "inner_race_defect": 2.0, "ball_defect": 2.0}
+               for v in ("raw", "cpw", "kurtogram")}
+    alone = classify_defects(scores(14.0), TH, kurtosis=5.0)
+    assert alone and alone[0].type is FaultType.OUTER_RACE_DEFECT and alone[0].confidence > 0.9
+    assert all(h.type is not FaultType.OUTER_RACE_DEFECT
+               for h in classify_defects(scores(14.0), TH, kurtosis=5.0, baseline_db=healthy))
+    risen = classify_defects(scores(30.0), TH, kurtosis=5.0, baseline_db=healthy)
+    assert risen and risen[0].type is FaultType.OUTER_RACE_DEFECT and risen[0].confidence > 0.9
