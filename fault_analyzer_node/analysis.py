@@ -424,22 +424,19 @@ def analyze(
                  f"shaft turns at {f_s:.4g} Hz; a fault verdict needs at least "
                  f"{cfg.min_turns:g} (docs/model.md §8 check 20: VC apart from 3X); "
                  "no fault verdict")
-    # the journal excursion is one measurement of the machine: taken from the displacement
-    # record, it serves the rules of every record of the run
-    excursion = None
-    if cfg.journal_channels and not cfg.fluid_film:
-        disp = [b for b in blocks if b.quantity is Quantity.DISPLACEMENT]
-        if disp:
-            excursion = journal_excursion_m(disp[0].samples, disp[0].channel_names,
-                                            cfg.journal_channels)
+    # the journal excursion and the disc's mass eccentricity (its force balance) are
+    # measurements of the machine: taken from the displacement record, they serve the rules
+    # of every record of the run
     baselines = ([baseline] if isinstance(baseline, VcBaseline) else list(baseline or []))
-    # the disc's mass eccentricity from its force balance, also one measurement of the run
-    unbalance = None
-    if cfg.rotor is not None and not cfg.fluid_film:
-        disp = [b for b in blocks if b.quantity is Quantity.DISPLACEMENT]
-        if disp:
-            unbalance = estimate_eccentricity(disp[0].samples, disp[0].channel_names,
-                                              disp[0].sample_rate_hz, f_s, cfg.rotor)
+    disp = next((b for b in blocks if b.quantity is Quantity.DISPLACEMENT), None)
+    excursion = unbalance = None
+    if disp is not None and not cfg.fluid_film:
+        if cfg.journal_channels:
+            excursion = journal_excursion_m(disp.samples, disp.channel_names,
+                                            cfg.journal_channels)
+        if cfg.rotor is not None:
+            unbalance = estimate_eccentricity(disp.samples, disp.channel_names,
+                                              disp.sample_rate_hz, f_s, cfg.rotor)
     # with the rotor known, the bearing load and so the journal's Hertz deflection are known:
     # the gap itself is measured from the excursion
     deflection = None
@@ -484,8 +481,8 @@ def _baseline_lines(baseline: VcBaseline | None, quantity: Quantity, channel: st
                     shaft_hz: float, cfg: AnalyzerConfig) -> tuple[tuple[float, float], ...]:
     """The healthy baseline's lines when they describe this record: same quantity, same
     analysis channel, speed within ``cfg.baseline_speed_tol`` (else none)."""
-    if (baseline is None or baseline.quantity is not quantity or baseline.channel != channel
-            or abs(baseline.shaft_hz - shaft_hz) > cfg.baseline_speed_tol * shaft_hz):
+    if (baseline is None or baseline.channel != channel
+            or not baseline.serves(quantity, shaft_hz, cfg.baseline_speed_tol)):
         return ()
     return baseline.lines
 
@@ -686,9 +683,8 @@ def analyze_samples(
         scores = score_defects(views, shaft_hz=shaft_hz, bearing=bearing, slip=cfg.slip,
                                n_harmonics=cfg.n_harmonics)
         envelope_db = {sc.view: {t.value: e for t, e in sc.energy_db.items()} for sc in scores}
-        base_env = (baseline.envelope_db if baseline is not None and baseline.quantity is
-                    quantity and abs(baseline.shaft_hz - shaft_hz)
-                    <= cfg.baseline_speed_tol * shaft_hz else {})
+        base_env = (baseline.envelope_db if baseline is not None
+                    and baseline.serves(quantity, shaft_hz, cfg.baseline_speed_tol) else {})
         hyps += classify_defects(scores, th, kurtosis=kurt, baseline_db=base_env)
         spectra.update({f"envelope_{k}": v for k, v in views.items()})
         ses = views["raw"]

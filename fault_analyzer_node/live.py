@@ -119,6 +119,14 @@ class _Settings:
     baseline: VcBaseline | None
 
 
+def _check_block(block: VibrationBlock) -> None:
+    """SignalError for a block without channels or samples or with an unsupported rate."""
+    if not block.channel_names or block.n_samples == 0:
+        msg = f"block holds no data ({len(block.channel_names)} x {block.n_samples})"
+        raise SignalError(msg)
+    check_sample_rate(block.sample_rate_hz)
+
+
 class LiveAnalyzer:
     """Sliding-window analysis of a stream.
 
@@ -219,10 +227,7 @@ class LiveAnalyzer:
             A block without channels or samples, or a sample rate outside
             :data:`rotorcm.messages.SAMPLE_RATE_RANGE_HZ` (the buffer is left unchanged).
         """
-        if not block.channel_names or block.n_samples == 0:
-            msg = f"block holds no data ({len(block.channel_names)} x {block.n_samples})"
-            raise SignalError(msg)
-        check_sample_rate(block.sample_rate_hz)
+        _check_block(block)
         with self._lock:
             self.last_input_s = now_s
             result = self.buffer.push(block)
@@ -255,10 +260,7 @@ class LiveAnalyzer:
             A block without data, a rate outside the supported range, or the quantity of
             the main stream.
         """
-        if not block.channel_names or block.n_samples == 0:
-            msg = f"block holds no data ({len(block.channel_names)} x {block.n_samples})"
-            raise SignalError(msg)
-        check_sample_rate(block.sample_rate_hz)
+        _check_block(block)
         with self._lock:
             main = self.buffer.template
             if main is not None and main.quantity is block.quantity:

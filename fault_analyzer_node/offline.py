@@ -182,12 +182,10 @@ def read_bag_records(path: str | os.PathLike[str]) -> list[BagRecord]:
     from rotorcm.bag.reader import BagReader
 
     with BagReader(path) as r:
-        topics = [n for n, i in r.topics.items() if i.msgtype == VIBRATION_TYPE]
+        topics = sorted(n for n, i in r.topics.items() if i.msgtype == VIBRATION_TYPE)
     if not topics:
         msg = f"{path}: no {VIBRATION_TYPE} topic"
         raise BagError(msg)
-    rank = {"displacement": 0, "velocity": 1, "acceleration": 2}
-    topics.sort(key=lambda t: (rank.get(t.rsplit("/", 1)[-1], 3), t))
     records: list[BagRecord] = []
     skipped: list[str] = []
     for t in topics:
@@ -203,6 +201,7 @@ def read_bag_records(path: str | os.PathLike[str]) -> list[BagRecord]:
                            f"{rec.block.quantity.name.lower()} topic (give --topic)")
             continue
         records.append(rec)
+    records.sort(key=lambda rec: SENSOR_QUANTITIES.index(rec.block.quantity))
     if not records:
         msg = "; ".join(skipped) or f"{path}: no vibration topic of a sensor quantity"
         raise SignalError(msg)

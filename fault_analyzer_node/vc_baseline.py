@@ -91,6 +91,15 @@ class VcBaseline:
                                  "of a rolling bearing shows the VC line) or envelope "
                                  "family energies")
 
+    def speed_deviation(self, shaft_hz: float) -> float:
+        """Relative difference of ``shaft_hz`` (Hz) from the baseline's speed (–)."""
+        return abs(shaft_hz - self.shaft_hz) / self.shaft_hz
+
+    def serves(self, quantity: Quantity, shaft_hz: float, speed_tol: float) -> bool:
+        """True when the baseline describes a record of ``quantity`` at ``shaft_hz`` (Hz):
+        same quantity, speed within ``speed_tol``."""
+        return self.quantity is quantity and self.speed_deviation(shaft_hz) <= speed_tol
+
     @classmethod
     def from_diagnosis(cls, diagnosis, *, source: str = "") -> VcBaseline:
         """Baseline from the :class:`~fault_analyzer_node.analysis.Diagnosis` of a healthy run.
@@ -191,7 +200,7 @@ def outer_waviness_hypothesis(
     if baseline.quantity is not quantity:
         return None, (f"baseline not used: it is {baseline.quantity.name.lower()}, the record "
                       f"{quantity.name.lower()}")
-    dev = abs(shaft_hz - baseline.shaft_hz) / baseline.shaft_hz
+    dev = baseline.speed_deviation(shaft_hz)
     if dev > speed_tol:
         return None, (f"baseline not used: taken at {60 * baseline.shaft_hz:.0f} rpm, the "
                       f"record runs at {60 * shaft_hz:.0f} rpm ({100 * dev:.1f} % off, "
