@@ -50,11 +50,11 @@ $(STAMP)/project: pyproject.toml $(STAMP)/msgs
 	@touch $@
 
 demo: env
-	@$(RUN_ENV) $(PY) -m rotorcm.warmup
+	@$(RUN_ENV) $(PY) -m rotorcm.apps.warmup
 	@$(RUN_ENV) $(VENV)/bin/rotorcm demo
 
 test: env
-	@$(TEST_ENV) $(PY) -m rotorcm.warmup
+	@$(TEST_ENV) $(PY) -m rotorcm.apps.warmup
 	@$(TEST_ENV) $(PY) -m pytest $(PYTEST_ARGS)
 
 lint: env
@@ -74,7 +74,7 @@ bench: env
 	@for b in bench/*.py; do echo "== $$b"; $(RUN_ENV) $(PY) $$b || exit 1; done
 
 bags: env
-	@$(RUN_ENV) $(PY) -m rotorcm.warmup
+	@$(RUN_ENV) $(PY) -m rotorcm.apps.warmup
 	@$(RUN_ENV) $(VENV)/bin/rotorcm bags --out bags
 
 clean:

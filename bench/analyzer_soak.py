@@ -26,9 +26,9 @@ from rclpy.qos import qos_profile_sensor_data
 from rotorcm_msgs.msg import FaultReport, ShaftReference, VibrationChunk
 
 from fault_analyzer_node.node import FaultAnalyzerNode
+from rotorcm.apps.warmup import warm_up
 from rotorcm.bag.synthetic import vibration_stream
 from rotorcm.ros.testing import RosGraph, wait_for
-from rotorcm.warmup import warm_up
 
 SAMPLE_RATE_HZ = 20_000.0
 N_CHANNELS = 6

@@ -5,7 +5,7 @@ run): three bearing geometries, 600–6000 rpm, nominal gaps 5–25 µm, healthy
 residual unbalance of 0–10 µm, every fault type from barely visible to severe, unbalance plus
 a bearing fault, 0–5 % sensor noise, the sensor sets displacement / +velocity /
 +acceleration, with and without a healthy baseline and journal probes
-(:mod:`rotorcm.study.accuracy`). Prints the declinable scenarios apart, the confusion matrix,
+(:mod:`rotorcm.apps.study.accuracy`). Prints the declinable scenarios apart, the confusion matrix,
 the accuracy per size decile and per condition, the reliability table and the wrong calls;
 the last line is
 
@@ -26,7 +26,7 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from rotorcm.study.accuracy import draw_scenarios, run_scenario, summarize
+from rotorcm.apps.study.accuracy import draw_scenarios, run_scenario, summarize
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -25,9 +25,9 @@ from rotorcm_msgs.msg import FaultReport
 
 from fault_analyzer_node.node import FaultAnalyzerNode
 from rotor_sim_node.node import RotorSimNode
+from rotorcm.apps.warmup import warm_up
 from rotorcm.messages import time_to_ns
 from rotorcm.ros.testing import RosGraph
-from rotorcm.warmup import warm_up
 
 RATES_HZ = (5000.0, 10000.0, 20000.0, 40000.0, 80000.0)
 RUN_S = float(os.environ.get("ROTORCM_BENCH_RUN_S", "8"))

@@ -32,7 +32,7 @@ import naive  # noqa: E402  (the NumPy twin, shared with the tests)
 
 from rotor_sim_node.ball_rotor import BallBearingRotor, max_step_s  # noqa: E402
 from rotor_sim_node.params import SimParams  # noqa: E402
-from rotor_sim_node.sweep import run_sweep  # noqa: E402
+from rotorcm.apps.sweep import run_sweep  # noqa: E402
 
 DURATION_S = 2.0
 FS_HZ = 20_000.0

@@ -83,7 +83,7 @@ def _steal_since(t0: tuple[int, int]) -> str:
 
 def _plain_serial_run(text: str, out_dir: str) -> float:
     """Run the study serially in this (child) process; return its computation time (s)."""
-    from rotorcm.study import ExecutorOptions, parse_study, run_study, warm_up
+    from rotorcm.apps.study import ExecutorOptions, parse_study, run_study, warm_up
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
     warm_up("ball_bearing")
@@ -122,7 +122,7 @@ class _PlainPair:
 def main() -> None:
     from distributed import LocalCluster
 
-    from rotorcm.study import (
+    from rotorcm.apps.study import (
         ExecutorOptions,
         parse_study,
         read_results,

@@ -90,7 +90,7 @@ def sigkill_record(
     node = Node("crashcheck_pub", context=ctx)  # publishing needs no executor
     pub = node.create_publisher(VibrationChunk, topic, QoSProfile(
         history=HistoryPolicy.KEEP_ALL, depth=1, reliability=ReliabilityPolicy.RELIABLE))
-    cmd = [sys.executable, "-m", "rotorcm.cli.main", "record", topic, "-o", str(bag),
+    cmd = [sys.executable, "-m", "rotorcm.apps.cli.main", "record", topic, "-o", str(bag),
            "--domain-id", str(domain)]
     if flush_period_s is not None:
         cmd += ["--flush-period", str(flush_period_s)]

@@ -17,8 +17,8 @@ from fault_analyzer_node.identification_bag import identify_bag, read_excitation
 from fault_analyzer_node.identification_harmonic import IdentificationError
 from fault_analyzer_node.identification_synthetic import steady_state_records
 from rotor_sim_node.excitation import EXCITATION_KEY, IDENTIFICATION_KEY
+from rotorcm.apps.cli.main import main
 from rotorcm.bag import BagWriter
-from rotorcm.cli.main import main
 from rotorcm.errors import BagError
 from rotorcm.messages import VIBRATION_TYPE, encode_block
 from rotorcm.signals import Quantity, VibrationBlock

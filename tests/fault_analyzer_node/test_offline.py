@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from fault_analyzer_node.offline import read_bag_record
+from rotorcm.apps.cli.main import main
 from rotorcm.bag.synthetic import write_synthetic_bag
-from rotorcm.cli.main import main
 from rotorcm.importers.bag import write_record_bag
 
 

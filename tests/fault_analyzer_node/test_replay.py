@@ -15,8 +15,8 @@ from rclpy.parameter import Parameter
 from rotorcm_msgs.msg import FaultReport
 
 from fault_analyzer_node.node import FaultAnalyzerNode
+from rotorcm.apps.cli.bags import CATALOG, WINDOW_S, topic_of
 from rotorcm.bag import BagReader
-from rotorcm.cli.bags import CATALOG, WINDOW_S, topic_of
 from rotorcm.messages import time_to_ns
 from rotorcm.paths import repo_root
 from rotorcm.ros.player import Player

@@ -9,8 +9,8 @@ import pytest
 
 from rotor_sim_node.ball_rotor import BallBearingRotor
 from rotor_sim_node.params import SimParams
+from rotorcm.apps.cli.main import main
 from rotorcm.bag import BagReader
-from rotorcm.cli.main import main
 from rotorcm.messages import decode_block, decode_shaft
 
 

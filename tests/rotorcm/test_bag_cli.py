@@ -1,4 +1,4 @@
-"""``rotorcm info`` / ``rotorcm repair`` through ``rotorcm.cli.main.main``: output, exit
+"""``rotorcm info`` / ``rotorcm repair`` through ``rotorcm.apps.cli.main.main``: output, exit
 codes, and one-line errors (never a traceback) for bad input."""
 
 from __future__ import annotations
@@ -8,10 +8,10 @@ import os
 
 import pytest
 
+from rotorcm.apps.cli.main import main
 from rotorcm.bag import BagWriter
 from rotorcm.bag.reader import BagReader
 from rotorcm.bag.synthetic import write_synthetic_bag
-from rotorcm.cli.main import main
 from rotorcm.paths import shared_dir
 from rotorcm.typestore import serialize, typestore
 

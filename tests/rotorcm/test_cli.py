@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from rotorcm.cli.main import SUBCOMMANDS, main
+from rotorcm.apps.cli.main import SUBCOMMANDS, main
 
 
 @pytest.mark.parametrize("name", list(SUBCOMMANDS))

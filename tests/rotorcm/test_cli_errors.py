@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.io import savemat
 
+from rotorcm.apps.cli.main import main
 from rotorcm.bag.synthetic import write_synthetic_bag
-from rotorcm.cli.main import main
 
 
 def _one_error(capsys, *needles: str) -> str:
@@ -36,7 +36,7 @@ def test_missing_bag_is_the_same_one_line_error_everywhere(argv, tmp_path, capsy
 def test_pending_stub_module_is_gone():
     import importlib.util
 
-    assert importlib.util.find_spec("rotorcm.cli._pending") is None
+    assert importlib.util.find_spec("rotorcm.apps.cli._pending") is None
 
 
 # ------------------------------------------------------------------------------ import .mat

@@ -1,4 +1,4 @@
-"""rotorcm/cli/_output.py and its users: user data is never deleted (issue 17).
+"""rotorcm/apps/cli/_output.py and its users: user data is never deleted (issue 17).
 
 ``demo --out DIR`` and ``bags --out DIR`` used to ``rmtree`` whatever was there (a folder
 holding thesis.tex was deleted). Now they refuse unless the directory is a bag this
@@ -12,8 +12,8 @@ import os
 
 import pytest
 
+from rotorcm.apps.cli.main import main
 from rotorcm.bag.synthetic import write_synthetic_bag
-from rotorcm.cli.main import main
 
 
 def _user_folder(path):
@@ -127,7 +127,7 @@ def test_bags_replaces_its_own_bags_and_other_files_stay(tmp_path, monkeypatch):
 
 def test_repository_example_bags_are_replaceable():
     """`make bags` regenerates bags/ in place: what it wrote passes the check."""
-    from rotorcm.cli.bags import CATALOG, replace_refusal
+    from rotorcm.apps.cli.bags import CATALOG, replace_refusal
     from rotorcm.paths import repo_root
 
     bags = repo_root() / "bags"
@@ -146,7 +146,7 @@ def test_repository_example_bags_are_replaceable():
     ("ours", None),
 ])
 def test_replaceable_bag(setup, why, tmp_path):
-    from rotorcm.cli._output import replaceable_bag
+    from rotorcm.apps.cli._output import replaceable_bag
 
     p = tmp_path / "b"
     if setup == "file":
@@ -166,7 +166,7 @@ def test_replaceable_bag(setup, why, tmp_path):
 
 
 def test_remove_replaced_never_follows_a_link(tmp_path):
-    from rotorcm.cli._output import remove_replaced
+    from rotorcm.apps.cli._output import remove_replaced
 
     thesis = _user_folder(tmp_path / "target")
     os.symlink(tmp_path / "target", tmp_path / "link")
@@ -175,7 +175,7 @@ def test_remove_replaced_never_follows_a_link(tmp_path):
 
 
 def test_new_output_removes_only_what_it_created(tmp_path):
-    from rotorcm.cli._output import new_output
+    from rotorcm.apps.cli._output import new_output
 
     new = tmp_path / "new"
     with pytest.raises(_Stop), new_output(new):
@@ -191,7 +191,7 @@ def test_new_output_removes_only_what_it_created(tmp_path):
 
 
 def test_output_dir_removes_created_parents_on_failure(tmp_path):
-    from rotorcm.cli._output import output_dir
+    from rotorcm.apps.cli._output import output_dir
 
     out = tmp_path / "a" / "b" / "c"
     with pytest.raises(_Stop), output_dir(out) as d:

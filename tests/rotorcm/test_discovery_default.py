@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from rotorcm.cli._bagcli import ros_context
+from rotorcm.apps.cli._bagcli import ros_context
 from rotorcm.ros.main import DISCOVERY_VAR
 from rotorcm.ros.testing import RosGraph
 

@@ -7,7 +7,7 @@ import textwrap
 
 import pytest
 
-from rotorcm.cli.main import main
+from rotorcm.apps.cli.main import main
 from rotorcm.launch import LaunchError, NodeSpec, load_launch_file, parse_launch
 
 

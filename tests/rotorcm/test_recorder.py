@@ -136,7 +136,7 @@ def test_record_cli_namespace_from_ros_args(ros_graph, tmp_path, capsys):
     """``rotorcm record vib -o BAG --ros-args -r __ns:=/m1`` records /m1/vib (relative name)."""
     import threading
 
-    from rotorcm.cli.main import main
+    from rotorcm.apps.cli.main import main
 
     _, pub = _vib_publisher(ros_graph, "src", RELIABLE, topic="/m1/vib")
     raw = next(vibration_stream(1))[1]

@@ -18,9 +18,9 @@ import time
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from rotorcm.apps.cli.main import main
 from rotorcm.bag.reader import BagReader
 from rotorcm.bag.synthetic import vibration_stream
-from rotorcm.cli.main import main
 from rotorcm.messages import decode_block
 from rotorcm.ros.testing import next_domain_id, wait_for
 
@@ -44,7 +44,7 @@ def test_sigkill_recorder_keeps_complete_chunks(tmp_path, capsys):
                                 QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
     bag = tmp_path / "crash"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rotorcm.cli.main", "record", TOPIC, "-o", str(bag),
+        [sys.executable, "-m", "rotorcm.apps.cli.main", "record", TOPIC, "-o", str(bag),
          "--domain-id", str(domain), "--flush-period", "0"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=dict(os.environ))
     raws = [v for _, v, _ in vibration_stream(RATE_HZ, samples_per_block=BLOCK)]
@@ -98,7 +98,7 @@ def test_signal_stops_recorder_cleanly(sig, tmp_path):
                                 QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
     bag = tmp_path / "sig"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rotorcm.cli.main", "record", TOPIC, "-o", str(bag),
+        [sys.executable, "-m", "rotorcm.apps.cli.main", "record", TOPIC, "-o", str(bag),
          "--domain-id", str(domain)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
         text=True)
     raws = [v for _, v, _ in vibration_stream(30, samples_per_block=BLOCK)]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from matplotlib import image as mpimg
 
-from rotorcm.report.bifurcation import (
+from rotorcm.apps.report.bifurcation import (
     BifurcationError,
     from_arrays,
     load_bifurcation,
@@ -93,7 +93,7 @@ def test_study_results_to_bifurcation_report(tmp_path):
     """`rotorcm study run` (3 speeds × 2 waviness amplitudes, 30 kept turns, keyphasor
     section) then `rotorcm report RESULTS -o DIR`: the diagram holds 3·2·30 points in two
     panels, and the HTML links it."""
-    from rotorcm.cli.main import main
+    from rotorcm.apps.cli.main import main
 
     study = tmp_path / "s.yaml"
     study.write_text(
@@ -109,7 +109,7 @@ def test_study_results_to_bifurcation_report(tmp_path):
         "execution: {points_per_task: 3, continuation: true}\noutput: res\n")
     assert main(["study", "run", str(study), "--serial", "--no-progress"]) == 0
     assert main(["report", str(tmp_path / "res"), "-o", str(tmp_path / "out")]) == 0
-    from rotorcm.report.bifurcation import load_bifurcation
+    from rotorcm.apps.report.bifurcation import load_bifurcation
 
     d = load_bifurcation(tmp_path / "res")
     assert d.n_points == 3 * 2 * 30

@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 from matplotlib import image as mpimg
 
-from rotorcm.cli.main import main
+from rotorcm.apps.cli.main import main
+from rotorcm.apps.report import ReportOptions, make_report
+from rotorcm.apps.report.build import Probe
 from rotorcm.paths import shared_dir
-from rotorcm.report import ReportOptions, make_report
-from rotorcm.report.build import Probe
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 CWRU_IR = shared_dir() / "data" / "cwru" / "12k_Drive_End_IR007_0_105.mat"

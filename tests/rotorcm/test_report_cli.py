@@ -8,8 +8,8 @@ import re
 import numpy as np
 import pytest
 
-from rotorcm.cli.main import main
-from rotorcm.report.samples import write_records_bag
+from rotorcm.apps.cli.main import main
+from rotorcm.apps.report.samples import write_records_bag
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 
 
@@ -76,7 +76,7 @@ def test_no_speed_needs_rpm(tmp_path, capsys):
 def test_probe_pair_found_by_name(tmp_path):
     """Without disc_x/disc_y the first <name>_x/<name>_y pair is the probe (gas model:
     rotor): the x–y figures are drawn; without keyphasor the section is not."""
-    from rotorcm.report import ReportOptions, make_report
+    from rotorcm.apps.report import ReportOptions, make_report
 
     fs, f0 = 2000.0, 25.0
     t = np.arange(int(fs * 4)) / fs
@@ -97,7 +97,7 @@ def test_probe_pair_found_by_name(tmp_path):
 def test_nan_samples_do_not_crash(tmp_path):
     """NaN samples: the report is written, the loader notes them, the spectra say why they
     are missing, and the diagnosis is absent with the analyzer's reason."""
-    from rotorcm.report import ReportOptions, make_report
+    from rotorcm.apps.report import ReportOptions, make_report
 
     fs = 2000.0
     t = np.arange(4000) / fs

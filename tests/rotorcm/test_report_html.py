@@ -6,10 +6,10 @@ import json
 
 import numpy as np
 
-from rotorcm.cli.main import main
-from rotorcm.report.bifurcation import from_arrays
-from rotorcm.report.html import write_bifurcation_html
-from rotorcm.report.samples import write_records_bag
+from rotorcm.apps.cli.main import main
+from rotorcm.apps.report.bifurcation import from_arrays
+from rotorcm.apps.report.html import write_bifurcation_html
+from rotorcm.apps.report.samples import write_records_bag
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 
 

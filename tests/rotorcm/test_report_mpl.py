@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from rotorcm.report._mpl import LabelItem, new_figure, place_labels, save_png, style
+from rotorcm.apps.report._mpl import LabelItem, new_figure, place_labels, save_png, style
 
 
 def test_crowded_labels_never_overlap(tmp_path):
@@ -47,7 +47,7 @@ def test_report_never_imports_pyplot():
     """Drawing every figure kind leaves matplotlib.pyplot unimported (no global state)."""
     code = (
         "import sys, numpy as np\n"
-        "from rotorcm.report import timefigs, specfigs, bifurcation\n"
+        "from rotorcm.apps.report import timefigs, specfigs, bifurcation\n"
         "t = np.arange(500) / 500.0\n"
         "timefigs.time_history_figure(t, [('x', np.sin(t))], unit='m', title='t')\n"
         "timefigs.orbit_figure(np.sin(t), np.cos(t), unit='m', title='o')\n"

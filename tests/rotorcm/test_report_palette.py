@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from fault_analyzer_node.classify import FaultType
 from fault_analyzer_node.families import Family
-from rotorcm.report.palette import FAMILY_COLOURS, LineKind, family_colour, fault_colour
-from rotorcm.report.units import derivative_unit, display_unit
+from rotorcm.apps.report.palette import FAMILY_COLOURS, LineKind, family_colour, fault_colour
+from rotorcm.apps.report.units import derivative_unit, display_unit
 
 
 def test_every_family_has_its_own_colour():

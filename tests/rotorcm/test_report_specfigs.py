@@ -6,9 +6,9 @@ import numpy as np
 
 from fault_analyzer_node.families import kinematic_lines
 from fault_analyzer_node.spectra import amplitude_spectrum, full_spectrum
+from rotorcm.apps.report import specfigs
+from rotorcm.apps.report.specfigs import Peak
 from rotorcm.bearings import load_preset
-from rotorcm.report import specfigs
-from rotorcm.report.specfigs import Peak
 
 
 def test_cascade_of_a_constant_tone():

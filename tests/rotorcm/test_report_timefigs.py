@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rotorcm.report import timefigs
+from rotorcm.apps.report import timefigs
 
 
 def test_time_history_in_micrometres_and_milliseconds():

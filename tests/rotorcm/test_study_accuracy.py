@@ -1,4 +1,4 @@
-"""rotorcm.study.accuracy: the randomized benchmark's draws, scoring and identifiability."""
+"""rotorcm.apps.study.accuracy: the randomized benchmark's draws, scoring and identifiability."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from rotorcm.study.accuracy import (
+from rotorcm.apps.study.accuracy import (
     GEOMETRIES,
     Outcome,
     draw_scenarios,

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rotorcm.study import StudySpec, parse_study
+from rotorcm.apps.study import StudySpec, parse_study
 
 #: 4 speeds × 3 gaps = 12 points in 6 tasks of 2 (continuation inside a task)
 TINY = """\

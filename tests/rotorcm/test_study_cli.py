@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from test_study_cases import TINY
 
-from rotorcm.cli.main import main
+from rotorcm.apps.cli.main import main
 
 ONE_D = TINY.replace("""  - parameter: radial_gap_m
     values: [0.0, 2.0e-6, 5.0e-6]

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from rotorcm.apps.study import EngineError, ExecutorOptions, run_groups, run_points
 from rotorcm.errors import ParameterError
-from rotorcm.study import EngineError, ExecutorOptions, run_groups, run_points
 
 
 def _running_sum(x, carry):

@@ -21,7 +21,7 @@ import math
 import numpy as np
 import pytest
 
-from rotorcm.study import TIMING_COLUMNS, evaluate_point, parse_study, run_task
+from rotorcm.apps.study import TIMING_COLUMNS, evaluate_point, parse_study, run_task
 
 LINEAR = """\
 model: ball_bearing

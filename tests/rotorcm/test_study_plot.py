@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from test_study_cases import tiny_study
 
-from rotorcm.study import ResultStore, StudyResultsError, run_task
-from rotorcm.study.plot import MOTION_CLASSES, motion_class, plot_results
+from rotorcm.apps.study import ResultStore, StudyResultsError, run_task
+from rotorcm.apps.study.plot import MOTION_CLASSES, motion_class, plot_results
 
 
 @pytest.mark.parametrize(("status", "motion", "label"), [

@@ -13,7 +13,7 @@ import signal
 import pytest
 from test_study_cases import tiny_study
 
-from rotorcm.study import (
+from rotorcm.apps.study import (
     ExecutorOptions,
     StudyResultsError,
     read_results,
@@ -37,7 +37,7 @@ def cluster():
     """A 2-worker loopback LocalCluster shared by the module's tests."""
     from distributed import LocalCluster
 
-    from rotorcm.study import warm_up
+    from rotorcm.apps.study import warm_up
 
     warm_up("ball_bearing")  # fill the numba cache before the workers start
     lc = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",

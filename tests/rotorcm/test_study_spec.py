@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from test_study_cases import TINY, tiny_study
 
+from rotorcm.apps.study import StudyFileError, load_study, parse_study
+from rotorcm.apps.study.spec import GridAxis, ListAxis, RandomAxis
 from rotorcm.paths import repo_root
-from rotorcm.study import StudyFileError, load_study, parse_study
-from rotorcm.study.spec import GridAxis, ListAxis, RandomAxis
 
 
 def test_tiny_study_geometry(tmp_path):
@@ -167,7 +167,7 @@ def test_study_from_dict_round_trips_through_its_text(tmp_path):
     """A programmatic study equals the study read back from its stored YAML text."""
     import numpy as np
 
-    from rotorcm.study import study_from_dict
+    from rotorcm.apps.study import study_from_dict
 
     doc = {"model": "ball_bearing", "preset": "skf6205", "output": "o",
            "fixed": {"eccentricity_m": np.float64(1e-5)},

@@ -9,8 +9,7 @@ import pytest
 from test_study_cases import TINY, tiny_study
 
 from rotorcm import __version__
-from rotorcm.provenance import source_revision
-from rotorcm.study import (
+from rotorcm.apps.study import (
     ResultStore,
     StudyResultsError,
     read_results,
@@ -18,6 +17,7 @@ from rotorcm.study import (
     run_task,
     same_numbers,
 )
+from rotorcm.provenance import source_revision
 
 
 @pytest.fixture(scope="module")

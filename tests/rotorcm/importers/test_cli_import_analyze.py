@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from rotorcm.cli.main import main
+from rotorcm.apps.cli.main import main
 from rotorcm.paths import shared_dir
 
 CWRU = shared_dir() / "data" / "cwru"
