@@ -15,10 +15,25 @@ from rclpy.node import Node
 from rotorcm.errors import RotorcmError
 from rotorcm.ros.params import warn_undeclared
 
-__all__ = ["DISCOVERY_VAR", "default_discovery_range", "run_node"]
+__all__ = ["DISCOVERY_VAR", "MANAGED_FLAG", "default_discovery_range", "run_node",
+           "split_managed_flag"]
 
 #: Jazzy's discovery range variable (replaces ROS_LOCALHOST_ONLY)
 DISCOVERY_VAR = "ROS_AUTOMATIC_DISCOVERY_RANGE"
+#: console flag of the node scripts that starts the managed (lifecycle) form of the node
+MANAGED_FLAG = "--managed"
+
+
+def split_managed_flag(argv: list[str]) -> tuple[bool, list[str]]:
+    """``(managed, argv without the flag)``: whether :data:`MANAGED_FLAG` appears before
+    ``--ros-args`` (after it, arguments belong to ROS and are left alone).
+
+    >>> split_managed_flag(["rotor_sim_node", "--managed", "--ros-args", "-p", "a:=1"])
+    (True, ['rotor_sim_node', '--ros-args', '-p', 'a:=1'])
+    """
+    end = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
+    head = argv[:end]
+    return MANAGED_FLAG in head, [a for a in head if a != MANAGED_FLAG] + argv[end:]
 
 
 def default_discovery_range(environ: MutableMapping[str, str]) -> str | None:
