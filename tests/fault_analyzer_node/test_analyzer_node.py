@@ -288,7 +288,7 @@ def test_runtime_baselines_disabled_without_baseline_dir(ros_graph):
 
 def test_baseline_loads_off_the_parameter_callback(ros_graph, monkeypatch):
     """The set returns while the bag is still loading; the baseline is swapped in after."""
-    import fault_analyzer_node.node as node_mod
+    import fault_analyzer_node.runtime as node_mod
 
     gate = threading.Event()
     real = node_mod.baseline_from_bag

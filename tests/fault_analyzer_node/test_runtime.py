@@ -1,0 +1,215 @@
+"""AnalyzerRuntime (no ROS): the analyzer node's state and threads on an injected clock.
+
+STALE, the throttled skip warnings and one turn of the diagnostics thread or the analysis
+worker are checked by stepping a manual clock and calling the turns directly, as
+diagnostic_updater tasks are tested: no node, no spinning, no sleep.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from fault_analyzer_node.node_params import SPECS
+from fault_analyzer_node.runtime import SKIP_LOG_EVERY_S, AnalyzerRuntime, Throttle
+from rotorcm.clock import ManualClock
+from rotorcm.errors import ParameterError
+from rotorcm.health import Level
+from rotorcm.messages import encode_block
+from rotorcm.paths import repo_root
+from rotorcm.ros.testing import wait_for
+from rotorcm.signals import Quantity, VibrationBlock
+
+FS, F_S, N = 2000.0, 25.0, 200  # JIS 6306 at 25 Hz, blocks of 0.1 s
+PARAMS = {s.name: s.default for s in SPECS} | {
+    "shaft_speed_rpm": 60 * F_S, "window_s": 2.5, "spectrum_segment_s": 2.5, "hop_s": 0.5,
+    "stale_timeout_s": 2.0, "confirm_windows": 1}
+
+
+class Log:
+    """Records what the runtime logs."""
+
+    def __init__(self) -> None:
+        self.lines: list[tuple[str, str]] = []
+
+    def info(self, message: str) -> None:
+        self.lines.append(("info", message))
+
+    def warning(self, message: str) -> None:
+        self.lines.append(("warning", message))
+
+    def error(self, message: str) -> None:
+        self.lines.append(("error", message))
+
+    def count(self, part: str) -> int:
+        return sum(part in m for _, m in self.lines)
+
+
+def _chunk(k: int) -> bytes:
+    t = (k * N + np.arange(N)) / FS
+    x = 1e-6 * np.cos(2 * np.pi * F_S * t) + 2e-7 * np.cos(2 * np.pi * 3.0846154 * F_S * t)
+    x = x + 1e-9 * np.random.default_rng(k).standard_normal(N)
+    return encode_block(VibrationBlock(
+        stamp_ns=int(k * N / FS * 1e9), frame_id="disc", quantity=Quantity.DISPLACEMENT,
+        unit="m", sample_rate_hz=FS, first_sample_index=k * N, channel_names=("disc_x", "disc_y"),
+        samples=np.vstack([x, np.roll(x, 5)])))
+
+
+@dataclass
+class Rig:
+    """A runtime on a manual clock with recording publishers and logger."""
+
+    clock: ManualClock = field(default_factory=lambda: ManualClock(100.0))
+    log: Log = field(default_factory=Log)
+    results: list = field(default_factory=list)
+    statuses: list = field(default_factory=list)
+
+    def runtime(self, params=PARAMS, publish=None) -> AnalyzerRuntime:
+        return AnalyzerRuntime(params=params, log=self.log,
+                               publish_results=publish or self.results.append,
+                               publish_status=publish or self.statuses.append, clock=self.clock)
+
+    def feed(self, rt, ks, dt_s=0.1):
+        for k in ks:
+            rt.on_chunk(_chunk(k))
+            self.clock.advance(dt_s)
+
+
+@pytest.fixture
+def rig():
+    return Rig()
+
+
+@pytest.fixture
+def rt(rig):
+    runtime = rig.runtime()
+    yield runtime
+    runtime.close()
+
+
+def test_stale_by_the_injected_clock(rig, rt):
+    """No input: STALE "no input received yet"; collecting: STALE; a verdict; then input
+    stops: STALE exactly once the stale timeout has passed on the clock."""
+    clock, statuses = rig.clock, rig.statuses
+    assert rt.status().level is Level.STALE and "no input received yet" in rt.status().message
+    rig.feed(rt, range(10))
+    assert "collecting the first window" in rt.status().message
+    rig.feed(rt, range(10, 25))
+    out = rt.analyse_once()
+    assert out is not None and out.result is not None
+    assert rt.status().level is not Level.STALE
+    clock.advance(2.0 - 0.1)  # the last chunk came 0.1 s ago: now exactly at the timeout
+    assert rt.status().level is not Level.STALE
+    clock.advance(0.05)
+    assert rt.status().level is Level.STALE and "no input for 2.0 s" in rt.status().message
+    assert rt.publish_status_once() and statuses[-1].level is Level.STALE
+
+
+def test_one_worker_turn_publishes_the_window_once(rig, rt):
+    results = rig.results
+    rig.feed(rt, range(25))
+    out = rt.analyse_once()
+    assert out.error == "" and len(results) == 1 and results[0] is out.result
+    assert results[0].end_ns == int(25 * N / FS * 1e9)
+    assert rt.analyse_once().result is None and len(results) == 1  # nothing new is due
+
+
+def test_bad_input_skipped_with_a_throttled_warning(rig, rt):
+    clock, log = rig.clock, rig.log
+    for _ in range(3):
+        assert rt.on_chunk(b"\x00\x01\x00\x00 not a chunk") is None
+        rt.on_shaft(b"junk")
+    assert log.count("vibration chunk skipped") == 1 and log.count("shaft reference skipped") == 1
+    clock.advance(SKIP_LOG_EVERY_S)
+    rt.on_chunk(b"junk")
+    assert log.count("vibration chunk skipped") == 2
+    assert rt.live.blocks_received == 0
+
+
+def test_failed_publish_ends_the_status_turn_and_a_failed_analysis_is_logged(rig):
+    def broken(_):
+        raise RuntimeError("context shut down")
+
+    rt, log = rig.runtime(publish=broken), rig.log
+    try:
+        assert rt.publish_status_once() is False
+        rig.feed(rt, range(25))
+        out = rt.analyse_once()
+        assert "RuntimeError: context shut down" in out.error
+        assert log.count("analysis failed: RuntimeError") == 1
+        assert rt.status().message.startswith("analysis failed")
+    finally:
+        rt.close()
+
+
+def test_refused_parameters_name_the_parameter():
+    with pytest.raises(ParameterError, match="hop_s"):
+        AnalyzerRuntime(params=PARAMS | {"hop_s": 3.0}, log=Log(), publish_results=print,
+                        publish_status=print, clock=ManualClock())
+
+
+def test_reconfigure_keeps_the_window_unless_the_analysis_changed(rig, rt):
+    rig.feed(rt, range(25))
+    rt.analyse_once()
+    live = rt.live
+    rt.reconfigure({"warn_confidence": 0.4})
+    assert rt.live is live and rt.live.policy.warn_confidence == 0.4
+    rt.reconfigure({"window_s": 2.0})
+    assert rt.live is not live and "re-evaluating" in rt.status().message
+    assert rt.params["window_s"] == 2.0
+
+
+def test_startup_baseline_loads_in_place_and_is_cached():
+    """The start-up baseline is loaded during construction; a change that leaves the
+    baseline inputs alone reuses it (no background load)."""
+    log = Log()
+    params = PARAMS | {"baseline_bag": str(repo_root() / "bags" / "healthy"),
+                       "shaft_speed_rpm": 0.0}
+    rt = AnalyzerRuntime(params=params, log=log, publish_results=print, publish_status=print,
+                         clock=ManualClock())
+    try:
+        base = rt.live.baseline
+        assert base is not None and base.shaft_hz == pytest.approx(25.0)
+        rt.reconfigure({"hop_s": 1.0})
+        assert rt.live.baseline is base and rt.loader.state.state == "idle"
+        assert log.count("loading the VC baseline") == 0
+    finally:
+        rt.close()
+
+
+def test_threads_start_stop_and_restart():
+    """start() runs both threads; stop() returns with both ended and nothing published
+    after it; a second start() runs them again (re-activation)."""
+    statuses, lock = [], threading.Lock()
+
+    def publish(status):
+        with lock:
+            statuses.append(status)
+
+    rt = AnalyzerRuntime(params=PARAMS | {"diagnostics_period_s": 0.02}, log=Log(),
+                         publish_results=print, publish_status=publish)
+    try:
+        for _ in range(2):
+            rt.start()
+            assert rt.running and rt.worker is not None
+            n0 = len(statuses)
+            assert wait_for(lambda n0=n0: len(statuses) >= n0 + 2, 10.0)
+            rt.stop()
+            assert not rt.running and rt.worker is None
+            n1 = len(statuses)
+            assert not wait_for(lambda n1=n1: len(statuses) > n1, 0.1)
+    finally:
+        rt.close()
+
+
+def test_throttle_per_key():
+    clock = ManualClock()
+    th = Throttle(clock)
+    assert th.allow("a", 5.0) and not th.allow("a", 5.0) and th.allow("b", 5.0)
+    clock.advance(4.9)
+    assert not th.allow("a", 5.0)
+    clock.advance(0.1)
+    assert th.allow("a", 5.0)
