@@ -415,7 +415,7 @@ class LiveAnalyzer:
             return stale_status(age, self.stale_timeout_s)
         previous: tuple[tuple[str, str], ...] = ()
         if verdict is not None:
-            old = status_from_diagnosis(verdict.diagnosis.as_dict(), self.policy)
+            old = status_from_diagnosis(verdict.diagnosis.as_json(), self.policy)
             previous = (("previous verdict", old.message),)
         if nonfinite:
             since = ("never" if valid is None else f"{now_s - valid:.1f} s ago")
@@ -429,7 +429,7 @@ class LiveAnalyzer:
             return no_verdict_status(latest.diagnosis.no_verdict)
         if verdict is None:
             return collecting_status(buffered, self.buffer.window_s)
-        current = status_from_diagnosis(verdict.diagnosis.as_dict(), self.policy)
+        current = status_from_diagnosis(verdict.diagnosis.as_json(), self.policy)
         if restarted:
             return previous_verdict_status(current, restarted,
                                            None if verdict_s is None else now_s - verdict_s)

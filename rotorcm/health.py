@@ -10,7 +10,9 @@ first window: nothing is known about the machine, which is not OK).
 A verdict from before a window restart (gap, looping bag, parameter change) keeps its
 level but is marked "re-evaluating" (:func:`previous_verdict_status`): an alarm does not
 drop to OK because the window restarted, and an old verdict is never shown as current.
-Keys carry units, values are strings, as diagnostic_updater publishes them.
+Keys carry units, values are strings, as diagnostic_updater publishes them: every numeric
+value's key names its unit, ``(Hz)``, ``(s)``, ``(µm)``, ``(mm/s)``, and ``(0-1)`` for the
+dimensionless confidence and severity (:data:`CONFIDENCE_KEY`, :data:`SEVERITY_KEY`).
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from typing import Any
 from rotorcm.validation import check_range
 
 __all__ = [
+    "CONFIDENCE_KEY",
+    "SEVERITY_KEY",
     "HealthPolicy",
     "Level",
     "Status",
@@ -35,6 +39,12 @@ __all__ = [
     "stale_status",
     "status_from_diagnosis",
 ]
+
+
+#: diagnostics key of the top hypothesis' confidence (dimensionless, 0 to 1)
+CONFIDENCE_KEY = "confidence (0-1)"
+#: diagnostics key of the top hypothesis' severity (dimensionless, 0 incipient to 1 severe)
+SEVERITY_KEY = "severity (0-1)"
 
 
 class Level(IntEnum):
@@ -85,7 +95,10 @@ def status_from_diagnosis(diag: dict[str, Any], policy: HealthPolicy | None = No
     Parameters
     ----------
     diag : dict
-        ``shaft_hz``, ``vc_hz``, ``motion``, ``faults`` (most likely first), ``peaks``.
+        ``shaft_hz``, ``vc_hz``, ``motion``, ``faults`` (most likely first), ``peaks``;
+        optionally ``unbalance`` (``eccentricity_m``, ``grade_mm_s``) of
+        ``Diagnosis.as_json``, shown as the estimated eccentricity (µm) and balance grade
+        (mm/s).
     policy : HealthPolicy, optional
         Thresholds (defaults as documented).
     """
@@ -97,18 +110,25 @@ def status_from_diagnosis(diag: dict[str, Any], policy: HealthPolicy | None = No
         ("motion type", str(diag.get("motion", ""))),
         ("top peaks", _fmt_peaks(list(diag.get("peaks", [])))),
     ]
+    unbalance = diag.get("unbalance") or {}
+    if "eccentricity_m" in unbalance:
+        values.append(("estimated eccentricity (µm)", f"{unbalance['eccentricity_m'] * 1e6:.2f}"))
+    if "grade_mm_s" in unbalance:
+        values.append(("balance grade G (mm/s)", f"{unbalance['grade_mm_s']:.2f}"))
     if not faults:
-        values.append(("confidence", "n/a"))
+        values.append((CONFIDENCE_KEY, "n/a"))
         return Status(Level.OK, f"healthy ({diag.get('motion', 'unknown')} motion)",
                       tuple(values))
     top = faults[0]
     level = Level.ERROR if top["confidence"] >= policy.confirm_confidence else Level.WARN
     word = "confirmed" if level is Level.ERROR else "suspected"
-    values.append(("confidence", f"{top['confidence']:.2f}"))
-    values.append(("severity", f"{top.get('severity', 0.0):.2f}"))
+    values.append((CONFIDENCE_KEY, f"{top['confidence']:.2f}"))
+    values.append((SEVERITY_KEY, f"{top.get('severity', 0.0):.2f}"))
+    if top.get("wave_order") is not None:
+        values.append(("waviness order (lobes)", str(top["wave_order"])))
     values.append(("evidence", str(top.get("evidence", ""))))
     for f in faults[1:4]:
-        values.append((f"also: {f['type']}", f"confidence {f['confidence']:.2f}"))
+        values.append((f"also: {f['type']}, {CONFIDENCE_KEY}", f"{f['confidence']:.2f}"))
     message = f"{top['type']} {word} (confidence {top['confidence']:.2f})"
     return Status(level, message, tuple(values))
 

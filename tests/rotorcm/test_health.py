@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.time import Time
@@ -102,3 +104,27 @@ def test_hardware_id_defaults_to_the_namespace(machine, ns, expected):
     from rotorcm.health import hardware_id
 
     assert hardware_id(machine, ns, default="machine") == expected
+
+
+def test_every_numeric_value_names_its_unit():
+    """Confidence and severity say (0-1), the runner-up confidences too, the estimated
+    eccentricity (µm) and balance grade (mm/s), the waviness order (lobes); no key without
+    a unit holds a number."""
+    faults = [{"type": "inner_race_waviness", "confidence": 0.8, "severity": 0.4,
+               "evidence": "VC±N", "wave_order": 9},
+              {"type": "unbalance", "confidence": 0.45, "severity": 0.2, "evidence": "1X"}]
+    st = status_from_diagnosis({**BASE, "faults": faults,
+                                "unbalance": {"eccentricity_m": 2.5e-5, "grade_mm_s": 2.618}})
+    values = dict(st.values)
+    assert values["confidence (0-1)"] == "0.80" and values["severity (0-1)"] == "0.40"
+    assert values["also: unbalance, confidence (0-1)"] == "0.45"
+    assert values["estimated eccentricity (µm)"] == "25.00"
+    assert values["balance grade G (mm/s)"] == "2.62"
+    assert values["waviness order (lobes)"] == "9"
+    assert "confidence" not in values and "severity" not in values
+    healthy = dict(status_from_diagnosis({**BASE, "faults": []}).values)
+    assert healthy["confidence (0-1)"] == "n/a"
+    number = re.compile(r"[-+]?\d+(\.\d+)?")
+    for key, value in (*st.values, *healthy.items()):
+        if number.fullmatch(value):
+            assert re.search(r"\(.+\)$", key), key
