@@ -10,10 +10,12 @@ File format::
         remappings: {vibration/displacement: vib}   # optional topic remaps
       - executable: fault_analyzer_node
         namespace: /machine1
+        managed: true                        # optional: the lifecycle node (--managed)
         parameters: {bearing: jis6306}
 
 Each node becomes one child process started as
-``<executable> --ros-args -r __node:=NAME -r __ns:=NS -p key:=value -r from:=to``.
+``<executable> [--managed] --ros-args -r __node:=NAME -r __ns:=NS -p key:=value -r from:=to``.
+``rotorcm launch`` configures and activates the managed nodes in the order of the file.
 """
 
 from __future__ import annotations
@@ -44,10 +46,11 @@ class NodeSpec:
     namespace: str = ""
     parameters: dict[str, Any] = field(default_factory=dict)
     remappings: dict[str, str] = field(default_factory=dict)
+    managed: bool = False
 
     def argv(self) -> list[str]:
         """Command line of the child process."""
-        cmd = shlex.split(self.executable)
+        cmd = shlex.split(self.executable) + (["--managed"] if self.managed else [])
         ros = ["--ros-args"]
         if self.name:
             ros += ["-r", f"__node:={self.name}"]
@@ -65,6 +68,13 @@ class NodeSpec:
         base = self.name or shlex.split(self.executable)[-1]
         return f"{self.namespace.rstrip('/')}/{base}" if self.namespace else base
 
+    @property
+    def fully_qualified_name(self) -> str:
+        """``/NS/NAME`` of the node: ``name``, else the node's default name, which for
+        the console scripts is the executable's (``python -m pkg.node`` gives ``pkg``)."""
+        base = self.name or shlex.split(self.executable)[-1].split("/")[-1].split(".")[0]
+        return f"{self.namespace.rstrip('/')}/{base}" if self.namespace else f"/{base}"
+
 
 def _param_text(value: Any) -> str:
     """YAML-compatible text of a parameter value, as ``-p key:=value`` expects."""
@@ -77,7 +87,7 @@ def _param_text(value: Any) -> str:
     return json.dumps(value)
 
 
-_ALLOWED = {"executable", "name", "namespace", "parameters", "remappings"}
+_ALLOWED = {"executable", "managed", "name", "namespace", "parameters", "remappings"}
 
 
 def parse_launch(data: Any, source: str = "<launch>") -> list[NodeSpec]:
@@ -87,7 +97,8 @@ def parse_launch(data: Any, source: str = "<launch>") -> list[NodeSpec]:
     ------
     LaunchError
         No ``nodes`` list, an entry that is not a mapping, an unknown field, a missing
-        executable, or parameters/remappings that are not mappings.
+        executable, parameters/remappings that are not mappings, or ``managed`` that is
+        not a boolean.
     """
     if not isinstance(data, dict) or not isinstance(data.get("nodes"), list) or not data["nodes"]:
         msg = f"{source}: expected a top-level 'nodes:' list with at least one entry"
@@ -110,7 +121,11 @@ def parse_launch(data: Any, source: str = "<launch>") -> list[NodeSpec]:
             if not isinstance(entry.get(key, {}), dict):
                 msg = f"{where}: '{key}' must be a mapping"
                 raise LaunchError(msg)
+        if not isinstance(entry.get("managed", False), bool):
+            msg = f"{where}: 'managed' must be true or false"
+            raise LaunchError(msg)
         specs.append(NodeSpec(executable=entry["executable"], name=str(entry.get("name", "")),
+                              managed=entry.get("managed", False),
                               namespace=str(entry.get("namespace", "")),
                               parameters=dict(entry.get("parameters", {})),
                               remappings={str(k): str(v)

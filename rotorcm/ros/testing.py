@@ -15,12 +15,11 @@ import time
 from collections.abc import Callable
 
 import rclpy
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.context import Context
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
+from rotorcm.ros.lifecycle import LifecycleClient
 from rotorcm.ros.main import default_discovery_range
 
 __all__ = ["LifecycleClient", "RosGraph", "advertised", "next_domain_id", "wait_for"]
@@ -132,53 +131,3 @@ def advertised(node: Node, name: str, namespace: str = "/") -> set[str]:
     except Exception:  # the node is not (yet, or no longer) in the graph
         return set()
 
-
-class LifecycleClient:
-    """Drives a managed node through its lifecycle services, as ``ros2 lifecycle`` does.
-
-    Parameters
-    ----------
-    node : Node
-        A plain helper node (spun by the graph) that owns the clients.
-    target : str
-        Fully qualified name of the managed node, e.g. ``/rotor_sim_node``.
-    timeout_s : float
-        Wall time (s) to wait for a service and for each answer.
-    """
-
-    def __init__(self, node: Node, target: str, timeout_s: float = 30.0) -> None:
-        self.timeout_s = timeout_s
-        self._change = node.create_client(ChangeState, f"{target}/change_state")
-        self._get = node.create_client(GetState, f"{target}/get_state")
-        for client in (self._change, self._get):
-            if not client.wait_for_service(timeout_sec=timeout_s):
-                msg = f"lifecycle service {client.srv_name} not available"
-                raise TimeoutError(msg)
-
-    def _call(self, client, request):
-        future = client.call_async(request)
-        if not wait_for(future.done, self.timeout_s):
-            msg = f"no answer from {client.srv_name}"
-            raise TimeoutError(msg)
-        return future.result()
-
-    def state(self) -> str:
-        """Label of the current state (``unconfigured``, ``inactive``, ``active``, ...)."""
-        return self._call(self._get, GetState.Request()).current_state.label
-
-    def change(self, transition: str) -> bool:
-        """Request ``configure``, ``activate``, ``deactivate``, ``cleanup`` or ``shutdown``
-        (``shutdown`` from the current primary state); True when the transition succeeded."""
-        ids = {"configure": Transition.TRANSITION_CONFIGURE,
-               "activate": Transition.TRANSITION_ACTIVATE,
-               "deactivate": Transition.TRANSITION_DEACTIVATE,
-               "cleanup": Transition.TRANSITION_CLEANUP,
-               "shutdown": {"unconfigured": Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
-                            "inactive": Transition.TRANSITION_INACTIVE_SHUTDOWN,
-                            "active": Transition.TRANSITION_ACTIVE_SHUTDOWN}}
-        tid = ids[transition]
-        if isinstance(tid, dict):
-            tid = tid[self.state()]
-        request = ChangeState.Request()
-        request.transition.id = tid
-        return bool(self._call(self._change, request).success)

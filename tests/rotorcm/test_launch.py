@@ -89,3 +89,18 @@ def test_help_example_names_only_declared_parameters():
     assert [s.executable for s in specs] == ["rotor_sim_node", "fault_analyzer_node"]
     for spec in specs:
         assert set(spec.parameters) <= declared[spec.executable], spec.parameters
+
+
+def test_managed_entries_start_with_the_flag_and_have_their_node_names():
+    """managed: true puts --managed before the ROS arguments; the fully qualified name is
+    the one the lifecycle client addresses; a non-boolean managed is refused."""
+    (sim, ana, mod) = parse_launch({"nodes": [
+        {"executable": "rotor_sim_node", "namespace": "/m1", "managed": True},
+        {"executable": "fault_analyzer_node", "name": "ana", "managed": False},
+        {"executable": "python -m fault_analyzer_node.node"}]})
+    assert sim.argv() == ["rotor_sim_node", "--managed", "--ros-args", "-r", "__ns:=/m1"]
+    assert sim.fully_qualified_name == "/m1/rotor_sim_node"
+    assert ana.argv()[:2] == ["fault_analyzer_node", "--ros-args"]
+    assert ana.fully_qualified_name == "/ana" and mod.fully_qualified_name == "/fault_analyzer_node"
+    with pytest.raises(LaunchError, match="'managed' must be true or false"):
+        parse_launch({"nodes": [{"executable": "a", "managed": "yes"}]})
