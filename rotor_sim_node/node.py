@@ -136,7 +136,12 @@ class _SimShell(Node):
                                "samples per chunk")
 
     def _activate(self) -> None:
-        """Pace from now and start the timer."""
+        """Pace from now and start the timer. Before the first chunk the stream's clock is
+        anchored at now (configure may lie long before); later re-activations keep the
+        stamps on the sample clock (they then lag the wall time spent inactive)."""
+        with self._lock:
+            if self._stream is not None and self._stream.sample_index == 0:
+                self._stream.start_ns = self.get_clock().now().nanoseconds
         self._repace(self._cfg["real_time_factor"])
         with self._run_lock:
             self._active = True

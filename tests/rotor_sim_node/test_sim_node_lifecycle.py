@@ -43,8 +43,8 @@ def _quiet(blocks, seconds=QUIET_S):
 
 def test_transitions_gate_publishing_and_keep_the_stream_contiguous(ros_graph):
     """unconfigured: nothing advertised; inactive: advertised, nothing published; active:
-    chunks; deactivate: nothing more; re-activate: indexes continue on the chunk grid;
-    cleanup: withdrawn; shutdown: finalized."""
+    chunks stamped from the activation on; deactivate: nothing more; re-activate: indexes
+    continue on the chunk grid; cleanup: withdrawn; shutdown: finalized."""
     sim = ros_graph.add(ManagedRotorSimNode(context=ros_graph.context,
                                             parameter_overrides=FAST))
     helper = ros_graph.node("lifecycle_client")
@@ -57,8 +57,12 @@ def test_transitions_gate_publishing_and_keep_the_stream_contiguous(ros_graph):
     assert wait_for(lambda: {"/vibration/displacement", "/vibration/velocity",
                              "/shaft/reference"} <= advertised(helper, "rotor_sim_node"), 10.0)
     assert _quiet(blocks) and blocks.count() == 0
+    t_activate_ns = helper.get_clock().now().nanoseconds
     assert lc.change("activate") and lc.state() == "active"
     assert wait_for(lambda: blocks.count() >= 5, 60.0)
+    with blocks.lock:  # the stream's clock starts at the first activation, not at configure
+        assert blocks.items[0].first_sample_index == 0
+        assert blocks.items[0].stamp_ns >= t_activate_ns
     assert lc.change("deactivate") and lc.state() == "inactive"
     wait_for(lambda: False, 0.2)  # chunks already in transport may still land
     assert _quiet(blocks)
