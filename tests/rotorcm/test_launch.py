@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import textwrap
 
@@ -9,6 +10,8 @@ import pytest
 
 from rotorcm.apps.cli.main import main
 from rotorcm.launch import LaunchError, NodeSpec, load_launch_file, parse_launch
+from rotorcm.paths import repo_root
+from rotorcm.ros.testing import next_domain_id
 
 
 def test_argv_has_ros_args_for_name_namespace_params_remaps():
@@ -104,3 +107,22 @@ def test_managed_entries_start_with_the_flag_and_have_their_node_names():
     assert ana.fully_qualified_name == "/ana" and mod.fully_qualified_name == "/fault_analyzer_node"
     with pytest.raises(LaunchError, match="'managed' must be true or false"):
         parse_launch({"nodes": [{"executable": "a", "managed": "yes"}]})
+
+
+def test_launch_brings_managed_nodes_up_in_order(tmp_path, capsys, monkeypatch):
+    """rotorcm launch --managed: both console scripts start with --managed and are
+    configured and activated in file order through their lifecycle services."""
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(repo_root()),
+                                                      os.environ.get("PYTHONPATH", "")]))
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(next_domain_id()))
+    f = tmp_path / "managed.yaml"
+    f.write_text(f"nodes:\n"
+                 f"  - executable: {sys.executable} -m rotor_sim_node.node\n"
+                 f"    parameters: {{sample_rate_hz: 2000.0, chunk_samples: 200}}\n"
+                 f"  - executable: {sys.executable} -m fault_analyzer_node.node\n")
+    assert main(["launch", str(f), "--managed", "--duration-s", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "rotor_sim_node.node --managed --ros-args" in out
+    up = [line for line in out.splitlines() if line.startswith("[launch] /")]
+    assert up == ["[launch] /rotor_sim_node: active", "[launch] /fault_analyzer_node: active"]
+    assert "stopped 2 node(s), exit codes [0, 0]" in out
