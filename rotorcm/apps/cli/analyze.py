@@ -27,7 +27,13 @@ in the bag's custom_data, else jis6306.
 
 Outer-race waviness makes no new line (docs/model.md §4.2): give --baseline HEALTHY_BAG, a record of
 the same machine when healthy at the same speed (within 1 %), analysed the same way; the
-VC harmonics of every channel are compared with it."""
+VC harmonics of every channel are compared with it.
+
+--fit: the size of the two most confident hypotheses in the simulator's own parameter (e.g.
+inner_waviness_pmax_m, outer_spall_depth_m, eccentricity_m) with a 68 % interval and the
+normalised misfit, from the machine model a simulated bag carries (docs/classification.md,
+"Fault size"); the faults are then ordered by confidence x fit_weight. A measured record has
+no machine model: the fit is skipped, with the reason in notes[]."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -52,6 +58,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--baseline", default=None, metavar="HEALTHY_BAG",
                         help="bag of the same machine when healthy at the same speed: VC "
                              "harmonics are compared with it (outer-race waviness)")
+    parser.add_argument("--fit", action="store_true",
+                        help="estimate the size of the top hypotheses in physical units by "
+                             "fitting the machine's simulator to the measured line levels "
+                             "(simulated bags; a few seconds per hypothesis); adds size, "
+                             "misfit and fit_weight to each fitted fault")
 
 
 def validate(args: argparse.Namespace) -> str | None:
@@ -163,10 +174,20 @@ def run(args: argparse.Namespace) -> int:
                 shaft_hz=shaft_hz, config=cfg, channel=args.channel, baseline=baseline,
                 stream_health=stream)
     notes = [*(n for r in records for n in r.notes), *d.notes]
+    fits = []
+    if args.fit and d.has_verdict:
+        from rotorcm.apps.fit import fit_diagnosis, ranked
+
+        fits, fit_notes = fit_diagnosis(d, blocks, rec.custom_data)
+        notes += fit_notes
+        d.faults[:] = ranked(d.faults, fits)
     for note in notes:
         print(f"WARNING: {note}", file=sys.stderr)
     if args.json:
-        print(json.dumps(d.as_json(notes), indent=2))
+        out = d.as_json(notes)
+        if args.fit:
+            _add_fits(out, d, fits)
+        print(json.dumps(out, indent=2))
         return 0
     b = rec.block
     print(f"bag {args.bag}: topic {', '.join(r.topic for r in records)}, channel {d.channel} "
@@ -194,6 +215,13 @@ def run(args: argparse.Namespace) -> int:
             print(f"  {i}. {h.type.value}  confidence {h.confidence:.2f}  severity "
                   f"{h.severity:.2f}{order}")
             print(f"     evidence: {h.evidence}")
+            for o in (o for o in fits if o.hypothesis is h):
+                at = (f" at wave order {o.order} (not {h.wave_order})"
+                      if o.order is not None and o.order != h.wave_order else "")
+                print(f"     estimated {o.size.text()}{at}, misfit {o.size.misfit:.2f}"
+                      if o.size else f"     size not fitted: {o.reason}")
+            if args.fit and h.type.value == "unbalance":
+                _print_grade(d, fits)
     print(f"strongest peaks (of {len(d.peaks)}):")
     for p in sorted(d.peaks, key=lambda q: -float(q["snr"]))[: args.peaks]:
         print(f"  {float(p['freq_hz']):10.3f} Hz  {p['spectrum']:9s} "
@@ -201,3 +229,33 @@ def run(args: argparse.Namespace) -> int:
     for note in notes:
         print(f"note: {note}")
     return 0
+
+
+def _unbalance_fit(fits):
+    return next((o for o in fits if o.hypothesis.type.value == "unbalance"), None)
+
+
+def _add_fits(out: dict[str, object], d, fits) -> None:
+    """Additive ``--fit`` fields of every fitted fault (matched by position after ranking)."""
+    from rotorcm.apps.fit import balance_quality
+
+    faults = out["faults"]
+    assert isinstance(faults, list)
+    by_id = {id(o.hypothesis): o for o in fits}
+    for h, item in zip(d.faults, faults, strict=True):
+        o = by_id.get(id(h))
+        if o is not None:
+            item.update({k: v for k, v in o.as_dict().items() if k != "type"})
+        if h.type.value == "unbalance":
+            grade = balance_quality(_unbalance_fit(fits), d)
+            if grade is not None:
+                item["balance_quality"] = grade
+
+
+def _print_grade(d, fits) -> None:
+    from rotorcm.apps.fit import balance_quality
+
+    g = balance_quality(_unbalance_fit(fits), d)
+    if g is not None:
+        print(f"     balance quality (ISO 21940-11) at {60 * d.shaft_hz:.0f} rpm: "
+              f"e·Ω = {g['g_mm_s']:.3g} mm/s, meets {g['grade']} ({g['source']})")

@@ -1,0 +1,377 @@
+"""Fault sizes in physical units: the simulator as the forward model of a diagnosis.
+
+For each fitted hypothesis, the simulator of the machine (a simulated bag's own
+``rotorcm.sim_params``, every fault set to zero) is run at the measured speed with one fault
+parameter ``θ`` (:data:`RECIPES`), and :func:`fault_analyzer_node.model_fit.fit_size` finds
+the ``θ`` whose displacement line levels at the hypothesis' kinematic lines match the
+measurement (docs/classification.md, "Fault size"). The misfit then ranks the hypotheses
+(:func:`fit_weight`). Lives in the application layer: it is the one place that uses both the
+analyzer (the diagnosis, the fit) and the simulator (the forward model).
+
+A measured machine has no simulator parameters; its fit is skipped with the reason, and no
+model is assumed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from fault_analyzer_node.analysis import Diagnosis
+from fault_analyzer_node.classify import FaultType, Hypothesis
+from fault_analyzer_node.families import waviness_lines
+from fault_analyzer_node.model_fit import (
+    SizeEstimate,
+    SizeParameter,
+    balance_grade,
+    fit_size,
+    floor_limited,
+    line_levels_db,
+)
+from rotor_sim_node.ball_rotor import chunk_to_records, simulate
+from rotor_sim_node.params import SimParams
+from rotorcm.bearings import BearingGeometry, load_preset
+from rotorcm.errors import RotorcmError
+from rotorcm.signals import Quantity, VibrationBlock
+
+#: fault parameters zeroed in the machine model (the healthy machine the fit starts from)
+FAULT_SIZE_KEYS = ("outer_waviness_pmax_m", "inner_waviness_pmax_m", "ball_waviness_pmax_m",
+                   "outer_spall_depth_m", "inner_spall_depth_m", "ball_spall_depth_m",
+                   "outer_waviness_p0_m", "inner_waviness_p0_m", "ball_waviness_p0_m")
+#: sensor noise is off in the forward model: the measured floor limits both records
+NOISE_KEYS = ("noise_displacement_m", "noise_velocity_m_per_s", "noise_acceleration_m_per_s2")
+#: Welch segment of the fit: at least this many shaft turns (the analyzer's default
+#: resolution, 0.013 f_s, parts VC from 3X) and at least 1 s
+SEGMENT_TURNS = 75
+#: simulated response per evaluation: this many Welch segments (50 % overlap: 3 averages)
+SEGMENTS = 2
+#: transient discarded before the simulated response: at least this many turns and 0.5 s
+DISCARD_TURNS = 50
+#: hypotheses fitted per diagnosis (most confident first)
+MAX_FITTED = 2
+#: a wave order whose best fit leaves more than this misfit is not the machine's: the
+#: neighbouring orders N ± 1 are fitted too and the best kept (a peak labelled one order
+#: off moves every waviness line by f_s, which the forward model separates)
+ORDER_RETRY_MISFIT = 1.5
+#: σ of a mean probe position, measured against simulated (m) [A]: 1 µm, the order of a
+#: probe's DC calibration error; a residual of 1 σ weighs as 1 dB of a line level
+POSITION_SIGMA_M = 1e-6
+_LOCALIZED = (Quantity.ACCELERATION, Quantity.VELOCITY, Quantity.DISPLACEMENT)
+
+
+def _lines_unbalance(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
+    """1X only: the unbalance force is synchronous; its harmonics come from the bearing
+    nonlinearity, which the other faults change as well."""
+    return [fs]
+
+
+def _lines_none(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
+    return []
+
+
+def _lines_vc(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
+    vc = b.frequencies(fs).vc_hz
+    return [q * vc for q in range(1, 7)]
+
+
+def _lines_outer_defect(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
+    vc = b.frequencies(fs).vc_hz  # BPFO = f_vc
+    return [q * vc for q in range(1, 13)]
+
+
+def _lines_inner_waviness(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
+    fmax = 8.0 * b.frequencies(fs).vc_hz + 2.0 * (order or 1) * fs
+    return [ln.freq_hz for ln in waviness_lines(fs, b, order or 1, fmax_hz=fmax, max_q=4)]
+
+
+def _lines_inner_defect(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
+    bpfi = b.frequencies(fs).bpfi_hz
+    return [h * bpfi + m * fs for h in range(1, 7) for m in (-1, 0, 1)]
+
+
+def _lines_ball(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
+    f = b.frequencies(fs)
+    return [k * f.bsf_hz + s * f.ftf_hz for k in (1, 2, 3, 4) for s in (-1, 0, 1)]
+
+
+@dataclass(frozen=True, slots=True)
+class Recipe:
+    """What a hypothesis fits: the parameter, its wave-order key, the evidence lines.
+
+    Attributes
+    ----------
+    parameter : SizeParameter
+        Simulator parameter and search bounds (SI).
+    order_key : str or None
+        Simulator key of the wave order, set from the hypothesis' ``wave_order``.
+    lines : callable
+        ``(shaft_hz, bearing, order) -> frequencies (Hz)`` of the evidence lines.
+    relative_to_nominal : bool
+        Bounds are multiples of the preset's nominal value of the parameter (the radial
+        gap: a clearance fault is a gap grown beyond the bearing's own).
+    quantities : tuple of Quantity
+        Record fitted, first one present: acceleration first for the localized defects
+        (a spall's impacts carry many harmonics there, docs/classification.md §1),
+        displacement for the distributed faults (their lines are displacement lines).
+    mean_position : bool
+        Fit the mean position and the RMS (dB) of every channel instead of line levels:
+        a grown gap makes the motion irregular, whose line levels do not repeat from run to
+        run (a positive Lyapunov exponent), while the journal's drop into the gap (a
+        DC-coupled probe measured from the housing centre; units of
+        :data:`POSITION_SIGMA_M`) and the attractor's RMS do.
+    """
+
+    parameter: SizeParameter
+    order_key: str | None
+    lines: Callable[[float, BearingGeometry, int | None], list[float]]
+    relative_to_nominal: bool = False
+    quantities: tuple[Quantity, ...] = (Quantity.DISPLACEMENT,)
+    mean_position: bool = False
+
+    def bounded(self, machine: SimParams) -> SizeParameter:
+        """The search parameter for a machine (relative bounds resolved)."""
+        if not self.relative_to_nominal:
+            return self.parameter
+        nominal = float(load_preset(machine.preset).radial_gap_m)
+        p = self.parameter
+        return SizeParameter(p.name, p.unit, p.low * nominal, p.high * nominal)
+
+
+#: one recipe per fault type: bounds span the sizes of docs/model.md §1.4 and beyond
+RECIPES: dict[FaultType, Recipe] = {
+    FaultType.UNBALANCE: Recipe(SizeParameter("eccentricity_m", "m", 1e-6, 1e-3), None,
+                                _lines_unbalance),
+    FaultType.EXCESSIVE_CLEARANCE: Recipe(SizeParameter("radial_gap_m", "m", 0.5, 10.0), None,
+                                          _lines_none, relative_to_nominal=True,
+                                          mean_position=True),
+    FaultType.INNER_RACE_WAVINESS: Recipe(
+        SizeParameter("inner_waviness_pmax_m", "m", 2e-8, 2e-5), "inner_waviness_order",
+        _lines_inner_waviness),
+    FaultType.OUTER_RACE_WAVINESS: Recipe(
+        SizeParameter("outer_waviness_pmax_m", "m", 2e-8, 2e-5), "outer_waviness_order",
+        _lines_vc),
+    FaultType.BALL_WAVINESS: Recipe(
+        SizeParameter("ball_waviness_pmax_m", "m", 2e-8, 2e-5), "ball_waviness_order",
+        _lines_ball),
+    FaultType.OUTER_RACE_DEFECT: Recipe(SizeParameter("outer_spall_depth_m", "m", 5e-7, 1e-4),
+                                        None, _lines_outer_defect, quantities=_LOCALIZED),
+    FaultType.INNER_RACE_DEFECT: Recipe(SizeParameter("inner_spall_depth_m", "m", 5e-7, 1e-4),
+                                        None, _lines_inner_defect, quantities=_LOCALIZED),
+    FaultType.BALL_DEFECT: Recipe(SizeParameter("ball_spall_depth_m", "m", 5e-7, 1e-4), None,
+                                  _lines_ball, quantities=_LOCALIZED),
+}
+
+
+def machine_from_custom_data(custom: dict[str, object]) -> tuple[SimParams | None, str]:
+    """The machine model of a bag: its ``rotorcm.sim_params`` with every fault zeroed.
+
+    Returns
+    -------
+    params, reason : SimParams or None, str
+        None and why when the bag holds no ball-bearing simulator parameters (a measured
+        or imported record: its machine is not known, and none is assumed).
+    """
+    raw = custom.get("rotorcm.sim_params")
+    if custom.get("rotorcm.model", "ball_bearing") != "ball_bearing":
+        return None, f"no forward model for the {custom.get('rotorcm.model')} model"
+    if not isinstance(raw, dict):
+        return None, ("no machine model: the bag holds no simulator parameters "
+                      "(a measured or imported record)")
+    try:
+        params = SimParams.from_flat_dict(raw)
+        zero = {k: 0.0 for k in (*FAULT_SIZE_KEYS, *NOISE_KEYS)}
+        return params.with_updates(**zero), ""
+    except (RotorcmError, TypeError, ValueError) as exc:
+        return None, f"machine model unreadable: {exc}"
+
+
+def fit_weight(misfit: float) -> float:
+    """``exp(−½ max(0, m² − 1))``: the tempered Gaussian likelihood of a per-line misfit
+    ``m`` (1 for a hypothesis whose best size reproduces the evidence within σ per line,
+    0.22 at m = 2, 0.01 at m = 3). Ranks hypotheses; the confidence is not changed."""
+    return math.exp(-0.5 * max(0.0, misfit * misfit - 1.0))
+
+
+@dataclass(frozen=True, slots=True)
+class FitOutcome:
+    """The fit of one hypothesis.
+
+    Attributes
+    ----------
+    hypothesis : Hypothesis
+        The hypothesis fitted.
+    size : SizeEstimate or None
+        None when it was not fitted (``reason``).
+    reason : str
+        Why not fitted ("" when fitted).
+    order : int or None
+        Wave order of the best fit (waviness; may correct the hypothesis' order by one).
+    """
+
+    hypothesis: Hypothesis
+    size: SizeEstimate | None
+    reason: str = ""
+    order: int | None = None
+
+    @property
+    def weight(self) -> float:
+        """:func:`fit_weight` of the misfit (1 when not fitted: no evidence either way)."""
+        return 1.0 if self.size is None else fit_weight(self.size.misfit)
+
+    def as_dict(self) -> dict[str, object]:
+        """``{type, size{parameter, value, low, high, unit}, misfit, fit_weight}`` plus the
+        ISO 21940 grade for unbalance; ``{type, fit_skipped}`` when not fitted."""
+        d: dict[str, object] = {"type": self.hypothesis.type.value}
+        if self.size is None:
+            d["fit_skipped"] = self.reason
+            return d
+        size = self.size.as_dict()
+        if self.order is not None:
+            size["order"] = self.order
+        d.update(size=size, misfit=round(self.size.misfit, 3), fit_weight=round(self.weight, 3))
+        return d
+
+
+def _segment(rate_hz: float, shaft_hz: float, n: int) -> int:
+    want = max(1.0, SEGMENT_TURNS / shaft_hz) * rate_hz
+    seg = 1 << int(math.floor(math.log2(min(want, n / 2))))
+    return max(seg, 256)
+
+
+def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
+                  custom_data: dict[str, object], *, max_fitted: int = MAX_FITTED
+                  ) -> tuple[list[FitOutcome], list[str]]:
+    """Fit the size of the most confident hypotheses of a diagnosis.
+
+    Parameters
+    ----------
+    diagnosis : Diagnosis
+        The analyzer's result (its shaft speed is used).
+    blocks : sequence of VibrationBlock
+        The analysed records; the displacement record is fitted.
+    custom_data : dict
+        Bag ``custom_data`` (the machine model, :func:`machine_from_custom_data`).
+    max_fitted : int
+        Hypotheses fitted, most confident first.
+
+    Returns
+    -------
+    outcomes, notes : list of FitOutcome, list of str
+        One outcome per fitted or skipped hypothesis; notes say why nothing was fitted.
+    """
+    if not diagnosis.faults:
+        return [], []
+    machine, why = machine_from_custom_data(custom_data)
+    if machine is None:
+        return [], [f"fit skipped: {why}"]
+    shaft_hz = float(diagnosis.shaft_hz)
+    base = machine.with_updates(shaft_speed_hz=shaft_hz)
+    if diagnosis.unbalance is not None:  # the machine's measured residual unbalance
+        base = base.with_updates(eccentricity_m=min(diagnosis.unbalance.eccentricity_m, 1e-3))
+    outcomes = [_fit_one(h, base, blocks, shaft_hz) for h in diagnosis.faults[:max_fitted]]
+    return outcomes, []
+
+
+def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
+             shaft_hz: float) -> FitOutcome:
+    recipe = RECIPES.get(h.type)
+    if recipe is None:
+        return FitOutcome(h, None, f"no forward-model recipe for {h.type.value}")
+    if recipe.order_key is not None and h.wave_order is None:
+        return FitOutcome(h, None, "wave order not identified")
+    block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
+    if block is None:
+        return FitOutcome(h, None, "no record of a quantity this fit uses")
+    if recipe.order_key is None:
+        return _fit_order(h, recipe, base, block, shaft_hz, None)
+    n = int(h.wave_order or 1)
+    best = _fit_order(h, recipe, base, block, shaft_hz, n)
+    if best.size is not None and best.size.misfit > ORDER_RETRY_MISFIT:
+        for other in (n - 1, n + 1):
+            if other >= 1:
+                o = _fit_order(h, recipe, base, block, shaft_hz, other)
+                if o.size is not None and o.size.misfit < best.size.misfit:
+                    best = o
+    return best
+
+
+def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationBlock,
+               shaft_hz: float, order: int | None) -> FitOutcome:
+    rate = float(block.sample_rate_hz)
+    freqs = [f for f in recipe.lines(shaft_hz, base.bearing, order) if 0.0 < f < 0.45 * rate]
+    if not freqs and not recipe.mean_position:
+        return FitOutcome(h, None, "no evidence line below Nyquist")
+    nperseg = _segment(rate, shaft_hz, block.samples.shape[1])
+    if recipe.mean_position:
+        m_floor = np.zeros(0)
+        measured = _position_features(block.samples)
+    else:
+        m_line, m_floor = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
+        measured = floor_limited(m_line, m_floor)
+    model = base if order is None else base.with_updates(**{recipe.order_key or "": order})
+    forward = _forward(model, recipe, block, shaft_hz, nperseg, freqs, m_floor)
+    try:
+        return FitOutcome(h, fit_size(forward, measured, recipe.bounded(base)), order=order)
+    except RotorcmError as exc:
+        return FitOutcome(h, None, f"forward model failed: {exc}")
+
+
+def _position_features(samples: np.ndarray) -> np.ndarray:
+    """Mean position (units of :data:`POSITION_SIGMA_M`) and AC RMS (dB re 1 m) per channel."""
+    x = np.asarray(samples, dtype=np.float64)
+    mean = np.mean(x, axis=1)
+    rms = np.sqrt(np.mean((x - mean[:, None]) ** 2, axis=1))
+    return np.concatenate([mean / POSITION_SIGMA_M,
+                           20.0 * np.log10(np.maximum(rms, np.finfo(np.float64).tiny))])
+
+
+def _forward(model: SimParams, recipe: Recipe, like: VibrationBlock, shaft_hz: float,
+             nperseg: int, freqs: list[float], floor_db: np.ndarray
+             ) -> Callable[[float], np.ndarray]:
+    """``θ -> features`` of the record ``like`` (same quantity, channels, rate, segment)."""
+    rate = float(like.sample_rate_hz)
+    duration = SEGMENTS * nperseg / rate
+    discard = max(0.5, DISCARD_TURNS / shaft_hz)
+    key, names = recipe.parameter.name, list(like.channel_names)
+    acc = like.quantity is Quantity.ACCELERATION
+
+    def run(theta: float) -> np.ndarray:
+        chunk = simulate(model.with_updates(**{key: float(theta)}), duration, rate, discard,
+                         with_acceleration=acc)
+        disp, vel, _ = chunk_to_records(chunk)
+        x = {Quantity.DISPLACEMENT: disp.samples, Quantity.VELOCITY: vel.samples,
+             Quantity.ACCELERATION: chunk.acceleration}[like.quantity]
+        rows = [list(disp.channel_names).index(c) for c in names]
+        if recipe.mean_position:
+            return _position_features(np.asarray(x)[rows])
+        line, _ = line_levels_db(np.asarray(x)[rows], rate, freqs, nperseg=nperseg)
+        return floor_limited(line, floor_db)
+
+    return run
+
+
+def balance_quality(outcome: FitOutcome | None, diagnosis: Diagnosis) -> dict[str, object] | None:
+    """ISO 21940-11 balance quality ``{eccentricity_m, g_mm_s, grade, source}`` at the
+    measured speed: from the fitted eccentricity, else from the force-balance estimate."""
+    if outcome is not None and outcome.size is not None \
+            and outcome.size.parameter == "eccentricity_m":
+        e, source = outcome.size.value, "fit"
+    elif diagnosis.unbalance is not None:
+        e, source = diagnosis.unbalance.eccentricity_m, "force balance"
+    else:
+        return None
+    g, grade = balance_grade(min(e, 1.0), diagnosis.shaft_hz)
+    return {"eccentricity_m": e, "g_mm_s": round(g, 3), "grade": grade, "source": source}
+
+
+def ranked(faults: Sequence[Hypothesis], outcomes: Sequence[FitOutcome]) -> list[Hypothesis]:
+    """Hypotheses ordered by ``confidence × fit_weight`` (unfitted ones weigh 1)."""
+    weight = {id(o.hypothesis): o.weight for o in outcomes}
+    return sorted(faults, key=lambda h: -h.confidence * weight.get(id(h), 1.0))
+
+
+__all__ = ["RECIPES", "FitOutcome", "Recipe", "balance_quality", "fit_diagnosis", "fit_weight",
+           "machine_from_custom_data", "ranked"]
