@@ -188,6 +188,11 @@ def machine_from_custom_data(custom: dict[str, object]) -> tuple[SimParams | Non
         return None, f"machine model unreadable: {exc}"
 
 
+def machine_channels(machine: SimParams) -> tuple[str, ...]:
+    """Channel names of the machine model's displacement record."""
+    return tuple(chunk_to_records(simulate(machine, 0.002, 10_000.0, 0.0))[0].channel_names)
+
+
 def fit_weight(misfit: float) -> float:
     """``exp(−½ max(0, m² − 1))``: the tempered Gaussian likelihood of a per-line misfit
     ``m`` (1 for a hypothesis whose best size reproduces the evidence within σ per line,
@@ -235,15 +240,17 @@ class FitOutcome:
         return d
 
 
-def _segment(rate_hz: float, shaft_hz: float, n: int) -> int:
+def segment_samples(rate_hz: float, shaft_hz: float, n: int) -> int:
+    """Welch segment of the fit (samples): a power of two of at least :data:`SEGMENT_TURNS`
+    turns and 1 s, at most half the record, at least 256."""
     want = max(1.0, SEGMENT_TURNS / shaft_hz) * rate_hz
     seg = 1 << int(math.floor(math.log2(min(want, n / 2))))
     return max(seg, 256)
 
 
 def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
-                  custom_data: dict[str, object], *, max_fitted: int = MAX_FITTED
-                  ) -> tuple[list[FitOutcome], list[str]]:
+                  custom_data: dict[str, object], *, max_fitted: int = MAX_FITTED,
+                  machine: SimParams | None = None) -> tuple[list[FitOutcome], list[str]]:
     """Fit the size of the most confident hypotheses of a diagnosis.
 
     Parameters
@@ -256,6 +263,9 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
         Bag ``custom_data`` (the machine model, :func:`machine_from_custom_data`).
     max_fitted : int
         Hypotheses fitted, most confident first.
+    machine : SimParams, optional
+        The machine model (a calibrated machine file, ``rotorcm analyze --machine``);
+        default: the bag's own simulator parameters.
 
     Returns
     -------
@@ -264,9 +274,15 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
     """
     if not diagnosis.faults:
         return [], []
-    machine, why = machine_from_custom_data(custom_data)
+    why = ""
+    if machine is None:
+        machine, why = machine_from_custom_data(custom_data)
     if machine is None:
         return [], [f"fit skipped: {why}"]
+    names = set(machine_channels(machine))
+    if not all(c in names for b in blocks for c in b.channel_names):
+        return [], ["fit skipped: the record's channels are not the machine model's "
+                    f"({', '.join(sorted(names))})"]
     shaft_hz = float(diagnosis.shaft_hz)
     base = machine.with_updates(shaft_speed_hz=shaft_hz)
     if diagnosis.unbalance is not None:  # the machine's measured residual unbalance
@@ -304,10 +320,10 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
     freqs = [f for f in recipe.lines(shaft_hz, base.bearing, order) if 0.0 < f < 0.45 * rate]
     if not freqs and not recipe.mean_position:
         return FitOutcome(h, None, "no evidence line below Nyquist")
-    nperseg = _segment(rate, shaft_hz, block.samples.shape[1])
+    nperseg = segment_samples(rate, shaft_hz, block.samples.shape[1])
     if recipe.mean_position:
         m_floor = np.zeros(0)
-        measured = _position_features(block.samples)
+        measured = position_features(block.samples)
     else:
         m_line, m_floor = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
         measured = floor_limited(m_line, m_floor)
@@ -319,7 +335,7 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
         return FitOutcome(h, None, f"forward model failed: {exc}")
 
 
-def _position_features(samples: np.ndarray) -> np.ndarray:
+def position_features(samples: np.ndarray) -> np.ndarray:
     """Mean position (units of :data:`POSITION_SIGMA_M`) and AC RMS (dB re 1 m) per channel."""
     x = np.asarray(samples, dtype=np.float64)
     mean = np.mean(x, axis=1)
@@ -346,7 +362,7 @@ def _forward(model: SimParams, recipe: Recipe, like: VibrationBlock, shaft_hz: f
              Quantity.ACCELERATION: chunk.acceleration}[like.quantity]
         rows = [list(disp.channel_names).index(c) for c in names]
         if recipe.mean_position:
-            return _position_features(np.asarray(x)[rows])
+            return position_features(np.asarray(x)[rows])
         line, _ = line_levels_db(np.asarray(x)[rows], rate, freqs, nperseg=nperseg)
         return floor_limited(line, floor_db)
 

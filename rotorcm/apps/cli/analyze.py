@@ -58,6 +58,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--baseline", default=None, metavar="HEALTHY_BAG",
                         help="bag of the same machine when healthy at the same speed: VC "
                              "harmonics are compared with it (outer-race waviness)")
+    parser.add_argument("--machine", default=None, metavar="MACHINE_TOML",
+                        help="machine file of `rotorcm calibrate` for --fit (default: the "
+                             "bag's own simulator parameters)")
     parser.add_argument("--fit", action="store_true",
                         help="estimate the size of the top hypotheses in physical units by "
                              "fitting the machine's simulator to the measured line levels "
@@ -73,6 +76,16 @@ def validate(args: argparse.Namespace) -> str | None:
     missing = bag_not_found(args.bag) or bag_not_found(args.baseline, "baseline bag")
     if missing:
         return missing
+    if args.machine is not None:
+        from rotorcm.apps.calibrate import read_machine_file
+        from rotorcm.errors import ParameterError
+
+        if not args.fit:
+            return "--machine is the machine model of --fit: give --fit too"
+        try:
+            args.machine_params = read_machine_file(args.machine)
+        except ParameterError as exc:
+            return str(exc)
     if args.rpm is not None and not args.rpm > 0:
         return f"--rpm must be > 0, got {args.rpm}"
     if args.window_s is not None and not args.window_s > 0:
@@ -178,7 +191,8 @@ def run(args: argparse.Namespace) -> int:
     if args.fit and d.has_verdict:
         from rotorcm.apps.fit import fit_diagnosis, ranked
 
-        fits, fit_notes = fit_diagnosis(d, blocks, rec.custom_data)
+        fits, fit_notes = fit_diagnosis(d, blocks, rec.custom_data,
+                                        machine=getattr(args, "machine_params", None))
         notes += fit_notes
         d.faults[:] = ranked(d.faults, fits)
     for note in notes:

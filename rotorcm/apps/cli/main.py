@@ -17,6 +17,7 @@ __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 SUBCOMMANDS: dict[str, str] = {
     "simulate": "simulate",
     "analyze": "analyze",
+    "calibrate": "calibrate",
     "record": "record",
     "play": "play",
     "info": "info",

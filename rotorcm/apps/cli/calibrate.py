@@ -1,0 +1,83 @@
+"""``rotorcm calibrate``: fit a healthy machine's simulator parameters to its record."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+HELP = "fit a healthy machine's simulator parameters (gap, unbalance, damping, stiffness)"
+DESCRIPTION = """Calibrate the machine model from a healthy record of the machine.
+
+Starts from --preset (default: the bag's own simulator parameters, else jis6306) and fits
+radial_gap_m (mean position and RMS), eccentricity_m (1X), journal_damping_n_s_per_m and
+shaft_stiffness_n_per_m (1X and VC harmonic levels) jointly by bounded least squares, each
+within 1/4 ... 4 times its start (docs/fault_size.md, "Calibration"). Writes the machine
+file (TOML: [machine] the flat simulator parameters, [calibration] each value with its 68 %
+interval and misfit) for `rotorcm analyze --machine FILE --fit`. The record must be
+displacement from DC-coupled probes with the simulator's channel names. Never replaces an
+existing file. Takes about a minute on one core."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``rotorcm calibrate``."""
+    parser.add_argument("bag", metavar="HEALTHY_BAG", help="bag of the healthy machine")
+    parser.add_argument("-o", "--out", required=True, metavar="MACHINE_TOML",
+                        help="machine file to write (must not exist)")
+    parser.add_argument("--preset", default=None,
+                        help="starting preset (default: the bag's simulator parameters)")
+    parser.add_argument("--rpm", type=float, default=None,
+                        help="shaft speed (rev/min) when the bag has no keyphasor")
+
+
+def validate(args: argparse.Namespace) -> str | None:
+    """Bag exists, output does not, preset known, rpm positive."""
+    from pathlib import Path
+
+    from rotorcm.apps.cli._bagcli import bag_not_found
+    from rotorcm.bearings import available_presets
+
+    missing = bag_not_found(args.bag)
+    if missing:
+        return missing
+    if Path(args.out).exists():
+        return f"{args.out} exists; calibrate never replaces a file: give another -o"
+    if args.preset is not None and args.preset not in available_presets():
+        return f"unknown preset {args.preset!r}: valid {', '.join(available_presets())}"
+    if args.rpm is not None and not args.rpm > 0:
+        return f"--rpm must be > 0, got {args.rpm}"
+    return None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Calibrate and write the machine file."""
+    from fault_analyzer_node.offline import read_bag_records
+    from rotor_sim_node.params import SimParams
+    from rotorcm.apps.calibrate import calibrate_machine, fit_quality, write_machine_file
+    from rotorcm.apps.cli._bagcli import quiet_bag_warnings
+    from rotorcm.apps.cli._output import new_output
+    from rotorcm.apps.fit import machine_from_custom_data
+    from rotorcm.signals import Quantity
+
+    with quiet_bag_warnings():
+        records = read_bag_records(args.bag)
+    rec = next((r for r in records if r.block.quantity is Quantity.DISPLACEMENT), None)
+    if rec is None:
+        print("ERROR: calibrate needs a displacement record; the bag has none",
+              file=sys.stderr)
+        return 1
+    start, _ = (None, "") if args.preset else machine_from_custom_data(rec.custom_data)
+    start = start or SimParams.from_preset(args.preset or "jis6306")
+    if args.rpm is not None:
+        shaft_hz = args.rpm / 60.0
+    elif rec.shaft is not None and rec.shaft.shaft_speed_hz > 0:
+        shaft_hz = rec.shaft.shaft_speed_hz
+    else:
+        print("ERROR: the bag has no shaft reference: give --rpm", file=sys.stderr)
+        return 1
+    cal = calibrate_machine(rec.block, shaft_hz, start, progress=lambda line: print(
+        f"  {line}", file=sys.stderr))
+    with new_output(args.out) as out:
+        write_machine_file(out, cal, source=f"rotorcm calibrate {args.bag} "
+                                            f"at {60 * shaft_hz:.0f} rpm")
+    print(f"wrote {args.out}: {fit_quality(cal.estimates)}")
+    return 0
