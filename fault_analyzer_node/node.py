@@ -38,7 +38,8 @@ from fault_analyzer_node.node_params import SPECS, baseline_key, check_analyzer_
 from fault_analyzer_node.offline import baseline_from_bag
 from fault_analyzer_node.outputs import window_messages
 from fault_analyzer_node.unbalance import RotorModel
-from rotorcm.bearings import BearingGeometry, load_preset, load_preset_table
+from rotorcm.bearing_catalog import load_bearing
+from rotorcm.bearings import BearingGeometry, load_preset_table
 from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.health import HealthPolicy, hardware_id
 from rotorcm.messages import decode_block, decode_shaft
@@ -117,7 +118,7 @@ class FaultAnalyzerNode(Node):
                 pitch_diameter_m=p["pitch_diameter_m"], contact_angle_rad=p["contact_angle_rad"],
                 name=p["bearing_id"] or "custom")
         else:
-            bearing = load_preset(p["bearing"])
+            bearing = load_bearing(p["bearing"])  # preset, catalogue or TOML file
         rotor = (RotorModel.from_mapping(load_preset_table(p["rotor_model"]).get("rotor", {}))
                  if p["rotor_model"] else None)
         config = AnalyzerConfig(window_s=min(p["spectrum_segment_s"], p["window_s"]),

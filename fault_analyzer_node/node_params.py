@@ -19,8 +19,9 @@ __all__ = ["BASELINE_INPUTS", "PROTECTED", "SPECS", "baseline_key", "check_analy
 
 SPECS = [
     ParamSpec("machine_id", "machine", "machine id (hardware_id in /diagnostics)"),
-    ParamSpec("bearing", "jis6306", "bearing preset (rotorcm/presets)",
-              choices=tuple(available_presets())),
+    ParamSpec("bearing", "jis6306", "bearing: a preset (rotorcm/presets), a catalogue "
+              "designation (6200-6210, 6300-6310; rotorcm bearing list) or the path of a TOML "
+              "file with a [bearing] table"),
     ParamSpec("fluid_film", False, "journal (gas/oil film) bearing: no rolling-element lines, "
               "whirl rule (docs/classification.md)"),
     ParamSpec("bearing_id", "", "bearing id in the status name (default: the preset name)"),

@@ -22,8 +22,9 @@ sensor is at fault (NaN/Inf samples, a flat or dead channel, clipping, dropouts,
 changes: sensor.status "fault") or the record holds fewer than 50 shaft turns (docs/model.md §8
 check 20); the reason is in notes[].
 
-Bearing: --bearing PRESET, else the preset stored by `rotorcm import` / `rotorcm simulate`
-in the bag's custom_data, else jis6306.
+Bearing: --bearing NAME|FILE (a preset, a catalogue designation such as 6205, or a TOML file
+with a [bearing] table; see `rotorcm bearing`), else the geometry or preset stored by
+`rotorcm import` / `rotorcm simulate` in the bag's custom_data, else jis6306.
 
 Outer-race waviness makes no new line (docs/model.md §4.2): give --baseline HEALTHY_BAG, a record of
 the same machine when healthy at the same speed (within 1 %), analysed the same way; the
@@ -34,7 +35,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``rotorcm analyze``."""
     parser.add_argument("bag", metavar="BAG", help="bag directory or .mcap file")
     parser.add_argument("--json", action="store_true", help="print the JSON contract only")
-    parser.add_argument("--bearing", default=None, help="bearing preset (e.g. skf6205)")
+    parser.add_argument("--bearing", default=None, metavar="NAME|FILE",
+                        help="bearing: preset (e.g. skf6205), catalogue designation (e.g. 6205; "
+                             "rotorcm bearing list) or TOML file with a [bearing] table")
     parser.add_argument("--rpm", type=float, default=None,
                         help="shaft speed (rev/min) when the bag has no keyphasor")
     parser.add_argument("--channel", default=None, help="channel for the fault rules")
@@ -57,7 +60,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def validate(args: argparse.Namespace) -> str | None:
     """Bag must exist; numbers positive; preset known."""
     from rotorcm.apps.cli._bagcli import bag_not_found
-    from rotorcm.bearings import available_presets
+    from rotorcm.bearing_catalog import resolve_bearing
+    from rotorcm.errors import RotorcmError
 
     missing = bag_not_found(args.bag) or bag_not_found(args.baseline, "baseline bag")
     if missing:
@@ -68,20 +72,30 @@ def validate(args: argparse.Namespace) -> str | None:
         return f"--window-s must be > 0, got {args.window_s}"
     if args.peaks < 0:
         return f"--peaks must be >= 0, got {args.peaks}"
-    if args.bearing is not None and args.bearing not in available_presets():
-        return f"unknown bearing preset {args.bearing!r}: valid {', '.join(available_presets())}"
+    if args.bearing is not None:
+        try:
+            resolve_bearing(args.bearing)
+        except RotorcmError as exc:
+            return str(exc)
     return None
 
 
-def _bearing_name(args: argparse.Namespace, custom: dict[str, object]) -> tuple[str, str]:
+def _bearing(args: argparse.Namespace, custom: dict[str, object]):
+    """(geometry, name, source): --bearing, else the bag's custom_data (the geometry stored
+    by ``rotorcm import``, else the preset or spec it names), else jis6306."""
+    from rotorcm.bearing_catalog import geometry_from_metadata, load_bearing
+
     if args.bearing:
-        return args.bearing, "--bearing"
+        return load_bearing(args.bearing), args.bearing, "--bearing"
     for key, value in custom.items():
         if isinstance(value, dict):
-            name = value.get("bearing") or value.get("bearing_preset")
+            stored = geometry_from_metadata(value)
+            if stored is not None:
+                return stored, str(value.get("bearing") or stored.name), f"custom_data {key}"
+            name = value.get("bearing_preset")
             if isinstance(name, str):
-                return name, f"custom_data {key}"
-    return "jis6306", "default"
+                return load_bearing(name), name, f"custom_data {key}"
+    return load_bearing("jis6306"), "jis6306", "default"
 
 
 def _default_segment_s(rec, shaft_hz: float | None) -> float:
@@ -141,14 +155,12 @@ def run(args: argparse.Namespace) -> int:
         rotor_from_custom_data,
     )
     from rotorcm.apps.cli._bagcli import quiet_bag_warnings
-    from rotorcm.bearings import load_preset
 
     with quiet_bag_warnings():
         records = ([read_bag_record(args.bag, topic=args.topic)] if args.topic
                    else read_bag_records(args.bag))
     rec = records[0]
-    name, source = _bearing_name(args, rec.custom_data)
-    bearing = load_preset(name)
+    bearing, name, source = _bearing(args, rec.custom_data)
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
     cfg = AnalyzerConfig(window_s=min(args.window_s or _default_segment_s(rec, shaft_hz),
                                       rec.block.duration_s),

@@ -41,9 +41,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--probe", choices=[p.value for p in Probe], default=None,
                         help="x-y probe pair of the seed figures (default disc, else the "
                              "first <name>_x/<name>_y pair of the record)")
-    parser.add_argument("--bearing", metavar="PRESET", choices=available_presets(),
-                        help="bearing preset overriding the bag's "
-                             f"({', '.join(available_presets())})")
+    parser.add_argument("--bearing", metavar="NAME|FILE",
+                        help="bearing overriding the bag's: a preset "
+                             f"({', '.join(available_presets())}), a catalogue designation "
+                             "(e.g. 6205; rotorcm bearing list) or a TOML file")
     parser.add_argument("--rpm", type=float, metavar="RPM",
                         help="shaft speed (rev/min) overriding the bag's keyphasor/speed")
     parser.add_argument("--embed", action="store_true",

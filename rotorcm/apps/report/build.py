@@ -79,8 +79,10 @@ class ReportOptions:
     def __post_init__(self) -> None:
         if self.probe is not None and not isinstance(self.probe, Probe):
             raise ParameterError("probe", self.probe, ", ".join(p.value for p in Probe))
-        if self.bearing is not None and self.bearing not in available_presets():
-            raise ParameterError("bearing", self.bearing, ", ".join(available_presets()))
+        if self.bearing is not None:  # a preset, catalogue designation or TOML file
+            from rotorcm.bearing_catalog import resolve_bearing
+
+            resolve_bearing(self.bearing)
         if self.rpm is not None:
             check_range("rpm", self.rpm, 0.0, 1e6, lo_open=True)
         check_int("history_revs", self.history_revs, 1, 10_000)
@@ -157,8 +159,10 @@ class _Context:
 
 
 def _bearing(data: BagData, options: ReportOptions, notes: list[str]) -> BearingGeometry:
+    from rotorcm.bearing_catalog import geometry_from_metadata, load_bearing
+
     if options.bearing is not None:
-        return load_preset(options.bearing)
+        return load_bearing(options.bearing)
     if data.sim_params is not None:
         preset = str(data.sim_params.get("preset", "jis6306"))
         try:
@@ -170,8 +174,13 @@ def _bearing(data: BagData, options: ReportOptions, notes: list[str]) -> Bearing
             return load_preset(fallback)
     if data.import_meta is not None and "bearing" in data.import_meta:
         name = str(data.import_meta["bearing"])
-        if name in available_presets():
-            return load_preset(name)
+        try:
+            stored = geometry_from_metadata(data.import_meta)
+        except RotorcmError as exc:
+            stored = None
+            notes.append(f"import metadata bearing {name!r} not usable ({exc})")
+        if stored is not None:
+            return stored
         notes.append(f"import metadata names bearing {name!r}, which is no preset; "
                      "jis6306 assumed (use --bearing)")
         return load_preset("jis6306")
