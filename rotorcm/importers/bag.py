@@ -28,7 +28,7 @@ IMPORT_KEY = "rotorcm.import"
 def write_record_bag(
     path: str | os.PathLike[str],
     block: VibrationBlock,
-    shaft: ShaftReference,
+    shaft: ShaftReference | None,
     metadata: dict[str, object],
     *,
     namespace: str = "",
@@ -40,8 +40,9 @@ def write_record_bag(
     ----------
     path : path
         Bag directory to create (must not exist).
-    block, shaft : VibrationBlock, ShaftReference
-        The record and its speed reference (keyphasor instants, if any, are split per block).
+    block, shaft : VibrationBlock, ShaftReference or None
+        The record and its speed reference (keyphasor instants, if any, are split per block);
+        ``None`` (speed unknown) writes no ``shaft/reference`` topic.
     metadata : dict
         Stored as JSON in ``custom_data["rotorcm.import"]``.
     namespace : str
@@ -69,7 +70,8 @@ def write_record_bag(
     count = 0
     with BagWriter(path, custom_data={IMPORT_KEY: json.dumps(metadata, sort_keys=True)}) as w:
         w.add_topic(vib, VIBRATION_TYPE, (SENSOR_OFFER,))
-        w.add_topic(ref, SHAFT_TYPE, (SENSOR_OFFER,))
+        if shaft is not None:
+            w.add_topic(ref, SHAFT_TYPE, (SENSOR_OFFER,))
         for k0 in range(0, n, step):
             k1 = min(n, k0 + step)
             stamp = block.stamp_ns + round(k0 * 1e9 / block.sample_rate_hz)
@@ -80,12 +82,14 @@ def write_record_bag(
                                   first_sample_index=block.first_sample_index + k0,
                                   channel_names=block.channel_names,
                                   samples=block.samples[:, k0:k1])
+            w.write(vib, stamp, encode_block(part))
+            count += 1
+            if shaft is None:
+                continue
             kp = shaft.keyphasor_ns[(shaft.keyphasor_ns >= stamp) & (shaft.keyphasor_ns < end)]
             sref = ShaftReference(stamp_ns=stamp, frame_id=shaft.frame_id,
                                   keyphasor_ns=kp.astype(np.int64), first_revolution_index=0,
                                   shaft_speed_hz=shaft.shaft_speed_hz, shaft_angle_rad=0.0,
                                   interval_s=(k1 - k0) / block.sample_rate_hz)
-            w.write(vib, stamp, encode_block(part))
             w.write(ref, stamp + 1, encode_shaft(sref))
-            count += 1
     return count

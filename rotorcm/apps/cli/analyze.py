@@ -160,6 +160,12 @@ def run(args: argparse.Namespace) -> int:
         records = ([read_bag_record(args.bag, topic=args.topic)] if args.topic
                    else read_bag_records(args.bag))
     rec = records[0]
+    if rec.shaft is None and args.rpm is None:
+        from rotorcm.errors import SignalError
+
+        msg = (f"{args.bag} has no shaft reference (no keyphasor, no speed): pass --rpm "
+               "(e.g. a bag from rotorcm import without --rpm)")
+        raise SignalError(msg)
     bearing, name, source = _bearing(args, rec.custom_data)
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
     cfg = AnalyzerConfig(window_s=min(args.window_s or _default_segment_s(rec, shaft_hz),
