@@ -197,7 +197,8 @@ def finish(raw: RawRecord, options: ImportOptions, *, where: str) -> ImportedRec
         msg = (f"{where} does not state the unit of its samples: pass --unit (e.g. g, m/s^2, "
                "mm/s, um; --quantity is then implied)")
         raise SignalError(msg)
-    quantity = options.quantity or (raw.quantity if options.unit is None else None)
+    quantity = (options.quantity if options.quantity is not None  # DISPLACEMENT is 0
+                else raw.quantity if options.unit is None else None)
     conv = unit_conversion(unit, quantity)
     factor = options.scale * conv.factor
     rpm = options.rpm if options.rpm is not None else raw.rpm
