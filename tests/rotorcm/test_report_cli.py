@@ -6,7 +6,6 @@ import base64
 import re
 
 import numpy as np
-import pytest
 
 from rotorcm.apps.cli.main import main
 from rotorcm.apps.report.samples import write_records_bag
@@ -55,8 +54,11 @@ def test_unknown_channel_and_bad_rpm(tmp_path, capsys):
     assert "channels are disc_x, disc_y" in capsys.readouterr().err
     assert main(["report", str(bag), "-o", str(tmp_path / "o"), "--rpm", "-5"]) == 1
     assert "--rpm must be > 0" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        main(["report", str(bag), "-o", str(tmp_path / "o"), "--bearing", "nonsense"])
+    # --bearing takes a preset, a catalogue designation or a TOML file (issue 19): an
+    # unknown one is a one-line ERROR before any output is made
+    assert main(["report", str(bag), "-o", str(tmp_path / "o"), "--bearing", "nonsense"]) == 1
+    assert "unknown bearing preset 'nonsense'" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
 
 
 def test_no_speed_needs_rpm(tmp_path, capsys):
