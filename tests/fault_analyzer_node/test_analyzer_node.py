@@ -369,3 +369,20 @@ def test_fusion_topics_bring_the_accelerometer_into_each_window(ros_graph):
     # best-effort transport may drop an acceleration chunk under load, which restarts that
     # stream's window (no fusion for one window length): wait for a fused window
     assert wait_for(lambda: "outer_race_defect" in w.top(6), 180.0), w.top(6)
+
+
+def test_bearing_parameter_takes_a_catalogue_designation_or_a_toml_file(ros_graph, tmp_path):
+    """Issue 19: ``bearing`` is a preset, a catalogue designation or a TOML file path; a
+    malformed file is refused at run time naming the key."""
+    from rotorcm.bearing_catalog import load_bearing
+
+    f = tmp_path / "rig.toml"
+    f.write_text("[bearing]\nn_balls = 8\nball_diameter_m = 0.005969\n"
+                 "pitch_diameter_m = 0.031623\n")
+    ana = _analyzer(ros_graph, bearing=str(f))
+    assert ana._live.bearing.name == "rig" and ana._live.bearing.n_balls == 8
+    assert ana.set_parameters([Parameter("bearing", value="6310")])[0].successful
+    assert ana._live.bearing == load_bearing("6310")
+    f.write_text("[bearing]\nn_balls = 8\nball_diameter_m = 0.005969\npitch_diamter_m = 0.03\n")
+    res = ana.set_parameters([Parameter("bearing", value=str(f))])[0]
+    assert not res.successful and "pitch_diamter_m" in res.reason, res.reason
