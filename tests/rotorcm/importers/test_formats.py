@@ -269,3 +269,17 @@ def test_detection_by_content_beats_the_extension(tmp_path):
     savemat(tmp_path / "12k_1_105.mat", {"X105_DE_time": x[0][:, None]})
     assert detect_format(tmp_path / "12k_1_105.mat")[0] is Format.CWRU
     assert detect_format(tmp_path / "12k_1_105.mat", variable="X105_DE_time")[0] is Format.MAT
+
+
+def test_importers_do_not_import_rclpy():
+    """Core: reading every format loads no ROS (the bag is written with rosbags/mcap)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, rotorcm.importers.formats as f, rotorcm.importers.bag, "
+            "rotorcm.importers.uff, rotorcm.importers.tdms, rotorcm.importers.wav, "
+            "rotorcm.importers.table, rotorcm.importers.matfile, rotorcm.bearing_catalog; "
+            "print('rclpy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
