@@ -148,3 +148,12 @@ def test_geometry_from_metadata_prefers_the_stored_geometry():
     assert geometry_from_metadata({"rpm": 3.0}) is None
     with pytest.raises(PresetError, match="unknown keys"):
         geometry_from_metadata({"bearing_geometry": {**g.as_dict(), "colour": "red"}})
+
+
+def test_issue_rig_toml_matches_published_mfpt_frequencies(tmp_path):
+    """The issue's second data set (8 elements, d = 0.235 in, pitch 1.245 in, α = 0): the
+    MFPT records publish BPFO 81.125 Hz and BPFI 118.875 Hz at 25 Hz shaft speed."""
+    p = _write(tmp_path, "[bearing]\nn_balls = 8\nball_diameter_m = 0.005969\n"
+               "pitch_diameter_m = 0.031623\n", "mfpt.toml")
+    f = load_bearing(str(p)).frequencies(25.0)
+    assert (f.bpfo_hz, f.bpfi_hz) == pytest.approx((81.125, 118.875), abs=2e-3)

@@ -98,6 +98,16 @@ def _bearing(args: argparse.Namespace, custom: dict[str, object]):
     return load_bearing("jis6306"), "jis6306", "default"
 
 
+def _require_speed(args: argparse.Namespace, shaft) -> None:
+    """A bag without a shaft reference needs --rpm (one-line SignalError otherwise)."""
+    if shaft is None and args.rpm is None:
+        from rotorcm.errors import SignalError
+
+        msg = (f"{args.bag} has no shaft reference (no keyphasor, no speed): pass --rpm "
+               "(e.g. a bag from rotorcm import without --rpm)")
+        raise SignalError(msg)
+
+
 def _default_segment_s(rec, shaft_hz: float | None) -> float:
     """75 shaft turns, at least 1 s, at most half the record (1 s if the speed is unknown)."""
     from fault_analyzer_node.keyphasor import shaft_speed_from_keyphasors
@@ -160,12 +170,7 @@ def run(args: argparse.Namespace) -> int:
         records = ([read_bag_record(args.bag, topic=args.topic)] if args.topic
                    else read_bag_records(args.bag))
     rec = records[0]
-    if rec.shaft is None and args.rpm is None:
-        from rotorcm.errors import SignalError
-
-        msg = (f"{args.bag} has no shaft reference (no keyphasor, no speed): pass --rpm "
-               "(e.g. a bag from rotorcm import without --rpm)")
-        raise SignalError(msg)
+    _require_speed(args, rec.shaft)
     bearing, name, source = _bearing(args, rec.custom_data)
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
     cfg = AnalyzerConfig(window_s=min(args.window_s or _default_segment_s(rec, shaft_hz),
