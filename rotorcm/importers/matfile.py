@@ -11,8 +11,11 @@ The sample rate is ``--sample-rate``, else a scalar sibling of the variable name
 ``sr``, ``fs``, ``Fs``, ``sample_rate``, ``sampling_rate`` or ``SampleRate`` (the struct's field
 next to ``gs``, or a top-level variable), recorded as the source in the metadata.
 
-MATLAB v7.3 files are HDF5 files; scipy does not read them and this importer does not
-either: the error says to re-save with ``save(FILE, '-v7')`` (and names h5py if missing).
+MATLAB v7.3 files are HDF5 files (after a 512-byte header), which scipy does not read:
+with h5py installed they are read through it (datasets transposed back from HDF5's row-major
+order, groups of ``MATLAB_class`` struct as structs, char and logical arrays marked by
+their class); without h5py the error says so and how to re-save as v7
+(``save(FILE, '-v7')``).
 """
 
 from __future__ import annotations
@@ -38,15 +41,44 @@ def is_mat_v73(path: Path) -> bool:
 
 
 def _v73_error(path: Path) -> NotAvailableError:
-    try:
-        import h5py  # noqa: F401
-    except ImportError:
-        why = "reading it needs h5py, which is not installed, and"
-    else:
-        why = "h5py is installed, but"
-    msg = (f"{path.name} is a MATLAB v7.3 (HDF5) file: {why} this importer reads v4-v7 .mat "
-           f"files only; re-save it in MATLAB with save('{path.name}', '-v7', ...)")
+    msg = (f"{path.name} is a MATLAB v7.3 (HDF5) file: reading it needs h5py, which is not "
+           f"installed (pip install h5py), or re-save it in MATLAB with save('{path.name}', "
+           "'-v7', ...)")
     return NotAvailableError(msg)
+
+
+def _h5_value(obj: object) -> object:
+    """One HDF5 object of a v7.3 file as loadmat(simplify_cells=True) would give it."""
+    import h5py
+
+    cls = obj.attrs.get("MATLAB_class", b"")  # type: ignore[attr-defined]
+    cls = cls.decode() if isinstance(cls, bytes) else str(cls)
+    if isinstance(obj, h5py.Group):
+        return {k: _h5_value(obj[k]) for k in obj if not k.startswith("#")}
+    data = np.asarray(obj[()])  # type: ignore[index]
+    if obj.attrs.get("MATLAB_empty", 0):  # type: ignore[attr-defined]
+        return np.zeros(0)
+    if cls == "char":
+        return "".join(chr(int(c)) for c in data.T.reshape(-1))
+    if cls in ("cell", "struct") or data.dtype.kind == "O":
+        return np.empty(0, dtype=object)  # a cell array (of references): no samples
+    if data.dtype.names and {"real", "imag"} <= set(data.dtype.names):
+        data = data["real"] + 1j * data["imag"]
+    data = data.T  # MATLAB is column-major: h5py sees the transposed shape
+    return data.astype(bool) if cls == "logical" else data
+
+
+def _load_v73(path: Path) -> dict:
+    try:
+        import h5py
+    except ImportError:
+        raise _v73_error(path) from None
+    try:
+        with h5py.File(str(path), "r") as f:
+            return {k: _h5_value(f[k]) for k in f if not k.startswith("#")}
+    except OSError as exc:
+        msg = f"cannot read {path.name} as a MATLAB v7.3 (HDF5) file (truncated?): {exc}"
+        raise SignalError(msg) from None
 
 
 def _user_keys(d: dict) -> list[str]:
@@ -135,21 +167,23 @@ def read_mat(path: str | Path, *, variable: str | None = None) -> RawRecord:
         Unreadable or truncated file, missing variable or field (lists what there is), data
         that are not a real vector or matrix, no variable given and not exactly one candidate.
     NotAvailableError
-        A MATLAB v7.3 (HDF5) file.
+        A MATLAB v7.3 (HDF5) file without h5py installed.
     """
     from scipy.io import loadmat
     from scipy.io.matlab import MatReadError
 
     p = Path(path)
-    if is_mat_v73(p):
-        raise _v73_error(p)
-    try:
-        mat = loadmat(str(p), simplify_cells=True)
-    except NotImplementedError:
-        raise _v73_error(p) from None
-    except (ValueError, OSError, MatReadError, TypeError, IndexError, EOFError) as exc:
-        msg = f"cannot read {p.name} as a MATLAB file (truncated or not a .mat file): {exc}"
-        raise SignalError(msg) from None
+    v73 = is_mat_v73(p)
+    if not v73:
+        try:
+            mat = loadmat(str(p), simplify_cells=True)
+        except NotImplementedError:  # scipy's answer to an HDF5 file with another header
+            v73 = True
+        except (ValueError, OSError, MatReadError, TypeError, IndexError, EOFError) as exc:
+            msg = f"cannot read {p.name} as a MATLAB file (truncated or not a .mat file): {exc}"
+            raise SignalError(msg) from None
+    if v73:
+        mat = _load_v73(p)
     if variable is None:
         found = [k for k in _user_keys(mat) if isinstance(mat[k], np.ndarray)
                  and mat[k].dtype.kind in "iuf" and mat[k].size > 1]
@@ -167,7 +201,8 @@ def read_mat(path: str | Path, *, variable: str | None = None) -> RawRecord:
     names = (last,) if samples.shape[0] == 1 else tuple(f"{last}_{k}"
                                                          for k in range(samples.shape[0]))
     meta: dict[str, object] = {"source": "mat", "format": "mat", "file": p.name,
-                               "variable": dotted, "layout": layout}
+                               "variable": dotted, "layout": layout,
+                               "mat_version": "7.3 (HDF5, via h5py)" if v73 else "4-7 (scipy)"}
     if fs_source:
         meta["sample_rate_source"] = fs_source
     return RawRecord(samples=samples, channel_names=names, sample_rate_hz=fs, unit=None,

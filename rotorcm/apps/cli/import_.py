@@ -21,7 +21,7 @@ Formats (--format, default auto: from the file's content, else its extension):
   csv   one column per channel, a header row for the names; --sample-rate (or a first
         column named time/t/time_s in seconds)                 .csv .tsv .txt
   mat   any MATLAB v4-v7 file: --variable NAME, or NAME.FIELD of a struct (bearing.gs);
-        rate from --sample-rate or a sibling sr/fs field; v7.3 (HDF5) is refused
+        rate from --sample-rate or a sibling sr/fs field; v7.3 (HDF5) needs h5py
   cwru  a CWRU bearing-data .mat (X<nnn>_DE_time ...; auto-detected): --channel DE/FE/BA,
         rpm from X<nnn>RPM, rate from the 12k/48k name prefix, g -> m/s^2 (--keep-g keeps g)
 

@@ -36,8 +36,47 @@ def test_rows_layout_and_refusals(tmp_path):
         read_mat(p)  # two numeric candidates (two, cube)
 
 
-def test_v73_is_not_available(tmp_path):
+def test_v73_without_h5py_is_not_available(tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "h5py", None)  # import h5py raises ImportError
     p = tmp_path / "v.mat"
     p.write_bytes(b"MATLAB 7.3 MAT-file".ljust(128) + b"\x89HDF")
-    with pytest.raises(NotAvailableError, match=r"v7\.3.*-v7"):
+    with pytest.raises(NotAvailableError, match=r"v7\.3.*needs h5py.*-v7"):
         read_mat(p, variable="x")
+
+
+def _write_v73(path, x, fs):
+    """A v7.3 file as MATLAB lays it out: 512-byte user block with the MAT header, datasets
+    stored transposed, MATLAB_class attributes, a struct as a group."""
+    h5py = pytest.importorskip("h5py")
+    with h5py.File(path, "w", userblock_size=512) as f:
+        g = f.create_group("bearing")
+        g.attrs["MATLAB_class"] = np.bytes_("struct")
+        for name, value in (("gs", x[np.newaxis, :]), ("sr", np.array([[fs]]))):
+            d = g.create_dataset(name, data=value)  # MATLAB n x 1 is HDF5 1 x n
+            d.attrs["MATLAB_class"] = np.bytes_("double")
+        m = f.create_dataset("both", data=np.vstack([x, 2 * x]))  # MATLAB n x 2
+        m.attrs["MATLAB_class"] = np.bytes_("double")
+        c = f.create_dataset("label", data=np.array([[ord(ch)] for ch in "rig"], np.uint16))
+        c.attrs["MATLAB_class"] = np.bytes_("char")
+    head = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, HDF5 schema 1.00 .".ljust(116)
+    with open(path, "r+b") as fh:
+        fh.write(head + bytes(8) + b"\x00\x02IM")
+
+
+def test_v73_struct_field_read_with_h5py(tmp_path):
+    x = np.sin(np.arange(300) / 7.0)
+    p = tmp_path / "v73.mat"
+    _write_v73(p, x, 48828.0)
+    raw = read_mat(p, variable="bearing.gs")
+    assert raw.sample_rate_hz == 48828.0 and raw.metadata["mat_version"].startswith("7.3")
+    np.testing.assert_array_equal(raw.samples[0], x)
+    both = read_mat(p, variable="both")
+    assert both.metadata["layout"] == "300 x 2: one channel per column"
+    np.testing.assert_array_equal(both.samples[1], 2 * x)
+    with pytest.raises(SignalError, match="is a str"):
+        read_mat(p, variable="label")
+    (tmp_path / "cut.mat").write_bytes(p.read_bytes()[:1500])
+    with pytest.raises(SignalError, match="v7.3"):
+        read_mat(tmp_path / "cut.mat", variable="bearing.gs")
