@@ -78,5 +78,5 @@ def test_v73_struct_field_read_with_h5py(tmp_path):
     with pytest.raises(SignalError, match="is a str"):
         read_mat(p, variable="label")
     (tmp_path / "cut.mat").write_bytes(p.read_bytes()[:1500])
-    with pytest.raises(SignalError, match="v7.3"):
+    with pytest.raises(SignalError, match=r"v7\.3"):
         read_mat(tmp_path / "cut.mat", variable="bearing.gs")
