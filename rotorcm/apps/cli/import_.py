@@ -160,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
             remove_replaced(out)
             target.rename(out)
     b = rec.block
-    speed = (f"{rec.rpm:.0f} rpm ({meta.get('rpm_source')})" if rec.rpm is not None
+    speed = (f"{rec.rpm:.0f} rpm, {meta.get('rpm_source')}" if rec.rpm is not None
              else "no shaft speed (pass --rpm to rotorcm analyze)")
     what = f":{meta['variable']}" if "variable" in meta else ""
     print(f"imported {meta.get('file')}{what} as {fmt.value} ({how}): "
