@@ -31,7 +31,8 @@ from fault_analyzer_node.node_params import baseline_key, check_analyzer_params
 from fault_analyzer_node.offline import baseline_from_bag
 from fault_analyzer_node.unbalance import RotorModel
 from fault_analyzer_node.vc_baseline import VcBaseline
-from rotorcm.bearings import BearingGeometry, load_preset, load_preset_table
+from rotorcm.bearing_catalog import load_bearing
+from rotorcm.bearings import BearingGeometry, load_preset_table
 from rotorcm.clock import Clock
 from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.health import HealthPolicy, Status
@@ -88,7 +89,7 @@ def _bearing(p: dict[str, Any]) -> BearingGeometry:
             n_balls=p["n_balls"], ball_diameter_m=p["ball_diameter_m"],
             pitch_diameter_m=p["pitch_diameter_m"], contact_angle_rad=p["contact_angle_rad"],
             name=p["bearing_id"] or "custom")
-    return load_preset(p["bearing"])
+    return load_bearing(p["bearing"])  # preset, catalogue designation or TOML file
 
 
 def _config(p: dict[str, Any]) -> AnalyzerConfig:

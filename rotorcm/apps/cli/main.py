@@ -30,6 +30,7 @@ SUBCOMMANDS: dict[str, str] = {
     "launch": "launch",
     "bags": "bags",
     "demo": "demo",
+    "bearing": "bearing",
 }
 
 
