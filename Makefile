@@ -15,7 +15,7 @@ RUN_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST PYTHONDONTWRITEBYTECODE=1
 TEST_ENV := $(RUN_ENV) ROS_PYTHON_CHECK_FIELDS=1
 PYTEST_ARGS ?=
 
-.PHONY: all env demo test check lint bench bags clean distclean
+.PHONY: all env demo test check lint bench bags view clean distclean
 
 all: env
 
@@ -43,9 +43,16 @@ $(STAMP)/msgs: $(MSG_SRC) $(STAMP)/deps
 	  || { echo "msgs_schema build failed; see $(MSG_BUILD)/*.log"; tail -30 *.log; exit 1; }
 	@touch $@
 
-$(STAMP)/project: pyproject.toml $(STAMP)/msgs
-	@echo "[setup] installing the rotorcm project (editable)"
+# The ament package files (resource index marker, share/rotorcm, lib/rotorcm links) are
+# written into the venv prefix by rotorcm/ament.py: an editable pip install places neither
+# data files nor scripts outside bin/ (colcon builds use setup.py/setup.cfg instead).
+AMENT_SRC := package.xml setup.py setup.cfg resource/rotorcm rotorcm/ament.py \
+	$(wildcard launch/*.launch.py) $(wildcard docs/foxglove/*.json)
+
+$(STAMP)/project: pyproject.toml $(AMENT_SRC) $(STAMP)/msgs
+	@echo "[setup] installing the rotorcm project (editable) and its ament package files"
 	@$(PIP) install -q --no-deps --no-build-isolation -e . > $(STAMP)/project.log 2>&1 || { cat $(STAMP)/project.log; exit 1; }
+	@$(PY) -m rotorcm.ament $(VENV) >> $(STAMP)/project.log 2>&1 || { cat $(STAMP)/project.log; exit 1; }
 	@$(PY) -c "import rclpy, rotorcm_msgs.msg, rotorcm" || { echo "environment check failed"; exit 1; }
 	@touch $@
 
@@ -69,6 +76,14 @@ check: env
 	@echo "[check] mypy" && $(VENV)/bin/mypy
 	@echo "[check] kernel-vs-twin tests with NUMBA_DISABLE_JIT=1" && \
 	  $(TEST_ENV) NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -m twin -p no:cacheprovider tests
+
+# Foxglove live view (issue 20): the running graph, or a bag with `make view BAG=bags/unbalance`;
+# then in Foxglove: Open connection -> Foxglove WebSocket -> ws://127.0.0.1:8765.
+BAG ?=
+VIEW_ARGS ?=
+view: env
+	@$(RUN_ENV) $(PY) -m rotorcm.apps.warmup
+	@$(RUN_ENV) $(VENV)/bin/rotorcm view $(BAG) $(VIEW_ARGS)
 
 bench: env
 	@for b in bench/*.py; do echo "== $$b"; $(RUN_ENV) $(PY) $$b || exit 1; done

@@ -1,4 +1,10 @@
-"""``rotorcm launch FILE.yaml``: start nodes as child processes; Ctrl-C stops them all."""
+"""``rotorcm launch FILE.yaml`` or ``rotorcm launch demo [name:=value ...]``: start nodes as
+child processes; Ctrl-C stops them all.
+
+``demo`` and ``two_machines`` (or the paths of their ROS launch files, e.g.
+``launch/demo.launch.py``) take the same ``name:=value`` arguments as
+``ros2 launch rotorcm demo.launch.py``; ``--show-args`` lists them.
+"""
 
 from __future__ import annotations
 
@@ -12,24 +18,90 @@ import time
 
 from rotorcm.launch import LaunchError, load_launch_file
 
-HELP = "start the simulator and analyzer nodes together from a YAML file"
+HELP = "start the simulator and analyzer nodes together (YAML file, or demo / two_machines)"
 DESCRIPTION = HELP + "\n\n" + (__import__("rotorcm.launch").launch.__doc__ or "")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``rotorcm launch``."""
-    parser.add_argument("file", help="launch YAML (see format above)")
+    parser.add_argument("file", help="launch YAML (see format above), or a shipped description: "
+                        "demo, two_machines (also as launch/<name>.launch.py)")
+    parser.add_argument("launch_arguments", nargs="*", metavar="NAME:=VALUE",
+                        help="arguments of a shipped description (as for ros2 launch)")
+    parser.add_argument("--show-args", action="store_true",
+                        help="list the arguments of a shipped description and exit")
     parser.add_argument("--duration-s", type=float, default=0.0,
                         help="stop all nodes after this many seconds (0 = run until Ctrl-C)")
     parser.add_argument("--grace-s", type=float, default=5.0,
                         help="seconds to wait after SIGINT before killing a node")
 
 
+def description_name(file: str) -> str | None:
+    """The shipped description ``file`` names (``demo``, ``launch/demo.launch.py``), or None
+    for a YAML launch file."""
+    from pathlib import Path
+
+    from rotorcm.apps.launch_files import DESCRIPTIONS
+
+    name = Path(file).name.removesuffix(".launch.py")
+    if file in DESCRIPTIONS or (file.endswith(".launch.py") and name in DESCRIPTIONS):
+        return name
+    return None
+
+
+def _parse_pairs(items: list[str]) -> dict[str, str]:
+    """``["a:=1", "b:=x"]`` -> ``{"a": "1", "b": "x"}`` (LaunchError for other shapes)."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition(":=")
+        if not sep or not key:
+            msg = f"launch argument {item!r} is not NAME:=VALUE"
+            raise LaunchError(msg)
+        out[key] = value
+    return out
+
+
 def validate(args: argparse.Namespace) -> str | None:
-    """Durations must be non-negative."""
+    """Durations must be non-negative; NAME:=VALUE arguments only for a shipped description
+    (known names and values); a .launch.py other than the shipped ones needs ros2 launch."""
     if args.duration_s < 0 or args.grace_s < 0:
         return "--duration-s and --grace-s must be >= 0"
+    name = description_name(args.file)
+    if name is None:
+        if args.file.endswith(".py"):
+            return (f"{args.file}: only the shipped launch files (demo, two_machines) run "
+                    "without ROS launch; use ros2 launch for others")
+        if args.launch_arguments or args.show_args:
+            return "NAME:=VALUE arguments and --show-args are for demo and two_machines only"
+        return None
+    from rotorcm.apps.launch_files import DESCRIPTIONS
+
+    try:
+        DESCRIPTIONS[name].specs(_parse_pairs(args.launch_arguments))
+    except LaunchError as exc:
+        return str(exc)
     return None
+
+
+def _show_args(name: str) -> int:
+    from rotorcm.apps.launch_files import DESCRIPTIONS
+
+    print(f"Arguments (pass arguments as '<name>:=<value>') of {name}:")
+    for a in DESCRIPTIONS[name].arguments:
+        choices = f" Valid choices are: {list(a.choices)}" if a.choices else ""
+        print(f"\n    '{a.name}':\n        {a.description}.{choices}\n"
+              f"        (default: '{a.default}')")
+    return 0
+
+
+def node_specs(args: argparse.Namespace):
+    """The nodes to start: from the YAML file or from the shipped description."""
+    name = description_name(args.file)
+    if name is None:
+        return load_launch_file(args.file)
+    from rotorcm.apps.launch_files import DESCRIPTIONS
+
+    return DESCRIPTIONS[name].specs(_parse_pairs(args.launch_arguments))
 
 
 def _pump(label: str, stream) -> None:
@@ -61,7 +133,10 @@ def run(args: argparse.Namespace) -> int:
         A node's command cannot be started (missing, not executable); the nodes already
         started are stopped first.
     """
-    specs = load_launch_file(args.file)
+    name = description_name(args.file)
+    if name is not None and args.show_args:
+        return _show_args(name)
+    specs = node_specs(args)
     procs: list[subprocess.Popen] = []
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())

@@ -9,7 +9,8 @@ plotting tool reads as a time series, so the view derives JSON records from them
   ``{"disc_x": ..., "disc_y": ..., ...}``, stamped with the sample's time, for time traces
   and orbits;
 - :func:`spectrum_record`: a ``Spectrum`` as ``frequency_hz[]`` and one amplitude array per
-  channel, plus the kinematic lines (1X, VC, BPFO, BPFI) as stems on the same axis;
+  channel, plus the kinematic lines (1X, VC, BPFO, BPFI: keys of :data:`LINE_LABELS`) as
+  stems on the same axis;
 - :func:`poincare_record`: a ``PoincareSection`` as ``x[]``/``y[]`` (first two coordinates)
   and every coordinate by name, for a scatter;
 - :func:`report_record`: a ``FaultReport`` as one line of text and its hypotheses.
@@ -40,8 +41,9 @@ __all__ = [
     "spectrum_record",
 ]
 
-#: kinematic lines drawn on the spectra (VC = BPFO for a fixed outer ring, docs/model.md)
-LINE_LABELS = ("1X", "VC", "BPFO", "BPFI")
+#: kinematic lines drawn on the spectra, record key -> label (VC = BPFO for a fixed outer
+#: ring, docs/model.md); the keys are identifiers, as Foxglove message paths need
+LINE_LABELS = {"shaft_1x": "1X", "vc": "VC", "bpfo": "BPFO", "bpfi": "BPFI"}
 _KINDS = {0: "amplitude", 1: "envelope", 2: "order", 3: "full"}
 
 
@@ -119,21 +121,21 @@ class SampleDecimator:
 
 
 def defect_lines(bearing: str, shaft_hz: float) -> dict[str, float]:
-    """Kinematic line frequencies (Hz) by label (:data:`LINE_LABELS`) at ``shaft_hz``.
+    """Kinematic line frequencies (Hz) by key (:data:`LINE_LABELS`) at ``shaft_hz``.
 
     ``bearing`` is a preset name (``FaultReport.bearing``); an unknown name (a custom
     geometry) gives the 1X line only. A non-positive or non-finite speed gives none.
     """
     if not (math.isfinite(shaft_hz) and shaft_hz > 0):
         return {}
-    lines = {"1X": float(shaft_hz)}
+    lines = {"shaft_1x": float(shaft_hz)}
     from rotorcm.bearings import load_preset
 
     try:
         f = load_preset(bearing).frequencies(shaft_hz)
     except PresetError:
         return lines
-    lines.update({"VC": f.vc_hz, "BPFO": f.bpfo_hz, "BPFI": f.bpfi_hz})
+    lines.update({"vc": f.vc_hz, "bpfo": f.bpfo_hz, "bpfi": f.bpfi_hz})
     return lines
 
 
@@ -146,7 +148,7 @@ def spectrum_record(msg: Any, lines: dict[str, float] | None = None, *,
     msg : Spectrum
         The analyzer's spectrum: ``amplitudes[c * bins + k]`` at ``f0 + k * df``.
     lines : dict of str to float, optional
-        Line frequencies (Hz) by label; each becomes a stem array on the same axis
+        Line frequencies (Hz) by key; each becomes a stem array on the same axis
         (zero except the bin nearest the line, which holds the spectrum's maximum), so
         the Plot panel draws it as a labelled vertical line over the spectrum.
     max_frequency_hz : float
@@ -155,9 +157,10 @@ def spectrum_record(msg: Any, lines: dict[str, float] | None = None, *,
     Returns
     -------
     dict
-        ``frequency_hz`` (list), ``amplitude`` ({channel: list}), ``lines`` ({label:
-        list}), ``line_frequencies_hz``, ``kind``, ``amplitude_unit``, ``axis_unit``,
-        ``band_hz``, ``stamp_ns``.
+        ``frequency_hz`` (list), ``amplitude`` ({channel: list}), ``max_over_channels``
+        (list: the largest channel per bin, for any channel set), ``lines`` ({key: list}),
+        ``line_frequencies_hz``, ``kind``, ``amplitude_unit``, ``axis_unit``, ``band_hz``,
+        ``stamp_ns``.
     """
     names = list(msg.channel_names)
     bins = int(msg.bins_per_channel)
@@ -187,6 +190,7 @@ def spectrum_record(msg: Any, lines: dict[str, float] | None = None, *,
         "band_hz": [float(msg.band_low_hz), float(msg.band_high_hz)],
         "frequency_hz": _finite_list(freq),
         "amplitude": {name: _finite_list(row) for name, row in zip(names, amps, strict=True)},
+        "max_over_channels": _finite_list(amps.max(axis=0) if len(names) else freq * 0.0),
         "lines": stems,
         "line_frequencies_hz": placed,
     }

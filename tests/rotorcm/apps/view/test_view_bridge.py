@@ -173,8 +173,8 @@ def test_bag_served_as_recorded_and_analysed_on_the_way():
     assert spectra, "no XY spectrum derived from the analysis"
     vc = load_preset("jis6306").frequencies(25.0).vc_hz
     s = spectra[-1]
-    assert abs(s["line_frequencies_hz"]["VC"] - vc) < 0.5
-    stem = np.array(s["lines"]["VC"])
+    assert abs(s["line_frequencies_hz"]["vc"] - vc) < 0.5
+    stem = np.array(s["lines"]["vc"])
     freq = np.array(s["frequency_hz"])
     assert abs(freq[np.argmax(stem)] - vc) <= freq[1] - freq[0]
     texts = client.json_records("/analysis/fault_report/text")

@@ -65,8 +65,8 @@ def test_lines_are_the_bearing_kinematics():
     """1X, VC, BPFO, BPFI of the preset at the shaft speed; unknown preset: 1X only."""
     f = load_preset("jis6306").frequencies(25.0)
     lines = defect_lines("jis6306", 25.0)
-    assert lines == {"1X": 25.0, "VC": f.vc_hz, "BPFO": f.bpfo_hz, "BPFI": f.bpfi_hz}
-    assert defect_lines("my_custom_bearing", 25.0) == {"1X": 25.0}
+    assert lines == {"shaft_1x": 25.0, "vc": f.vc_hz, "bpfo": f.bpfo_hz, "bpfi": f.bpfi_hz}
+    assert defect_lines("my_custom_bearing", 25.0) == {"shaft_1x": 25.0}
     assert defect_lines("jis6306", float("nan")) == {}
 
 
@@ -82,12 +82,13 @@ def test_spectrum_xy_axis_channels_and_stems():
     amps = np.zeros((2, 400))
     amps[0, 50] = 3.0
     amps[1, 90] = 5.0
-    rec = spectrum_record(_spectrum(amps), {"1X": 25.1, "BPFI": 1e4})
+    rec = spectrum_record(_spectrum(amps), {"shaft_1x": 25.1, "bpfi": 1e4})
     assert rec["frequency_hz"][:3] == [0.0, 0.5, 1.0] and len(rec["frequency_hz"]) == 400
     assert rec["amplitude"]["disc_x"][50] == 3.0 and rec["amplitude"]["disc_y"][90] == 5.0
-    stem = np.array(rec["lines"]["1X"])
+    assert rec["max_over_channels"][50] == 3.0 and rec["max_over_channels"][90] == 5.0
+    stem = np.array(rec["lines"]["shaft_1x"])
     assert stem[50] == 5.0 and np.count_nonzero(stem) == 1
-    assert not any(rec["lines"]["BPFI"]) and rec["line_frequencies_hz"] == {"1X": 25.1}
+    assert not any(rec["lines"]["bpfi"]) and rec["line_frequencies_hz"] == {"shaft_1x": 25.1}
     assert rec["kind"] == "amplitude" and rec["amplitude_unit"] == "m"
     cropped = spectrum_record(_spectrum(amps), max_frequency_hz=30.0)
     assert cropped["frequency_hz"][-1] == 30.0 and len(cropped["amplitude"]["disc_x"]) == 61
