@@ -144,12 +144,15 @@ def _serve_bag(args: argparse.Namespace, stop: threading.Event, deadline: float 
     with FoxgloveBridge(_settings(args), playback_time_range=None if args.loop else span) \
             as bridge:
         source = BagSource(args.bag, bridge, replay)
+        timer = None
+        if deadline is not None:
+            timer = threading.Timer(max(0.0, deadline - time.monotonic()), stop.set)
+            timer.daemon = True
+            timer.start()
         try:
             analysed = (f"; analysing {source.analysed_topic} on the way"
                         if source.analysed_topic else "")
             _announce(bridge, f"bag {args.bag} ({len(source.served)} topics{analysed})")
-            if deadline is not None:
-                threading.Timer(max(0.0, deadline - time.monotonic()), stop.set).start()
             if not args.no_wait:
                 print("waiting for Foxglove to subscribe ...", flush=True)
                 if not bridge.wait_for_subscriber(stop=stop.is_set):
@@ -157,10 +160,13 @@ def _serve_bag(args: argparse.Namespace, stop: threading.Event, deadline: float 
             stats = source.play(stop)
             print(f"sent {stats.messages} messages in {stats.passes} pass(es), "
                   f"{stats.analysed_windows} analysed windows", flush=True)
-            if not stop.is_set() and deadline is None:
-                print("end of the bag; serving the last messages until Ctrl-C", flush=True)
+            if not stop.is_set():
+                until = "Ctrl-C" if deadline is None else "--duration-s"
+                print(f"end of the bag; serving the last messages until {until}", flush=True)
                 stop.wait()
         finally:
+            if timer is not None:
+                timer.cancel()
             source.close()
     return 0
 
