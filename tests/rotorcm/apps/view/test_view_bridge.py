@@ -39,6 +39,7 @@ class Client:
         self.channels: dict[str, dict] = {}
         self.sub_topic: dict[int, str] = {}
         self.data: dict[str, list[tuple[int, bytes]]] = {}
+        self.retries = 0
 
     async def pump(self, until, timeout_s: float) -> bool:
         """Handle frames until ``until()`` is true or ``timeout_s`` passed."""
@@ -59,7 +60,18 @@ class Client:
                 msg = json.loads(frame)
                 if msg.get("op") == "advertise":
                     self.channels.update({c["topic"]: c for c in msg["channels"]})
+                elif msg.get("op") == "status" and "Unknown channel ID" in msg["message"]:
+                    await self._resubscribe(int(msg["message"].rsplit(":", 1)[1]))
         return True
+
+    async def _resubscribe(self, channel_id: int) -> None:
+        """foxglove-sdk 0.30.3 may refuse a subscription sent right after the channel's
+        advertisement ("Unknown channel ID"); send it again, as a client must."""
+        self.retries += 1
+        await asyncio.sleep(0.1)
+        subs = [{"id": sid, "channelId": channel_id} for sid, topic in self.sub_topic.items()
+                if self.channels[topic]["id"] == channel_id]
+        await self.ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
 
     async def subscribe(self, topics) -> None:
         subs = []
