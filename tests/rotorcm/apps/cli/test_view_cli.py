@@ -44,3 +44,17 @@ def test_live_graph_served_until_duration(capsys):
                  str(next_domain_id())]) == 0
     out = capsys.readouterr().out
     assert "serving the ROS graph" in out and "served topics (messages):" in out
+
+
+def test_bag_view_needs_no_ros():
+    """`rotorcm view BAG` serves a bag without importing rclpy (a fresh interpreter)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from rotorcm.apps.cli.main import main; "
+            f"rc = main(['view', {BAG!r}, '--port', '0', '--no-wait', '--rate', '0', "
+            "'--no-analysis', '--duration-s', '0.5']); "
+            "print('rc', rc, 'rclpy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    assert out.strip().endswith("rc 0 False")
