@@ -7,7 +7,9 @@ is analysed on the way by the analyzer's own streaming core
 (:class:`fault_analyzer_node.live.LiveAnalyzer` and
 :func:`fault_analyzer_node.outputs.window_messages`, the code of the live node), so its
 spectra, Poincaré section and diagnosis appear as they would from a running
-``fault_analyzer_node``, on ``<ns>/analysis/...`` beside the vibration topic.
+``fault_analyzer_node``, on ``<ns>/analysis/...`` beside the vibration topic, and its
+status on ``/diagnostics`` (unless the bag has that topic), once per analysed window, as the
+node's status would read at that point of the bag (:func:`diagnostics_message`).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from rotorcm.apps.view.bridge import FoxgloveBridge
 from rotorcm.bag.reader import BagReader
 from rotorcm.bag.schemas import schema_for
 from rotorcm.errors import PresetError, RotorcmError
+from rotorcm.health import Status
 from rotorcm.messages import (
     FAULT_REPORT_TYPE,
     POINCARE_TYPE,
@@ -41,6 +44,24 @@ ANALYSIS_TOPICS = {"spectrum": "analysis/spectrum", "envelope": "analysis/envelo
                    "poincare": "analysis/poincare", "report": "analysis/fault_report"}
 _ANALYSIS_TYPES = {"spectrum": SPECTRUM_TYPE, "envelope": SPECTRUM_TYPE,
                    "poincare": POINCARE_TYPE, "report": FAULT_REPORT_TYPE}
+DIAGNOSTICS_TOPIC = "/diagnostics"
+DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
+
+
+def diagnostics_message(status: Status, *, stamp_ns: int, name: str, hardware_id: str) -> bytes:
+    """CDR bytes of a one-status ``DiagnosticArray``, as the analyzer node publishes it
+    (rosbags types: no rclpy; ``level`` is the byte value of :class:`rotorcm.health.Level`)."""
+    from rotorcm.messages import header
+    from rotorcm.typestore import serialize, typestore
+
+    types = typestore().types
+    st = types["diagnostic_msgs/msg/DiagnosticStatus"](
+        level=int(status.level), name=name, message=status.message,
+        hardware_id=hardware_id or "none",
+        values=[types["diagnostic_msgs/msg/KeyValue"](key=k, value=v)
+                for k, v in status.values])
+    msg = types[DIAGNOSTICS_TYPE](header=header(stamp_ns, ""), status=[st])
+    return serialize(msg, DIAGNOSTICS_TYPE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,10 +133,14 @@ class BagSource:
                 self.served.append(name)
         self._vib_topic, self._shaft_topic, self._ns = self._analysed_topics()
         self._live = self._analyzer() if self._vib_topic else None
+        self._diagnostics = False
         if self._live is not None:
             for out, rel in ANALYSIS_TOPICS.items():
                 msgtype = _ANALYSIS_TYPES[out]
                 bridge.add_topic(f"{self._ns}/{rel}", msgtype, schema_for(msgtype).data)
+            if DIAGNOSTICS_TOPIC not in self.reader.topics:
+                self._diagnostics = bridge.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
+                                                     schema_for(DIAGNOSTICS_TYPE).data)
 
     @property
     def analysed_topic(self) -> str:
@@ -205,6 +230,10 @@ class BagSource:
         for out, _msgtype, payload in window_messages(outcome.result, machine):
             if out in outcome.result.outputs:
                 self.bridge.publish(f"{self._ns}/{ANALYSIS_TOPICS[out]}", payload, t_ns)
+        if self._diagnostics:
+            name = f"{self._ns}/rotorcm_view (bag analysis): bearing {live.bearing.name}"
+            self.bridge.publish(DIAGNOSTICS_TOPIC, diagnostics_message(
+                live.status(t_ns * 1e-9), stamp_ns=t_ns, name=name, hardware_id=machine), t_ns)
         return 1
 
     def close(self) -> None:

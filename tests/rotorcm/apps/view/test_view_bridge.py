@@ -27,6 +27,7 @@ from rotorcm.bearings import load_preset
 from rotorcm.messages import VIBRATION_TYPE, encode_block
 from rotorcm.paths import repo_root
 from rotorcm.signals import Quantity, VibrationBlock
+from rotorcm.typestore import deserialize
 
 SUBPROTOCOLS = ["foxglove.websocket.v1", "foxglove.sdk.v1"]
 
@@ -161,7 +162,7 @@ def test_bag_served_as_recorded_and_analysed_on_the_way():
         source = BagSource(bag, bridge, ReplaySettings(rate=0.0, window_s=2.0, hop_s=1.0))
         assert source.analysed_topic == "/vibration/displacement"
         topics = [*want, "/analysis/spectrum/xy", "/analysis/fault_report/text",
-                  "/analysis/poincare/xy"]
+                  "/analysis/poincare/xy", "/diagnostics"]
 
         async def session() -> tuple[Client, object]:
             async with _connect(bridge) as ws:
@@ -194,6 +195,12 @@ def test_bag_served_as_recorded_and_analysed_on_the_way():
     assert "unbalance" in texts[-1]["text"]
     section = client.json_records("/analysis/poincare/xy")[-1]
     assert len(section["x"]) == len(section["y"]) > 10
+    diag = [deserialize(p, "diagnostic_msgs/msg/DiagnosticArray").status[0]
+            for _, p in client.data["/diagnostics"]]
+    assert len(diag) == stats.analysed_windows
+    assert "unbalance" in diag[-1].message and diag[-1].level in (1, 2)  # WARN or ERROR
+    assert diag[-1].name.endswith("bearing jis6306") and client.channels["/diagnostics"][
+        "schemaName"] == "diagnostic_msgs/msg/DiagnosticArray"
 
 
 def test_port_in_use_is_a_clear_error():
