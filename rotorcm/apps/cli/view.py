@@ -135,14 +135,12 @@ def run(args: argparse.Namespace) -> int:
 def _serve_bag(args: argparse.Namespace, stop: threading.Event, deadline: float | None) -> int:
     from rotorcm.apps.view.bag_source import BagSource, ReplaySettings
     from rotorcm.apps.view.bridge import FoxgloveBridge
-    from rotorcm.bag.reader import BagReader
 
-    with BagReader(args.bag) as probe:
-        span = (probe.start_ns, probe.end_ns)
     replay = ReplaySettings(rate=args.rate, loop=args.loop, analyze=not args.no_analysis,
                             window_s=args.window_s, hop_s=args.hop_s, bearing=args.bearing)
-    with FoxgloveBridge(_settings(args), playback_time_range=None if args.loop else span) \
-            as bridge:
+    # no playback_time_range: it would offer Foxglove play/pause/seek controls, which this
+    # replay does not implement (it paces itself by --rate)
+    with FoxgloveBridge(_settings(args)) as bridge:
         source = BagSource(args.bag, bridge, replay)
         timer = None
         if deadline is not None:

@@ -148,8 +148,6 @@ class FoxgloveBridge:
         Address, port and derived-channel settings.
     name : str
         Server name shown by Foxglove.
-    playback_time_range : tuple of int, optional
-        ``(start_ns, end_ns)`` of a bag being served (Foxglove shows the range).
 
     Raises
     ------
@@ -157,8 +155,7 @@ class FoxgloveBridge:
         The server cannot listen on ``host:port`` (taken, not an address of this machine).
     """
 
-    def __init__(self, settings: BridgeSettings | None = None, *, name: str = "rotorcm",
-                 playback_time_range: tuple[int, int] | None = None) -> None:
+    def __init__(self, settings: BridgeSettings | None = None, *, name: str = "rotorcm") -> None:
         self.settings = settings or BridgeSettings()
         self.context = foxglove.Context()
         self.listener = _Listener()
@@ -166,8 +163,7 @@ class FoxgloveBridge:
             self.server = foxglove.start_server(
                 name=name, host=self.settings.host, port=self.settings.port,
                 context=self.context, server_listener=self.listener,
-                capabilities=[Capability.Time],
-                playback_time_range=playback_time_range)
+                capabilities=[Capability.Time])
         except Exception as exc:  # the SDK raises RuntimeError / OSError-like errors
             msg = (f"cannot start the Foxglove server on {self.settings.host}:"
                    f"{self.settings.port}: {exc}")
