@@ -31,6 +31,7 @@ SUBCOMMANDS: dict[str, str] = {
     "bags": "bags",
     "demo": "demo",
     "bearing": "bearing",
+    "view": "view",
 }
 
 
