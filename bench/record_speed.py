@@ -18,7 +18,7 @@ same bag (read only, no publishing).
 
 SIGKILL: ``rotorcm record`` (a child process, default settings) records the simulator's
 stream (6 channels × 1000 samples at 20 kHz = 20 messages/s of 48 kB, reliable) for 6 s
-and is killed with SIGKILL (:func:`rotorcm.ros.crashcheck.sigkill_record`); the fraction of
+and is killed with SIGKILL (:func:`rotorcm.apps.crashcheck.sigkill_record`); the fraction of
 the published messages readable from the unfinished bag is printed as
 ``sigkill_recovered_fraction: X`` (issue 17 keeps ≥ 0.97; also a test in
 tests/rotorcm/test_recorder_crash.py).
@@ -41,10 +41,10 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
+from rotorcm.apps.crashcheck import sigkill_record
 from rotorcm.bag import BagWriter
 from rotorcm.bag.synthetic import RELIABLE_OFFER, vibration_stream, write_synthetic_bag
 from rotorcm.messages import VIBRATION_TYPE
-from rotorcm.ros.crashcheck import sigkill_record
 from rotorcm.ros.player import Player
 from rotorcm.ros.recorder import Recorder
 from rotorcm.ros.testing import next_domain_id, wait_for

@@ -23,20 +23,13 @@ from fault_analyzer_node.identification import (
 )
 from fault_analyzer_node.identification_harmonic import IdentificationError
 from fault_analyzer_node.identification_segments import identify_time_series, split_channels
-from rotor_sim_node.excitation import (  # the keys the simulator writes (one definition)
-    EXCITATION_KEY,
-    IDENTIFICATION_KEY,
-    SIM_PARAMS_KEY,
-)
 from rotorcm.bag import BagReader
+from rotorcm.bag.keys import EXCITATION_KEY, IDENTIFICATION_KEY
 from rotorcm.errors import BagError, SignalError
 from rotorcm.messages import VIBRATION_TYPE, decode_block
 from rotorcm.signals import Quantity
 
 __all__ = [
-    "EXCITATION_KEY",
-    "IDENTIFICATION_KEY",
-    "SIM_PARAMS_KEY",
     "ExcitationData",
     "identify_bag",
     "read_excitation_bag",

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fault_analyzer_node.sensor_health import SensorHealth, check_gaps, check_rates
+from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
 from rotorcm.errors import BagError, ParameterError, SignalError
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, decode_block, decode_shaft
 from rotorcm.signals import SENSOR_QUANTITIES, ShaftReference, VibrationBlock
@@ -154,8 +155,8 @@ def rotor_from_custom_data(custom: dict[str, object]):
     """
     from fault_analyzer_node.unbalance import RotorModel
 
-    params = custom.get("rotorcm.sim_params")
-    if custom.get("rotorcm.model", "ball_bearing") != "ball_bearing" or not isinstance(
+    params = custom.get(SIM_PARAMS_KEY)
+    if custom.get(MODEL_KEY, "ball_bearing") != "ball_bearing" or not isinstance(
             params, dict):
         return None
     try:

@@ -30,6 +30,7 @@ from enum import Enum, IntEnum
 
 import numpy as np
 
+from rotorcm.bag.keys import EXCITATION_KEY, IDENTIFICATION_KEY, SIM_PARAMS_KEY
 from rotorcm.errors import ParameterError
 from rotorcm.paramspec import Range
 from rotorcm.validation import check_range
@@ -38,12 +39,9 @@ __all__ = [
     "AMPLITUDE_RANGE",
     "DISPLACEMENT_TOPIC",
     "EXCITATION_CHANNEL_NAMES",
-    "EXCITATION_KEY",
     "FORCE_TOPIC",
     "FREQUENCY_RANGE",
-    "IDENTIFICATION_KEY",
     "N_KERNEL_PARAMS",
-    "SIM_PARAMS_KEY",
     "Direction",
     "ExcitationStep",
     "ExcitationTarget",
@@ -478,10 +476,6 @@ def run_stepped_sine(model: object, schedule: SteppedSine, *, chunk_s: float = 0
                           schedule)
 
 
-#: bag ``custom_data`` keys written by :func:`write_stepped_sine_bag`
-EXCITATION_KEY = "rotorcm.excitation"
-SIM_PARAMS_KEY = "rotorcm.sim_params"
-IDENTIFICATION_KEY = "rotorcm.identification"
 FORCE_TOPIC = "excitation/force"
 DISPLACEMENT_TOPIC = "vibration/displacement"
 

@@ -23,6 +23,7 @@ import numpy as np
 from rotor_sim_node.models import create_model, to_records
 from rotorcm import __version__
 from rotorcm.bag import BagWriter
+from rotorcm.bag.keys import MODEL_KEY, PRESET_KEY, RUN_KEY, SIM_PARAMS_KEY, VERSION_KEY
 from rotorcm.bag.synthetic import SENSOR_OFFER
 from rotorcm.errors import ParameterError
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, encode_block, encode_shaft
@@ -211,9 +212,9 @@ def record_simulation(
         sim.advance(min(1 << 16, n_discard - sim.sample_index))
     stream0_ns = t0_ns - round(n_discard * 1e9 / fs)
     n_total = max(1, round(duration_s * fs))
-    custom = {"rotorcm.model": model, "rotorcm.preset": preset,
-              "rotorcm.sim_params": sim.params.to_json(), "rotorcm.version": __version__,
-              "rotorcm.run": json.dumps({"duration_s": duration_s, "discard_s": discard_s,
+    custom = {MODEL_KEY: model, PRESET_KEY: preset,
+              SIM_PARAMS_KEY: sim.params.to_json(), VERSION_KEY: __version__,
+              RUN_KEY: json.dumps({"duration_s": duration_s, "discard_s": discard_s,
                                          "sample_rate_hz": fs, "chunk_samples": chunk_samples})}
     wall = time.perf_counter()
     n_chunks = done = 0

@@ -13,16 +13,14 @@ import os
 
 import numpy as np
 
+from rotorcm.bag.keys import IMPORT_KEY
 from rotorcm.bag.synthetic import SENSOR_OFFER
 from rotorcm.bag.writer import BagWriter
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, encode_block, encode_shaft
 from rotorcm.signals import ShaftReference, VibrationBlock
 from rotorcm.validation import check_range
 
-__all__ = ["IMPORT_KEY", "write_record_bag"]
-
-#: custom_data key of the import metadata
-IMPORT_KEY = "rotorcm.import"
+__all__ = ["write_record_bag"]
 
 
 def write_record_bag(

@@ -16,9 +16,9 @@ from numpy.testing import assert_allclose
 from fault_analyzer_node.identification_bag import identify_bag, read_excitation_bag
 from fault_analyzer_node.identification_harmonic import IdentificationError
 from fault_analyzer_node.identification_synthetic import steady_state_records
-from rotor_sim_node.excitation import EXCITATION_KEY, IDENTIFICATION_KEY
 from rotorcm.apps.cli.main import main
 from rotorcm.bag import BagWriter
+from rotorcm.bag.keys import EXCITATION_KEY, IDENTIFICATION_KEY
 from rotorcm.errors import BagError
 from rotorcm.messages import VIBRATION_TYPE, encode_block
 from rotorcm.signals import Quantity, VibrationBlock

@@ -127,7 +127,7 @@ def test_sigkill_after_6_s_at_simulator_rate_keeps_97_percent(tmp_path):
     chunks, 20 messages/s of 48 kB) recorded with the default settings for 6 s, then
     SIGKILL: at least 97 % of what was published is in the bag (it was 115 of 118 by luck
     of the chunk boundaries with the old 1 s flush; the default 0.1 s flush bounds it)."""
-    from rotorcm.ros.crashcheck import sigkill_record
+    from rotorcm.apps.crashcheck import sigkill_record
 
     out = sigkill_record(tmp_path / "b", rate_hz=20.0, duration_s=6.0)
     assert out.returncode == -signal.SIGKILL and not out.finished

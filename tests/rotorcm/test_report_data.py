@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotorcm.apps.report.data import SIM_PARAMS_KEY, bearing_overrides, load_bag
+from rotorcm.apps.report.data import bearing_overrides, load_bag
+from rotorcm.bag.keys import SIM_PARAMS_KEY
 from rotorcm.bag.writer import BagWriter
 from rotorcm.errors import BagError
 from rotorcm.messages import VIBRATION_TYPE, encode_block

@@ -141,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
         rotor_from_custom_data,
     )
     from rotorcm.apps.cli._bagcli import quiet_bag_warnings
+    from rotorcm.bag.keys import MODEL_KEY
     from rotorcm.bearings import load_preset
 
     with quiet_bag_warnings():
@@ -152,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
     cfg = AnalyzerConfig(window_s=min(args.window_s or _default_segment_s(rec, shaft_hz),
                                       rec.block.duration_s),
-                         fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal",
+                         fluid_film=rec.custom_data.get(MODEL_KEY) == "gas_journal",
                          journal_channels=channel_list(args.journal_channels),
                          rotor=rotor_from_custom_data(rec.custom_data))
     baseline = (_baseline(args, bearing, cfg, shaft_hz, [r.topic for r in records])

@@ -93,11 +93,12 @@ def replace_refusal(out: Path, names: list[str]) -> str | None:
     custom_data, nothing but its files and ``expected.json``), or our README.
     """
     from rotorcm.apps.cli._output import replaceable_bag
+    from rotorcm.bag.keys import SIM_PARAMS_KEY
 
     if out.exists() and not out.is_dir():
         return f"--out {out} is a file, not a folder"
     problems = [why for name in names
-                if (why := replaceable_bag(out / name, marker="rotorcm.sim_params",
+                if (why := replaceable_bag(out / name, marker=SIM_PARAMS_KEY,
                                            extra_files=("expected.json",)))]
     readme = out / "README.md"
     if readme.is_symlink() or readme.exists():

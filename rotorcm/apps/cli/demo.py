@@ -56,8 +56,9 @@ def validate(args: argparse.Namespace) -> str | None:
     if not args.speed_rpm > 0:
         return f"--speed-rpm must be > 0, got {args.speed_rpm}"
     from rotorcm.apps.cli._output import replaceable_bag
+    from rotorcm.bag.keys import DEMO_KEY
 
-    why = None if args.force else replaceable_bag(args.out, marker="rotorcm.demo")
+    why = None if args.force else replaceable_bag(args.out, marker=DEMO_KEY)
     if why:
         return (f"refusing to replace --out {args.out}: {why}. Give a new path, or --force "
                 "to replace it")
@@ -111,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
     from rotor_sim_node.node import RotorSimNode
     from rotorcm.apps.cli._output import remove_replaced
     from rotorcm.bag import BagReader, describe
+    from rotorcm.bag.keys import DEMO_KEY
     from rotorcm.ros.recorder import Recorder
     from rotorcm.ros.testing import RosGraph
 
@@ -139,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
         recorder = graph.add(Recorder(out, context=graph.context, topics=[
             "vibration/displacement", "vibration/velocity", "shaft/reference",
             "analysis/fault_report", "/diagnostics"],
-            custom_data={"rotorcm.demo": "live demo: " + " -> ".join(p.truth for p in PHASES)}))
+            custom_data={DEMO_KEY: "live demo: " + " -> ".join(p.truth for p in PHASES)}))
         watcher = _Watcher(graph.node("demo_watcher"))
         t0 = time.monotonic()
         half = args.duration_s / 2

@@ -91,7 +91,7 @@ def _simulate(args: argparse.Namespace) -> Path:
 
 def _reference(data: Any, result: Any) -> dict[str, Any] | None:
     """Linearized reference when the bag holds the simulation parameters."""
-    from fault_analyzer_node.identification_bag import IDENTIFICATION_KEY, SIM_PARAMS_KEY
+    from rotorcm.bag.keys import IDENTIFICATION_KEY, SIM_PARAMS_KEY
 
     params_json = data.json_entry(SIM_PARAMS_KEY)
     if params_json is None:

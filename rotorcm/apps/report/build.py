@@ -30,6 +30,7 @@ from rotorcm.apps.report.data import BagData, Record, bearing_overrides, load_ba
 from rotorcm.apps.report.html import write_html
 from rotorcm.apps.report.specfigs import Peak
 from rotorcm.apps.report.units import derivative_unit
+from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
 from rotorcm.bearings import BearingGeometry, available_presets, load_preset
 from rotorcm.errors import ParameterError, RotorcmError, SignalError
 from rotorcm.signals import SENSOR_QUANTITIES, Quantity, VibrationBlock
@@ -212,7 +213,7 @@ def _context(data: BagData, options: ReportOptions) -> _Context:
     px, py = f"{probe}_x", f"{probe}_y"
     probe_xy = (px, py) if px in names and py in names else None
     channel = options.channel or (px if probe_xy else names[0])
-    if data.custom_data.get("rotorcm.model") == "gas_journal":
+    if data.custom_data.get(MODEL_KEY) == "gas_journal":
         notes.append("gas journal bearing model: the rolling-bearing lines (VC, BPFO, BPFI, "
                      "BSF, FTF) of the report's bearing preset do not apply to it; read the "
                      "shaft harmonics, subharmonics and the Poincaré section")
@@ -237,8 +238,8 @@ def _diagnose(ctx: _Context) -> Diagnosis | None:
     rpm_hz = ctx.shaft_hz if ctx.shaft_hz_source == "--rpm" else None
     window = min(_default_segment_s(ctx.record, rpm_hz), ctx.block.duration_s)
     try:
-        rotor = rotor_from_custom_data({"rotorcm.model": ctx.data.custom_data.get(
-            "rotorcm.model", "ball_bearing"), "rotorcm.sim_params": ctx.data.sim_params})
+        rotor = rotor_from_custom_data({MODEL_KEY: ctx.data.custom_data.get(
+            MODEL_KEY, "ball_bearing"), SIM_PARAMS_KEY: ctx.data.sim_params})
         cfg = AnalyzerConfig(window_s=window, n_harmonics=_N_HARMONICS, rotor=rotor)
         shaft = ctx.record.shaft
         usable = shaft is not None and (shaft.keyphasor_ns.size >= 2 or shaft.shaft_speed_hz > 0)

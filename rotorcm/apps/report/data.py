@@ -18,17 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
+from rotorcm.bag.keys import IMPORT_KEY, SIM_PARAMS_KEY
 from rotorcm.bag.reader import BagReader
 from rotorcm.errors import BagError, SignalError
 from rotorcm.messages import VIBRATION_TYPE
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 
-__all__ = ["IMPORT_KEY", "MAIN_ORDER", "SIM_PARAMS_KEY", "BagData", "Record", "bearing_overrides",
+__all__ = ["MAIN_ORDER", "BagData", "Record", "bearing_overrides",
            "load_bag"]
 
-#: custom_data keys written by ``rotorcm simulate`` and ``rotorcm import``
-SIM_PARAMS_KEY = "rotorcm.sim_params"
-IMPORT_KEY = "rotorcm.import"
 #: quantity of the record a report is built on, first present wins
 MAIN_ORDER = (Quantity.DISPLACEMENT, Quantity.ACCELERATION, Quantity.VELOCITY, Quantity.FORCE)
 

@@ -15,8 +15,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rotorcm import __version__
-from rotorcm.apps.report.data import IMPORT_KEY, SIM_PARAMS_KEY, BagData
+from rotorcm.apps.report.data import BagData
 from rotorcm.apps.report.palette import fault_colour
+from rotorcm.bag.keys import IMPORT_KEY, SIM_PARAMS_KEY
 
 if TYPE_CHECKING:
     from rotorcm.apps.report.bifurcation import BifurcationData

@@ -7,8 +7,9 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from fault_analyzer_node.offline import read_bag_record
+from rotorcm.bag.keys import IMPORT_KEY
 from rotorcm.errors import BagError
-from rotorcm.importers.bag import IMPORT_KEY, write_record_bag
+from rotorcm.importers.bag import write_record_bag
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 
 

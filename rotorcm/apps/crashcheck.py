@@ -1,5 +1,8 @@
 """How much a SIGKILLed ``rotorcm record`` keeps (the recorder test and benchmark, issue 17).
 
+An application harness (it spawns the ``rotorcm record`` command), so it lives in
+:mod:`rotorcm.apps`, not in the core.
+
 :func:`sigkill_record` starts ``rotorcm record`` as a child process, publishes
 VibrationChunk messages from this process at a fixed rate (reliable, so the transport
 loses nothing), kills the recorder with SIGKILL mid-stream and counts the distinct
