@@ -14,15 +14,14 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rotor_sim_node import _kernels as K
+from rotor_sim_node.chunk import SimChunk, SimulationError
 from rotor_sim_node.params import BearingModel, BearingSide, ShaftLaw, SimParams
-from rotorcm.errors import ParameterError, RotorcmError
-from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
+from rotorcm.errors import ParameterError
 from rotorcm.validation import check_int, check_range
 
 if TYPE_CHECKING:
@@ -32,9 +31,6 @@ __all__ = [
     "CHANNEL_NAMES",
     "FORCE_CHANNEL_NAMES",
     "BallBearingRotor",
-    "SimChunk",
-    "SimulationError",
-    "chunk_to_records",
     "max_step_s",
     "pack_params",
     "simulate",
@@ -54,10 +50,6 @@ _STATUS_TEXT = {
     K.STATUS_NONFINITE: "state became non-finite",
     K.STATUS_MAX_STEPS: "step budget exhausted",
 }
-
-
-class SimulationError(RotorcmError):
-    """The integrator could not continue (diverging state, step size underflow)."""
 
 
 def max_step_s(params: SimParams) -> float:
@@ -241,78 +233,6 @@ def static_equilibrium(params: SimParams, *, cage_angle_rad: float | None = None
     msg = (f"static equilibrium did not converge (residual {np.max(np.abs(f)):.3g} N); check "
            "masses, stiffnesses and the radial gap")
     raise SimulationError(msg)
-
-
-@dataclass(frozen=True)
-class SimChunk:
-    """Output of one :meth:`BallBearingRotor.advance` call (SI units).
-
-    Attributes
-    ----------
-    first_sample_index : int
-        Running index of the first sample since the stream started.
-    sample_rate_hz : float
-        Sample rate (Hz).
-    shaft_speed_hz : float
-        Shaft speed during the chunk (Hz).
-    displacement, velocity : ndarray, shape (6, n)
-        Channels :data:`CHANNEL_NAMES` (m, m/s); sensor noise included.
-    acceleration : ndarray, shape (6, n) or None
-        From the right-hand side at the samples (m/s²), with the sensor's
-        ``noise_acceleration_m_per_s2``.
-    bearing_force : ndarray, shape (4, n) or None
-        Force of each bearing on its journal, :data:`FORCE_CHANNEL_NAMES` (N).
-    shaft_angle_rad : ndarray, shape (n,)
-        Shaft angle at the samples, wrapped to [0, 2π) (rad).
-    keyphasor_s : ndarray
-        Instants (s since stream start) when the shaft angle passes 2πn, in the chunk.
-    first_revolution_index : int
-        Revolution number n of ``keyphasor_s[0]``.
-    keyphasor_states : ndarray, shape (len(keyphasor_s), 12)
-        Noise-free state ``[q, q̇]`` (:data:`CHANNEL_NAMES` order) at the keyphasor instants,
-        interpolated by dense output (the once-per-turn Poincaré section).
-    vc_s : ndarray
-        Instants when the cage has advanced by a whole ball pitch 2π/Nb (period T_vc).
-    vc_states : ndarray, shape (len(vc_s), 12)
-        States at ``vc_s`` (the T_vc Poincaré section).
-    stats : dict
-        Integrator statistics: ``steps``, ``rejected``, ``rhs_evaluations``.
-    """
-
-    first_sample_index: int
-    sample_rate_hz: float
-    shaft_speed_hz: float
-    displacement: np.ndarray = field(repr=False)
-    velocity: np.ndarray = field(repr=False)
-    acceleration: np.ndarray | None = field(repr=False)
-    bearing_force: np.ndarray | None = field(repr=False)
-    shaft_angle_rad: np.ndarray = field(repr=False)
-    keyphasor_s: np.ndarray = field(repr=False)
-    first_revolution_index: int
-    keyphasor_states: np.ndarray = field(repr=False)
-    vc_s: np.ndarray = field(repr=False)
-    vc_states: np.ndarray = field(repr=False)
-    stats: dict[str, float]
-    channel_names: tuple[str, ...] = CHANNEL_NAMES
-
-    @property
-    def n_samples(self) -> int:
-        """Samples per channel."""
-        return int(self.displacement.shape[1])
-
-    @property
-    def start_time_s(self) -> float:
-        """Time of the first sample since the stream started (s)."""
-        return self.first_sample_index / self.sample_rate_hz
-
-    @property
-    def times_s(self) -> np.ndarray:
-        """Sample instants since the stream started (s)."""
-        return (self.first_sample_index + np.arange(self.n_samples)) / self.sample_rate_hz
-
-    def channel(self, name: str) -> np.ndarray:
-        """Displacement of channel ``name`` (m)."""
-        return self.displacement[self.channel_names.index(name)]
 
 
 def _to_full(states: np.ndarray, symmetric: bool) -> np.ndarray:
@@ -564,6 +484,7 @@ class BallBearingRotor:
             vc_states=_to_full(ev_states[kp.size:], sym),
             stats={"steps": int(info[1]), "rejected": int(info[2]),
                    "rhs_evaluations": int(info[3])},
+            channel_names=CHANNEL_NAMES,
         )
         # commit the new state and angles
         self._z = z
@@ -574,43 +495,6 @@ class BallBearingRotor:
         self._cage = (self._cage + prm.bearing.cage_ratio * omega * duration) % _TWO_PI
         self._spin = (self._spin + prm.bearing.ball_spin_ratio * omega * duration) % _TWO_PI
         return chunk
-
-
-def chunk_to_records(chunk: SimChunk, *, start_ns: int = 0, frame_id: str = "rotor",
-                     shaft_frame_id: str = "shaft",
-                     ) -> tuple[VibrationBlock, VibrationBlock, ShaftReference]:
-    """Displacement and velocity :class:`VibrationBlock` and the :class:`ShaftReference`.
-
-    Parameters
-    ----------
-    chunk : SimChunk
-        Simulator output.
-    start_ns : int
-        Clock time of stream sample 0 (ns); sample k is at ``start_ns + k/fs``.
-    frame_id, shaft_frame_id : str
-        Frame ids of the vibration blocks and of the shaft reference.
-
-    Returns
-    -------
-    displacement, velocity : VibrationBlock
-    shaft : ShaftReference
-    """
-    stamp = int(start_ns) + round(chunk.first_sample_index * 1e9 / chunk.sample_rate_hz)
-    blocks = tuple(
-        VibrationBlock(stamp_ns=stamp, frame_id=frame_id, quantity=qty, unit=qty.si_unit,
-                       sample_rate_hz=chunk.sample_rate_hz,
-                       first_sample_index=chunk.first_sample_index,
-                       channel_names=chunk.channel_names, samples=data)
-        for qty, data in ((Quantity.DISPLACEMENT, chunk.displacement),
-                          (Quantity.VELOCITY, chunk.velocity)))
-    start_angle = float(chunk.shaft_angle_rad[0]) if chunk.n_samples else 0.0
-    shaft = ShaftReference(
-        stamp_ns=stamp, frame_id=shaft_frame_id,
-        keyphasor_ns=int(start_ns) + np.round(chunk.keyphasor_s * 1e9).astype(np.int64),
-        first_revolution_index=chunk.first_revolution_index,
-        shaft_speed_hz=chunk.shaft_speed_hz, shaft_angle_rad=start_angle,
-        interval_s=chunk.n_samples / chunk.sample_rate_hz)
-    return blocks[0], blocks[1], shaft
 
 
 def simulate(params: SimParams, duration_s: float, sample_rate_hz: float, discard_s: float = 0.0,

@@ -530,7 +530,8 @@ def write_stepped_sine_bag(path: object, params: object, schedule: SteppedSine, 
     """
     import dataclasses
 
-    from rotor_sim_node.ball_rotor import BallBearingRotor, chunk_to_records
+    from rotor_sim_node.ball_rotor import BallBearingRotor
+    from rotor_sim_node.chunk import chunk_to_records
     from rotorcm.bag import BagWriter
     from rotorcm.messages import VIBRATION_TYPE, encode_block
     from rotorcm.signals import Quantity, VibrationBlock

@@ -43,7 +43,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from rotor_sim_node import _kernels as K
-from rotor_sim_node.ball_rotor import SimulationError, pack_params
+from rotor_sim_node.ball_rotor import pack_params
+from rotor_sim_node.chunk import SimulationError
 from rotor_sim_node.params import BearingModel, SimParams
 from rotorcm.errors import ParameterError
 from rotorcm.validation import check_int, check_range

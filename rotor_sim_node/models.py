@@ -13,7 +13,8 @@ import dataclasses
 import enum
 from typing import Any
 
-from rotor_sim_node.ball_rotor import BallBearingRotor, SimChunk, chunk_to_records
+from rotor_sim_node.ball_rotor import BallBearingRotor
+from rotor_sim_node.chunk import SimChunk, chunk_to_records
 from rotor_sim_node.params import SimParams, bearing_specs
 from rotorcm.errors import ParameterError
 from rotorcm.paramspec import ParamSpec, specs_from_dataclass

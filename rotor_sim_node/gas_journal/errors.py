@@ -1,13 +1,13 @@
 """Errors of the gas journal bearing model.
 
-Both subclass :class:`rotor_sim_node.ball_rotor.SimulationError` (hence
+Both subclass :class:`rotor_sim_node.chunk.SimulationError` (hence
 :class:`rotorcm.errors.RotorcmError`), so the node and the CLI treat a failed gas-bearing
 chunk like a failed ball-bearing chunk.
 """
 
 from __future__ import annotations
 
-from rotor_sim_node.ball_rotor import SimulationError
+from rotor_sim_node.chunk import SimulationError
 
 __all__ = ["FilmSolverError", "RubError"]
 

@@ -4,7 +4,7 @@
 compressible film of :mod:`.film`) with the seed's Taylor step or RK4 and hands out chunks on the
 same interface as :class:`rotor_sim_node.ball_rotor.BallBearingRotor`: ``advance(n) -> SimChunk``,
 ``reset()``, ``set_params()`` / ``update(**flat)`` continuing from the current state, and
-:func:`rotor_sim_node.ball_rotor.chunk_to_records` for the ``VibrationBlock`` / ``ShaftReference``
+:func:`rotor_sim_node.chunk.chunk_to_records` for the ``VibrationBlock`` / ``ShaftReference``
 records. Channels: :data:`CHANNEL_NAMES` = rotor_x, rotor_y, sleeve_x, sleeve_y (m, m/s), in the
 sleeve-housing frame of :mod:`.params` (+y along the static load by default).
 
@@ -28,7 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rotor_sim_node.ball_rotor import SimChunk
+from rotor_sim_node.chunk import SimChunk
 from rotor_sim_node.gas_journal import _kernels as K
 from rotor_sim_node.gas_journal.errors import FilmSolverError, RubError
 from rotor_sim_node.gas_journal.film import FilmSolver

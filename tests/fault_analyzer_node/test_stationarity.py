@@ -8,7 +8,8 @@ import numpy as np
 
 from fault_analyzer_node.analysis import AnalyzerConfig, analyze
 from fault_analyzer_node.stationarity import nonstationary_reason
-from rotor_sim_node.ball_rotor import BallBearingRotor, chunk_to_records
+from rotor_sim_node.ball_rotor import BallBearingRotor
+from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.bearings import load_preset
 

@@ -9,7 +9,8 @@ import pytest
 
 from fault_analyzer_node.analysis import AnalyzerConfig, analyze
 from fault_analyzer_node.unbalance import ROTOR_CHANNELS, RotorModel, estimate_eccentricity
-from rotor_sim_node.ball_rotor import chunk_to_records, simulate
+from rotor_sim_node.ball_rotor import simulate
+from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.bearings import load_preset, load_preset_table
 from rotorcm.errors import ParameterError

@@ -17,11 +17,10 @@ import pytest
 from rotor_sim_node.ball_rotor import (
     CHANNEL_NAMES,
     BallBearingRotor,
-    SimulationError,
-    chunk_to_records,
     simulate,
     static_equilibrium,
 )
+from rotor_sim_node.chunk import SimulationError, chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.errors import ParameterError
 from rotorcm.signals import Quantity

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from rotor_sim_node.ball_rotor import chunk_to_records
+from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.gas_journal.errors import FilmSolverError, RubError
 from rotor_sim_node.gas_journal.film import FilmSolver
 from rotor_sim_node.gas_journal.model import CHANNEL_NAMES, GasJournalModel, static_equilibrium

@@ -295,7 +295,7 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
     """Vibration blocks of the sensor set with noise, and the shaft reference."""
     import dataclasses
 
-    from rotor_sim_node.ball_rotor import chunk_to_records
+    from rotor_sim_node.chunk import chunk_to_records
     from rotorcm.signals import Quantity
 
     disp, vel, shaft = chunk_to_records(chunk, start_ns=0)
