@@ -26,11 +26,12 @@ def test_synthetic_bag_record_and_keyphasor(tmp_path):
 def test_simulated_unbalance_bag_analyzed_by_cli(tmp_path, capsys):
     """Simulated run (JIS 6306, 1500 rpm, e = 50 µm) → bag → ``rotorcm analyze``."""
     sim = pytest.importorskip("rotor_sim_node.ball_rotor")
+    from rotor_sim_node.chunk import chunk_to_records
     from rotor_sim_node.params import SimParams
 
     params = SimParams.from_preset("jis6306", shaft_speed_hz=25.0)
     chunk = sim.simulate(params, 4.8, 5000.0, discard_s=1.0)
-    disp, _vel, shaft = sim.chunk_to_records(chunk)
+    disp, _vel, shaft = chunk_to_records(chunk)
     write_record_bag(tmp_path / "sim", disp, shaft, {"source": "rotor_sim_node",
                                                      "bearing": "jis6306"})
     assert main(["analyze", str(tmp_path / "sim"), "--window-s", "2.4"]) == 0

@@ -21,6 +21,7 @@ sim = pytest.importorskip("rotor_sim_node.ball_rotor")
 from fault_analyzer_node.analysis import AnalyzerConfig, analyze  # noqa: E402
 from fault_analyzer_node.classify import FaultType  # noqa: E402
 from fault_analyzer_node.vc_baseline import VcBaseline  # noqa: E402
+from rotor_sim_node.chunk import chunk_to_records  # noqa: E402
 from rotor_sim_node.params import SimParams  # noqa: E402
 from rotorcm.bearings import load_preset  # noqa: E402
 from rotorcm.signals import Quantity, VibrationBlock  # noqa: E402
@@ -58,7 +59,7 @@ def _simulate(case: str, rpm: float):
     params = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60.0, **updates)
     chunk = sim.simulate(params, N_REV / (rpm / 60.0), FS, discard_s=1.0,
                          with_acceleration=with_acc)
-    disp, _vel, shaft = sim.chunk_to_records(chunk)
+    disp, _vel, shaft = chunk_to_records(chunk)
     blocks = [disp]
     if with_acc:
         a = chunk.acceleration
@@ -138,7 +139,7 @@ def test_unbalance_torus_is_not_inner_race_waviness(updates, inner_order):
     rpm = 1000.0
     params = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60.0, **updates)
     chunk = sim.simulate(params, N_REV / (rpm / 60.0), FS, discard_s=1.0)
-    disp, _vel, shaft = sim.chunk_to_records(chunk)
+    disp, _vel, shaft = chunk_to_records(chunk)
     d = analyze(disp, bearing=JIS, shaft=shaft, config=_config(rpm))
     assert d.faults and FaultType.UNBALANCE in {h.type for h in d.faults}
     inner = [h for h in d.faults if h.type is FaultType.INNER_RACE_WAVINESS]
