@@ -83,10 +83,11 @@ def _steal_since(t0: tuple[int, int]) -> str:
 
 def _plain_serial_run(text: str, out_dir: str) -> float:
     """Run the study serially in this (child) process; return its computation time (s)."""
-    from rotorcm.apps.study import ExecutorOptions, parse_study, run_study, warm_up
+    from rotorcm.apps.study import ExecutorOptions, parse_study, run_study
+    from rotorcm.apps.warmup import warm_up_model
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
-    warm_up("ball_bearing")
+    warm_up_model("ball_bearing")
     spec = parse_study(text, base_dir=Path(out_dir))
     return run_study(spec, options=ExecutorOptions(serial=True), progress=False).stats.elapsed_s
 
@@ -128,8 +129,8 @@ def main() -> None:
         read_results,
         run_study,
         same_numbers,
-        warm_up,
     )
+    from rotorcm.apps.warmup import warm_up_model
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speeds", type=int, default=20, help="speeds (points = 2 × this)")
@@ -138,7 +139,7 @@ def main() -> None:
     logging.getLogger("distributed").setLevel(logging.ERROR)
     text = STUDY.format(n0=args.speeds)
     print(f"cores: {os.cpu_count()}  load average (1/5/15 min) before: {_load()}")
-    warm_up("ball_bearing")
+    warm_up_model("ball_bearing")
     with tempfile.TemporaryDirectory() as tmp:
         def run(label: str, opts: ExecutorOptions, k: int):
             spec = parse_study(text, base_dir=Path(tmp) / f"{label}_{k}")

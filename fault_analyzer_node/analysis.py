@@ -46,7 +46,13 @@ from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
 from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
-from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
+from fault_analyzer_node.motion import (
+    Motion,
+    MotionKind,
+    MotionThresholds,
+    line_power_fraction,
+    section_motion,
+)
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
@@ -515,37 +521,6 @@ def _without_verdict(block: VibrationBlock, reason: str, *, shaft_hz: float,
                      sensor=sensor, no_verdict=reason)
 
 
-def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
-                        harmonics_of_hz: float | None = None) -> float:
-    """Fraction of the power of spectrum row ``row`` within ±2 bins of the given lines (–).
-
-    Near 1 for periodic and quasi-periodic motion (all power in discrete lines), lower for
-    a broadband (chaotic or noisy) response (docs/model.md §5). With ``harmonics_of_hz`` (the
-    section frequency, e.g. the shaft speed for a once-per-turn section) the bins within 2
-    bins of its harmonics are left out of both sums: they are constant at the section, and a
-    strong 1X line would otherwise hide a broadband rest; 1 when nothing else is left.
-    """
-    a = np.asarray(spectrum.amplitude, dtype=np.float64)
-    a = a[row] if a.ndim == 2 else a
-    p = a[1:] ** 2
-    if harmonics_of_hz is not None and harmonics_of_hz > 0:
-        order = np.asarray(spectrum.freq[1:], dtype=np.float64) / harmonics_of_hz
-        sync = np.abs(order - np.round(order)) * harmonics_of_hz <= 2.0 * spectrum.resolution
-        rest = np.where(sync, 0.0, p)
-        if float(rest.sum()) <= 1e-12 * float(p.sum()):
-            return 1.0
-        p = rest
-    total = float(p.sum())
-    if total <= 0:
-        return 1.0
-    k = np.round(np.asarray(peak_freqs) / spectrum.resolution).astype(int) - 1
-    mask = np.zeros(p.size, dtype=bool)
-    for d in range(-2, 3):
-        kk = k + d
-        mask[kk[(kk >= 0) & (kk < p.size)]] = True
-    return float(p[mask].sum() / total)
-
-
 def analyze_samples(
     samples: np.ndarray,
     sample_rate_hz: float,
@@ -626,9 +601,8 @@ def analyze_samples(
         else:
             sec = poincare_section(x, fs, period_s=1.0 / shaft_hz)
         scale = float(np.sqrt(np.sum(rms**2)))
-        fraction = line_power_fraction(amp, ci, np.array([p.freq_hz for p in strong]))
-        motion = classify_motion(sec.points, scale=scale, thresholds=cfg.motion,
-                                 line_fraction=fraction)
+        motion = section_motion(sec.points, amp, scale=scale, row=ci, thresholds=cfg.motion,
+                                line_freqs_hz=np.array([p.freq_hz for p in strong]))
     except SignalError:
         motion = Motion(MotionKind.UNKNOWN)
 

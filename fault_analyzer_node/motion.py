@@ -45,9 +45,12 @@ import numpy as np
 
 from fault_analyzer_node import _kernels
 from fault_analyzer_node._input import as_float_array
+from fault_analyzer_node.peaks import find_peaks
+from fault_analyzer_node.spectra import Spectrum
 from rotorcm.validation import check_int, check_range
 
-__all__ = ["Motion", "MotionKind", "MotionThresholds", "classify_motion", "zero_one_test"]
+__all__ = ["Motion", "MotionKind", "MotionThresholds", "classify_motion", "line_power_fraction",
+           "section_motion", "zero_one_test"]
 
 
 class MotionKind(Enum):
@@ -205,3 +208,87 @@ def classify_motion(
     if ind["determinism"] < th.determinism_max:
         return Motion(MotionKind.CHAOTIC, indicators=ind)
     return Motion(MotionKind.UNKNOWN, indicators=ind)
+
+
+# ------------------------------------------------------------------ the motion pipeline
+def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
+                        harmonics_of_hz: float | None = None) -> float:
+    """Fraction of the power of spectrum row ``row`` within ±2 bins of the given lines (–).
+
+    Near 1 for periodic and quasi-periodic motion (all power in discrete lines), lower for
+    a broadband (chaotic or noisy) response (docs/model.md §5). With ``harmonics_of_hz`` (the
+    section frequency, e.g. the shaft speed for a once-per-turn section) the bins within 2
+    bins of its harmonics are left out of both sums: they are constant at the section, and a
+    strong 1X line would otherwise hide a broadband rest; 1 when nothing else is left.
+    """
+    a = np.asarray(spectrum.amplitude, dtype=np.float64)
+    a = a[row] if a.ndim == 2 else a
+    p = a[1:] ** 2
+    if harmonics_of_hz is not None and harmonics_of_hz > 0:
+        order = np.asarray(spectrum.freq[1:], dtype=np.float64) / harmonics_of_hz
+        sync = np.abs(order - np.round(order)) * harmonics_of_hz <= 2.0 * spectrum.resolution
+        rest = np.where(sync, 0.0, p)
+        if float(rest.sum()) <= 1e-12 * float(p.sum()):
+            return 1.0
+        p = rest
+    total = float(p.sum())
+    if total <= 0:
+        return 1.0
+    k = np.round(np.asarray(peak_freqs) / spectrum.resolution).astype(int) - 1
+    mask = np.zeros(p.size, dtype=bool)
+    for d in range(-2, 3):
+        kk = k + d
+        mask[kk[(kk >= 0) & (kk < p.size)]] = True
+    return float(p[mask].sum() / total)
+
+
+def section_motion(
+    points: np.ndarray,
+    spectrum: Spectrum,
+    *,
+    scale: float | None = None,
+    row: int = 0,
+    line_freqs_hz: np.ndarray | None = None,
+    min_snr: float = 4.0,
+    harmonics_of_hz: float | None = None,
+    thresholds: MotionThresholds | None = None,
+) -> Motion:
+    """Motion type of a record: spectrum -> peaks -> line fraction -> :func:`classify_motion`.
+
+    The one motion pipeline of the analyzer (:func:`fault_analyzer_node.analysis.analyze`)
+    and of the studies (:mod:`rotorcm.apps.study.evaluate`).
+
+    Parameters
+    ----------
+    points : array_like, shape (m,) or (m, d)
+        Poincaré section points of the record.
+    spectrum : Spectrum
+        Amplitude spectrum of the record (:func:`~fault_analyzer_node.spectra.amplitude_spectrum`).
+    scale : float, optional
+        Size of the motion in the unit of the points (see :func:`classify_motion`).
+    row : int
+        Spectrum row (channel) the line fraction is measured on.
+    line_freqs_hz : array_like, optional
+        The discrete lines (Hz); default: the peaks :func:`~fault_analyzer_node.peaks.find_peaks`
+        finds in ``row`` at ``min_snr``.
+    min_snr : float
+        Peak threshold when the lines are found here (–).
+    harmonics_of_hz : float, optional
+        Section frequency (Hz) whose harmonics are left out of the line fraction
+        (:func:`line_power_fraction`).
+    thresholds : MotionThresholds, optional
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    SignalError
+        Too few spectrum bins to find peaks in.
+    """
+    if line_freqs_hz is None:
+        line_freqs_hz = find_peaks(spectrum, row=row, min_snr=min_snr).freq
+    fraction = line_power_fraction(spectrum, row, np.asarray(line_freqs_hz),
+                                   harmonics_of_hz=harmonics_of_hz)
+    return classify_motion(points, scale=scale, thresholds=thresholds, line_fraction=fraction)

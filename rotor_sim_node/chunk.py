@@ -9,6 +9,7 @@ the node, the recorder and the CLI treat them alike and neither model imports th
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,11 +17,44 @@ import numpy as np
 from rotorcm.errors import RotorcmError
 from rotorcm.signals import Quantity, ShaftReference, VibrationBlock
 
-__all__ = ["SimChunk", "SimulationError", "chunk_to_records"]
+__all__ = ["Section", "SimChunk", "SimulationError", "chunk_to_records"]
 
 
 class SimulationError(RotorcmError):
     """The integrator could not continue (diverging state, step size underflow, gas-film rub)."""
+
+
+class Section(enum.Enum):
+    """Poincaré section instants of a simulated run (docs/model.md §5), the one section enum.
+
+    ``Section("shaft")`` and ``Section("vc")`` (the spellings of ``rotorcm sweep --section``)
+    are accepted for KEYPHASOR and CAGE.
+    """
+
+    #: chosen from the forcing: keyphasor when it holds the shaft frequency, else cage
+    AUTO = "auto"
+    #: once per shaft turn (keyphasor instants, T_s)
+    KEYPHASOR = "keyphasor"
+    #: once per ball pitch of the cage (T_vc; ball-bearing model only)
+    CAGE = "cage"
+
+    @classmethod
+    def _missing_(cls, value: object) -> Section | None:
+        return {"shaft": cls.KEYPHASOR, "vc": cls.CAGE}.get(value) if isinstance(
+            value, str) else None
+
+    def states(self, chunk: SimChunk) -> np.ndarray:
+        """The chunk's states at this section's instants, shape (k, 2 n_channels).
+
+        Raises
+        ------
+        ValueError
+            For AUTO, which must be resolved to KEYPHASOR or CAGE first.
+        """
+        if self is Section.AUTO:
+            msg = "Section.AUTO names no instants; resolve it to KEYPHASOR or CAGE first"
+            raise ValueError(msg)
+        return np.asarray(chunk.vc_states if self is Section.CAGE else chunk.keyphasor_states)
 
 
 @dataclass(frozen=True)

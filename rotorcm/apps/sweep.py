@@ -17,7 +17,6 @@ workers.
 
 from __future__ import annotations
 
-import enum
 import json
 import math
 import sys
@@ -29,35 +28,25 @@ from pathlib import Path
 import numpy as np
 
 from rotor_sim_node.ball_rotor import BallBearingRotor
+from rotor_sim_node.chunk import Section
 from rotor_sim_node.params import SimParams, param_keys
 from rotorcm.errors import ParameterError
 from rotorcm.validation import check_int, check_range
 
-__all__ = ["SectionKind", "SweepResult", "auto_section", "run_sweep", "save_sweep"]
+__all__ = ["SweepResult", "auto_section", "run_sweep", "save_sweep"]
 
 _TWO_PI = 2.0 * math.pi
 #: sample rate of the (discarded) sensor output during sweeps; sections use dense output
 _SWEEP_FS = 1000.0
 
 
-class SectionKind(enum.Enum):
-    """Poincaré section of a sweep (docs/model.md §5)."""
-
-    #: once per shaft revolution (keyphasor instants); right with unbalance or inner waviness
-    SHAFT = "shaft"
-    #: once per VC period T_vc; right for a balanced rotor with healthy / outer-wavy bearings
-    VC = "vc"
-    #: SHAFT if the forcing holds the shaft frequency (unbalance, inner faults), else VC
-    AUTO = "auto"
-
-
-def auto_section(params: SimParams) -> SectionKind:
-    """Section period of docs/model.md §5 for these parameters (SHAFT or VC)."""
+def auto_section(params: SimParams) -> Section:
+    """Section period of docs/model.md §5 for these parameters (KEYPHASOR or CAGE)."""
     f = params.faults
     shaft_forced = (params.unbalance.eccentricity_m > 0.0 or f.inner_waviness_pmax_m > 0.0
                     or f.inner_spall_depth_m > 0.0 or f.ball_waviness_pmax_m > 0.0
                     or f.ball_spall_depth_m > 0.0)
-    return SectionKind.SHAFT if shaft_forced else SectionKind.VC
+    return Section.KEYPHASOR if shaft_forced else Section.CAGE
 
 
 @dataclass(frozen=True)
@@ -73,7 +62,7 @@ class SweepResult:
     x_m, y_m, vx_m_per_s : ndarray, shape (m, n_points)
         Disc x, y (m) and ẋ (m/s) at the section instants (NaN if fewer instants, e.g. at 0
         speed).
-    section : SectionKind
+    section : Section
         Section used.
     segments : list of (int, int)
         Index ranges computed by one continued run each.
@@ -88,13 +77,13 @@ class SweepResult:
     x_m: np.ndarray
     y_m: np.ndarray
     vx_m_per_s: np.ndarray
-    section: SectionKind
+    section: Section
     segments: list[tuple[int, int]] = field(default_factory=list)
     elapsed_s: float = 0.0
     params_json: str = ""
 
 
-def _collect(rotor: BallBearingRotor, section: SectionKind, n_points: int) -> np.ndarray:
+def _collect(rotor: BallBearingRotor, section: Section, n_points: int) -> np.ndarray:
     """Advance until ``n_points`` section states are collected; returns (n_points, 12)."""
     prm = rotor.params
     fs_shaft = prm.speed.shaft_speed_hz
@@ -102,20 +91,20 @@ def _collect(rotor: BallBearingRotor, section: SectionKind, n_points: int) -> np
     if fs_shaft <= 0.0:
         return out
     period = 1.0 / fs_shaft
-    if section is SectionKind.VC:
+    if section is Section.CAGE:
         period /= prm.bearing.n_balls * prm.bearing.cage_ratio
     got = 0
     while got < n_points:
         need = n_points - got
         chunk = rotor.advance(max(1, math.ceil((need + 1) * period * _SWEEP_FS)))
-        states = chunk.keyphasor_states if section is SectionKind.SHAFT else chunk.vc_states
+        states = section.states(chunk)
         take = min(need, states.shape[0])
         out[got:got + take] = states[:take]
         got += take
     return out
 
 
-def _value_states(rotor: BallBearingRotor, section: SectionKind, n_points: int,
+def _value_states(rotor: BallBearingRotor, section: Section, n_points: int,
                   discard_revolutions: float, min_discard_s: float) -> np.ndarray:
     """Discard the transient at the rotor's current value, then collect the section states."""
     fs_shaft = rotor.params.speed.shaft_speed_hz
@@ -133,7 +122,7 @@ def _engine_point(point: dict, carry: BallBearingRotor | None
                                  sample_rate_hz=_SWEEP_FS)
     else:
         carry.update(**{point["param"]: point["value"]})
-    states = _value_states(carry, SectionKind(point["section"]), point["n_points"],
+    states = _value_states(carry, Section(point["section"]), point["n_points"],
                            point["discard_revolutions"], point["min_discard_s"])
     return states, carry
 
@@ -152,7 +141,7 @@ def _bar(done: int, total: int, t0: float, stream=sys.stderr) -> None:
 def run_sweep(base: SimParams, param: str, values: Sequence[float] | np.ndarray, *,
               n_points: int = 100, discard_revolutions: float = 200.0,
               min_discard_s: float = 1.0,
-              section: SectionKind = SectionKind.AUTO, workers: int = 1,
+              section: Section = Section.AUTO, workers: int = 1,
               segments: int | None = None, scheduler: str | None = None,
               progress: Callable[[int, int], None] | None = None) -> SweepResult:
     """Bifurcation data: continued runs over ``values`` of flat key ``param``.
@@ -170,8 +159,9 @@ def run_sweep(base: SimParams, param: str, values: Sequence[float] | np.ndarray,
     discard_revolutions, min_discard_s : float
         Transient discarded per value: max(discard_revolutions·T_s, min_discard_s) (docs/model.md
         §5).
-    section : SectionKind
-        Section period; AUTO: SHAFT if :func:`auto_section` gives SHAFT for any value, else VC.
+    section : Section
+        Section period; AUTO: KEYPHASOR if :func:`auto_section` gives KEYPHASOR for any value,
+        else CAGE. The names ``"shaft"`` and ``"vc"`` are accepted for KEYPHASOR and CAGE.
     workers : int
         Worker processes of the embedded Dask cluster (1 = in this process).
     segments : int, optional
@@ -204,10 +194,10 @@ def run_sweep(base: SimParams, param: str, values: Sequence[float] | np.ndarray,
     check_range("discard_revolutions", discard_revolutions, 0.0, 1e7)
     check_range("min_discard_s", min_discard_s, 0.0, 1e6)
     workers = check_int("workers", workers, 1, 256)
-    section = SectionKind(section)
-    if section is SectionKind.AUTO:  # one section for the whole diagram
+    section = Section(section)
+    if section is Section.AUTO:  # one section for the whole diagram
         kinds = {auto_section(base.set_param(param, v)) for v in vals}
-        section = SectionKind.SHAFT if SectionKind.SHAFT in kinds else SectionKind.VC
+        section = Section.KEYPHASOR if Section.KEYPHASOR in kinds else Section.CAGE
     n_seg = min(check_int("segments", segments or workers, 1, 100_000), len(vals))
     size = math.ceil(len(vals) / n_seg)  # the study engine groups points in runs of `size`
     segs = [(a, min(a + size, len(vals))) for a in range(0, len(vals), size)]

@@ -19,8 +19,15 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from fault_analyzer_node.motion import MotionKind, classify_motion, zero_one_test
+from fault_analyzer_node.motion import (
+    MotionKind,
+    classify_motion,
+    line_power_fraction,
+    section_motion,
+    zero_one_test,
+)
 from fault_analyzer_node.poincare import poincare_section
+from fault_analyzer_node.spectra import amplitude_spectrum
 
 
 def duffing(delta, alpha, beta, gamma, omega, n_periods=200, n_skip=100, spp=32):
@@ -114,3 +121,39 @@ def test_zero_one_logistic_map():
         return x[100:]
     assert zero_one_test(logistic(4.0)) > 0.8
     assert zero_one_test(logistic(3.55)) < 0.2
+
+
+def _logistic(n: int) -> np.ndarray:
+    x = np.empty(n)
+    x[0] = 0.3
+    for i in range(1, n):
+        x[i] = 4.0 * x[i - 1] * (1.0 - x[i - 1])
+    return x
+
+
+def test_motion_pipeline_uses_the_line_fraction_of_the_spectrum():
+    """spectrum -> peaks -> line fraction -> motion: the chaotic logistic map's section is
+    chaotic beside its broadband spectrum, quasi-periodic beside a spectrum of two lines
+    (rule 4: K is unreliable when all power is in lines), chaotic again when no line is
+    given (the lines found by default are the spectrum's peaks)."""
+    x = _logistic(2000)
+    fs = 1000.0
+    t = np.arange(x.size) / fs
+    broad = amplitude_spectrum(x - x.mean(), fs)
+    tones = amplitude_spectrum(np.sin(2 * np.pi * 50 * t) + 0.5 * np.sin(2 * np.pi * 123 * t), fs)
+    pts = x[:500]
+    assert section_motion(pts, broad).kind is MotionKind.CHAOTIC
+    assert section_motion(pts, tones).kind is MotionKind.QUASI_PERIODIC
+    assert section_motion(pts, tones, line_freqs_hz=np.array([])).kind is MotionKind.CHAOTIC
+    assert line_power_fraction(tones, 0, np.array([50.0, 123.0])) > 0.99
+
+
+def test_motion_pipeline_leaves_the_section_harmonics_out():
+    """With harmonics_of_hz the lines at the section frequency's harmonics do not count."""
+    fs, f_s = 1000.0, 50.0
+    t = np.arange(4000) / fs
+    rng = np.random.default_rng(11)
+    amp = amplitude_spectrum(np.sin(2 * np.pi * f_s * t) + 0.05 * rng.standard_normal(t.size), fs)
+    assert line_power_fraction(amp, 0, np.array([f_s])) > 0.9
+    assert line_power_fraction(amp, 0, np.array([f_s]), harmonics_of_hz=f_s) < 0.1
+

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotor_sim_node.chunk import SimChunk, SimulationError, chunk_to_records
+from rotor_sim_node.chunk import Section, SimChunk, SimulationError, chunk_to_records
 from rotorcm.errors import RotorcmError
 from rotorcm.signals import Quantity
 
@@ -52,3 +52,27 @@ def test_an_empty_chunk_starts_at_angle_zero():
 
 def test_simulation_error_is_a_rotorcm_error():
     assert issubclass(SimulationError, RotorcmError)
+
+
+@pytest.mark.parametrize(("text", "section"), [
+    ("auto", Section.AUTO), ("keyphasor", Section.KEYPHASOR), ("cage", Section.CAGE),
+    ("shaft", Section.KEYPHASOR), ("vc", Section.CAGE)])
+def test_one_section_enum_takes_the_study_and_the_sweep_spellings(text, section):
+    assert Section(text) is section
+
+
+def test_unknown_section_names_are_refused():
+    with pytest.raises(ValueError):
+        Section("turn")
+    with pytest.raises(ValueError):
+        Section(3)
+
+
+def test_a_section_picks_its_states():
+    c = _chunk()
+    c = SimChunk(**{**{f: getattr(c, f) for f in c.__dataclass_fields__},
+                    "vc_states": np.ones((3, 4))})
+    assert Section.KEYPHASOR.states(c).shape == (2, 4)
+    np.testing.assert_array_equal(Section.CAGE.states(c), np.ones((3, 4)))
+    with pytest.raises(ValueError, match="AUTO"):
+        Section.AUTO.states(c)

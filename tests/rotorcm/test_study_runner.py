@@ -37,9 +37,9 @@ def cluster():
     """A 2-worker loopback LocalCluster shared by the module's tests."""
     from distributed import LocalCluster
 
-    from rotorcm.apps.study import warm_up
+    from rotorcm.apps.warmup import warm_up_model
 
-    warm_up("ball_bearing")  # fill the numba cache before the workers start
+    warm_up_model("ball_bearing")  # fill the numba cache before the workers start
     lc = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address="127.0.0.1:0")
     try:

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from rotor_sim_node.ball_rotor import BallBearingRotor
+from rotor_sim_node.chunk import Section
 from rotor_sim_node.params import SimParams
 from rotorcm.apps.cli.main import main
-from rotorcm.apps.sweep import SectionKind, auto_section, run_sweep, save_sweep
+from rotorcm.apps.sweep import auto_section, run_sweep, save_sweep
 from rotorcm.errors import ParameterError
 
 BASE = SimParams.from_preset("jis6306", eccentricity_m=0.0)
@@ -17,16 +18,16 @@ KW = dict(n_points=20, discard_revolutions=20.0, min_discard_s=0.2)
 
 def test_auto_section_follows_the_forcing():
     """docs/model.md §5: T_vc section for a balanced healthy rotor, keyphasor with unbalance."""
-    assert auto_section(BASE) is SectionKind.VC
-    assert auto_section(BASE.with_updates(eccentricity_m=1e-5)) is SectionKind.SHAFT
-    assert auto_section(BASE.with_updates(inner_waviness_pmax_m=1e-6)) is SectionKind.SHAFT
+    assert auto_section(BASE) is Section.CAGE
+    assert auto_section(BASE.with_updates(eccentricity_m=1e-5)) is Section.KEYPHASOR
+    assert auto_section(BASE.with_updates(inner_waviness_pmax_m=1e-6)) is Section.KEYPHASOR
 
 
 def test_sweep_is_a_continued_run():
     """workers=1: value k starts from the final state of value k−1 (same as a manual run)."""
     vals = [20.0, 22.0]
     res = run_sweep(BASE, "shaft_speed_hz", vals, workers=1, **KW)
-    assert res.x_m.shape == (2, 20) and res.section is SectionKind.VC
+    assert res.x_m.shape == (2, 20) and res.section is Section.CAGE
     # manual continuation with the same chunking as the sweep
     from rotorcm.apps import sweep as sw
 
@@ -34,7 +35,7 @@ def test_sweep_is_a_continued_run():
     for v in vals:
         rotor.update(shaft_speed_hz=v)
         rotor.advance(round(max(0.2, 20.0 / v) * sw._SWEEP_FS))
-        pts = sw._collect(rotor, SectionKind.VC, 20)
+        pts = sw._collect(rotor, Section.CAGE, 20)
     np.testing.assert_allclose(res.x_m[1], pts[:, 0], rtol=0, atol=1e-15)
     # healthy balanced rotor: a period-1 point in the T_vc section (docs/model.md §4.4)
     assert np.ptp(res.x_m, axis=1).max() < 1e-3 * np.abs(res.x_m).max()

@@ -39,7 +39,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--points", type=int, default=100, help="Poincaré samples per value")
     parser.add_argument("--discard-rev", type=float, default=200.0,
                         help="transient discarded per value (shaft revolutions, at least 1 s)")
-    parser.add_argument("--section", choices=["auto", "shaft", "vc"], default="auto")
+    parser.add_argument("--section", choices=["auto", "shaft", "vc", "keyphasor", "cage"],
+                        default="auto",
+                        help="Poincaré section: auto, shaft (= keyphasor, once per turn) or vc "
+                             "(= cage, once per T_vc)")
     parser.add_argument("--segments", type=int, default=None,
                         help="contiguous continued segments (default: --workers)")
     parser.add_argument("--scheduler", default=None,
@@ -70,8 +73,9 @@ def validate(args: argparse.Namespace) -> str | None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep, write the files, print a summary."""
+    from rotor_sim_node.chunk import Section
     from rotor_sim_node.params import SimParams
-    from rotorcm.apps.sweep import SectionKind, run_sweep, save_sweep
+    from rotorcm.apps.sweep import run_sweep, save_sweep
 
     fixed = {k.strip(): v.strip() for k, _, v in (s.partition("=") for s in args.sets)}
     base = SimParams.from_preset(args.preset, **fixed)
@@ -90,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.flush()
 
     result = run_sweep(base, param, values, n_points=args.points,
-                       discard_revolutions=args.discard_rev, section=SectionKind(args.section),
+                       discard_revolutions=args.discard_rev, section=Section(args.section),
                        workers=args.workers, segments=args.segments,
                        scheduler=args.scheduler, progress=progress)
     files = save_sweep(result, args.out, plot=args.plot)

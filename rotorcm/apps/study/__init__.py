@@ -14,7 +14,7 @@ points in tasks (continuation along the first axis inside a task) serially, on a
 from rotorcm.apps.study.engine import EngineError, ExecutorOptions, RunStats, run_groups, run_points
 from rotorcm.apps.study.errors import StudyFileError, StudyResultsError
 from rotorcm.apps.study.evaluate import TIMING_COLUMNS, evaluate_point, result_schema, run_task
-from rotorcm.apps.study.models import StudyModel, warm_up
+from rotorcm.apps.study.models import StudyModel
 from rotorcm.apps.study.runner import StudySummary, run_study
 from rotorcm.apps.study.spec import StudySpec, load_study, parse_study, study_from_dict
 from rotorcm.apps.study.store import ResultStore, read_results, read_study, same_numbers
@@ -42,5 +42,4 @@ __all__ = [
     "run_task",
     "same_numbers",
     "study_from_dict",
-    "warm_up",
 ]

@@ -33,8 +33,9 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from rotor_sim_node.chunk import Section
 from rotorcm.apps.study.models import FAILURE_ERRORS, ModelAdapter, StudyModel, adapter
-from rotorcm.apps.study.spec import Section, StudySpec
+from rotorcm.apps.study.spec import StudySpec
 
 __all__ = ["TIMING_COLUMNS", "evaluate_point", "result_schema", "run_task"]
 
@@ -112,11 +113,11 @@ def _section(spec: StudySpec, ad: ModelAdapter, params: Any, chunk: Any
              ) -> tuple[str, np.ndarray]:
     sec = spec.simulation.section
     if sec is Section.AUTO:
-        use_cage = ad.model is StudyModel.BALL_BEARING and not ad.has_unbalance(params)
+        use_cage = ad.kind is StudyModel.BALL_BEARING and not ad.has_unbalance(params)
         sec = Section.CAGE if use_cage else Section.KEYPHASOR
     if sec is Section.CAGE:
-        return sec.value, np.asarray(chunk.vc_states)
-    return sec.value, np.asarray(chunk.keyphasor_states)[: spec.simulation.kept_revolutions]
+        return sec.value, sec.states(chunk)
+    return sec.value, sec.states(chunk)[: spec.simulation.kept_revolutions]
 
 
 def _empty_row(spec: StudySpec, schema: pa.Schema) -> dict[str, Any]:
@@ -213,9 +214,7 @@ def _section_hz(ad: ModelAdapter, params: Any, row: dict[str, Any]) -> float:
 
 def _motion(spec: StudySpec, ad: ModelAdapter, params: Any, chunk: Any, states: np.ndarray,
             idx: list[int], n_kept: int, row: dict[str, Any]) -> None:
-    from fault_analyzer_node.analysis import line_power_fraction
-    from fault_analyzer_node.motion import MotionKind, classify_motion
-    from fault_analyzer_node.peaks import find_peaks
+    from fault_analyzer_node.motion import MotionKind, section_motion
     from fault_analyzer_node.spectra import amplitude_spectrum
 
     signals = [_signal(chunk, ad, c, n_kept) for c in spec.keep.poincare]
@@ -226,9 +225,8 @@ def _motion(spec: StudySpec, ad: ModelAdapter, params: Any, chunk: Any, states: 
         # share of the power in discrete lines (as the analyzer): a short regular series
         # with all power in lines is not chaotic even when the 0–1 test's K is high
         amp = amplitude_spectrum(signals[0], float(chunk.sample_rate_hz))
-        fraction = line_power_fraction(amp, 0, find_peaks(amp, min_snr=4.0).freq,
-                                       harmonics_of_hz=_section_hz(ad, params, row))
-        mot = classify_motion(pts, scale=math.sqrt(len(idx)), line_fraction=fraction)
+        mot = section_motion(pts, amp, scale=math.sqrt(len(idx)), min_snr=4.0,
+                             harmonics_of_hz=_section_hz(ad, params, row))
     except FAILURE_ERRORS as exc:
         row["motion"] = "unknown"
         row["message"] = f"motion: {exc}"

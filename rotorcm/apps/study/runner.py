@@ -18,9 +18,9 @@ from typing import Any
 
 from rotorcm.apps.study.engine import ExecutorOptions, RunStats, make_progress, run_groups
 from rotorcm.apps.study.evaluate import evaluate_point
-from rotorcm.apps.study.models import warm_up
 from rotorcm.apps.study.spec import StudySpec
 from rotorcm.apps.study.store import ResultStore
+from rotorcm.apps.warmup import warm_up_model
 
 __all__ = ["StudySummary", "run_study"]
 
@@ -155,7 +155,7 @@ def run_study(
     try:
         stats = run_groups(groups, functools.partial(_evaluate, spec), ids=todo, options=opts,
                            on_group=write, on_start=started,
-                           warmup=functools.partial(warm_up, spec.model),
+                           warmup=functools.partial(warm_up_model, spec.model),
                            key_prefix=f"rotorcm-study-{spec.digest[:12]}")
     except KeyboardInterrupt:
         for b in bars:

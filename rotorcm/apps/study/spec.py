@@ -56,6 +56,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from rotor_sim_node.chunk import Section
 from rotorcm.apps.study.errors import StudyFileError
 from rotorcm.apps.study.models import StudyModel, adapter
 from rotorcm.errors import ParameterError, PresetError
@@ -69,7 +70,6 @@ __all__ = [
     "ListAxis",
     "RandomAxis",
     "RandomRange",
-    "Section",
     "SimulationSettings",
     "Spacing",
     "StudySpec",
@@ -93,17 +93,6 @@ class Distribution(enum.Enum):
 
     UNIFORM = "uniform"
     LOG_UNIFORM = "log_uniform"
-
-
-class Section(enum.Enum):
-    """Poincaré section instants (docs/model.md §5)."""
-
-    #: keyphasor (T_s) when an unbalance is present, else the cage/VC period (ball model)
-    AUTO = "auto"
-    #: once per shaft turn (keyphasor)
-    KEYPHASOR = "keyphasor"
-    #: once per ball pitch of the cage (T_vc; ball-bearing model only)
-    CAGE = "cage"
 
 
 # ---- small typed readers that name the field --------------------------------------------
