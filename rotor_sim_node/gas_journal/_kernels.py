@@ -21,7 +21,7 @@ Array conventions
 Status codes: :data:`OK`, :data:`RUB` (min H ≤ rub ratio), :data:`NONFINITE`.
 
 Python twins of the kernels used as references in the tests live in
-``tests/rotor_sim_node/test_gas_kernels.py``.
+``tests/rotor_sim_node/gas_journal/test__kernels.py``.
 
 References
 ----------

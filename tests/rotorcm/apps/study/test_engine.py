@@ -1,4 +1,4 @@
-"""Engine options and serial semantics (cluster runs are in test_study_runner.py)."""
+"""Engine options and serial semantics (cluster runs are in test_runner.py)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Studies on Dask: local cluster = serial, a killed worker loses nothing, resume counts.
 
-All runs use the tiny study of ``test_study_cases`` (12 points, 6 tasks of 2). The cluster
+All runs use the tiny study of ``study_cases`` (12 points, 6 tasks of 2). The cluster
 tests share one 2-worker ``LocalCluster`` on loopback, reached through ``--scheduler``
 (``ExecutorOptions(scheduler=...)``); the first test uses the embedded default cluster.
 """
@@ -11,7 +11,7 @@ import os
 import signal
 
 import pytest
-from test_study_cases import tiny_study
+from study_cases import tiny_study
 
 from rotorcm.apps.study import (
     ExecutorOptions,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from test_study_cases import tiny_study
+from study_cases import tiny_study
 
 from rotorcm.apps.study import ResultStore, StudyResultsError, run_task
 from rotorcm.apps.study.plot import MOTION_CLASSES, motion_class, plot_results
@@ -31,7 +31,7 @@ def test_stability_map_of_a_partial_2d_study(tmp_path):
 
 def test_plot_refuses_three_active_axes(tmp_path):
     """Three axes with several values cannot be drawn as one map."""
-    from test_study_cases import TINY
+    from study_cases import TINY
 
     text = TINY.replace("values: [0.0, 2.0e-6, 5.0e-6]\n", """values: [0.0, 2.0e-6, 5.0e-6]
   - parameter: disc_damping_n_s_per_m

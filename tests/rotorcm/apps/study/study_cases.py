@@ -1,8 +1,8 @@
-"""Shared study files of the ``test_study_*`` modules (no tests here).
+"""Shared study files of the study tests (``apps/study/test_*``, ``apps/cli/test_study.py``).
 
 The studies are tiny (few points, short transients, 16 samples per turn) so the cluster
 tests stay within their time budget on two shared cores; the physics of the numbers is
-checked in ``test_study_evaluate.py`` on the linear-bearing limit.
+checked in ``test_evaluate.py`` on the linear-bearing limit.
 """
 
 from __future__ import annotations

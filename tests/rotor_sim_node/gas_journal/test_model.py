@@ -1,7 +1,7 @@
 """Streaming gas journal model: equilibrium, interface, chunking, unbalance response, rub path.
 
 Coarse grids (36×8) keep these fast; the physics of the film itself is checked in
-``test_gas_film.py``.
+``test_film.py``.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_study_cases import TINY, tiny_study
+from study_cases import TINY, tiny_study
 
 from rotorcm.apps.study import StudyFileError, load_study, parse_study
 from rotorcm.apps.study.spec import GridAxis, ListAxis, RandomAxis

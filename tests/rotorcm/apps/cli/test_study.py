@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from test_study_cases import TINY
+from study_cases import TINY
 
 from rotorcm.apps.cli.main import main
 

@@ -6,7 +6,7 @@ import shutil
 
 import pyarrow.dataset as ds
 import pytest
-from test_study_cases import TINY, tiny_study
+from study_cases import TINY, tiny_study
 
 from rotorcm import __version__
 from rotorcm.apps.study import (
