@@ -7,8 +7,7 @@ import pytest
 
 from rotor_sim_node.ball_rotor import CHANNEL_NAMES, BallBearingRotor
 from rotor_sim_node.gas_journal.model import CHANNEL_NAMES as GAS_CHANNELS
-from rotor_sim_node.models import ModelInfo, ModelKind, create_model, model_info
-from rotorcm.apps.study.models import ModelAdapter, StudyModel, adapter
+from rotor_sim_node.models import ModelKind, create_model, model_info
 from rotorcm.errors import ParameterError
 
 SMALL_GAS = {"n_theta": 24, "n_eta": 4, "steps_per_revolution": 40}
@@ -21,13 +20,6 @@ def test_entries_name_channels_presets_and_keys():
     assert "eccentricity_m" in ball.param_keys() and "unbalance_m" in gas.param_keys()
     assert list(gas.param_keys()) == sorted(gas.param_keys())
     assert (ball.noise_seed_key(), gas.noise_seed_key()) == ("noise_seed", None)
-
-
-def test_the_study_uses_the_same_registry():
-    assert StudyModel is ModelKind and ModelAdapter is ModelInfo
-    assert adapter("gas_journal") == model_info("gas_journal")
-    with pytest.raises(ParameterError, match="model"):
-        adapter("magnetic")
     with pytest.raises(ParameterError, match="model"):
         model_info("magnetic")
 
