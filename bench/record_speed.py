@@ -21,7 +21,7 @@ stream (6 channels × 1000 samples at 20 kHz = 20 messages/s of 48 kB, reliable)
 and is killed with SIGKILL (:func:`rotorcm.apps.crashcheck.sigkill_record`); the fraction of
 the published messages readable from the unfinished bag is printed as
 ``sigkill_recovered_fraction: X`` (issue 17 keeps ≥ 0.97; also a test in
-tests/rotorcm/test_recorder_crash.py).
+tests/rotorcm/apps/cli/test_record.py).
 
 Last line: ``record_mb_s: X loss: N play_msgs_s: Y``.
 """
