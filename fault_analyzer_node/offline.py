@@ -23,8 +23,8 @@ from rotorcm.errors import BagError, ParameterError, SignalError
 from rotorcm.messages import SHAFT_TYPE, VIBRATION_TYPE, decode_block, decode_shaft
 from rotorcm.signals import SENSOR_QUANTITIES, ShaftReference, VibrationBlock
 
-__all__ = ["BagRecord", "baseline_from_bag", "read_bag_record", "read_bag_records",
-           "rotor_from_custom_data"]
+__all__ = ["BagRecord", "baseline_from_bag", "default_segment_s", "read_bag_record",
+           "read_bag_records", "rotor_from_custom_data"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -238,3 +238,32 @@ def baseline_from_bag(path: str | os.PathLike[str], *, bearing, config, topic: s
         msg = f"{os.fspath(path)} cannot serve as a baseline: {d.no_verdict}"
         raise SignalError(msg)
     return VcBaseline.from_diagnosis(d, source=os.fspath(path)), d
+
+
+def default_segment_s(duration_s: float, shaft: ShaftReference | None,
+                      shaft_hz: float | None = None) -> float:
+    """Welch segment of an offline analysis (s): 75 shaft turns, at least 1 s, at most half
+    the record; 1 s when the speed is unknown.
+
+    The one rule of ``rotorcm analyze`` and ``rotorcm report`` (so a report's diagnosis is
+    the one ``rotorcm analyze`` prints).
+
+    Parameters
+    ----------
+    duration_s : float
+        Length of the record (s).
+    shaft : ShaftReference or None
+        The record's shaft reference: the speed from its keyphasor (or its
+        ``shaft_speed_hz`` with fewer than two marks).
+    shaft_hz : float, optional
+        Shaft speed given by the user (``--rpm``, Hz); wins over ``shaft``.
+    """
+    from fault_analyzer_node.keyphasor import shaft_speed_from_keyphasors
+
+    f_s = shaft_hz
+    if f_s is None and shaft is not None:
+        kp = shaft.keyphasor_ns
+        f_s = shaft_speed_from_keyphasors(kp * 1e-9) if kp.size > 1 else shaft.shaft_speed_hz
+    if not f_s or f_s <= 0:
+        return 1.0
+    return min(max(1.0, 75.0 / f_s), duration_s / 2)

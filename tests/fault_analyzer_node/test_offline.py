@@ -243,3 +243,21 @@ def test_analyze_fuses_every_quantity_of_the_bag(capsys):
     assert main(["analyze", bag, "--topic", "/vibration/displacement", "--json"]) == 0
     alone = json.loads(capsys.readouterr().out)
     assert all(f["type"] != "outer_race_defect" for f in alone["faults"])
+
+
+def test_default_segment_is_75_turns_within_1_s_and_half_the_record():
+    """The Welch segment rule shared by rotorcm analyze and rotorcm report."""
+    from fault_analyzer_node.offline import default_segment_s
+    from rotorcm.signals import ShaftReference
+
+    def shaft(marks_s, speed_hz=0.0):
+        kp = np.round(np.asarray(marks_s) * 1e9).astype(np.int64)
+        return ShaftReference(0, "shaft", kp, 0, speed_hz, 0.0, 1.0)
+
+    assert default_segment_s(10.0, None) == 1.0  # speed unknown
+    assert default_segment_s(10.0, None, 25.0) == 3.0  # 75 turns at 25 Hz
+    assert default_segment_s(10.0, None, 100.0) == 1.0  # at least 1 s
+    assert default_segment_s(4.0, None, 10.0) == 2.0  # at most half the record
+    assert default_segment_s(10.0, shaft(np.arange(20) / 15.0)) == pytest.approx(5.0)
+    assert default_segment_s(10.0, shaft([0.5], speed_hz=30.0)) == pytest.approx(2.5)
+    assert default_segment_s(10.0, shaft(np.arange(20) / 15.0), 25.0) == 3.0  # --rpm wins

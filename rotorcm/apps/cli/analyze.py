@@ -84,20 +84,6 @@ def _bearing_name(args: argparse.Namespace, custom: dict[str, object]) -> tuple[
     return "jis6306", "default"
 
 
-def _default_segment_s(rec, shaft_hz: float | None) -> float:
-    """75 shaft turns, at least 1 s, at most half the record (1 s if the speed is unknown)."""
-    from fault_analyzer_node.keyphasor import shaft_speed_from_keyphasors
-
-    f_s = shaft_hz
-    if f_s is None and rec.shaft is not None:
-        kp = rec.shaft.keyphasor_ns
-        f_s = (shaft_speed_from_keyphasors(kp * 1e-9) if kp.size > 1
-               else rec.shaft.shaft_speed_hz)
-    if not f_s or f_s <= 0:
-        return 1.0
-    return min(max(1.0, 75.0 / f_s), rec.block.duration_s / 2)
-
-
 def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None,
               topics: list[str]) -> list:
     """One VcBaseline per analysed topic that the --baseline bag also holds (the first,
@@ -136,6 +122,7 @@ def run(args: argparse.Namespace) -> int:
     from fault_analyzer_node._input import channel_list
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.offline import (
+        default_segment_s,
         read_bag_record,
         read_bag_records,
         rotor_from_custom_data,
@@ -151,8 +138,8 @@ def run(args: argparse.Namespace) -> int:
     name, source = _bearing_name(args, rec.custom_data)
     bearing = load_preset(name)
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
-    cfg = AnalyzerConfig(window_s=min(args.window_s or _default_segment_s(rec, shaft_hz),
-                                      rec.block.duration_s),
+    segment_s = args.window_s or default_segment_s(rec.block.duration_s, rec.shaft, shaft_hz)
+    cfg = AnalyzerConfig(window_s=min(segment_s, rec.block.duration_s),
                          fluid_film=rec.custom_data.get(MODEL_KEY) == "gas_journal",
                          journal_channels=channel_list(args.journal_channels),
                          rotor=rotor_from_custom_data(rec.custom_data))

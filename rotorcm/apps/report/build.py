@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from fault_analyzer_node.analysis import AnalyzerConfig, Diagnosis, analyze
 from fault_analyzer_node.envelope import squared_envelope_spectrum
 from fault_analyzer_node.families import Line, kinematic_lines, waviness_lines
-from fault_analyzer_node.offline import rotor_from_custom_data
+from fault_analyzer_node.offline import default_segment_s, rotor_from_custom_data
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.spectra import Spectrum, amplitude_spectrum, full_spectrum
 from rotorcm.apps.report import specfigs, timefigs
@@ -233,10 +233,9 @@ def _context(data: BagData, options: ReportOptions) -> _Context:
 def _diagnose(ctx: _Context) -> Diagnosis | None:
     # the Welch segment rule of ``rotorcm analyze`` (75 turns, >= 1 s, <= half the record),
     # so the report's diagnosis is the one ``rotorcm analyze --json`` prints
-    from rotorcm.apps.cli.analyze import _default_segment_s
-
     rpm_hz = ctx.shaft_hz if ctx.shaft_hz_source == "--rpm" else None
-    window = min(_default_segment_s(ctx.record, rpm_hz), ctx.block.duration_s)
+    window = min(default_segment_s(ctx.record.block.duration_s, ctx.record.shaft, rpm_hz),
+                 ctx.block.duration_s)
     try:
         rotor = rotor_from_custom_data({MODEL_KEY: ctx.data.custom_data.get(
             MODEL_KEY, "ball_bearing"), SIM_PARAMS_KEY: ctx.data.sim_params})
