@@ -53,9 +53,7 @@ TESTED_ELSEWHERE: dict[str, tuple[str, str]] = {
     "rotorcm/apps/report/samples.py": ("tests/rotorcm/apps/report/test_html.py",
                                        "rotorcm.apps.report.samples"),
     "rotorcm/bag/_mcapfile.py": ("tests/rotorcm/bag/test_reader.py", "BagReader"),
-    "rotorcm/bag/repair.py": ("tests/rotorcm/bag/test_writer.py", "rotorcm.bag.repair"),
     "rotorcm/bag/schemas.py": ("tests/rotorcm/bag/test_reader.py", "rotorcm.bag.schemas"),
-    "rotorcm/bag/synthetic.py": ("tests/rotorcm/bag/test_writer.py", "rotorcm.bag.synthetic"),
     "rotorcm/ros/bagtools.py": ("tests/rotorcm/ros/test_recorder.py", "rotorcm.ros.bagtools"),
     "rotor_sim_node/node.py": ("tests/rotor_sim_node/test_sim_node.py", "rotor_sim_node.node"),
     "fault_analyzer_node/node.py": ("tests/fault_analyzer_node/test_analyzer_node.py",
@@ -64,13 +62,10 @@ TESTED_ELSEWHERE: dict[str, tuple[str, str]] = {
                                            "node_params"),
     "fault_analyzer_node/outputs.py": ("tests/fault_analyzer_node/test_analyzer_node.py",
                                        "analysis/fault_report"),
-    "fault_analyzer_node/identification_synthetic.py": (
-        "tests/fault_analyzer_node/test_identification.py",
-        "fault_analyzer_node.identification_synthetic"),
 }
 
 #: ceiling of the two lists together (today's length; lower it, never raise it)
-MAX_UNMIRRORED = 28
+MAX_UNMIRRORED = 25
 
 
 def mirrored_test(module: Path) -> Path:
