@@ -50,10 +50,7 @@ TESTED_ELSEWHERE: dict[str, tuple[str, str]] = {
     "rotorcm/apps/cli/sweep.py": ("tests/rotorcm/apps/test_sweep.py", '"sweep"'),
     "rotorcm/apps/crashcheck.py": ("tests/rotorcm/apps/cli/test_record.py",
                                    "rotorcm.apps.crashcheck"),
-    "rotorcm/apps/report/samples.py": ("tests/rotorcm/apps/report/test_html.py",
-                                       "rotorcm.apps.report.samples"),
     "rotorcm/bag/_mcapfile.py": ("tests/rotorcm/bag/test_reader.py", "BagReader"),
-    "rotorcm/bag/schemas.py": ("tests/rotorcm/bag/test_reader.py", "rotorcm.bag.schemas"),
     "rotorcm/ros/bagtools.py": ("tests/rotorcm/ros/test_recorder.py", "rotorcm.ros.bagtools"),
     "rotor_sim_node/node.py": ("tests/rotor_sim_node/test_sim_node.py", "rotor_sim_node.node"),
     "fault_analyzer_node/node.py": ("tests/fault_analyzer_node/test_analyzer_node.py",
@@ -65,7 +62,7 @@ TESTED_ELSEWHERE: dict[str, tuple[str, str]] = {
 }
 
 #: ceiling of the two lists together (today's length; lower it, never raise it)
-MAX_UNMIRRORED = 25
+MAX_UNMIRRORED = 23
 
 
 def mirrored_test(module: Path) -> Path:

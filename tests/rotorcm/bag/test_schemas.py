@@ -1,0 +1,61 @@
+"""rotorcm.bag.schemas: MCAP schemas from the typestore, installed .msg files or a bag's text."""
+
+from __future__ import annotations
+
+import logging
+
+import pytest
+
+from rotorcm.bag import schemas
+from rotorcm.bag.schemas import Schema, ensure_type, register_schema, schema_for
+from rotorcm.typestore import msgdef, typestore
+
+SEP = "\n" + "=" * 80 + "\n"
+
+
+def test_a_known_type_gets_its_text_and_the_installed_hash():
+    s = schema_for("rotorcm_msgs/msg/FaultReport")
+    assert s.encoding == "ros2msg" and s.data == msgdef("rotorcm_msgs/msg/FaultReport")
+    assert "MSG: std_msgs/Header" in s.data and s.type_hash.startswith("RIHS01_")
+    installed = schemas.installed_type_hash("rotorcm_msgs/msg/FaultReport")
+    assert installed in ("", s.type_hash)  # rclpy's hash when the package is installed
+
+
+def test_an_unknown_type_gets_an_empty_schema_and_a_warning(caplog):
+    with caplog.at_level(logging.WARNING, logger="rotorcm.bag"):
+        s = schema_for("h5none_msgs/msg/Missing")
+    assert s == Schema("h5none_msgs/msg/Missing", "", "", "")
+    assert "no message definition found for h5none_msgs/msg/Missing" in caplog.text
+    assert not ensure_type("not_a_message_type")
+
+
+def test_installed_msg_files_are_loaded_with_their_dependencies(tmp_path, monkeypatch):
+    pkg = tmp_path / "share" / "h5demo_msgs" / "msg"
+    pkg.mkdir(parents=True)
+    (pkg / "Reading.msg").write_text("# a reading\nint32 LIMIT=5\nfloat64[] values_m\n"
+                                     "Unit unit\nstd_msgs/Header header\nstring<=8 tag\n")
+    (pkg / "Unit.msg").write_text("string name\n")
+    monkeypatch.setattr(schemas, "share_dirs", lambda: [tmp_path / "share"])
+    assert ensure_type("h5demo_msgs/msg/Reading")
+    store = typestore()
+    assert {"h5demo_msgs/msg/Reading", "h5demo_msgs/msg/Unit"} <= set(store.fielddefs)
+    s = schema_for("h5demo_msgs/msg/Reading")
+    assert s.encoding == "ros2msg" and "MSG: h5demo_msgs/Unit" in s.data
+    assert not ensure_type("h5demo_msgs/msg/Absent")
+
+
+def test_a_bags_own_definition_makes_its_type_decodable():
+    text = "h5bag_msgs/Inner inner\nint8 n" + SEP + "MSG: h5bag_msgs/Inner\nfloat32 x\n"
+    assert register_schema(Schema("h5bag_msgs/msg/Outer", "ros2msg", text, ""))
+    assert {"h5bag_msgs/msg/Outer", "h5bag_msgs/msg/Inner"} <= set(typestore().fielddefs)
+    assert not register_schema(Schema("h5bag_msgs/msg/Empty", "", "", ""))
+    assert not register_schema(Schema("h5bag_msgs/msg/Bad", "ros2msg", "float64 1bad name\n", ""))
+
+
+@pytest.mark.parametrize(("line", "deps"), [
+    ("float64 x", set()), ("uint8[16] raw", set()), ("string<=8 tag", set()),
+    ("int32 LIMIT=5", set()), ("Point p", {"geo/msg/Point"}),
+    ("std_msgs/Header header", {"std_msgs/msg/Header"}),
+    ("geometry_msgs/msg/Pose[] poses", {"geometry_msgs/msg/Pose"}), ("# only a comment", set())])
+def test_dependencies_of_a_msg_text(line, deps):
+    assert schemas._dependencies(line, "geo") == deps
