@@ -57,12 +57,10 @@ TESTED_ELSEWHERE: dict[str, tuple[str, str]] = {
                                     "fault_analyzer_node.node"),
     "fault_analyzer_node/node_params.py": ("tests/fault_analyzer_node/test_analyzer_node.py",
                                            "node_params"),
-    "fault_analyzer_node/outputs.py": ("tests/fault_analyzer_node/test_analyzer_node.py",
-                                       "analysis/fault_report"),
 }
 
 #: ceiling of the two lists together (today's length; lower it, never raise it)
-MAX_UNMIRRORED = 23
+MAX_UNMIRRORED = 22
 
 
 def mirrored_test(module: Path) -> Path:
