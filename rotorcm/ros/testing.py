@@ -19,9 +19,10 @@ from rclpy.context import Context
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
+from rotorcm.ros.lifecycle import LifecycleClient
 from rotorcm.ros.main import default_discovery_range
 
-__all__ = ["RosGraph", "next_domain_id", "wait_for"]
+__all__ = ["LifecycleClient", "RosGraph", "advertised", "next_domain_id", "wait_for"]
 
 _counter = itertools.count()
 
@@ -121,3 +122,12 @@ class RosGraph:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def advertised(node: Node, name: str, namespace: str = "/") -> set[str]:
+    """Topics the node ``namespace``/``name`` advertises (graph API), as ``node`` sees them."""
+    try:
+        return {t for t, _ in node.get_publisher_names_and_types_by_node(name, namespace)}
+    except Exception:  # the node is not (yet, or no longer) in the graph
+        return set()
+

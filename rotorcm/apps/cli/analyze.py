@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import Any
 
 HELP = "diagnose a bag offline (spectra, peaks, envelope, Poincare, faults)"
 DESCRIPTION = """Diagnose the vibration record of a bag.
@@ -22,19 +23,28 @@ sensor is at fault (NaN/Inf samples, a flat or dead channel, clipping, dropouts,
 changes: sensor.status "fault") or the record holds fewer than 50 shaft turns (docs/model.md §8
 check 20); the reason is in notes[].
 
-Bearing: --bearing PRESET, else the preset stored by `rotorcm import` / `rotorcm simulate`
-in the bag's custom_data, else jis6306.
+Bearing: --bearing NAME|FILE (a preset, a catalogue designation such as 6205, or a TOML file
+with a [bearing] table; see `rotorcm bearing`), else the geometry or preset stored by
+`rotorcm import` / `rotorcm simulate` in the bag's custom_data, else jis6306.
 
 Outer-race waviness makes no new line (docs/model.md §4.2): give --baseline HEALTHY_BAG, a record of
 the same machine when healthy at the same speed (within 1 %), analysed the same way; the
-VC harmonics of every channel are compared with it."""
+VC harmonics of every channel are compared with it.
+
+--fit: the size of the two most confident hypotheses in the simulator's own parameter (e.g.
+inner_waviness_pmax_m, outer_spall_depth_m, eccentricity_m) with a 68 % interval and the
+normalised misfit, from the machine model a simulated bag carries (docs/classification.md,
+"Fault size"); the faults are then ordered by confidence x fit_weight. A measured record has
+no machine model: the fit is skipped, with the reason in notes[]."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``rotorcm analyze``."""
     parser.add_argument("bag", metavar="BAG", help="bag directory or .mcap file")
     parser.add_argument("--json", action="store_true", help="print the JSON contract only")
-    parser.add_argument("--bearing", default=None, help="bearing preset (e.g. skf6205)")
+    parser.add_argument("--bearing", default=None, metavar="NAME|FILE",
+                        help="bearing: preset (e.g. skf6205), catalogue designation (e.g. 6205; "
+                             "rotorcm bearing list) or TOML file with a [bearing] table")
     parser.add_argument("--rpm", type=float, default=None,
                         help="shaft speed (rev/min) when the bag has no keyphasor")
     parser.add_argument("--channel", default=None, help="channel for the fault rules")
@@ -52,36 +62,75 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--baseline", default=None, metavar="HEALTHY_BAG",
                         help="bag of the same machine when healthy at the same speed: VC "
                              "harmonics are compared with it (outer-race waviness)")
+    parser.add_argument("--machine", default=None, metavar="MACHINE_TOML",
+                        help="machine file of `rotorcm calibrate` for --fit (default: the "
+                             "bag's own simulator parameters)")
+    parser.add_argument("--fit", action="store_true",
+                        help="estimate the size of the top hypotheses in physical units by "
+                             "fitting the machine's simulator to the measured line levels "
+                             "(simulated bags; a few seconds per hypothesis); adds size, "
+                             "misfit and fit_weight to each fitted fault")
 
 
 def validate(args: argparse.Namespace) -> str | None:
     """Bag must exist; numbers positive; preset known."""
     from rotorcm.apps.cli._bagcli import bag_not_found
-    from rotorcm.bearings import available_presets
+    from rotorcm.bearing_catalog import resolve_bearing
+    from rotorcm.errors import RotorcmError
 
     missing = bag_not_found(args.bag) or bag_not_found(args.baseline, "baseline bag")
     if missing:
         return missing
+    if args.machine is not None:
+        from rotorcm.apps.calibrate import read_machine_file
+        from rotorcm.errors import ParameterError
+
+        if not args.fit:
+            return "--machine is the machine model of --fit: give --fit too"
+        try:
+            args.machine_params = read_machine_file(args.machine)
+        except ParameterError as exc:
+            return str(exc)
     if args.rpm is not None and not args.rpm > 0:
         return f"--rpm must be > 0, got {args.rpm}"
     if args.window_s is not None and not args.window_s > 0:
         return f"--window-s must be > 0, got {args.window_s}"
     if args.peaks < 0:
         return f"--peaks must be >= 0, got {args.peaks}"
-    if args.bearing is not None and args.bearing not in available_presets():
-        return f"unknown bearing preset {args.bearing!r}: valid {', '.join(available_presets())}"
+    if args.bearing is not None:
+        try:
+            resolve_bearing(args.bearing)
+        except RotorcmError as exc:
+            return str(exc)
     return None
 
 
-def _bearing_name(args: argparse.Namespace, custom: dict[str, object]) -> tuple[str, str]:
+def _bearing(args: argparse.Namespace, custom: dict[str, object]):
+    """(geometry, name, source): --bearing, else the bag's custom_data (the geometry stored
+    by ``rotorcm import``, else the preset or spec it names), else jis6306."""
+    from rotorcm.bearing_catalog import geometry_from_metadata, load_bearing
+
     if args.bearing:
-        return args.bearing, "--bearing"
+        return load_bearing(args.bearing), args.bearing, "--bearing"
     for key, value in custom.items():
         if isinstance(value, dict):
-            name = value.get("bearing") or value.get("bearing_preset")
+            stored = geometry_from_metadata(value)
+            if stored is not None:
+                return stored, str(value.get("bearing") or stored.name), f"custom_data {key}"
+            name = value.get("bearing_preset")
             if isinstance(name, str):
-                return name, f"custom_data {key}"
-    return "jis6306", "default"
+                return load_bearing(name), name, f"custom_data {key}"
+    return load_bearing("jis6306"), "jis6306", "default"
+
+
+def _require_speed(args: argparse.Namespace, shaft) -> None:
+    """A bag without a shaft reference needs --rpm (one-line SignalError otherwise)."""
+    if shaft is None and args.rpm is None:
+        from rotorcm.errors import SignalError
+
+        msg = (f"{args.bag} has no shaft reference (no keyphasor, no speed): pass --rpm "
+               "(e.g. a bag from rotorcm import without --rpm)")
+        raise SignalError(msg)
 
 
 def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None,
@@ -129,14 +178,13 @@ def run(args: argparse.Namespace) -> int:
     )
     from rotorcm.apps.cli._bagcli import quiet_bag_warnings
     from rotorcm.bag.keys import MODEL_KEY
-    from rotorcm.bearings import load_preset
 
     with quiet_bag_warnings():
         records = ([read_bag_record(args.bag, topic=args.topic)] if args.topic
                    else read_bag_records(args.bag))
     rec = records[0]
-    name, source = _bearing_name(args, rec.custom_data)
-    bearing = load_preset(name)
+    _require_speed(args, rec.shaft)
+    bearing, name, source = _bearing(args, rec.custom_data)
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
     segment_s = args.window_s or default_segment_s(rec.block.duration_s, rec.shaft, shaft_hz)
     cfg = AnalyzerConfig(window_s=min(segment_s, rec.block.duration_s),
@@ -151,10 +199,21 @@ def run(args: argparse.Namespace) -> int:
                 shaft_hz=shaft_hz, config=cfg, channel=args.channel, baseline=baseline,
                 stream_health=stream)
     notes = [*(n for r in records for n in r.notes), *d.notes]
+    fits: list[Any] = []  # FitOutcome of rotorcm.apps.fit (imported only with --fit)
+    if args.fit and d.has_verdict:
+        from rotorcm.apps.fit import fit_diagnosis, ranked
+
+        fits, fit_notes = fit_diagnosis(d, blocks, rec.custom_data,
+                                        machine=getattr(args, "machine_params", None))
+        notes += fit_notes
+        d.faults[:] = ranked(d.faults, fits)
     for note in notes:
         print(f"WARNING: {note}", file=sys.stderr)
     if args.json:
-        print(json.dumps(d.as_json(notes), indent=2))
+        out = d.as_json(notes)
+        if args.fit:
+            _add_fits(out, d, fits)
+        print(json.dumps(out, indent=2))
         return 0
     b = rec.block
     print(f"bag {args.bag}: topic {', '.join(r.topic for r in records)}, channel {d.channel} "
@@ -182,6 +241,13 @@ def run(args: argparse.Namespace) -> int:
             print(f"  {i}. {h.type.value}  confidence {h.confidence:.2f}  severity "
                   f"{h.severity:.2f}{order}")
             print(f"     evidence: {h.evidence}")
+            for o in (o for o in fits if o.hypothesis is h):
+                at = (f" at wave order {o.order} (not {h.wave_order})"
+                      if o.order is not None and o.order != h.wave_order else "")
+                print(f"     estimated {o.size.text()}{at}, misfit {o.size.misfit:.2f}"
+                      if o.size else f"     size not fitted: {o.reason}")
+            if args.fit and h.type.value == "unbalance":
+                _print_grade(d, fits)
     print(f"strongest peaks (of {len(d.peaks)}):")
     for p in sorted(d.peaks, key=lambda q: -float(q["snr"]))[: args.peaks]:
         print(f"  {float(p['freq_hz']):10.3f} Hz  {p['spectrum']:9s} "
@@ -189,3 +255,33 @@ def run(args: argparse.Namespace) -> int:
     for note in notes:
         print(f"note: {note}")
     return 0
+
+
+def _unbalance_fit(fits):
+    return next((o for o in fits if o.hypothesis.type.value == "unbalance"), None)
+
+
+def _add_fits(out: dict[str, object], d, fits) -> None:
+    """Additive ``--fit`` fields of every fitted fault (matched by position after ranking)."""
+    from rotorcm.apps.fit import balance_quality
+
+    faults = out["faults"]
+    assert isinstance(faults, list)
+    by_id = {id(o.hypothesis): o for o in fits}
+    for h, item in zip(d.faults, faults, strict=True):
+        o = by_id.get(id(h))
+        if o is not None:
+            item.update({k: v for k, v in o.as_dict().items() if k != "type"})
+        if h.type.value == "unbalance":
+            grade = balance_quality(_unbalance_fit(fits), d)
+            if grade is not None:
+                item["balance_quality"] = grade
+
+
+def _print_grade(d, fits) -> None:
+    from rotorcm.apps.fit import balance_quality
+
+    g = balance_quality(_unbalance_fit(fits), d)
+    if g is not None:
+        print(f"     balance quality (ISO 21940-11) at {60 * d.shaft_hz:.0f} rpm: "
+              f"e·Ω = {g['g_mm_s']:.3g} mm/s, meets {g['grade']} ({g['source']})")

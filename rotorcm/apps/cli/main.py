@@ -17,6 +17,7 @@ __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 SUBCOMMANDS: dict[str, str] = {
     "simulate": "simulate",
     "analyze": "analyze",
+    "calibrate": "calibrate",
     "record": "record",
     "play": "play",
     "info": "info",
@@ -29,6 +30,7 @@ SUBCOMMANDS: dict[str, str] = {
     "launch": "launch",
     "bags": "bags",
     "demo": "demo",
+    "bearing": "bearing",
 }
 
 
