@@ -36,7 +36,8 @@ from fault_analyzer_node.model_fit import (
     floor_limited,
     line_levels_db,
 )
-from rotor_sim_node.ball_rotor import chunk_to_records, simulate
+from rotor_sim_node.ball_rotor import simulate
+from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.apps.fit import (
     DISCARD_TURNS,

@@ -31,8 +31,10 @@ from fault_analyzer_node.model_fit import (
     floor_limited,
     line_levels_db,
 )
-from rotor_sim_node.ball_rotor import chunk_to_records, simulate
+from rotor_sim_node.ball_rotor import simulate
+from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
+from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
 from rotorcm.bearings import BearingGeometry, load_preset
 from rotorcm.errors import RotorcmError
 from rotorcm.signals import Quantity, VibrationBlock
@@ -174,9 +176,9 @@ def machine_from_custom_data(custom: dict[str, object]) -> tuple[SimParams | Non
         None and why when the bag holds no ball-bearing simulator parameters (a measured
         or imported record: its machine is not known, and none is assumed).
     """
-    raw = custom.get("rotorcm.sim_params")
-    if custom.get("rotorcm.model", "ball_bearing") != "ball_bearing":
-        return None, f"no forward model for the {custom.get('rotorcm.model')} model"
+    raw = custom.get(SIM_PARAMS_KEY)
+    if custom.get(MODEL_KEY, "ball_bearing") != "ball_bearing":
+        return None, f"no forward model for the {custom.get(MODEL_KEY)} model"
     if not isinstance(raw, dict):
         return None, ("no machine model: the bag holds no simulator parameters "
                       "(a measured or imported record)")

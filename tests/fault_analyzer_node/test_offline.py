@@ -26,11 +26,12 @@ def test_synthetic_bag_record_and_keyphasor(tmp_path):
 def test_simulated_unbalance_bag_analyzed_by_cli(tmp_path, capsys):
     """Simulated run (JIS 6306, 1500 rpm, e = 50 µm) → bag → ``rotorcm analyze``."""
     sim = pytest.importorskip("rotor_sim_node.ball_rotor")
+    from rotor_sim_node.chunk import chunk_to_records
     from rotor_sim_node.params import SimParams
 
     params = SimParams.from_preset("jis6306", shaft_speed_hz=25.0)
     chunk = sim.simulate(params, 4.8, 5000.0, discard_s=1.0)
-    disp, _vel, shaft = sim.chunk_to_records(chunk)
+    disp, _vel, shaft = chunk_to_records(chunk)
     write_record_bag(tmp_path / "sim", disp, shaft, {"source": "rotor_sim_node",
                                                      "bearing": "jis6306"})
     assert main(["analyze", str(tmp_path / "sim"), "--window-s", "2.4"]) == 0
@@ -242,3 +243,21 @@ def test_analyze_fuses_every_quantity_of_the_bag(capsys):
     assert main(["analyze", bag, "--topic", "/vibration/displacement", "--json"]) == 0
     alone = json.loads(capsys.readouterr().out)
     assert all(f["type"] != "outer_race_defect" for f in alone["faults"])
+
+
+def test_default_segment_is_75_turns_within_1_s_and_half_the_record():
+    """The Welch segment rule shared by rotorcm analyze and rotorcm report."""
+    from fault_analyzer_node.offline import default_segment_s
+    from rotorcm.signals import ShaftReference
+
+    def shaft(marks_s, speed_hz=0.0):
+        kp = np.round(np.asarray(marks_s) * 1e9).astype(np.int64)
+        return ShaftReference(0, "shaft", kp, 0, speed_hz, 0.0, 1.0)
+
+    assert default_segment_s(10.0, None) == 1.0  # speed unknown
+    assert default_segment_s(10.0, None, 25.0) == 3.0  # 75 turns at 25 Hz
+    assert default_segment_s(10.0, None, 100.0) == 1.0  # at least 1 s
+    assert default_segment_s(4.0, None, 10.0) == 2.0  # at most half the record
+    assert default_segment_s(10.0, shaft(np.arange(20) / 15.0)) == pytest.approx(5.0)
+    assert default_segment_s(10.0, shaft([0.5], speed_hz=30.0)) == pytest.approx(2.5)
+    assert default_segment_s(10.0, shaft(np.arange(20) / 15.0), 25.0) == 3.0  # --rpm wins

@@ -119,7 +119,7 @@ def _options(args: argparse.Namespace, cwru: bool):
 
 def _replace_check(out: Path) -> None:
     from rotorcm.apps.cli._output import OutputError, replaceable_bag
-    from rotorcm.importers.bag import IMPORT_KEY
+    from rotorcm.bag.keys import IMPORT_KEY
 
     reason = replaceable_bag(out, marker=IMPORT_KEY)
     if reason:

@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from fault_analyzer_node.analysis import AnalyzerConfig, Diagnosis, analyze
 from fault_analyzer_node.envelope import squared_envelope_spectrum
 from fault_analyzer_node.families import Line, kinematic_lines, waviness_lines
-from fault_analyzer_node.offline import rotor_from_custom_data
+from fault_analyzer_node.offline import default_segment_s, rotor_from_custom_data
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.spectra import Spectrum, amplitude_spectrum, full_spectrum
 from rotorcm.apps.report import specfigs, timefigs
@@ -30,6 +30,7 @@ from rotorcm.apps.report.data import BagData, Record, bearing_overrides, load_ba
 from rotorcm.apps.report.html import write_html
 from rotorcm.apps.report.specfigs import Peak
 from rotorcm.apps.report.units import derivative_unit
+from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
 from rotorcm.bearings import BearingGeometry, available_presets, load_preset
 from rotorcm.errors import ParameterError, RotorcmError, SignalError
 from rotorcm.signals import SENSOR_QUANTITIES, Quantity, VibrationBlock
@@ -221,7 +222,7 @@ def _context(data: BagData, options: ReportOptions) -> _Context:
     px, py = f"{probe}_x", f"{probe}_y"
     probe_xy = (px, py) if px in names and py in names else None
     channel = options.channel or (px if probe_xy else names[0])
-    if data.custom_data.get("rotorcm.model") == "gas_journal":
+    if data.custom_data.get(MODEL_KEY) == "gas_journal":
         notes.append("gas journal bearing model: the rolling-bearing lines (VC, BPFO, BPFI, "
                      "BSF, FTF) of the report's bearing preset do not apply to it; read the "
                      "shaft harmonics, subharmonics and the Poincaré section")
@@ -241,13 +242,12 @@ def _context(data: BagData, options: ReportOptions) -> _Context:
 def _diagnose(ctx: _Context) -> Diagnosis | None:
     # the Welch segment rule of ``rotorcm analyze`` (75 turns, >= 1 s, <= half the record),
     # so the report's diagnosis is the one ``rotorcm analyze --json`` prints
-    from rotorcm.apps.cli.analyze import _default_segment_s
-
     rpm_hz = ctx.shaft_hz if ctx.shaft_hz_source == "--rpm" else None
-    window = min(_default_segment_s(ctx.record, rpm_hz), ctx.block.duration_s)
+    window = min(default_segment_s(ctx.record.block.duration_s, ctx.record.shaft, rpm_hz),
+                 ctx.block.duration_s)
     try:
-        rotor = rotor_from_custom_data({"rotorcm.model": ctx.data.custom_data.get(
-            "rotorcm.model", "ball_bearing"), "rotorcm.sim_params": ctx.data.sim_params})
+        rotor = rotor_from_custom_data({MODEL_KEY: ctx.data.custom_data.get(
+            MODEL_KEY, "ball_bearing"), SIM_PARAMS_KEY: ctx.data.sim_params})
         cfg = AnalyzerConfig(window_s=window, n_harmonics=_N_HARMONICS, rotor=rotor)
         shaft = ctx.record.shaft
         usable = shaft is not None and (shaft.keyphasor_ns.size >= 2 or shaft.shaft_speed_hz > 0)

@@ -6,7 +6,8 @@ import json
 
 import pytest
 
-from rotor_sim_node.ball_rotor import chunk_to_records, simulate
+from rotor_sim_node.ball_rotor import simulate
+from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.apps.calibrate import calibrate_machine, read_machine_file, write_machine_file
 from rotorcm.errors import ParameterError

@@ -12,7 +12,8 @@ import pytest
 from fault_analyzer_node.analysis import AnalyzerConfig, analyze
 from fault_analyzer_node.classify import FaultType, Hypothesis
 from fault_analyzer_node.offline import rotor_from_custom_data
-from rotor_sim_node.ball_rotor import chunk_to_records, simulate
+from rotor_sim_node.ball_rotor import simulate
+from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.apps.fit import fit_diagnosis, fit_weight, machine_from_custom_data, ranked
 from rotorcm.bearings import load_preset

@@ -1,6 +1,6 @@
 """Studies on Dask: local cluster = serial, a killed worker loses nothing, resume counts.
 
-All runs use the tiny study of ``test_study_cases`` (12 points, 6 tasks of 2). The cluster
+All runs use the tiny study of ``study_cases`` (12 points, 6 tasks of 2). The cluster
 tests share one 2-worker ``LocalCluster`` on loopback, reached through ``--scheduler``
 (``ExecutorOptions(scheduler=...)``); the first test uses the embedded default cluster.
 """
@@ -11,7 +11,7 @@ import os
 import signal
 
 import pytest
-from test_study_cases import tiny_study
+from study_cases import tiny_study
 
 from rotorcm.apps.study import (
     ExecutorOptions,
@@ -37,9 +37,9 @@ def cluster():
     """A 2-worker loopback LocalCluster shared by the module's tests."""
     from distributed import LocalCluster
 
-    from rotorcm.apps.study import warm_up
+    from rotorcm.apps.warmup import warm_up_model
 
-    warm_up("ball_bearing")  # fill the numba cache before the workers start
+    warm_up_model("ball_bearing")  # fill the numba cache before the workers start
     lc = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address="127.0.0.1:0")
     try:
