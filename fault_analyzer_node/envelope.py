@@ -14,6 +14,18 @@ The squared envelope is invariant to the shift of the band to baseband, so the e
 spectrum is computed at the decimated rate (fast, and no aliasing because the slice is
 zero-padded to twice its width).
 
+Edge taper. An FFT filter treats the record as periodic: where ``x(0) ≠ x(n−1)`` (any
+record holding low-frequency motion) the periodic extension has a step, whose ``1/f``
+spectrum reaches every band, so every band-passed signal starts and ends with a large
+transient. Its fourth moment dominates the spectral kurtosis of quiet bands (a simulated
+healthy bearing's displacement read SK ≈ 600, an inner-race waviness' acceleration 194;
+after the taper 0.3 and 1.0). The record is therefore multiplied by a Tukey window whose
+tapered ends (:data:`TAPER_FRACTION` of the record, at least :data:`TAPER_MIN_SAMPLES`
+samples) outlast the slowest band filter's response before any band is cut, and the
+spectral kurtosis is taken over the untapered middle of each band signal only — the FFT
+counterpart of discarding the transients of Antoni's FIR filter bank [2]_ (the taper alone
+still leaks a 10⁴ times stronger tone's edges into the quiet bands).
+
 References
 ----------
 .. [1] R. B. Randall, J. Antoni, "Rolling element bearing diagnostics—A tutorial",
@@ -31,6 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.fft as sfft
+from scipy.signal import windows
 
 from fault_analyzer_node import _kernels
 from fault_analyzer_node._input import as_float_array, check_rate
@@ -39,12 +52,42 @@ from rotorcm.errors import SignalError
 from rotorcm.validation import check_int, check_range
 
 __all__ = [
+    "BAND_EDGE_ALPHA",
+    "BAND_GUARD_SAMPLES",
+    "TAPER_FRACTION",
+    "TAPER_MIN_SAMPLES",
     "Kurtogram",
     "envelope_views",
     "fast_kurtogram",
     "prewhiten",
     "squared_envelope_spectrum",
 ]
+
+
+#: fraction of the record inside the two tapered ends of the Tukey edge taper (–)
+TAPER_FRACTION = 0.02
+#: each tapered end spans at least this many samples (the impulse response of the narrowest
+#: kurtogram band, 2^(max_level+1) samples, is 128 at level 6) (–)
+TAPER_MIN_SAMPLES = 256
+#: Tukey ``alpha`` of the spectral mask of each spectral-kurtosis band (–): half-cosine edges
+#: over a quarter of the band on either side, so the band filter's impulse response lasts a few
+#: samples of the band signal (like Antoni's quasi-analytic FIR filters) instead of a 1/t sinc
+BAND_EDGE_ALPHA = 0.5
+#: samples of each band signal beyond the tapered ends also left out of the kurtosis (–): a
+#: few band-filter response lengths
+BAND_GUARD_SAMPLES = 8
+
+
+def _taper_alpha(n: int) -> float:
+    """Tukey ``alpha`` (tapered fraction of the record) of an ``n``-sample record."""
+    return min(1.0, max(TAPER_FRACTION, 2.0 * TAPER_MIN_SAMPLES / n))
+
+
+def _tapered_spectrum(xa: np.ndarray) -> np.ndarray:
+    """One-sided spectrum of the mean-removed, edge-tapered record (last axis)."""
+    n = xa.shape[-1]
+    w = windows.tukey(n, _taper_alpha(n))
+    return sfft.rfft((xa - xa.mean(axis=-1, keepdims=True)) * w, axis=-1)
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,8 +132,9 @@ def prewhiten(x: np.ndarray) -> np.ndarray:
     return sfft.irfft(_whitened(spec), n=xa.shape[-1], axis=-1)
 
 
-def _band_kurtosis(spec: np.ndarray, n_bands: int) -> np.ndarray:
-    """Spectral kurtosis of ``n_bands`` equal slices of the positive-frequency spectrum."""
+def _band_kurtosis(spec: np.ndarray, n_bands: int, edge: float = 0.0) -> np.ndarray:
+    """Spectral kurtosis of ``n_bands`` equal slices of the positive-frequency spectrum,
+    the fraction ``edge`` of the band signals at either end (the tapered ends) left out."""
     m = spec.shape[-1] // n_bands
     if m < 4:
         return np.zeros(n_bands)
@@ -98,7 +142,12 @@ def _band_kurtosis(spec: np.ndarray, n_bands: int) -> np.ndarray:
     width = spec.shape[-1] // n_bands
     starts = np.arange(n_bands) * width
     idx = starts[:, None] + np.arange(m)[None, :]
-    c = sfft.ifft(spec[idx], axis=-1, overwrite_x=True)
+    # smooth (half-cosine) band edges: a brick-wall band's impulse response decays as 1/t and
+    # spreads what happens at the tapered record ends into the whole band signal
+    c = sfft.ifft(spec[idx] * windows.tukey(m, BAND_EDGE_ALPHA), axis=-1, overwrite_x=True)
+    a = int(np.ceil(edge * m)) + BAND_GUARD_SAMPLES if edge > 0 else 0
+    if 0 < a and 2 * a < m // 2:
+        c = np.ascontiguousarray(c[:, a : m - a])
     out = np.empty(n_bands)
     _kernels.band_kurtosis(c, out)
     return out
@@ -142,13 +191,14 @@ def fast_kurtogram(
     fs = check_rate(sample_rate_hz)
     xa = as_float_array(x, "x", ndim=(1,), min_samples=64).astype(np.float64)
     kmax = check_int("max_level", max_level, 1, 12)
-    return _kurtogram_from_spectrum(sfft.rfft(xa - xa.mean()), fs, kmax, fmin_hz,
+    return _kurtogram_from_spectrum(_tapered_spectrum(xa), fs, kmax, fmin_hz,
                                     min_bandwidth_hz)
 
 
 def _kurtogram_from_spectrum(spec_full: np.ndarray, fs: float, kmax: int, fmin_hz: float,
                              min_bandwidth_hz: float) -> Kurtogram:
     spec = spec_full[:-1]
+    edge = _taper_alpha(2 * (spec_full.shape[-1] - 1)) / 2  # the tapered ends (n even or odd)
     levels, kurt = [], []
     best = (-np.inf, 0.0, (0.0, fs / 2))
     for k in range(kmax + 1):
@@ -156,7 +206,7 @@ def _kurtogram_from_spectrum(spec_full: np.ndarray, fs: float, kmax: int, fmin_h
             bw = fs / 2 / n_bands
             if (k == 0 and n_bands != 1) or bw < min_bandwidth_hz:
                 continue  # levels with bands too narrow to be selected are not computed
-            sk = _band_kurtosis(spec, n_bands)
+            sk = _band_kurtosis(spec, n_bands, edge)
             levels.append(level)
             kurt.append(sk)
             ok = np.arange(n_bands) * bw >= fmin_hz
@@ -214,7 +264,7 @@ def squared_envelope_spectrum(
     fs = check_rate(sample_rate_hz)
     xa = as_float_array(x, "x", min_samples=16).astype(np.float64)
     check_range("overlap", overlap, 0.0, 1.0, hi_open=True)
-    spec = sfft.rfft(xa - xa.mean(axis=-1, keepdims=True), axis=-1)
+    spec = _tapered_spectrum(xa)
     return _ses_from_spectrum(spec, xa.shape[-1], fs, band_hz, whiten=whiten,
                               nperseg_s=nperseg_s, overlap=overlap, window=window,
                               normalize=normalize)
@@ -285,7 +335,7 @@ def envelope_views(
     xa = as_float_array(x, "x", ndim=(1,), min_samples=64).astype(np.float64)
     kmax = check_int("max_level", max_level, 1, 12)
     n = xa.size
-    spec = sfft.rfft(xa - xa.mean())
+    spec = _tapered_spectrum(xa)
     kg = _kurtogram_from_spectrum(spec, fs, kmax, 0.0, min_bandwidth_hz)
     views = {"raw": _ses_from_spectrum(spec, n, fs, None),
              "cpw": _ses_from_spectrum(spec, n, fs, None, whiten=True),

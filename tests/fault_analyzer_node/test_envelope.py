@@ -89,3 +89,20 @@ def test_envelope_views_equal_separate_calls():
     for k, s in want.items():
         assert_allclose(views[k].amplitude, s.amplitude, rtol=1e-9, atol=1e-12)
     assert kg.band_hz[1] - kg.band_hz[0] >= 500.0
+
+
+def test_record_edges_do_not_make_a_smooth_signal_impulsive():
+    """A strong low-frequency tone of a non-integer number of periods (x(0) ≠ x(n−1): the FFT
+    filters' periodic extension has a step) plus Gaussian noise is not impulsive: the
+    edge taper and the smooth band edges keep every band's SK near the Gaussian 0 (the
+    wrap step's transient gave the quiet bands SK 50–170 before)."""
+    rng = np.random.default_rng(3)
+    n = int(3 * FS)
+    t = np.arange(n) / FS
+    x = 100.0 * np.sin(2 * np.pi * 7.3 * t + 0.4) + 0.01 * rng.standard_normal(n)
+    kg = fast_kurtogram(x, FS, max_level=6, min_bandwidth_hz=400.0)
+    assert abs(kg.best_kurtosis) < 0.3
+    # an impact train in the same record still stands out
+    kg_imp = fast_kurtogram(x + 0.05 * impacts(noise=0.0, tone=False, n=n), FS, max_level=6,
+                            min_bandwidth_hz=400.0)
+    assert kg_imp.best_kurtosis > 1.5
