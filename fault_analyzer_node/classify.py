@@ -230,6 +230,8 @@ def _defect_templates(shaft_hz: float, bearing: BearingGeometry, n_harmonics: in
         for s, tag in ((-1, "-1X"), (0, ""), (1, "+1X")):
             out[FaultType.INNER_RACE_DEFECT].append(
                 (h * f.bpfi_hz + s * shaft_hz, h * f.bpfi_hz, f"{h}BPFI{tag}"))
+        # a spalled ball strikes the two races in turn, once each per spin: 2·BSF; the
+        # defect rides with the cage, so the lines carry FTF sidebands (Randall & Antoni 2011)
         for s, tag in ((-1, "-FTF"), (0, ""), (1, "+FTF")):
             fb = 2 * h * f.bsf_hz
             out[FaultType.BALL_DEFECT].append((fb + s * f.ftf_hz, fb, f"{2 * h}BSF{tag}"))
@@ -257,9 +259,9 @@ class _ViewSums:
         order = self.freq / shaft_hz
         shaft = np.abs(order - np.round(order)) * shaft_hz <= 2.0 * self.res
         self.a2 = np.where(shaft, 0.0, amp * amp)
-        f2 = np.where(shaft, 0.0, floor * floor)
+        self.f2 = np.where(shaft, 0.0, floor * floor)
         self.ca = np.concatenate(([0.0], np.cumsum(self.a2)))
-        self.cf = np.concatenate(([0.0], np.cumsum(f2)))
+        self.cf = np.concatenate(([0.0], np.cumsum(self.f2)))
         self.n = amp.size
 
     def energy(self, lines: Sequence[tuple[float, float, str]], slip: float
@@ -271,13 +273,34 @@ class _ViewSums:
         f_slip = np.array([ln[1] for ln in lines])
         return self.summary([ln[2] for ln in lines], *self.band_sums(f0, f_slip, slip))
 
-    def band_sums(self, f0: np.ndarray, f_slip: np.ndarray, slip: float
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Bins ``[lo, hi)`` of the band of each line and its sums of A² and floor²."""
+    def band_bins(self, f0: np.ndarray, f_slip: np.ndarray, slip: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """Bins ``[lo, hi)`` of the band ``f ± (slip·f_slip + 2Δf)`` of each line."""
         tol = slip * f_slip + 2.0 * self.res
         lo = np.clip(np.ceil((f0 - tol) / self.res), 1, self.n).astype(int)
         hi = np.clip(np.floor((f0 + tol) / self.res) + 1, 1, self.n).astype(int)
+        return lo, hi
+
+    def band_sums(self, f0: np.ndarray, f_slip: np.ndarray, slip: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Bins ``[lo, hi)`` of the band of each line and its sums of A² and floor²."""
+        lo, hi = self.band_bins(f0, f_slip, slip)
         return lo, hi, self.ca[hi] - self.ca[lo], self.cf[hi] - self.cf[lo]
+
+    def covered(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Boolean mask of the bins inside any of the bands ``[lo, hi)``."""
+        d = np.zeros(self.n + 1)
+        np.add.at(d, lo, 1.0)
+        np.add.at(d, hi, -1.0)
+        return np.cumsum(d[:-1]) > 0.5
+
+    def sums_without(self, excluded: np.ndarray, lo: np.ndarray, hi: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Band sums of A² and floor² over ``[lo, hi)`` with the ``excluded`` bins left out."""
+        keep = ~excluded
+        ca = np.concatenate(([0.0], np.cumsum(np.where(keep, self.a2, 0.0))))
+        cf = np.concatenate(([0.0], np.cumsum(np.where(keep, self.f2, 0.0))))
+        return ca[hi] - ca[lo], cf[hi] - cf[lo]
 
     def summary(self, labels: Sequence[str], lo: np.ndarray, hi: np.ndarray, e: np.ndarray,
                 d: np.ndarray) -> tuple[float, str]:
@@ -337,13 +360,21 @@ def score_defects(
     labels = [ln[2] for ln in all_lines]
     ends = np.cumsum([len(lines) for lines in templates.values()])
     out = []
+    spans = list(zip(templates, np.r_[0, ends[:-1]], ends, strict=True))
     for view, spec in views.items():
         sums = _ViewSums(spec, shaft_hz, None, None, fmax_hz=fmax)
-        lo, hi, e, d = sums.band_sums(f0, f_slip, slip)
+        lo, hi = sums.band_bins(f0, f_slip, slip)
+        # bins that two families predict are evidence for neither (they cannot tell them
+        # apart): each family is scored on the bins no other family claims
+        cover = {ftype: sums.covered(lo[a:b], hi[a:b]) for ftype, a, b in spans}
         energy, detail = {}, {}
-        for ftype, b, a in zip(templates, ends, np.r_[0, ends[:-1]], strict=True):
-            energy[ftype], detail[ftype] = sums.summary(labels[a:b], lo[a:b], hi[a:b], e[a:b],
-                                                        d[a:b])
+        for ftype, a, b in spans:
+            shared = np.zeros(sums.n, dtype=bool)
+            for other, mask in cover.items():
+                if other is not ftype:
+                    shared |= mask
+            e, d = sums.sums_without(shared, lo[a:b], hi[a:b])
+            energy[ftype], detail[ftype] = sums.summary(labels[a:b], lo[a:b], hi[a:b], e, d)
         out.append(DefectScore(view=view, energy_db=energy, detail=detail))
     return out
 
