@@ -45,6 +45,7 @@ from fault_analyzer_node.classify import (
 from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
 from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
+from fault_analyzer_node.impulsive import measure_impulsiveness
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
 from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
 from fault_analyzer_node.peaks import find_peaks
@@ -446,15 +447,21 @@ def analyze(
                               gravity_m_per_s2=r.gravity_m_per_s2, shaft_hz=f_s,
                               eccentricity_m=unbalance.eccentricity_m if unbalance else 0.0)
         deflection = hertz_deflection_m(load, bearing.radial_gap_m, bearing)
+    # localized defects from velocity when the run has no accelerometer: a spall's force
+    # steps are impulsive in velocity too (fault_analyzer_node/impulsive.py)
+    env_velocity = (cfg.envelope is None and not cfg.fluid_film
+                    and not any(b.quantity is Quantity.ACCELERATION for b in blocks))
     diags = []
     for b, kp in zip(blocks, kps, strict=True):
+        cfg_b = (replace(cfg, envelope=True)
+                 if env_velocity and b.quantity is Quantity.VELOCITY else cfg)
         # a baseline serves the records of its own quantity (VC levels are in its unit)
         base = next((x for x in baselines if x.quantity is b.quantity),
                     baselines[0] if len(blocks) == 1 and len(baselines) == 1 else None)
         diags.append(analyze_samples(b.samples, b.sample_rate_hz, quantity=b.quantity,
                                      channel_names=b.channel_names, shaft_hz=f_s,
                                      keyphasor_s=kp, bearing=bearing,
-                                     config=cfg, channel=channel, baseline=base,
+                                     config=cfg_b, channel=channel, baseline=base,
                                      journal_excursion=excursion, unbalance=unbalance,
                                      hertz_deflection=deflection))
     if len(diags) == 1:
@@ -672,11 +679,11 @@ def analyze_samples(
     if use_env and not cfg.fluid_film:
         xe = x[ci, : int(min(x.shape[1], cfg.envelope_max_s * fs))]
         min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
-        kurt = None
+        impulsive = None
         if min_bw < fs / 2:
             views, kg = envelope_views(xe, fs, max_level=cfg.kurtogram_level,
                                        min_bandwidth_hz=min_bw / 2)
-            kurt = kg.best_kurtosis
+            impulsive = measure_impulsiveness(xe, fs, quantity=quantity, kurtogram=kg)
         else:
             views = {"raw": squared_envelope_spectrum(xe, fs),
                      "cpw": squared_envelope_spectrum(xe, fs, whiten=True)}
@@ -685,7 +692,7 @@ def analyze_samples(
         envelope_db = {sc.view: {t.value: e for t, e in sc.energy_db.items()} for sc in scores}
         base_env = (baseline.envelope_db if baseline is not None
                     and baseline.serves(quantity, shaft_hz, cfg.baseline_speed_tol) else {})
-        hyps += classify_defects(scores, th, kurtosis=kurt, baseline_db=base_env)
+        hyps += classify_defects(scores, th, impulsive=impulsive, baseline_db=base_env)
         spectra.update({f"envelope_{k}": v for k, v in views.items()})
         ses = views["raw"]
         epk = find_peaks(ses, min_snr=4.0, floor_width_bins=max(15, int(2 * shaft_hz

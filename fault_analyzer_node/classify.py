@@ -43,6 +43,7 @@ from enum import Enum
 
 import numpy as np
 
+from fault_analyzer_node.impulsive import Impulsiveness
 from fault_analyzer_node.peaks import floor_prefix_length, noise_floor
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.bearings import BearingGeometry
@@ -391,6 +392,7 @@ def impulsiveness(kurtosis: float, th: ClassifierThresholds) -> float:
 def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
                      kurtosis: float | None = None,
                      baseline_db: Mapping[str, Mapping[str, float]] | None = None,
+                     impulsive: Impulsiveness | None = None,
                      ) -> list[Hypothesis]:
     """Hypotheses for localized defects from the SES family energies.
 
@@ -407,9 +409,13 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
     over the healthy machine's, ``x = E − E_healthy − baseline_rise_db + 3 dB`` as for
     outer-race waviness: a loaded bearing's balls already strike as they enter the load zone,
     at BPFO = f_vc, so a family the healthy machine shows as strongly is no defect.
+    ``impulsive`` (:class:`~fault_analyzer_node.impulsive.Impulsiveness` of the record)
+    replaces ``kurtosis`` by its spectral kurtosis and adds its indicators to the evidence.
     """
     if not scores:
         return []
+    if impulsive is not None:
+        kurtosis = impulsive.spectral_kurtosis
     families = list(scores[0].energy_db)
     hyps = []
     for ftype in families:
@@ -436,7 +442,8 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
             conf *= g
-            evidence += f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})"
+            evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else
+                         f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})")
         hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence))
     return sorted(hyps, key=lambda h: h.confidence, reverse=True)
 

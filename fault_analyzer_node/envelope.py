@@ -61,6 +61,7 @@ __all__ = [
     "fast_kurtogram",
     "prewhiten",
     "squared_envelope_spectrum",
+    "taper_alpha",
 ]
 
 
@@ -78,7 +79,7 @@ BAND_EDGE_ALPHA = 0.5
 BAND_GUARD_SAMPLES = 8
 
 
-def _taper_alpha(n: int) -> float:
+def taper_alpha(n: int) -> float:
     """Tukey ``alpha`` (tapered fraction of the record) of an ``n``-sample record."""
     return min(1.0, max(TAPER_FRACTION, 2.0 * TAPER_MIN_SAMPLES / n))
 
@@ -86,7 +87,7 @@ def _taper_alpha(n: int) -> float:
 def _tapered_spectrum(xa: np.ndarray) -> np.ndarray:
     """One-sided spectrum of the mean-removed, edge-tapered record (last axis)."""
     n = xa.shape[-1]
-    w = windows.tukey(n, _taper_alpha(n))
+    w = windows.tukey(n, taper_alpha(n))
     return sfft.rfft((xa - xa.mean(axis=-1, keepdims=True)) * w, axis=-1)
 
 
@@ -198,7 +199,7 @@ def fast_kurtogram(
 def _kurtogram_from_spectrum(spec_full: np.ndarray, fs: float, kmax: int, fmin_hz: float,
                              min_bandwidth_hz: float) -> Kurtogram:
     spec = spec_full[:-1]
-    edge = _taper_alpha(2 * (spec_full.shape[-1] - 1)) / 2  # the tapered ends (n even or odd)
+    edge = taper_alpha(2 * (spec_full.shape[-1] - 1)) / 2  # the tapered ends (n even or odd)
     levels, kurt = [], []
     best = (-np.inf, 0.0, (0.0, fs / 2))
     for k in range(kmax + 1):

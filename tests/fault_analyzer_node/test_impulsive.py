@@ -1,0 +1,68 @@
+"""Tests of fault_analyzer_node.impulsive: impacts against smooth modulation and noise."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fault_analyzer_node.impulsive import Impulsiveness, measure_impulsiveness
+from rotorcm.errors import SignalError
+from rotorcm.signals import Quantity
+
+FS = 12000.0
+N = int(4 * FS)
+T = np.arange(N) / FS
+BPFO = 107.4  # Hz (SKF 6205 at 1797 rpm)
+
+
+def spall_train(rate_hz=BPFO, f_res=3200.0, decay=900.0, seed=0, noise=0.2):
+    """A force step every 1/rate s ringing a 3.2 kHz resonance, with white noise."""
+    rng = np.random.default_rng(seed)
+    pulses = np.zeros(N)
+    pulses[np.round(np.arange(0.0, N / FS, 1.0 / rate_hz) * FS).astype(int)] = 1.0
+    tk = T[: int(0.02 * FS)]
+    x = np.convolve(pulses, np.exp(-tk * decay) * np.sin(2 * np.pi * f_res * tk))[:N]
+    return x + noise * np.std(x) * rng.standard_normal(N)
+
+
+def waviness_like(rate_hz=BPFO, seed=0, noise=0.2):
+    """The same resonance carrier fully and smoothly (sinusoidally) modulated at the rate,
+    plus strong low-frequency lines: periodic at BPFO but without impacts."""
+    rng = np.random.default_rng(seed)
+    carrier = np.sin(2 * np.pi * 3200.0 * T)
+    x = (1.0 + np.cos(2 * np.pi * rate_hz * T)) * carrier
+    x += 5.0 * np.sin(2 * np.pi * 29.9 * T) + 2.0 * np.sin(2 * np.pi * rate_hz * T)
+    return x + noise * rng.standard_normal(N)
+
+
+def test_impact_train_is_impulsive():
+    imp = measure_impulsiveness(spall_train(), FS, quantity=Quantity.ACCELERATION,
+                                min_bandwidth_hz=500.0)
+    assert isinstance(imp, Impulsiveness)
+    assert imp.spectral_kurtosis > 3.0
+    assert imp.kurtosis > 3.0
+    assert imp.crest_factor > 6.0
+    lo, hi = imp.band_hz
+    assert hi - lo >= 500.0
+    assert imp.factor(1.0) > 0.95
+
+
+def test_smooth_modulation_and_noise_are_not_impulsive():
+    smooth = measure_impulsiveness(waviness_like(), FS, quantity=Quantity.VELOCITY,
+                                   min_bandwidth_hz=500.0)
+    assert smooth.spectral_kurtosis < 0.5
+    assert smooth.crest_factor < 5.0
+    noise = np.random.default_rng(1).standard_normal(N)
+    gauss = measure_impulsiveness(noise, FS, quantity=Quantity.ACCELERATION,
+                                  min_bandwidth_hz=500.0)
+    assert abs(gauss.spectral_kurtosis) < 0.2
+    assert abs(gauss.kurtosis) < 0.3
+    assert gauss.factor(1.0) < 0.2
+
+
+def test_impulsiveness_text_and_errors():
+    imp = measure_impulsiveness(spall_train(), FS, quantity=Quantity.VELOCITY,
+                                min_bandwidth_hz=500.0)
+    assert imp.text().startswith("velocity band ")
+    with pytest.raises(SignalError):
+        measure_impulsiveness(np.full(1000, np.nan), FS, quantity=Quantity.VELOCITY)
