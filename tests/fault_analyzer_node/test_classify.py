@@ -341,3 +341,35 @@ def test_envelope_family_must_rise_over_the_healthy_baseline():
                for h in classify_defects(scores(14.0), TH, kurtosis=5.0, baseline_db=healthy))
     risen = classify_defects(scores(30.0), TH, kurtosis=5.0, baseline_db=healthy)
     assert risen and risen[0].type is FaultType.OUTER_RACE_DEFECT and risen[0].confidence > 0.9
+
+
+def test_lines_two_defect_families_predict_are_evidence_for_neither():
+    """SKF 6205: 3·BPFO (10.75 X) and 2·BPFI (10.83 X) lie within the slip bands of each
+    other. A line there cannot tell the outer race from the inner race, so it raises neither
+    family; the inner race's own lines (1, 3, 4·BPFI) then stand out against the outer race
+    (before, the shared line alone gave the outer family +12.6 dB)."""
+    from fault_analyzer_node.classify import score_defects
+
+    skf = load_preset("skf6205")
+    rng = np.random.default_rng(5)
+    fs_hz, res = 29.95, 0.1
+    fr = skf.frequencies(fs_hz)
+    freq = np.arange(20000) * res
+    noise = np.abs(rng.standard_normal(freq.size) + 1j * rng.standard_normal(freq.size))
+
+    def scores(harmonics):
+        amp = noise.copy()
+        for h in harmonics:
+            amp[round(h * fr.bpfi_hz / res)] = 100.0
+        spec = Spectrum(freq=freq, amplitude=amp, resolution=res, n_averages=1,
+                        window=Window.HANN)
+        (sc,) = score_defects({"raw": spec}, shaft_hz=fs_hz, bearing=skf, slip=0.02)
+        return sc.energy_db
+
+    o, i = FaultType.OUTER_RACE_DEFECT, FaultType.INNER_RACE_DEFECT
+    shared = scores([2])  # 2·BPFI only: inside the 3·BPFO band too
+    assert shared[o] == pytest.approx(NOISE_EXCESS_DB, abs=1.5)
+    assert shared[i] == pytest.approx(NOISE_EXCESS_DB, abs=1.5)
+    full = scores([1, 2, 3, 4])
+    assert full[i] > full[o] + 10.0
+    assert full[o] == pytest.approx(NOISE_EXCESS_DB, abs=1.5)
