@@ -43,7 +43,7 @@ from enum import Enum
 
 import numpy as np
 
-from fault_analyzer_node.impulsive import Impulsiveness
+from fault_analyzer_node.impulsive import BROAD_COMB_LINE_DB, Impulsiveness, impacts_shown
 from fault_analyzer_node.peaks import floor_prefix_length, noise_floor
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.bearings import BearingGeometry
@@ -209,11 +209,16 @@ class DefectScore:
         FaultType → family energy over floor (dB).
     detail : dict
         FaultType → short text of the strongest family lines (Hz, dB).
+    comb_top : dict
+        FaultType → highest harmonic of the defect rate (h of ``h·BPFO``, ``h·BPFI`` and
+        its sidebands, ``2h·BSF`` and its sidebands) whose band holds
+        :data:`~fault_analyzer_node.impulsive.BROAD_COMB_LINE_DB` over the floor (0: none).
     """
 
     view: str
     energy_db: dict[FaultType, float]
     detail: dict[FaultType, str] = field(default_factory=dict)
+    comb_top: dict[FaultType, int] = field(default_factory=dict)
 
 
 def _defect_templates(shaft_hz: float, bearing: BearingGeometry, n_harmonics: int
@@ -368,7 +373,7 @@ def score_defects(
         # bins that two families predict are evidence for neither (they cannot tell them
         # apart): each family is scored on the bins no other family claims
         cover = {ftype: sums.covered(lo[a:b], hi[a:b]) for ftype, a, b in spans}
-        energy, detail = {}, {}
+        energy, detail, comb = {}, {}, {}
         for ftype, a, b in spans:
             shared = np.zeros(sums.n, dtype=bool)
             for other, mask in cover.items():
@@ -376,8 +381,22 @@ def score_defects(
                     shared |= mask
             e, d = sums.sums_without(shared, lo[a:b], hi[a:b])
             energy[ftype], detail[ftype] = sums.summary(labels[a:b], lo[a:b], hi[a:b], e, d)
-        out.append(DefectScore(view=view, energy_db=energy, detail=detail))
+            comb[ftype] = _comb_top(f_slip[a:b], e, d)
+        out.append(DefectScore(view=view, energy_db=energy, detail=detail, comb_top=comb))
     return out
+
+
+def _comb_top(f_slip: np.ndarray, e: np.ndarray, d: np.ndarray) -> int:
+    """Highest harmonic ``h = f_slip / f_slip[0]`` whose band (carrier or sideband) holds
+    ``BROAD_COMB_LINE_DB`` over the floor; lines below the fundamental (the cage harmonics
+    of the ball family) are not harmonics of the defect rate."""
+    if f_slip.size == 0 or f_slip[0] <= 0:
+        return 0
+    h = np.round(f_slip / f_slip[0]).astype(int)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        db = 10.0 * np.log10(np.where(d > 0, e / np.where(d > 0, d, 1.0), 0.0))
+    present = (h >= 1) & (d > 0) & (db >= BROAD_COMB_LINE_DB)
+    return int(h[present].max()) if np.any(present) else 0
 
 
 def impulsiveness(kurtosis: float, th: ClassifierThresholds) -> float:
@@ -441,9 +460,14 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
                     f"per-view confidence: {support}")
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
-            conf *= g
+            top = max((sc.comb_top.get(ftype, 0) for sc in scores), default=0)
+            shown = impacts_shown(kurtosis, top)
+            conf *= g if shown else 0.0
             evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else
                          f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})")
+            evidence += (f"; envelope comb up to harmonic {top}" if shown else
+                         f"; no impacts shown: SK ≤ 2 and envelope comb only up to harmonic "
+                         f"{top} (a smooth modulation's squared envelope holds 1× and 2×)")
         hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence))
     return sorted(hyps, key=lambda h: h.confidence, reverse=True)
 

@@ -42,7 +42,37 @@ from fault_analyzer_node._input import as_float_array, check_rate
 from fault_analyzer_node.envelope import Kurtogram, fast_kurtogram, taper_alpha
 from rotorcm.signals import Quantity
 
-__all__ = ["Impulsiveness", "measure_impulsiveness"]
+__all__ = [
+    "BROAD_COMB_LINE_DB",
+    "BROAD_COMB_MIN_HARMONIC",
+    "SMOOTH_MODULATION_SK",
+    "Impulsiveness",
+    "impacts_shown",
+    "measure_impulsiveness",
+]
+
+#: spectral kurtosis a carrier reaches when it is smoothly and fully modulated, without any
+#: impact: ``2 E a⁴/(E a²)² − 2`` is 1.78 for ``a = (1 + cos ωt)(1 + cos Ωt)/2`` (a
+#: defect-rate modulation inside a load-zone modulation) and 2 for Gaussian noise switched
+#: on over half of each period (``2/d − 2``, duty ``d = 1/2``) (–). Above it SK alone shows
+#: impacts; below it only a broad envelope comb does.
+SMOOTH_MODULATION_SK = 2.0
+#: lowest defect-rate harmonic whose squared-envelope line shows impacts (–): the squared
+#: envelope of a sinusoidally modulated carrier, ``(1 + m cos ωt)²``, holds only ω and 2ω,
+#: while impacts of duration τ put lines at every harmonic up to ≈ 1/τ (Randall & Antoni
+#: 2011 §3)
+BROAD_COMB_MIN_HARMONIC = 3
+#: a comb line is present when its band holds 4 times the floor's energy (dB): Rayleigh
+#: noise in a 5-bin band exceeds it with p ≈ 0.003
+BROAD_COMB_LINE_DB = 6.0
+
+
+def impacts_shown(spectral_kurtosis: float, top_harmonic: int) -> bool:
+    """Whether the record shows impacts: SK above what smooth modulation reaches
+    (:data:`SMOOTH_MODULATION_SK`), or an envelope comb reaching harmonic
+    :data:`BROAD_COMB_MIN_HARMONIC` of the defect rate (``top_harmonic``: the highest
+    harmonic present)."""
+    return spectral_kurtosis > SMOOTH_MODULATION_SK or top_harmonic >= BROAD_COMB_MIN_HARMONIC
 
 
 @dataclass(frozen=True, slots=True)

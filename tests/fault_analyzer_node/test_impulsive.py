@@ -66,3 +66,60 @@ def test_impulsiveness_text_and_errors():
     assert imp.text().startswith("velocity band ")
     with pytest.raises(SignalError):
         measure_impulsiveness(np.full(1000, np.nan), FS, quantity=Quantity.VELOCITY)
+
+
+SKF = None
+
+
+def _skf():
+    from rotorcm.bearings import load_preset
+
+    global SKF
+    SKF = SKF or load_preset("skf6205")
+    return SKF
+
+
+def _defect_signal(kind: str, impulsive: bool, seed: int = 4):
+    """Acceleration of a defect at its rate (SKF 6205, 29.95 Hz): impacts ringing a 3.2 kHz
+    resonance (a spall) or the same carrier smoothly modulated at the rate (waviness-like),
+    with the defect's modulation: none (outer race), 1X (inner race, the load zone seen by
+    the rotating ring), FTF (ball, once per cage turn)."""
+    fr = _skf().frequencies(29.95)
+    rate, mod = {"outer": (fr.bpfo_hz, 0.0), "inner": (fr.bpfi_hz, 29.95),
+                 "ball": (2 * fr.bsf_hz, fr.ftf_hz)}[kind]
+    rng = np.random.default_rng(seed)
+    gain = np.ones(N) if mod == 0 else 0.5 * (1 + np.cos(2 * np.pi * mod * T))
+    if impulsive:
+        pulses = np.zeros(N)
+        idx = np.round(np.arange(0.0, N / FS, 1.0 / rate) * FS).astype(int)
+        idx = idx[idx < N]
+        pulses[idx] = gain[idx]
+        tk = T[: int(0.02 * FS)]
+        x = np.convolve(pulses, np.exp(-tk * 900.0) * np.sin(2 * np.pi * 3200.0 * tk))[:N]
+    else:
+        x = gain * (1 + np.cos(2 * np.pi * rate * T)) * np.sin(2 * np.pi * 3200.0 * T)
+    return x + 0.3 * np.std(x) * rng.standard_normal(N)
+
+
+@pytest.mark.parametrize("kind", ["outer", "inner", "ball"])
+def test_analyzer_tells_impacts_from_smooth_modulation_at_each_defect_rate(kind):
+    """The same defect rate and modulation: impacts are that localized defect, a smooth
+    sinusoidal modulation (no impacts, SK ≈ 0) is no localized defect at all."""
+    from fault_analyzer_node.analysis import analyze
+    from rotorcm.signals import VibrationBlock
+
+    want = {"outer": "outer_race_defect", "inner": "inner_race_defect",
+            "ball": "ball_defect"}[kind]
+
+    def diag(impulsive):
+        blk = VibrationBlock(stamp_ns=0, frame_id="s", quantity=Quantity.ACCELERATION,
+                             unit="m/s^2", sample_rate_hz=FS, first_sample_index=0,
+                             channel_names=("a",),
+                             samples=_defect_signal(kind, impulsive)[None, :])
+        return analyze(blk, bearing=_skf(), shaft_hz=29.95)
+
+    hit = diag(True)
+    assert hit.faults and hit.faults[0].type.value == want, hit.faults
+    assert hit.faults[0].confidence >= 0.5
+    smooth = diag(False)
+    assert not any(h.type.value.endswith("_defect") for h in smooth.faults), smooth.faults
