@@ -461,13 +461,15 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
             top = max((sc.comb_top.get(ftype, 0) for sc in scores), default=0)
-            shown = impacts_shown(kurtosis, top)
+            shown = impacts_shown(kurtosis, top,
+                                  impulsive.kurtosis if impulsive is not None else None)
             conf *= g if shown else 0.0
             evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else
                          f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})")
             evidence += (f"; envelope comb up to harmonic {top}" if shown else
                          f"; no impacts shown: SK ≤ 2 and envelope comb only up to harmonic "
-                         f"{top} (a smooth modulation's squared envelope holds 1× and 2×)")
+                         f"{top} (a smooth modulation's squared envelope holds 1× and 2×) or "
+                         "a band of discrete lines (kurtosis ≤ 0)")
         hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence))
     return sorted(hyps, key=lambda h: h.confidence, reverse=True)
 

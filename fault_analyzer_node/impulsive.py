@@ -67,12 +67,18 @@ BROAD_COMB_MIN_HARMONIC = 3
 BROAD_COMB_LINE_DB = 6.0
 
 
-def impacts_shown(spectral_kurtosis: float, top_harmonic: int) -> bool:
+def impacts_shown(spectral_kurtosis: float, top_harmonic: int,
+                  kurtosis: float | None = None) -> bool:
     """Whether the record shows impacts: SK above what smooth modulation reaches
     (:data:`SMOOTH_MODULATION_SK`), or an envelope comb reaching harmonic
     :data:`BROAD_COMB_MIN_HARMONIC` of the defect rate (``top_harmonic``: the highest
-    harmonic present)."""
-    return spectral_kurtosis > SMOOTH_MODULATION_SK or top_harmonic >= BROAD_COMB_MIN_HARMONIC
+    harmonic present) in a band that is more peaked than Gaussian noise (excess
+    ``kurtosis`` > 0 when given: impacts buried in noise raise it, a band dominated by a
+    few discrete lines lowers it, a sine to −1.5; its envelope comb is the lines' beats)."""
+    if spectral_kurtosis > SMOOTH_MODULATION_SK:
+        return True
+    peaked = kurtosis is None or kurtosis > 0.0
+    return top_harmonic >= BROAD_COMB_MIN_HARMONIC and peaked
 
 
 @dataclass(frozen=True, slots=True)

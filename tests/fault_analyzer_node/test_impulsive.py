@@ -123,3 +123,13 @@ def test_analyzer_tells_impacts_from_smooth_modulation_at_each_defect_rate(kind)
     assert hit.faults[0].confidence >= 0.5
     smooth = diag(False)
     assert not any(h.type.value.endswith("_defect") for h in smooth.faults), smooth.faults
+
+
+def test_impacts_shown_by_kurtosis_or_by_a_broad_comb_in_a_peaked_band():
+    from fault_analyzer_node.impulsive import impacts_shown
+
+    assert impacts_shown(2.5, 0, -1.0)  # SK beyond any smooth modulation
+    assert impacts_shown(1.0, 4, 2.0)  # noisy impacts: broad comb, peaked band (CWRU IR007)
+    assert not impacts_shown(1.0, 2, 2.0)  # 1x and 2x only: a smooth modulation's envelope
+    assert not impacts_shown(1.0, 4, -1.0)  # beats of discrete lines, not impacts
+    assert impacts_shown(1.0, 3, None)
