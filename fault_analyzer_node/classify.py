@@ -209,16 +209,16 @@ class DefectScore:
         FaultType → family energy over floor (dB).
     detail : dict
         FaultType → short text of the strongest family lines (Hz, dB).
-    comb_top : dict
-        FaultType → highest harmonic of the defect rate (h of ``h·BPFO``, ``h·BPFI`` and
-        its sidebands, ``2h·BSF`` and its sidebands) whose band holds
-        :data:`~fault_analyzer_node.impulsive.BROAD_COMB_LINE_DB` over the floor (0: none).
+    comb_count : dict
+        FaultType → number of harmonics of the defect rate (h of ``h·BPFO``, ``h·BPFI`` and
+        its sidebands, ``2h·BSF`` and its sidebands) with a line whose band holds
+        :data:`~fault_analyzer_node.impulsive.BROAD_COMB_LINE_DB` over the floor.
     """
 
     view: str
     energy_db: dict[FaultType, float]
     detail: dict[FaultType, str] = field(default_factory=dict)
-    comb_top: dict[FaultType, int] = field(default_factory=dict)
+    comb_count: dict[FaultType, int] = field(default_factory=dict)
 
 
 def _defect_templates(shaft_hz: float, bearing: BearingGeometry, n_harmonics: int
@@ -381,22 +381,22 @@ def score_defects(
                     shared |= mask
             e, d = sums.sums_without(shared, lo[a:b], hi[a:b])
             energy[ftype], detail[ftype] = sums.summary(labels[a:b], lo[a:b], hi[a:b], e, d)
-            comb[ftype] = _comb_top(f_slip[a:b], e, d)
-        out.append(DefectScore(view=view, energy_db=energy, detail=detail, comb_top=comb))
+            comb[ftype] = _comb_count(f_slip[a:b], e, d)
+        out.append(DefectScore(view=view, energy_db=energy, detail=detail, comb_count=comb))
     return out
 
 
-def _comb_top(f_slip: np.ndarray, e: np.ndarray, d: np.ndarray) -> int:
-    """Highest harmonic ``h = f_slip / f_slip[0]`` whose band (carrier or sideband) holds
-    ``BROAD_COMB_LINE_DB`` over the floor; lines below the fundamental (the cage harmonics
-    of the ball family) are not harmonics of the defect rate."""
+def _comb_count(f_slip: np.ndarray, e: np.ndarray, d: np.ndarray) -> int:
+    """Number of harmonics ``h = f_slip / f_slip[0]`` with a line (carrier or sideband)
+    whose band holds ``BROAD_COMB_LINE_DB`` over the floor; lines below the fundamental (the
+    cage harmonics of the ball family) are not harmonics of the defect rate."""
     if f_slip.size == 0 or f_slip[0] <= 0:
         return 0
     h = np.round(f_slip / f_slip[0]).astype(int)
     with np.errstate(divide="ignore", invalid="ignore"):
         db = 10.0 * np.log10(np.where(d > 0, e / np.where(d > 0, d, 1.0), 0.0))
     present = (h >= 1) & (d > 0) & (db >= BROAD_COMB_LINE_DB)
-    return int(h[present].max()) if np.any(present) else 0
+    return int(np.unique(h[present]).size)
 
 
 def impulsiveness(kurtosis: float, th: ClassifierThresholds) -> float:
@@ -460,16 +460,16 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
                     f"per-view confidence: {support}")
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
-            top = max((sc.comb_top.get(ftype, 0) for sc in scores), default=0)
+            top = max((sc.comb_count.get(ftype, 0) for sc in scores), default=0)
             shown = impacts_shown(kurtosis, top,
                                   impulsive.kurtosis if impulsive is not None else None)
             conf *= g if shown else 0.0
             evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else
                          f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})")
-            evidence += (f"; envelope comb up to harmonic {top}" if shown else
-                         f"; no impacts shown: SK ≤ 2 and envelope comb only up to harmonic "
-                         f"{top} (a smooth modulation's squared envelope holds 1× and 2×) or "
-                         "a band of discrete lines (kurtosis ≤ 0)")
+            evidence += (f"; envelope comb of {top} harmonics" if shown else
+                         f"; no impacts shown: SK ≤ 2 and an envelope comb of {top} "
+                         "harmonics (a smooth modulation's squared envelope holds 1× and 2×) "
+                         "or a band of discrete lines (kurtosis ≤ 0)")
         hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence))
     return sorted(hyps, key=lambda h: h.confidence, reverse=True)
 

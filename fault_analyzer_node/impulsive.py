@@ -44,7 +44,7 @@ from rotorcm.signals import Quantity
 
 __all__ = [
     "BROAD_COMB_LINE_DB",
-    "BROAD_COMB_MIN_HARMONIC",
+    "BROAD_COMB_MIN_HARMONICS",
     "SMOOTH_MODULATION_SK",
     "Impulsiveness",
     "impacts_shown",
@@ -57,28 +57,28 @@ __all__ = [
 #: on over half of each period (``2/d − 2``, duty ``d = 1/2``) (–). Above it SK alone shows
 #: impacts; below it only a broad envelope comb does.
 SMOOTH_MODULATION_SK = 2.0
-#: lowest defect-rate harmonic whose squared-envelope line shows impacts (–): the squared
-#: envelope of a sinusoidally modulated carrier, ``(1 + m cos ωt)²``, holds only ω and 2ω,
-#: while impacts of duration τ put lines at every harmonic up to ≈ 1/τ (Randall & Antoni
-#: 2011 §3)
-BROAD_COMB_MIN_HARMONIC = 3
+#: harmonics of the defect rate with a squared-envelope line that show impacts (–): the
+#: squared envelope of a sinusoidally modulated carrier, ``(1 + m cos ωt)²``, holds only ω and
+#: 2ω, and a waviness of order N puts its lines at one harmonic (N·BSF = (N/2)·2BSF), while
+#: impacts of duration τ put lines at every harmonic up to ≈ 1/τ (Randall & Antoni 2011 §3)
+BROAD_COMB_MIN_HARMONICS = 3
 #: a comb line is present when its band holds 4 times the floor's energy (dB): Rayleigh
 #: noise in a 5-bin band exceeds it with p ≈ 0.003
 BROAD_COMB_LINE_DB = 6.0
 
 
-def impacts_shown(spectral_kurtosis: float, top_harmonic: int,
+def impacts_shown(spectral_kurtosis: float, n_harmonics: int,
                   kurtosis: float | None = None) -> bool:
     """Whether the record shows impacts: SK above what smooth modulation reaches
-    (:data:`SMOOTH_MODULATION_SK`), or an envelope comb reaching harmonic
-    :data:`BROAD_COMB_MIN_HARMONIC` of the defect rate (``top_harmonic``: the highest
-    harmonic present) in a band that is more peaked than Gaussian noise (excess
+    (:data:`SMOOTH_MODULATION_SK`), or an envelope comb with lines at
+    :data:`BROAD_COMB_MIN_HARMONICS` or more harmonics of the defect rate
+    (``n_harmonics``) in a band that is more peaked than Gaussian noise (excess
     ``kurtosis`` > 0 when given: impacts buried in noise raise it, a band dominated by a
     few discrete lines lowers it, a sine to −1.5; its envelope comb is the lines' beats)."""
     if spectral_kurtosis > SMOOTH_MODULATION_SK:
         return True
     peaked = kurtosis is None or kurtosis > 0.0
-    return top_harmonic >= BROAD_COMB_MIN_HARMONIC and peaked
+    return n_harmonics >= BROAD_COMB_MIN_HARMONICS and peaked
 
 
 @dataclass(frozen=True, slots=True)

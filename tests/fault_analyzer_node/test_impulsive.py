@@ -131,5 +131,6 @@ def test_impacts_shown_by_kurtosis_or_by_a_broad_comb_in_a_peaked_band():
     assert impacts_shown(2.5, 0, -1.0)  # SK beyond any smooth modulation
     assert impacts_shown(1.0, 4, 2.0)  # noisy impacts: broad comb, peaked band (CWRU IR007)
     assert not impacts_shown(1.0, 2, 2.0)  # 1x and 2x only: a smooth modulation's envelope
+    assert not impacts_shown(1.0, 1, 2.0)  # one harmonic: a ball waviness' N·BSF
     assert not impacts_shown(1.0, 4, -1.0)  # beats of discrete lines, not impacts
     assert impacts_shown(1.0, 3, None)
