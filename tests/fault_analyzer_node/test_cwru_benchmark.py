@@ -95,3 +95,16 @@ def test_p_n_records_declined_or_not_confidently_wrong(results, name):
         return
     assert called in (truth, "none") or conf < CONFIDENT, (
         f"{name} ({grade}): confidently wrong: {called} at {conf:.2f}")
+
+
+#: clearly diagnosable race records get at least this confidence (issue #15 item 7 asks
+#: for 0.9; 8ec0319 gave IR007 0.45 and 0.51 because 3·BPFO ≈ 2·BPFI shared its line)
+RACE_CONFIDENCE_FLOOR = 0.7
+
+
+@pytest.mark.parametrize("name", [r[0] for r in RECORDS if r[2].startswith("Y")
+                                  and not r[2].endswith("?") and r[1] in ("inner", "outer")])
+def test_y_graded_race_records_are_confident(results, name):
+    truth, grade, called, conf = results[name]
+    assert called == truth and conf >= RACE_CONFIDENCE_FLOOR, (
+        f"{name} ({grade}): {called} at {conf:.2f}")
