@@ -43,6 +43,7 @@ from enum import Enum
 
 import numpy as np
 
+from fault_analyzer_node.impulsive import BROAD_COMB_LINE_DB, Impulsiveness, impacts_shown
 from fault_analyzer_node.peaks import floor_prefix_length, noise_floor
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.bearings import BearingGeometry
@@ -208,11 +209,16 @@ class DefectScore:
         FaultType → family energy over floor (dB).
     detail : dict
         FaultType → short text of the strongest family lines (Hz, dB).
+    comb_count : dict
+        FaultType → number of harmonics of the defect rate (h of ``h·BPFO``, ``h·BPFI`` and
+        its sidebands, ``2h·BSF`` and its sidebands) with a line whose band holds
+        :data:`~fault_analyzer_node.impulsive.BROAD_COMB_LINE_DB` over the floor.
     """
 
     view: str
     energy_db: dict[FaultType, float]
     detail: dict[FaultType, str] = field(default_factory=dict)
+    comb_count: dict[FaultType, int] = field(default_factory=dict)
 
 
 def _defect_templates(shaft_hz: float, bearing: BearingGeometry, n_harmonics: int
@@ -230,6 +236,8 @@ def _defect_templates(shaft_hz: float, bearing: BearingGeometry, n_harmonics: in
         for s, tag in ((-1, "-1X"), (0, ""), (1, "+1X")):
             out[FaultType.INNER_RACE_DEFECT].append(
                 (h * f.bpfi_hz + s * shaft_hz, h * f.bpfi_hz, f"{h}BPFI{tag}"))
+        # a spalled ball strikes the two races in turn, once each per spin: 2·BSF; the
+        # defect rides with the cage, so the lines carry FTF sidebands (Randall & Antoni 2011)
         for s, tag in ((-1, "-FTF"), (0, ""), (1, "+FTF")):
             fb = 2 * h * f.bsf_hz
             out[FaultType.BALL_DEFECT].append((fb + s * f.ftf_hz, fb, f"{2 * h}BSF{tag}"))
@@ -257,9 +265,9 @@ class _ViewSums:
         order = self.freq / shaft_hz
         shaft = np.abs(order - np.round(order)) * shaft_hz <= 2.0 * self.res
         self.a2 = np.where(shaft, 0.0, amp * amp)
-        f2 = np.where(shaft, 0.0, floor * floor)
+        self.f2 = np.where(shaft, 0.0, floor * floor)
         self.ca = np.concatenate(([0.0], np.cumsum(self.a2)))
-        self.cf = np.concatenate(([0.0], np.cumsum(f2)))
+        self.cf = np.concatenate(([0.0], np.cumsum(self.f2)))
         self.n = amp.size
 
     def energy(self, lines: Sequence[tuple[float, float, str]], slip: float
@@ -271,13 +279,34 @@ class _ViewSums:
         f_slip = np.array([ln[1] for ln in lines])
         return self.summary([ln[2] for ln in lines], *self.band_sums(f0, f_slip, slip))
 
-    def band_sums(self, f0: np.ndarray, f_slip: np.ndarray, slip: float
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Bins ``[lo, hi)`` of the band of each line and its sums of A² and floor²."""
+    def band_bins(self, f0: np.ndarray, f_slip: np.ndarray, slip: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """Bins ``[lo, hi)`` of the band ``f ± (slip·f_slip + 2Δf)`` of each line."""
         tol = slip * f_slip + 2.0 * self.res
         lo = np.clip(np.ceil((f0 - tol) / self.res), 1, self.n).astype(int)
         hi = np.clip(np.floor((f0 + tol) / self.res) + 1, 1, self.n).astype(int)
+        return lo, hi
+
+    def band_sums(self, f0: np.ndarray, f_slip: np.ndarray, slip: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Bins ``[lo, hi)`` of the band of each line and its sums of A² and floor²."""
+        lo, hi = self.band_bins(f0, f_slip, slip)
         return lo, hi, self.ca[hi] - self.ca[lo], self.cf[hi] - self.cf[lo]
+
+    def covered(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Boolean mask of the bins inside any of the bands ``[lo, hi)``."""
+        d = np.zeros(self.n + 1)
+        np.add.at(d, lo, 1.0)
+        np.add.at(d, hi, -1.0)
+        return np.cumsum(d[:-1]) > 0.5
+
+    def sums_without(self, excluded: np.ndarray, lo: np.ndarray, hi: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Band sums of A² and floor² over ``[lo, hi)`` with the ``excluded`` bins left out."""
+        keep = ~excluded
+        ca = np.concatenate(([0.0], np.cumsum(np.where(keep, self.a2, 0.0))))
+        cf = np.concatenate(([0.0], np.cumsum(np.where(keep, self.f2, 0.0))))
+        return ca[hi] - ca[lo], cf[hi] - cf[lo]
 
     def summary(self, labels: Sequence[str], lo: np.ndarray, hi: np.ndarray, e: np.ndarray,
                 d: np.ndarray) -> tuple[float, str]:
@@ -337,15 +366,37 @@ def score_defects(
     labels = [ln[2] for ln in all_lines]
     ends = np.cumsum([len(lines) for lines in templates.values()])
     out = []
+    spans = list(zip(templates, np.r_[0, ends[:-1]], ends, strict=True))
     for view, spec in views.items():
         sums = _ViewSums(spec, shaft_hz, None, None, fmax_hz=fmax)
-        lo, hi, e, d = sums.band_sums(f0, f_slip, slip)
-        energy, detail = {}, {}
-        for ftype, b, a in zip(templates, ends, np.r_[0, ends[:-1]], strict=True):
-            energy[ftype], detail[ftype] = sums.summary(labels[a:b], lo[a:b], hi[a:b], e[a:b],
-                                                        d[a:b])
-        out.append(DefectScore(view=view, energy_db=energy, detail=detail))
+        lo, hi = sums.band_bins(f0, f_slip, slip)
+        # bins that two families predict are evidence for neither (they cannot tell them
+        # apart): each family is scored on the bins no other family claims
+        cover = {ftype: sums.covered(lo[a:b], hi[a:b]) for ftype, a, b in spans}
+        energy, detail, comb = {}, {}, {}
+        for ftype, a, b in spans:
+            shared = np.zeros(sums.n, dtype=bool)
+            for other, mask in cover.items():
+                if other is not ftype:
+                    shared |= mask
+            e, d = sums.sums_without(shared, lo[a:b], hi[a:b])
+            energy[ftype], detail[ftype] = sums.summary(labels[a:b], lo[a:b], hi[a:b], e, d)
+            comb[ftype] = _comb_count(f_slip[a:b], e, d)
+        out.append(DefectScore(view=view, energy_db=energy, detail=detail, comb_count=comb))
     return out
+
+
+def _comb_count(f_slip: np.ndarray, e: np.ndarray, d: np.ndarray) -> int:
+    """Number of harmonics ``h = f_slip / f_slip[0]`` with a line (carrier or sideband)
+    whose band holds ``BROAD_COMB_LINE_DB`` over the floor; lines below the fundamental (the
+    cage harmonics of the ball family) are not harmonics of the defect rate."""
+    if f_slip.size == 0 or f_slip[0] <= 0:
+        return 0
+    h = np.round(f_slip / f_slip[0]).astype(int)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        db = 10.0 * np.log10(np.where(d > 0, e / np.where(d > 0, d, 1.0), 0.0))
+    present = (h >= 1) & (d > 0) & (db >= BROAD_COMB_LINE_DB)
+    return int(np.unique(h[present]).size)
 
 
 def impulsiveness(kurtosis: float, th: ClassifierThresholds) -> float:
@@ -360,6 +411,7 @@ def impulsiveness(kurtosis: float, th: ClassifierThresholds) -> float:
 def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
                      kurtosis: float | None = None,
                      baseline_db: Mapping[str, Mapping[str, float]] | None = None,
+                     impulsive: Impulsiveness | None = None,
                      ) -> list[Hypothesis]:
     """Hypotheses for localized defects from the SES family energies.
 
@@ -376,9 +428,13 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
     over the healthy machine's, ``x = E − E_healthy − baseline_rise_db + 3 dB`` as for
     outer-race waviness: a loaded bearing's balls already strike as they enter the load zone,
     at BPFO = f_vc, so a family the healthy machine shows as strongly is no defect.
+    ``impulsive`` (:class:`~fault_analyzer_node.impulsive.Impulsiveness` of the record)
+    replaces ``kurtosis`` by its spectral kurtosis and adds its indicators to the evidence.
     """
     if not scores:
         return []
+    if impulsive is not None:
+        kurtosis = impulsive.spectral_kurtosis
     families = list(scores[0].energy_db)
     hyps = []
     for ftype in families:
@@ -404,8 +460,16 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
                     f"per-view confidence: {support}")
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
-            conf *= g
-            evidence += f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})"
+            top = max((sc.comb_count.get(ftype, 0) for sc in scores), default=0)
+            shown = impacts_shown(kurtosis, top,
+                                  impulsive.kurtosis if impulsive is not None else None)
+            conf *= g if shown else 0.0
+            evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else
+                         f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})")
+            evidence += (f"; envelope comb of {top} harmonics" if shown else
+                         f"; no impacts shown: SK ≤ 2 and an envelope comb of {top} "
+                         "harmonics (a smooth modulation's squared envelope holds 1× and 2×) "
+                         "or a band of discrete lines (kurtosis ≤ 0)")
         hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence))
     return sorted(hyps, key=lambda h: h.confidence, reverse=True)
 
