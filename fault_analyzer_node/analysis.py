@@ -46,6 +46,7 @@ from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
 from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
+from fault_analyzer_node.levels import OverallLevels, SeverityConfig, overall_levels
 from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
@@ -133,6 +134,9 @@ class AnalyzerConfig:
         analysed (spectra, peaks) but gets no verdict and a note.
     sensor : SensorLimits
         Thresholds of the sensor-health checks (:mod:`~fault_analyzer_node.sensor_health`).
+    severity : SeverityConfig
+        Machine group, foundation and band of the overall levels and the ISO 20816 zone
+        (:mod:`~fault_analyzer_node.levels`).
     """
 
     window_s: float = 1.0
@@ -153,6 +157,7 @@ class AnalyzerConfig:
     baseline_speed_tol: float = 0.01
     min_turns: float = 50.0
     sensor: SensorLimits = field(default_factory=SensorLimits)
+    severity: SeverityConfig = field(default_factory=SeverityConfig)
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -179,6 +184,8 @@ class AnalyzerConfig:
         check_range("unbalance_alarm_m", self.unbalance_alarm_m, 0.0, 1e-2, lo_open=True)
         if not isinstance(self.sensor, SensorLimits):
             raise ParameterError("sensor", self.sensor, "a SensorLimits")
+        if not isinstance(self.severity, SeverityConfig):
+            raise ParameterError("severity", self.severity, "a SeverityConfig")
 
 
 @dataclass(frozen=True, slots=True)
@@ -220,6 +227,9 @@ class Diagnosis:
         Sensor checks of the record(s) (``rotorcm analyze --json``: ``sensor``).
     no_verdict : str
         Why the record got no fault verdict (sensor fault, too short); "" = a verdict.
+    levels : OverallLevels or None
+        Overall levels per channel and the ISO 20816 zone (``rotorcm analyze --json``:
+        ``overall``, ``iso20816``); None for a record that failed the sensor checks.
     """
 
     shaft_hz: float
@@ -239,6 +249,7 @@ class Diagnosis:
     no_verdict: str = ""
     unbalance: UnbalanceEstimate | None = None
     envelope_db: dict[str, dict[str, float]] = field(default_factory=dict, repr=False)
+    levels: OverallLevels | None = None
 
     @property
     def has_verdict(self) -> bool:
@@ -251,8 +262,9 @@ class Diagnosis:
         return not self.faults and not self.no_verdict
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON contract of ``rotorcm analyze --json``."""
-        return {
+        """JSON contract of ``rotorcm analyze --json`` (``overall`` and ``iso20816`` when
+        the levels exist)."""
+        out = {
             "shaft_hz": round(self.shaft_hz, 6),
             "vc_hz": round(self.vc_hz, 6),
             "motion": self.motion.label,
@@ -262,6 +274,10 @@ class Diagnosis:
                       for p in self.peaks],
             "bearing": self.bearing,
         }
+        if self.levels is not None:
+            out["overall"] = self.levels.overall_dict()
+            out["iso20816"] = self.levels.iso_dict()
+        return out
 
     def as_json(self, notes: Sequence[str] | None = None) -> dict[str, object]:
         """``rotorcm analyze --json``: :meth:`as_dict` plus ``sensor: {status, problems[]}``
@@ -474,6 +490,10 @@ def analyze(
         why = f"nonstationary window (a change of operating state): {changed}; no fault verdict"
         out = replace(out, faults=[], motion=Motion(MotionKind.NONSTATIONARY),
                       notes=[*out.notes, why], no_verdict=why)
+    try:
+        out = replace(out, levels=overall_levels(blocks, cfg.severity))
+    except SignalError as exc:  # e.g. a unit without SI factor: levels skipped, said so
+        out = replace(out, notes=[*out.notes, str(exc)])
     return out
 
 

@@ -53,5 +53,6 @@ def window_messages(r: WindowResult, machine_id: str) -> list[tuple[str, str, by
     out.append(("report", FAULT_REPORT_TYPE, make_fault_report(
         stamp_ns=r.end_ns, frame_id=frame, machine_id=machine_id,
         bearing=str(d.bearing["name"]), window_s=d.window_s, shaft_hz=d.shaft_hz,
-        vc_hz=d.vc_hz, motion_type=motion, faults=js["faults"], peaks=peaks)))
+        vc_hz=d.vc_hz, motion_type=motion, faults=js["faults"], peaks=peaks,
+        overall=js.get("overall"), iso20816=js.get("iso20816"))))
     return [(name, t, serialize(msg, t)) for name, t, msg in out]

@@ -28,6 +28,7 @@ __all__ = [
     "analysis_failed_status",
     "collecting_status",
     "hardware_id",
+    "level_values",
     "no_verdict_status",
     "pending_confirmation_status",
     "previous_verdict_status",
@@ -79,6 +80,30 @@ def _fmt_peaks(peaks: list[dict[str, Any]], n: int = 5) -> str:
     return ", ".join(f"{p.get('label') or '?'}@{p['freq_hz']:.2f}Hz" for p in peaks[:n])
 
 
+def level_values(diag: dict[str, Any]) -> list[tuple[str, str]]:
+    """Diagnostic values of the overall levels and the ISO 20816 zone of a diagnosis in the
+    analyzer's JSON contract (``iso20816``, ``overall``; none when absent): the worst
+    channel's velocity r.m.s. in its band, zone, and that channel's other levels."""
+    iso = diag.get("iso20816")
+    if not iso:
+        return []
+    lo, hi = iso.get("band_hz", (10.0, 1000.0))
+    ch = iso["channel"]
+    lv = diag.get("overall", {}).get(ch, {})
+
+    def num(v: object, fmt: str = ".4g") -> str:
+        return "n/a" if v is None else format(v, fmt)
+
+    return [(f"velocity RMS {lo:g}-{hi:g} Hz (mm/s)", num(iso["velocity_rms_mm_s"], ".3f")),
+            ("ISO 20816 zone", f"{iso['zone']} ({iso['machine_group']}, {iso['foundation']} "
+                               f"foundation; worst channel {ch})"),
+            ("displacement p-p (um)", num(lv.get("displacement_pp_um"), ".2f")),
+            ("acceleration RMS (m/s^2)", num(lv.get("acceleration_rms_m_s2"))),
+            ("acceleration peak (m/s^2)", num(lv.get("acceleration_peak_m_s2"))),
+            ("crest factor", num(lv.get("crest_factor"), ".2f")),
+            ("kurtosis", num(lv.get("kurtosis"), ".2f"))]
+
+
 def status_from_diagnosis(diag: dict[str, Any], policy: HealthPolicy | None = None) -> Status:
     """Status for a diagnosis in the analyzer's JSON contract.
 
@@ -96,6 +121,7 @@ def status_from_diagnosis(diag: dict[str, Any], policy: HealthPolicy | None = No
         ("VC frequency (Hz)", f"{diag.get('vc_hz', float('nan')):.3f}"),
         ("motion type", str(diag.get("motion", ""))),
         ("top peaks", _fmt_peaks(list(diag.get("peaks", [])))),
+        *level_values(diag),
     ]
     if not faults:
         values.append(("confidence", "n/a"))

@@ -257,12 +257,24 @@ def make_fault_report(
     motion_type: str,
     faults: Sequence[dict[str, Any]],
     peaks: Sequence[dict[str, Any]],
+    overall: dict[str, dict[str, Any]] | None = None,
+    iso20816: dict[str, Any] | None = None,
 ) -> Any:
     """``FaultReport`` from the analyzer's JSON-contract dicts.
 
     ``faults`` items: ``{type, confidence, severity, evidence}``; ``peaks`` items:
-    ``{freq_hz, amplitude, label}`` plus optional ``spectrum`` and ``channel``.
+    ``{freq_hz, amplitude, label}`` plus optional ``spectrum`` and ``channel``; ``overall``
+    and ``iso20816`` as in ``rotorcm analyze --json`` (levels NaN and zone "" without them).
     """
+    nan = float("nan")
+    iso = iso20816 or {}
+    lv = overall or {}
+
+    def col(key: str, scale: float) -> np.ndarray:
+        return np.array([nan if v.get(key) is None else float(v[key]) * scale
+                         for v in lv.values()], dtype=np.float64)
+
+    band = iso.get("band_hz", (nan, nan))
     hyp = _cls("rotorcm_msgs/msg/FaultHypothesis")
     peak = _cls("rotorcm_msgs/msg/SpectralPeak")
     return _cls(FAULT_REPORT_TYPE)(
@@ -276,6 +288,19 @@ def make_fault_report(
                     label=str(p.get("label", "")), spectrum=str(p.get("spectrum", "amplitude")),
                     channel=str(p.get("channel", "")))
                for p in peaks],
+        velocity_band_low_hz=float(band[0]), velocity_band_high_hz=float(band[1]),
+        velocity_rms_m_s=(float(iso["velocity_rms_mm_s"]) * 1e-3 if iso else nan),
+        iso20816_zone=str(iso.get("zone", "")),
+        iso20816_machine_group=str(iso.get("machine_group", "")),
+        iso20816_foundation=str(iso.get("foundation", "")),
+        iso20816_channel=str(iso.get("channel", "")),
+        level_channels=list(lv),
+        channel_velocity_rms_m_s=col("velocity_rms_mm_s", 1e-3),
+        channel_displacement_pp_m=col("displacement_pp_um", 1e-6),
+        channel_acceleration_rms_m_s2=col("acceleration_rms_m_s2", 1.0),
+        channel_acceleration_peak_m_s2=col("acceleration_peak_m_s2", 1.0),
+        channel_crest_factor=col("crest_factor", 1.0),
+        channel_kurtosis=col("kurtosis", 1.0),
     )
 
 
