@@ -1,0 +1,1 @@
+"""Machine history: the trend store (SQLite) and the alarm state machine (no ROS)."""
