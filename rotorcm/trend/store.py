@@ -23,7 +23,7 @@ Table ``windows`` (schema version in ``PRAGMA user_version``, :data:`SCHEMA_VERS
 ``vc_levels``             JSON ``{q: amplitude}`` of the q·f_vc lines, analysis channel
 ``family_levels``         JSON ``{view: {family: dB}}`` of the envelope defect families
 ``no_verdict``            why the window got no fault verdict ("" = a verdict)
-``source``                where the row came from (bag path and window), v2
+``source``                where the row came from (resolved bag path; "" live), v2
 ========================  =====================================================
 
 Writes are transactions in WAL mode with ``synchronous=FULL``: a process killed while

@@ -29,6 +29,7 @@ SUBCOMMANDS: dict[str, str] = {
     "launch": "launch",
     "bags": "bags",
     "demo": "demo",
+    "trend": "trend",
 }
 
 
