@@ -37,6 +37,7 @@ from fault_analyzer_node.live import LiveAnalyzer, WindowResult
 from fault_analyzer_node.node_params import SPECS, baseline_key, check_analyzer_params
 from fault_analyzer_node.offline import baseline_from_bag
 from fault_analyzer_node.outputs import window_messages
+from fault_analyzer_node.trend_sink import severity_from_params, sink_from_params
 from fault_analyzer_node.unbalance import RotorModel
 from rotorcm.bearings import BearingGeometry, load_preset, load_preset_table
 from rotorcm.errors import ParameterError, RotorcmError
@@ -86,6 +87,7 @@ class FaultAnalyzerNode(Node):
         self.create_subscription(VibrationChunk, "excitation/force", self._on_force, SENSOR_QOS,
                                  raw=True)
         self.create_service(IdentifyBearing, "~/identify_bearing", self._on_identify)
+        self._trend = sink_from_params(self._p, self.hardware_id)  # issue 19: trend_db
         # /diagnostics runs on wall time in its own thread: under use_sim_time node timers stop
         # with /clock, but STALE must still be published (a steady-clock rclpy timer stalls
         # the executor in rclpy 7.1.6, so no timer is used for it)
@@ -123,7 +125,8 @@ class FaultAnalyzerNode(Node):
         config = AnalyzerConfig(window_s=min(p["spectrum_segment_s"], p["window_s"]),
                                 fluid_film=p["fluid_film"],
                                 journal_channels=channel_list(p["journal_channels"]),
-                                rotor=rotor, unbalance_alarm_m=p["unbalance_alarm_m"])
+                                rotor=rotor, unbalance_alarm_m=p["unbalance_alarm_m"],
+                                severity=severity_from_params(p))
         return LiveAnalyzer(
             bearing=bearing, window_s=p["window_s"], hop_s=p["hop_s"],
             config=config, shaft_speed_hz=p["shaft_speed_rpm"] / 60.0, channel=p["channel"],
@@ -298,6 +301,8 @@ class FaultAnalyzerNode(Node):
                     return
 
     def _publish_results(self, r: WindowResult) -> None:
+        if self._trend is not None and (problem := self._trend.record(r)):
+            self.get_logger().warning(f"trend_db: {problem}", throttle_duration_sec=30.0)
         keep = r.outputs
         for name, _, raw in window_messages(r, self.hardware_id) if keep else ():
             if name in keep:
@@ -306,6 +311,8 @@ class FaultAnalyzerNode(Node):
     def _status_loop(self) -> None:
         while not self._stop.wait(self._p["diagnostics_period_s"]):
             status = self._live.status(time.monotonic())
+            if self._trend is not None:
+                status = self._trend.apply(status)
             try:
                 self._diag.publish(to_array(self.get_clock().now(), self.status_name,
                                             self.hardware_id, status))
@@ -318,6 +325,8 @@ class FaultAnalyzerNode(Node):
         self._loader.close()
         self._status_thread.join(timeout=5.0)
         self._worker.join(timeout=30.0)
+        if self._trend is not None:
+            self._trend.close()
         super().destroy_node()
 
 

@@ -70,6 +70,16 @@ SPECS = [
     ParamSpec("confirm_windows", 3, "ERROR only after the fault held the confirm confidence in "
               "this many consecutive windows (WARN 'awaiting confirmation' before)", "", 1, 1000,
               protected=True),
+    ParamSpec("trend_db", "", "trend store file (SQLite): one row per analysed window, the "
+              "velocity-RMS alarm in /diagnostics (empty = no trend; `rotorcm trend show`)",
+              read_only=True),
+    ParamSpec("machine_group", "group2", "ISO 20816-3 machine group of the zone and the "
+              "alarm (group1 > 300 kW, group2 15-300 kW)", choices=("group1", "group2"),
+              read_only=True),
+    ParamSpec("foundation", "rigid", "ISO 20816-3 foundation (rigid or flexible)",
+              choices=("rigid", "flexible"), read_only=True),
+    ParamSpec("alarm_persistence", 2, "consecutive windows that raise or clear a trend alarm",
+              "", 1, 10000, read_only=True),
     ParamSpec("identification_mass_kg", 4.0, "mass of the excited body for ~/identify_bearing",
               "kg", 0.0, 1e6),
     ParamSpec("identification_channels", "journal_l_x,journal_l_y", "response channels x,y "

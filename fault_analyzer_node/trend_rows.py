@@ -15,8 +15,8 @@ TOP_HYPOTHESES = 3
 
 
 def _largest(overall: dict[str, dict[str, float | None]], key: str) -> float:
-    vals = [v[key] for v in overall.values() if v.get(key) is not None]
-    return float(max(vals)) if vals else math.nan
+    vals = [float(x) for v in overall.values() if (x := v.get(key)) is not None]
+    return max(vals) if vals else math.nan
 
 
 def row_from_diagnosis(d: Diagnosis, *, machine: str, time_ns: int,

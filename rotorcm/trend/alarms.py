@@ -129,6 +129,8 @@ class AlarmState:
         Slope of the recent trend (unit per day; NaN = not enough windows).
     baseline : tuple of float or None
         ``(mean, σ)`` of the learned baseline.
+    unit : str
+        Unit of the value and limits.
     """
 
     level: AlarmLevel
@@ -138,6 +140,7 @@ class AlarmState:
     danger: float
     rate_per_day: float
     baseline: tuple[float, float] | None
+    unit: str = ""
 
     def diagnostic_values(self, prefix: str = "") -> tuple[tuple[str, str], ...]:
         """``/diagnostics`` values: alarm state, explanation, limits (with the unit)."""
@@ -145,7 +148,8 @@ class AlarmState:
             return "none" if not math.isfinite(v) else f"{v:.4g}"
         return ((f"{prefix}alarm", self.level.name.lower()),
                 (f"{prefix}alarm explanation", self.message),
-                (f"{prefix}alarm limits alert/danger", f"{lim(self.alert)} / {lim(self.danger)}"))
+                (f"{prefix}alarm limits alert/danger ({self.unit})",
+                 f"{lim(self.alert)} / {lim(self.danger)}"))
 
 
 class AlarmTracker:
@@ -233,7 +237,7 @@ class AlarmTracker:
                  else AlarmLevel.ALERT if self._on[AlarmLevel.ALERT] else AlarmLevel.NORMAL)
         return AlarmState(level=level, message=self._explain(level, value, alert, danger, rate),
                           value=value, alert=alert, danger=danger, rate_per_day=rate,
-                          baseline=self.baseline)
+                          baseline=self.baseline, unit=c.unit)
 
     def _kind(self, limit: float, which: str) -> str:
         c = self.config

@@ -183,7 +183,9 @@ class TrendStore:
         if fresh:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
-            self._db = sqlite3.connect(self.path, timeout=timeout_s, isolation_level=None)
+            # one thread at a time (the node writes from its analysis thread)
+            self._db = sqlite3.connect(self.path, timeout=timeout_s, isolation_level=None,
+                                       check_same_thread=False)
             self._db.row_factory = sqlite3.Row
             version, app = self._header()
         except sqlite3.DatabaseError as exc:

@@ -5,7 +5,6 @@ the trend page of ``rotorcm report --trend-db``)."""
 from __future__ import annotations
 
 import math
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +23,7 @@ def trend_figure(rows: list[Any], states: list[AlarmState], config: AlarmConfig,
     """Write the trend figure of ``rows`` (TrendRow) and their alarm ``states`` to ``path``
     (format from the suffix; PNG by default). ``limits`` (ZoneLimits) shades the zones;
     default the ISO boundaries behind ``config``'s absolute limits."""
-    t = [datetime.fromtimestamp(r.time_ns * 1e-9, UTC) for r in rows]
+    t = np.array([r.time_ns // 10**6 for r in rows], dtype="datetime64[ms]")  # UTC
     v = np.array([r.velocity_rms_mm_s for r in rows], dtype=float)
     alert = np.array([s.alert for s in states], dtype=float)
     danger = np.array([s.danger for s in states], dtype=float)
@@ -49,7 +48,7 @@ def trend_figure(rows: list[Any], states: list[AlarmState], config: AlarmConfig,
         for level, colour in ((AlarmLevel.ALERT, "#e08214"), (AlarmLevel.DANGER, "#b2182b")):
             idx = [k for k, s in enumerate(states) if s.level is level]
             if idx:
-                ax.scatter([t[k] for k in idx], v[idx], s=30, color=colour, zorder=3,
+                ax.scatter(t[idx], v[idx], s=30, color=colour, zorder=3,
                            label=f"in {level.name.lower()}")
         ax.set_ylim(0.0, top)
         ax.set_ylabel(f"{config.quantity} ({config.unit})")

@@ -89,7 +89,7 @@ def test_the_explanation_of_the_issue():
     assert states[-1].message == ("alert: velocity RMS 4.9 mm/s, alert 4.5 mm/s (absolute), "
                                   "rising 0.3 mm/s per day")
     keys = dict(states[-1].diagnostic_values())
-    assert keys["alarm"] == "alert" and keys["alarm limits alert/danger"] == "4.5 / 7.1"
+    assert keys["alarm"] == "alert" and keys["alarm limits alert/danger (mm/s)"] == "4.5 / 7.1"
 
 
 def test_iso_alarm_config_uses_the_zone_boundaries():
