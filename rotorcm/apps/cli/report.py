@@ -21,8 +21,13 @@ Given sweep data instead of a bag (a `rotorcm study run` results directory, or a
 .npz/.csv sweep file), it draws DIR/bifurcation.png: Poincaré samples against the
 first swept parameter, one panel per combination of the other swept parameters.
 
+With --trend-db FILE --machine ID it also writes DIR/trend.html: velocity RMS against time
+over the ISO 20816 zones with the alarm limits, and the windows' table (BAG may then be left
+out; `rotorcm trend` fills the store).
+
 examples:
   rotorcm report bags/healthy -o out/healthy
+  rotorcm report --trend-db trend.sqlite --machine pump-7 -o out/pump-7
   rotorcm report cwru_105 -o out/ir --bearing skf6205 --rpm 1797
 """
 
@@ -32,8 +37,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from rotorcm.apps.report.build import Probe
     from rotorcm.bearings import available_presets
 
-    parser.add_argument("bag", metavar="BAG", help="bag directory or .mcap file (or sweep "
-                        "data: study results directory, .npz, .csv)")
+    parser.add_argument("bag", metavar="BAG", nargs="?", default=None,
+                        help="bag directory or .mcap file (or sweep data: study results "
+                        "directory, .npz, .csv); optional with --trend-db")
     parser.add_argument("-o", "--out", metavar="DIR", required=True,
                         help="output directory (created; report files are overwritten)")
     parser.add_argument("--channel", metavar="NAME",
@@ -48,11 +54,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="shaft speed (rev/min) overriding the bag's keyphasor/speed")
     parser.add_argument("--embed", action="store_true",
                         help="embed the PNGs in the HTML file (one self-contained file)")
+    from rotorcm.apps.cli.trend import add_alarm_arguments
+
+    trend = parser.add_argument_group("trend page (issue 19)")
+    trend.add_argument("--trend-db", metavar="FILE", default=None,
+                       help="trend store: add DIR/trend.html of --machine")
+    trend.add_argument("--machine", metavar="ID", default=None,
+                       help="machine of the trend page")
+    add_alarm_arguments(trend)  # type: ignore[arg-type]  # an argument group adds alike
 
 
 def validate(args: argparse.Namespace) -> str | None:
     """The bag must exist, the output must not be a file, rpm must be positive."""
-    if problem := bag_not_found(args.bag):
+    if args.bag is None and args.trend_db is None:
+        return "give a BAG, or --trend-db FILE --machine ID"
+    if args.trend_db is not None:
+        if not args.machine:
+            return "--trend-db needs --machine ID"
+        if not Path(args.trend_db).is_file():
+            return f"trend store not found: {args.trend_db}"
+    if args.bag is not None and (problem := bag_not_found(args.bag)):
         return problem
     if Path(args.out).exists() and not Path(args.out).is_dir():
         return f"output {args.out} exists and is not a directory"
@@ -69,6 +90,10 @@ def run(args: argparse.Namespace) -> int:
     from rotorcm.apps.report.bifurcation import bifurcation_report, is_sweep_data
     from rotorcm.apps.report.build import Probe, ReportOptions, make_report
 
+    if args.bag is None:
+        with output_dir(args.out, what="report directory"):
+            print(f"wrote {_trend_page(args, None)}")
+        return 0
     if is_sweep_data(args.bag):
         with output_dir(args.out, what="report directory"):
             html, data = bifurcation_report(args.bag, args.out)
@@ -93,4 +118,29 @@ def run(args: argparse.Namespace) -> int:
         print(f"  diagnosis: {verdict}; motion {d['motion']}")
     for n in report.notes:
         print(f"  note: {n}")
+    if args.trend_db is not None:
+        print(f"wrote {_trend_page(args, report.html)}")
     return 0
+
+
+def _trend_page(args: argparse.Namespace, report_html: Path | None) -> Path:
+    """Write DIR/trend.html (and link it from the bag report)."""
+    from rotorcm.apps.cli.trend import alarm_config, history_alarms
+    from rotorcm.apps.report.trendpage import link_trend_page, write_trend_page
+    from rotorcm.errors import RotorcmError
+    from rotorcm.iso20816 import zone_limits
+    from rotorcm.trend.store import TrendStore
+
+    with TrendStore(args.trend_db) as store:
+        rows = store.rows(args.machine)
+        if not rows:
+            msg = (f"no rows of machine {args.machine!r} in {args.trend_db} (machines: "
+                   f"{', '.join(store.machines()) or 'none'})")
+            raise RotorcmError(msg)
+    cfg = alarm_config(args)
+    page = write_trend_page(args.out, args.machine, rows, history_alarms(rows, cfg), cfg,
+                            zone_limits(args.machine_group, args.foundation),
+                            db=args.trend_db)
+    if report_html is not None:
+        link_trend_page(report_html)
+    return page
