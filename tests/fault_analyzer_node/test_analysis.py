@@ -43,7 +43,8 @@ def test_outer_race_defect_found_with_evidence_and_json_contract():
     assert d.faults and d.faults[0].type.value == "outer_race_defect"
     assert d.faults[0].confidence > 0.5 and "BPFO" in d.faults[0].evidence
     out = json.loads(json.dumps(d.as_dict()))
-    assert set(out) == {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing"}
+    assert set(out) == {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing",
+                        "overall", "iso20816"}  # levels: issue 19, tests/.../test_levels.py
     assert out["vc_hz"] == pytest.approx(3.5848 * 29.95, rel=2e-4)
     assert set(out["faults"][0]) >= {"type", "confidence", "severity", "evidence"}
     assert all(set(p) == {"freq_hz", "amplitude", "label"} for p in out["peaks"])

@@ -102,3 +102,19 @@ def test_hardware_id_defaults_to_the_namespace(machine, ns, expected):
     from rotorcm.health import hardware_id
 
     assert hardware_id(machine, ns, default="machine") == expected
+
+
+def test_level_values_carry_the_iso_zone_and_units():
+    """Issue 19: the worst channel's velocity RMS in its band, the zone, its other levels."""
+    diag = {**BASE, "faults": [],
+            "iso20816": {"zone": "C", "machine_group": "group2", "foundation": "rigid",
+                         "velocity_rms_mm_s": 3.2532, "channel": "disc_y",
+                         "band_hz": [10.0, 1000.0]},
+            "overall": {"disc_y": {"velocity_rms_mm_s": 3.2532, "displacement_pp_um": 11.74,
+                                   "acceleration_rms_m_s2": 3.04, "acceleration_peak_m_s2": 5.8,
+                                   "crest_factor": 1.91, "kurtosis": 1.62}}}
+    values = dict(status_from_diagnosis(diag).values)
+    assert values["velocity RMS 10-1000 Hz (mm/s)"] == "3.253"
+    assert values["ISO 20816 zone"].startswith("C (group2, rigid foundation; worst channel disc_y")
+    assert values["displacement p-p (um)"] == "11.74" and values["kurtosis"] == "1.62"
+    assert "ISO 20816 zone" not in dict(status_from_diagnosis({**BASE, "faults": []}).values)

@@ -25,7 +25,7 @@ def test_import_then_analyze_text_and_json(tmp_path, capsys):
     assert main(["analyze", str(bag), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) == {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing", "sensor",
-                        "notes"}
+                        "notes", "overall", "iso20816"}
     assert out["sensor"] == {"status": "ok", "problems": []}
     assert out["faults"][0]["type"] == "outer_race_defect"
     assert out["shaft_hz"] == pytest.approx(1796 / 60)
