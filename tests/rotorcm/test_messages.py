@@ -142,3 +142,38 @@ def test_implausible_sample_rate_rejected(rate):
                                samples_per_channel=2, channel_names=["a"], samples=np.zeros(2))
     with pytest.raises(SignalError, match="sample_rate_hz"):
         decode_block(serialize(msg, VIBRATION_TYPE))
+
+
+def test_fault_report_carries_the_overall_levels():
+    """Issue 19: ``overall``/``iso20816`` map onto the appended fields in SI units; rclpy
+    reads the rosbags bytes (the installed interface has the fields); without levels the
+    fields are NaN and the zone empty."""
+    import math
+
+    from rotorcm_msgs.msg import FaultReport
+
+    from rotorcm.messages import FAULT_REPORT_TYPE
+
+    base = dict(stamp_ns=1, frame_id="disc", machine_id="m1", bearing="jis6306", window_s=2.0,
+                shaft_hz=16.67, vc_hz=51.41, motion_type="", faults=[], peaks=[])
+    overall = {"disc_x": {"velocity_rms_mm_s": 3.25, "displacement_pp_um": 11.7,
+                          "acceleration_rms_m_s2": 3.0, "acceleration_peak_m_s2": 5.8,
+                          "crest_factor": 1.9, "kurtosis": 1.6},
+               "acc": {"velocity_rms_mm_s": 1.0, "displacement_pp_um": None,
+                       "acceleration_rms_m_s2": 2.0, "acceleration_peak_m_s2": 9.0,
+                       "crest_factor": 4.5, "kurtosis": None}}
+    iso = {"zone": "C", "machine_group": "group2", "foundation": "rigid",
+           "velocity_rms_mm_s": 3.25, "channel": "disc_x", "band_hz": [10.0, 1000.0]}
+    raw = serialize(make_fault_report(**base, overall=overall, iso20816=iso), FAULT_REPORT_TYPE)
+    msg = deserialize_message(raw, FaultReport)
+    assert (msg.iso20816_zone, msg.iso20816_channel) == ("C", "disc_x")
+    assert msg.velocity_rms_m_s == pytest.approx(3.25e-3)
+    assert (msg.velocity_band_low_hz, msg.velocity_band_high_hz) == (10.0, 1000.0)
+    assert list(msg.level_channels) == ["disc_x", "acc"]
+    assert list(msg.channel_displacement_pp_m)[0] == pytest.approx(11.7e-6)
+    assert math.isnan(msg.channel_displacement_pp_m[1]) and math.isnan(msg.channel_kurtosis[1])
+    assert list(msg.channel_acceleration_peak_m_s2) == pytest.approx([5.8, 9.0])
+    empty = deserialize_message(serialize(make_fault_report(**base), FAULT_REPORT_TYPE),
+                                FaultReport)
+    assert empty.iso20816_zone == "" and math.isnan(empty.velocity_rms_m_s)
+    assert list(empty.level_channels) == []
