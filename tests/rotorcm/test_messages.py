@@ -170,7 +170,7 @@ def test_fault_report_carries_the_overall_levels():
     assert msg.velocity_rms_m_s == pytest.approx(3.25e-3)
     assert (msg.velocity_band_low_hz, msg.velocity_band_high_hz) == (10.0, 1000.0)
     assert list(msg.level_channels) == ["disc_x", "acc"]
-    assert list(msg.channel_displacement_pp_m)[0] == pytest.approx(11.7e-6)
+    assert msg.channel_displacement_pp_m[0] == pytest.approx(11.7e-6)
     assert math.isnan(msg.channel_displacement_pp_m[1]) and math.isnan(msg.channel_kurtosis[1])
     assert list(msg.channel_acceleration_peak_m_s2) == pytest.approx([5.8, 9.0])
     empty = deserialize_message(serialize(make_fault_report(**base), FAULT_REPORT_TYPE),
