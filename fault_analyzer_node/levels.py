@@ -36,6 +36,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import fft as sp_fft
 
 from rotorcm.errors import ParameterError, SignalError
 from rotorcm.iso20816 import Foundation, MachineGroup, Zone, ZoneLimits, zone_limits
@@ -205,13 +206,22 @@ def _si(block: VibrationBlock) -> np.ndarray:
     return x - x.mean(axis=1, keepdims=True)
 
 
-def _parseval_rms(spec: np.ndarray, n: int) -> np.ndarray:
-    """R.m.s. per row of a signal of ``n`` samples from its one-sided ``rfft`` rows."""
-    w = np.full(spec.shape[-1], 2.0)
-    w[0] = 1.0
-    if n % 2 == 0:
-        w[-1] = 1.0
-    return np.sqrt((np.abs(spec) ** 2 * w).sum(axis=-1)) / n
+def _velocity_rms_of_spectrum(spec: np.ndarray, f: np.ndarray, n: int, quantity: Quantity,
+                              band_hz: tuple[float, float]) -> np.ndarray:
+    """Band-limited velocity r.m.s. per row from the one-sided ``rfft`` rows of ``n``
+    samples (Parseval: each bin but DC and an even ``n``'s Nyquist bin counts twice)."""
+    keep = (f >= band_hz[0]) & (f <= band_hz[1]) & (f > 0)
+    sub, fk = spec[:, keep], f[keep]
+    power = sub.real ** 2 + sub.imag ** 2
+    w = 2.0 * np.pi * fk
+    if quantity is Quantity.DISPLACEMENT:
+        power = power * w ** 2
+    elif quantity is Quantity.ACCELERATION:
+        power = power / w ** 2
+    weight = np.full(fk.size, 2.0)
+    if n % 2 == 0 and fk.size and fk[-1] == f[-1]:
+        weight[-1] = 1.0
+    return np.sqrt(power @ weight) / n
 
 
 def velocity_rms(samples: np.ndarray, sample_rate_hz: float, quantity: Quantity, *,
@@ -235,15 +245,16 @@ def velocity_rms(samples: np.ndarray, sample_rate_hz: float, quantity: Quantity,
     """
     x = np.atleast_2d(np.asarray(samples, dtype=np.float64))
     n = x.shape[1]
-    spec = np.fft.rfft(x, axis=1)
-    f = np.fft.rfftfreq(n, 1.0 / sample_rate_hz)
+    f = sp_fft.rfftfreq(n, 1.0 / sample_rate_hz)
+    return _velocity_rms_of_spectrum(sp_fft.rfft(x, axis=1), f, n, quantity, band_hz)
+
+
+def _acceleration(x: np.ndarray, spec: np.ndarray, f: np.ndarray, quantity: Quantity) -> np.ndarray:
+    if quantity is Quantity.ACCELERATION:
+        return x
     jw = 2j * np.pi * f
-    if quantity is Quantity.DISPLACEMENT:
-        spec = spec * jw
-    elif quantity is Quantity.ACCELERATION:
-        spec = np.divide(spec, jw, out=np.zeros_like(spec), where=f > 0)
-    spec = np.where((f >= band_hz[0]) & (f <= band_hz[1]) & (f > 0), spec, 0.0)
-    return _parseval_rms(spec, n)
+    order = 1 if quantity is Quantity.VELOCITY else 2
+    return sp_fft.irfft(spec * jw ** order, n=x.shape[1], axis=1)
 
 
 def acceleration_signal(samples: np.ndarray, sample_rate_hz: float,
@@ -253,23 +264,25 @@ def acceleration_signal(samples: np.ndarray, sample_rate_hz: float,
     x = np.atleast_2d(np.asarray(samples, dtype=np.float64))
     if quantity is Quantity.ACCELERATION:
         return x
-    n = x.shape[1]
-    jw = 2j * np.pi * np.fft.rfftfreq(n, 1.0 / sample_rate_hz)
-    order = 1 if quantity is Quantity.VELOCITY else 2
-    return np.fft.irfft(np.fft.rfft(x, axis=1) * jw ** order, n=n, axis=1)
+    return _acceleration(x, sp_fft.rfft(x, axis=1),
+                         sp_fft.rfftfreq(x.shape[1], 1.0 / sample_rate_hz), quantity)
 
 
 def _block_levels(block: VibrationBlock, cfg: SeverityConfig) -> dict[str, dict[str, float]]:
     x = _si(block)
-    fs = block.sample_rate_hz
-    vel = velocity_rms(x, fs, block.quantity, band_hz=(cfg.band_low_hz, cfg.band_high_hz))
-    acc = acceleration_signal(x, fs, block.quantity)
-    ms = (acc ** 2).mean(axis=1)
+    n = x.shape[1]
+    spec = sp_fft.rfft(x, axis=1)
+    f = sp_fft.rfftfreq(n, 1.0 / block.sample_rate_hz)
+    vel = _velocity_rms_of_spectrum(spec, f, n, block.quantity,
+                                    (cfg.band_low_hz, cfg.band_high_hz))
+    acc = _acceleration(x, spec, f, block.quantity)
+    a2 = acc * acc
+    ms = a2.mean(axis=1)
     rms = np.sqrt(ms)
     peak = np.abs(acc).max(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         crest = np.where(rms > 0, peak / rms, np.nan)
-        kurt = np.where(ms > 0, (acc ** 4).mean(axis=1) / ms ** 2, np.nan)
+        kurt = np.where(ms > 0, (a2 * a2).mean(axis=1) / ms ** 2, np.nan)
     pp = np.ptp(x, axis=1) if block.quantity is Quantity.DISPLACEMENT else None
     return {ch: {"vel": float(vel[i]), "pp": float(pp[i]) if pp is not None else math.nan,
                  "arms": float(rms[i]), "apeak": float(peak[i]), "crest": float(crest[i]),
