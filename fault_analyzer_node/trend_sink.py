@@ -1,6 +1,7 @@
 """The node's trend store and alarm (no rclpy): with ``trend_db`` set, every analysed window
-is appended to the trend store (:mod:`rotorcm.trend.store`) and fed to the velocity-RMS
-alarm (:mod:`rotorcm.trend.alarms`), whose state joins the ``/diagnostics`` status.
+is appended to the trend store (:mod:`rotorcm.trend.store`) and fed to the alarms of
+the trended quantities (:func:`rotorcm.trend.alarms.default_alarm_set`); the worst alarm
+joins the ``/diagnostics`` status.
 
 On start the machine's stored history is replayed through the alarm, so a restarted node
 keeps its learned baseline and alarm state. A failed write (disk full, locked) is reported
@@ -12,7 +13,6 @@ explanation``, ``alarm limits alert/danger (mm/s)``).
 
 from __future__ import annotations
 
-import math
 import os
 import threading
 
@@ -22,11 +22,12 @@ from fault_analyzer_node.trend_rows import row_from_diagnosis
 from rotorcm.health import Level, Status
 from rotorcm.iso20816 import Foundation, MachineGroup, zone_limits
 from rotorcm.trend.alarms import (
+    QUANTITIES,
     AlarmConfig,
     AlarmLevel,
+    AlarmSet,
     AlarmState,
-    AlarmTracker,
-    iso_alarm_config,
+    default_alarm_set,
 )
 from rotorcm.trend.store import TrendStore, TrendStoreError
 
@@ -36,9 +37,11 @@ _STATUS_LEVEL = {AlarmLevel.NORMAL: Level.OK, AlarmLevel.ALERT: Level.WARN,
                  AlarmLevel.DANGER: Level.ERROR}
 
 
-def with_alarm(status: Status, alarm: AlarmState | None) -> Status:
-    """``status`` raised to the alarm's level (a STALE status stays STALE), the alarm's
-    explanation appended to the message and its values added."""
+def with_alarm(status: Status, alarm: AlarmState | None,
+               others: dict[str, AlarmState] | None = None) -> Status:
+    """``status`` raised to the level of ``alarm`` (the worst; a STALE status stays STALE),
+    its explanation appended to the message and its values added, plus the values of the
+    ``others`` (``{name: state}``, keys prefixed with the name)."""
     if alarm is None:
         return status
     level = status.level
@@ -47,7 +50,9 @@ def with_alarm(status: Status, alarm: AlarmState | None) -> Status:
     message = status.message
     if alarm.level is not AlarmLevel.NORMAL:
         message = f"{message}; alarm {alarm.message}"
-    return Status(Level(level), message, (*status.values, *alarm.diagnostic_values()))
+    extra = [kv for name, st in (others or {}).items()
+             for kv in st.diagnostic_values(f"{name} ")]
+    return Status(Level(level), message, (*status.values, *alarm.diagnostic_values(), *extra))
 
 
 class TrendSink:
@@ -59,8 +64,8 @@ class TrendSink:
         Trend store file (created when missing).
     machine : str
         Machine id of the rows.
-    alarm : AlarmConfig
-        Velocity-RMS alarm limits (mm/s).
+    alarms : dict
+        ``{quantity key: AlarmConfig}`` (:func:`~rotorcm.trend.alarms.default_alarm_set`).
 
     Raises
     ------
@@ -68,16 +73,20 @@ class TrendSink:
         The file is not a trend store, or cannot be opened.
     """
 
-    def __init__(self, path: str | os.PathLike[str], machine: str, alarm: AlarmConfig) -> None:
+    def __init__(self, path: str | os.PathLike[str], machine: str,
+                 alarms: dict[str, AlarmConfig]) -> None:
         self.machine = machine
         self.store = TrendStore(path)
-        self.tracker = AlarmTracker(alarm)
+        self.alarms = AlarmSet(alarms)
         self._lock = threading.Lock()
-        self.state: AlarmState | None = None
         for row in self.store.rows(machine):
-            if math.isfinite(row.velocity_rms_mm_s):
-                self.state = self.tracker.update(row.time_ns * 1e-9, row.velocity_rms_mm_s,
-                                                 healthy=row.healthy)
+            self.alarms.update(row.time_ns * 1e-9, _values(row), healthy=row.healthy)
+
+    @property
+    def state(self) -> AlarmState | None:
+        """The worst alarm state over the quantities (None before any level)."""
+        with self._lock:
+            return self.alarms.worst()
 
     def record(self, result: WindowResult) -> str:
         """Append the window's row and update the alarm; ``""`` or why the row was not
@@ -93,20 +102,26 @@ class TrendSink:
             error = str(exc)
         with self._lock:
             try:
-                self.state = self.tracker.update(row.time_ns * 1e-9, row.velocity_rms_mm_s,
-                                                 healthy=row.healthy)
+                self.alarms.update(row.time_ns * 1e-9, _values(row), healthy=row.healthy)
             except ValueError as exc:  # a window older than the stored history
                 error = error or f"alarm not updated: {exc}"
         return error
 
     def apply(self, status: Status) -> Status:
-        """:func:`with_alarm` of the current alarm state."""
+        """:func:`with_alarm` of the worst alarm, with the other quantities' values."""
         with self._lock:
-            return with_alarm(status, self.state)
+            worst = self.alarms.worst()
+            others = {QUANTITIES[k][0]: st for k, st in self.alarms.states.items()
+                      if st is not worst}
+        return with_alarm(status, worst, others)
 
     def close(self) -> None:
         """Close the store."""
         self.store.close()
+
+
+def _values(row: object) -> dict[str, float]:
+    return {k: getattr(row, k) for k in QUANTITIES}
 
 
 def severity_from_params(p: dict) -> SeverityConfig:
@@ -116,11 +131,11 @@ def severity_from_params(p: dict) -> SeverityConfig:
 
 
 def sink_from_params(p: dict, machine: str) -> TrendSink | None:
-    """The node's TrendSink (None when ``trend_db`` is empty): ISO alarm limits of the
-    machine group and foundation, baseline learned from 10 healthy windows,
-    ``alarm_persistence`` windows."""
+    """The node's TrendSink (None when ``trend_db`` is empty): velocity RMS against the ISO
+    zones of the machine group and foundation, every quantity against its baseline learned
+    from 10 healthy windows, ``alarm_persistence`` windows."""
     if not p["trend_db"]:
         return None
     limits = zone_limits(p["machine_group"], p["foundation"])
     return TrendSink(p["trend_db"], machine,
-                     iso_alarm_config(limits, persistence=p["alarm_persistence"]))
+                     default_alarm_set(limits, persistence=p["alarm_persistence"]))

@@ -16,7 +16,9 @@ The limit that applies is the lowest available one. A level is raised after
 after ``persistence`` consecutive windows below ``(1 - hysteresis)`` times it (hysteresis),
 so a value hovering at a limit does not toggle the alarm. :meth:`AlarmTracker.update`
 explains the state, e.g. ``velocity RMS 4.9 mm/s, alert 4.5 mm/s (absolute), rising
-0.3 mm/s per day``.
+0.3 mm/s per day``. :class:`AlarmSet` tracks several quantities of a window at once
+(:func:`default_alarm_set`: velocity r.m.s. against the ISO zones and its baseline,
+displacement p-p and acceleration r.m.s. against their baselines).
 """
 
 from __future__ import annotations
@@ -32,8 +34,8 @@ from rotorcm.errors import ParameterError
 from rotorcm.iso20816 import ZoneLimits
 from rotorcm.validation import check_int, check_range
 
-__all__ = ["AlarmConfig", "AlarmLevel", "AlarmState", "AlarmTracker", "evaluate",
-           "iso_alarm_config"]
+__all__ = ["QUANTITIES", "AlarmConfig", "AlarmLevel", "AlarmSet", "AlarmState", "AlarmTracker",
+           "default_alarm_set", "evaluate", "evaluate_rows", "iso_alarm_config"]
 
 DAY_S = 86400.0
 
@@ -257,7 +259,7 @@ class AlarmTracker:
         if math.isfinite(rate):
             word = "rising" if rate > 0 else "falling" if rate < 0 else "steady"
             parts.append(f"{word} {abs(rate):.3g} {c.unit} per day")
-        elif self.baseline is None and c.baseline_windows:
+        if self.baseline is None and c.baseline_windows:
             parts.append(f"learning the baseline ({len(self._healthy)} of "
                          f"{c.baseline_windows} healthy windows)")
         text = ", ".join(parts)
@@ -279,3 +281,69 @@ def evaluate(times_s: np.ndarray | list[float], values: np.ndarray | list[float]
         out.append(tracker.update(float(t), float(v),
                                   healthy=True if healthy is None else healthy[k]))
     return out
+
+
+#: trended quantities with alarms: TrendRow field -> (name in explanations, unit)
+QUANTITIES: dict[str, tuple[str, str]] = {
+    "velocity_rms_mm_s": ("velocity RMS", "mm/s"),
+    "displacement_pp_um": ("displacement p-p", "um"),
+    "acceleration_rms_m_s2": ("acceleration RMS", "m/s^2"),
+}
+
+
+def default_alarm_set(limits: ZoneLimits, **kw: object) -> dict[str, AlarmConfig]:
+    """Alarm limits of every trended quantity: velocity r.m.s. against the ISO zones and its
+    baseline (:func:`iso_alarm_config`); displacement p-p and acceleration r.m.s. against
+    their own learned baseline only (no absolute limit: ISO 20816-3's shaft limits depend on
+    the machine; set them with :class:`AlarmConfig` where known). ``kw`` applies to all."""
+    out = {"velocity_rms_mm_s": iso_alarm_config(limits, **kw)}
+    for key in ("displacement_pp_um", "acceleration_rms_m_s2"):
+        name, unit = QUANTITIES[key]
+        out[key] = replace(AlarmConfig(quantity=name, unit=unit), **kw)  # type: ignore[arg-type]
+    return out
+
+
+class AlarmSet:
+    """One :class:`AlarmTracker` per quantity, fed with a window's values at once.
+
+    Parameters
+    ----------
+    configs : dict
+        ``{quantity key: AlarmConfig}`` (e.g. :func:`default_alarm_set`).
+    """
+
+    def __init__(self, configs: dict[str, AlarmConfig]) -> None:
+        self.trackers = {k: AlarmTracker(c) for k, c in configs.items()}
+        self.states: dict[str, AlarmState] = {}
+
+    def update(self, time_s: float, values: dict[str, float], *,
+               healthy: bool = True) -> dict[str, AlarmState]:
+        """Feed one window (a quantity missing or not finite keeps its previous state);
+        returns the state of every quantity fed so far.
+
+        Raises
+        ------
+        ParameterError
+            A non-finite time or a time before the previous window's.
+        """
+        for key, tracker in self.trackers.items():
+            v = values.get(key, math.nan)
+            if v is not None and math.isfinite(v):
+                self.states[key] = tracker.update(time_s, float(v), healthy=healthy)
+        return dict(self.states)
+
+    def worst(self) -> AlarmState | None:
+        """The state of the highest level (the first quantity among equals), None before
+        any window."""
+        if not self.states:
+            return None
+        return max(self.states.values(), key=lambda s: s.level)  # max keeps the first
+
+
+def evaluate_rows(times_s: list[float], values: list[dict[str, float]],
+                  configs: dict[str, AlarmConfig], *,
+                  healthy: list[bool] | None = None) -> list[dict[str, AlarmState]]:
+    """Replay a history through a fresh :class:`AlarmSet`: the states after each window."""
+    alarms = AlarmSet(configs)
+    return [alarms.update(t, v, healthy=True if healthy is None else healthy[k])
+            for k, (t, v) in enumerate(zip(times_s, values, strict=True))]

@@ -58,13 +58,21 @@ def test_rows_alarm_restart_and_status(tmp_path):
     assert [r.velocity_rms_mm_s for r in rows] == pytest.approx(levels, rel=1e-3)
     assert [r.zone for r in rows] == ["A", "A", "C", "C", "C"]
     sink.close()
-    again = TrendSink(db, "m1", sink.tracker.config)  # restart: history replayed
+    configs = {k: t.config for k, t in sink.alarms.trackers.items()}
+    again = TrendSink(db, "m1", configs)  # restart: history replayed
     assert again.state is not None and again.state.level is AlarmLevel.ALERT
     ok = Status(Level.OK, "healthy (period-1 motion)", (("shaft speed (Hz)", "40.000"),))
     merged = again.apply(ok)
     assert merged.level is Level.WARN
     assert "alarm alert: velocity RMS 3.4 mm/s, alert 2.8 mm/s (absolute)" in merged.message
-    assert dict(merged.values)["alarm"] == "alert"
+    values = dict(merged.values)
+    assert values["alarm"] == "alert"
+    # the other quantities' alarms with their names (velocity records: no p-p to trend)
+    assert values["acceleration RMS alarm"] == "normal"
+    n_healthy = sum(r.healthy for r in rows)  # only healthy windows teach a baseline
+    assert (f"learning the baseline ({n_healthy} of 10"
+            in values["acceleration RMS alarm explanation"])
+    assert "displacement p-p alarm" not in values
     again.close()
 
 

@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _trend_page(args: argparse.Namespace, report_html: Path | None) -> Path:
     """Write DIR/trend.html (and link it from the bag report)."""
-    from rotorcm.apps.cli.trend import alarm_config, history_alarms
+    from rotorcm.apps.cli.trend import alarm_configs, history_alarms, velocity_alarms
     from rotorcm.apps.report.trendpage import link_trend_page, write_trend_page
     from rotorcm.errors import RotorcmError
     from rotorcm.iso20816 import zone_limits
@@ -137,8 +137,9 @@ def _trend_page(args: argparse.Namespace, report_html: Path | None) -> Path:
             msg = (f"no rows of machine {args.machine!r} in {args.trend_db} (machines: "
                    f"{', '.join(store.machines()) or 'none'})")
             raise RotorcmError(msg)
-    cfg = alarm_config(args)
-    page = write_trend_page(args.out, args.machine, rows, history_alarms(rows, cfg), cfg,
+    cfgs = alarm_configs(args)
+    page = write_trend_page(args.out, args.machine, rows, history_alarms(rows, cfgs),
+                            velocity_alarms(rows, cfgs), cfgs["velocity_rms_mm_s"],
                             zone_limits(args.machine_group, args.foundation),
                             db=args.trend_db)
     if report_html is not None:

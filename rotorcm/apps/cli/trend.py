@@ -23,7 +23,8 @@ and left untouched).
 Alarms (show, report): velocity RMS in the ISO band against the ISO 20816 zones (alert on
 entering zone C, danger on entering zone D, for --machine-group/--foundation), the
 machine's own baseline (mean + 3 sigma of its first 10 healthy windows; danger +6 dB) and
---rate-alert (mm/s per day), with --persistence windows and --hysteresis."""
+--rate-alert (mm/s per day); displacement p-p and acceleration RMS against their own
+baselines; with --persistence windows and --hysteresis. The row's alarm is the worst."""
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -115,23 +116,40 @@ def _db(args: argparse.Namespace) -> Path:
     return Path(args.db) if args.db else default_db_path()
 
 
-def alarm_config(args: argparse.Namespace):
-    """The velocity-RMS AlarmConfig of the alarm options (ISO zones, baseline, rate)."""
+def alarm_configs(args: argparse.Namespace) -> dict:
+    """AlarmConfig per trended quantity of the alarm options: velocity RMS against the ISO
+    zones, its baseline and --rate-alert; displacement p-p and acceleration RMS against
+    their baselines."""
+    from dataclasses import replace
+
     from rotorcm.iso20816 import zone_limits
-    from rotorcm.trend.alarms import iso_alarm_config
+    from rotorcm.trend.alarms import default_alarm_set
 
-    return iso_alarm_config(zone_limits(args.machine_group, args.foundation),
+    out = default_alarm_set(zone_limits(args.machine_group, args.foundation),
                             baseline_windows=args.baseline_windows,
-                            rate_alert_per_day=args.rate_alert, persistence=args.persistence,
-                            hysteresis=args.hysteresis)
+                            persistence=args.persistence, hysteresis=args.hysteresis)
+    out["velocity_rms_mm_s"] = replace(out["velocity_rms_mm_s"],
+                                       rate_alert_per_day=args.rate_alert)
+    return out
 
 
-def history_alarms(rows, cfg):
-    """Alarm state per row (velocity RMS; only healthy rows teach the baseline)."""
+def history_alarms(rows, configs) -> list:
+    """Per row: the worst alarm state over the quantities and ``{quantity: state}`` (only
+    healthy rows teach the baselines)."""
+    from rotorcm.trend.alarms import QUANTITIES, evaluate_rows
+
+    states = evaluate_rows([r.time_ns * 1e-9 for r in rows],
+                           [{k: getattr(r, k) for k in QUANTITIES} for r in rows], configs,
+                           healthy=[r.healthy for r in rows])
+    return [(max(st.values(), key=lambda s: s.level) if st else None, st) for st in states]
+
+
+def velocity_alarms(rows, configs) -> list:
+    """The velocity-RMS alarm state of every row (a row without a level keeps the last)."""
     from rotorcm.trend.alarms import evaluate
 
-    return evaluate([r.time_ns * 1e-9 for r in rows], [r.velocity_rms_mm_s for r in rows], cfg,
-                    healthy=[r.healthy for r in rows])
+    return evaluate([r.time_ns * 1e-9 for r in rows], [r.velocity_rms_mm_s for r in rows],
+                    configs["velocity_rms_mm_s"], healthy=[r.healthy for r in rows])
 
 
 def _jobs(args: argparse.Namespace) -> list:
@@ -206,23 +224,28 @@ def _show(args: argparse.Namespace) -> int:
     from datetime import UTC, datetime
 
     rows = _rows(args)
-    states = history_alarms(rows, alarm_config(args))
-    for r, s in zip(rows, states, strict=True):
+    configs = alarm_configs(args)
+    for r, (s, per) in zip(rows, history_alarms(rows, configs), strict=True):
+        level = s.level.name.lower() if s else "normal"
+        message = s.message if s else "no level"
         if args.json:
-            print(json.dumps({**r.as_dict(), "alarm": s.level.name.lower(),
-                              "alarm_explanation": s.message}))
+            print(json.dumps({**r.as_dict(), "alarm": level, "alarm_explanation": message,
+                              "alarms": {k: {"level": a.level.name.lower(),
+                                             "explanation": a.message}
+                                         for k, a in per.items()}}))
             continue
         when = datetime.fromtimestamp(r.time_ns * 1e-9, UTC).strftime("%Y-%m-%d %H:%M:%S")
         fault = f"{r.top_fault} {r.top_confidence:.2f}" if r.top_fault else (
             "no verdict" if r.no_verdict else "healthy")
         print(f"{when}  {60 * r.shaft_hz:7.0f} rpm  v {r.velocity_rms_mm_s:7.3f} mm/s  "
               f"zone {r.zone or '-'}  pp {r.displacement_pp_um:7.2f} um  {fault:28s}  "
-              f"{s.level.name.lower():6s} {s.message}")
+              f"{level:6s} {message}")
     if args.plot:
         from rotorcm.apps.report.trendfig import trend_figure
         from rotorcm.iso20816 import zone_limits
 
-        trend_figure(rows, states, alarm_config(args), args.plot,
+        trend_figure(rows, velocity_alarms(rows, configs), configs["velocity_rms_mm_s"],
+                     args.plot,
                      limits=zone_limits(args.machine_group, args.foundation))
         print(f"wrote {args.plot}", file=sys.stderr)
     return 0

@@ -23,21 +23,25 @@ _CSS = ("body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-c
 
 
 def write_trend_page(out_dir: str | Path, machine: str, rows: list[TrendRow],
-                     states: list[AlarmState], config: AlarmConfig, limits: ZoneLimits,
+                     alarms: list[tuple[AlarmState | None, dict[str, AlarmState]]],
+                     velocity: list[AlarmState], config: AlarmConfig, limits: ZoneLimits,
                      *, db: str | Path) -> Path:
-    """Write ``trend.png`` and ``trend.html`` into ``out_dir``; returns the HTML path."""
+    """Write ``trend.png`` (velocity RMS with its alarm states ``velocity`` and limits of
+    ``config``) and ``trend.html`` (every row with its worst alarm of ``alarms``) into
+    ``out_dir``; returns the HTML path."""
     out = Path(out_dir)
-    trend_figure(rows, states, config, out / "trend.png", limits=limits)
+    trend_figure(rows, velocity, config, out / "trend.png", limits=limits)
     body = []
-    for r, s in zip(rows, states, strict=True):
+    for r, (worst, _) in zip(rows, alarms, strict=True):
         when = _dt.datetime.fromtimestamp(r.time_ns * 1e-9, _dt.UTC).strftime("%Y-%m-%d %H:%M")
         fault = (f"{r.top_fault} ({r.top_confidence:.2f}, size {r.top_severity:.2f})"
                  if r.top_fault else ("no verdict" if r.no_verdict else "healthy"))
-        cls = s.level.name.lower()
+        cls = worst.level.name.lower() if worst else "normal"
+        message = worst.message if worst else "no level"
         body.append(f"<tr class='{cls}'><td>{when}</td><td>{60 * r.shaft_hz:.0f}</td>"
                     f"<td>{r.velocity_rms_mm_s:.3f}</td><td>{escape(r.zone)}</td>"
                     f"<td>{r.displacement_pp_um:.2f}</td><td>{escape(fault)}</td>"
-                    f"<td>{cls}</td><td>{escape(s.message)}</td></tr>")
+                    f"<td>{cls}</td><td>{escape(message)}</td></tr>")
     lim = limits.as_dict()
     html = (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
@@ -49,7 +53,8 @@ def write_trend_page(out_dir: str | Path, machine: str, rows: list[TrendRow],
         f"{lim['bc_mm_s']}, C/D {lim['cd_mm_s']} mm/s ({escape(str(lim['source']))}). "
         f"Alarms: alert at B/C, danger at C/D, the learned baseline (mean + "
         f"{config.baseline_sigma:g} sigma of {config.baseline_windows} healthy windows, "
-        f"danger +{config.baseline_danger_db:g} dB), persistence {config.persistence} "
+        f"danger +{config.baseline_danger_db:g} dB; displacement p-p and acceleration RMS "
+        f"against their own baselines), persistence {config.persistence} "
         f"windows, hysteresis {100 * config.hysteresis:g} %.</p>"
         "<img src='trend.png' alt='velocity RMS against time with zones and alarm limits'>"
         "<h2>Windows</h2><table><tr><th>time (UTC)</th><th>speed (rpm)</th>"

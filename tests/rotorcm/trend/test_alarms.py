@@ -14,8 +14,11 @@ from rotorcm.trend.alarms import (
     DAY_S,
     AlarmConfig,
     AlarmLevel,
+    AlarmSet,
     AlarmTracker,
+    default_alarm_set,
     evaluate,
+    evaluate_rows,
     iso_alarm_config,
 )
 
@@ -113,3 +116,26 @@ def test_bad_input_is_refused():
     # a history with a missing level keeps the previous state
     states = evaluate([0.0, 1.0], [1.0, math.nan], AlarmConfig())
     assert states[1] is states[0]
+
+
+def test_alarm_set_tracks_each_quantity_against_its_own_baseline():
+    """Velocity steady in zone A; displacement p-p doubles after 10 healthy windows: its
+    baseline alarm (+6 dB = danger) is raised, the velocity's is not; worst = displacement."""
+    cfgs = default_alarm_set(zone_limits("group2", "rigid"), persistence=1)
+    assert cfgs["displacement_pp_um"].alert is None  # baseline only
+    rng = np.random.default_rng(11)
+    pp = list(10.0 + 0.2 * rng.standard_normal(10)) + [15.0, 21.0]
+    values = [{"velocity_rms_mm_s": 1.0, "displacement_pp_um": v,
+               "acceleration_rms_m_s2": float("nan")} for v in pp]
+    states = evaluate_rows([k * DAY_S for k in range(12)], values, cfgs)
+    assert "acceleration_rms_m_s2" not in states[-1]  # never measured: no state
+    assert states[-2]["displacement_pp_um"].level is AlarmLevel.ALERT
+    assert states[-1]["displacement_pp_um"].level is AlarmLevel.DANGER
+    assert states[-1]["displacement_pp_um"].message.startswith(
+        "danger: displacement p-p 21 um, danger")
+    assert states[-1]["velocity_rms_mm_s"].level is AlarmLevel.NORMAL
+    s = AlarmSet(cfgs)
+    assert s.worst() is None
+    for k, v in enumerate(values):
+        s.update(k * DAY_S, v)
+    assert s.worst() is s.states["displacement_pp_um"]
