@@ -124,7 +124,7 @@ def test_alarm_set_tracks_each_quantity_against_its_own_baseline():
     cfgs = default_alarm_set(zone_limits("group2", "rigid"), persistence=1)
     assert cfgs["displacement_pp_um"].alert is None  # baseline only
     rng = np.random.default_rng(11)
-    pp = list(10.0 + 0.2 * rng.standard_normal(10)) + [15.0, 21.0]
+    pp = [*(10.0 + 0.2 * rng.standard_normal(10)), 15.0, 21.0]
     values = [{"velocity_rms_mm_s": 1.0, "displacement_pp_um": v,
                "acceleration_rms_m_s2": float("nan")} for v in pp]
     states = evaluate_rows([k * DAY_S for k in range(12)], values, cfgs)
