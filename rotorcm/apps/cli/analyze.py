@@ -15,7 +15,11 @@ localized defects), the shaft
 reference (keyphasor instants; --rpm when there is none), and prints shaft speed, VC
 frequency, motion type, fault hypotheses with evidence and the labelled peaks. --json prints
 one object: shaft_hz, vc_hz, motion, faults[{type, confidence, severity, evidence}],
-peaks[{freq_hz, amplitude, label}], bearing, sensor{status, problems[]}, notes[].
+peaks[{freq_hz, amplitude, label}], bearing, sensor{status, problems[]}, notes[], and the
+overall levels overall{CHANNEL: {velocity_rms_mm_s, displacement_pp_um, acceleration_rms_m_s2,
+acceleration_peak_m_s2, crest_factor, kurtosis}} and iso20816{zone, machine_group, foundation,
+velocity_rms_mm_s, channel, band_hz, limits_mm_s, source} (zone of the worst channel;
+group 2, rigid foundation; docs/trend.md).
 
 No fault verdict (faults empty, "diagnosis: none" with the reason; not "healthy") when the
 sensor is at fault (NaN/Inf samples, a flat or dead channel, clipping, dropouts, sample-rate
