@@ -78,6 +78,9 @@ SPECS = [
               read_only=True),
     ParamSpec("foundation", "rigid", "ISO 20816-3 foundation (rigid or flexible)",
               choices=("rigid", "flexible"), read_only=True),
+    ParamSpec("trend_period_s", 0.0, "store at most one trend row per this much stream time "
+              "(0 = every analysed window); the alarm sees every window", "s", 0.0, 604800.0,
+              read_only=True),
     ParamSpec("alarm_persistence", 2, "consecutive windows that raise or clear a trend alarm",
               "", 1, 10000, read_only=True),
     ParamSpec("identification_mass_kg", 4.0, "mass of the excited body for ~/identify_bearing",

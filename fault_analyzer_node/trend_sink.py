@@ -30,6 +30,7 @@ from rotorcm.trend.alarms import (
     default_alarm_set,
 )
 from rotorcm.trend.store import TrendStore, TrendStoreError
+from rotorcm.validation import check_range
 
 __all__ = ["TrendSink", "severity_from_params", "sink_from_params", "with_alarm"]
 
@@ -66,6 +67,9 @@ class TrendSink:
         Machine id of the rows.
     alarms : dict
         ``{quantity key: AlarmConfig}`` (:func:`~rotorcm.trend.alarms.default_alarm_set`).
+    period_s : float
+        Store at most one row per this many seconds of stream time (0 = every window: with
+        a 1 s hop that is 86 400 rows a day); the alarm sees every window.
 
     Raises
     ------
@@ -74,13 +78,16 @@ class TrendSink:
     """
 
     def __init__(self, path: str | os.PathLike[str], machine: str,
-                 alarms: dict[str, AlarmConfig]) -> None:
+                 alarms: dict[str, AlarmConfig], *, period_s: float = 0.0) -> None:
         self.machine = machine
+        self.period_ns = round(check_range("trend_period_s", period_s, 0.0, 604800.0) * 1e9)
+        self._last_ns: int | None = None
         self.store = TrendStore(path)
         self.alarms = AlarmSet(alarms)
         self._lock = threading.Lock()
         for row in self.store.rows(machine):
             self.alarms.update(row.time_ns * 1e-9, _values(row), healthy=row.healthy)
+            self._last_ns = row.time_ns
 
     @property
     def state(self) -> AlarmState | None:
@@ -96,8 +103,12 @@ class TrendSink:
             return "no overall levels in this window (not trended)"
         row = row_from_diagnosis(d, machine=self.machine, time_ns=result.end_ns)
         error = ""
+        due = (self._last_ns is None or row.time_ns < self._last_ns
+               or row.time_ns - self._last_ns >= self.period_ns)
         try:
-            self.store.add([row])
+            if due:
+                self.store.add([row])
+                self._last_ns = row.time_ns
         except TrendStoreError as exc:
             error = str(exc)
         with self._lock:
@@ -138,4 +149,5 @@ def sink_from_params(p: dict, machine: str) -> TrendSink | None:
         return None
     limits = zone_limits(p["machine_group"], p["foundation"])
     return TrendSink(p["trend_db"], machine,
-                     default_alarm_set(limits, persistence=p["alarm_persistence"]))
+                     default_alarm_set(limits, persistence=p["alarm_persistence"]),
+                     period_s=p["trend_period_s"])

@@ -19,6 +19,7 @@ from fault_analyzer_node.trend_sink import (
     with_alarm,
 )
 from rotorcm.bearings import load_preset
+from rotorcm.errors import ParameterError
 from rotorcm.health import Level, Status
 from rotorcm.iso20816 import Foundation, MachineGroup
 from rotorcm.signals import Quantity, VibrationBlock
@@ -28,7 +29,7 @@ from rotorcm.trend.store import TrendStore, TrendStoreError
 FS = 4000.0
 DAY_NS = 86_400 * 10**9
 PARAMS = {"trend_db": "", "machine_group": "group2", "foundation": "rigid",
-          "alarm_persistence": 2}
+          "alarm_persistence": 2, "trend_period_s": 0.0}
 
 
 def _window(v_rms_mm_s: float, day: int) -> WindowResult:
@@ -99,3 +100,19 @@ def test_a_foreign_file_is_refused(tmp_path):
     with pytest.raises(TrendStoreError):
         sink_from_params({**PARAMS, "trend_db": str(f)}, "m")
     assert f.read_text() == "mine"
+
+
+def test_trend_period_thins_the_rows_not_the_alarm(tmp_path):
+    """Windows every 2 days, a row at most every 3 days: rows on days 0, 4, 8; the alarm
+    still sees the two windows beyond the limit (days 6 and 8) and is raised."""
+    db = tmp_path / "t.sqlite"
+    sink = sink_from_params({**PARAMS, "trend_db": str(db), "trend_period_s": 3 * 86400.0},
+                            "m")
+    assert sink is not None
+    for day, v in zip((0, 2, 4, 6, 8), (1.0, 1.0, 1.0, 3.0, 3.2), strict=True):
+        sink.record(_window(v, day))
+    assert [r.time_ns // DAY_NS for r in sink.store.rows("m")] == [0, 4, 8]
+    assert sink.state is not None and sink.state.level is AlarmLevel.ALERT
+    sink.close()
+    with pytest.raises(ParameterError, match="trend_period_s"):
+        TrendSink(db, "m", {}, period_s=-1.0)
