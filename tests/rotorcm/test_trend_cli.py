@@ -124,3 +124,22 @@ def test_refusals_are_one_line_errors(tmp_path, capsys):
     assert "trend store not found" in capsys.readouterr().err
     assert main(["trend", "add", str(tmp_path / "nobag"), "--machine", "m"]) == 1
     assert "bag not found" in capsys.readouterr().err
+
+
+def test_window_s_cuts_a_bag_into_rows(tmp_path, capsys):
+    """A 1.25 s bag with --window-s 0.4: three rows stamped at the windows' ends (the 0.05 s
+    tail dropped), each of 0.4 s of the record."""
+    bag = tmp_path / "long"
+    record_simulation(bag, overrides={"shaft_speed_hz": 40.0, "eccentricity_m": 0.0},
+                      duration_s=1.25, sample_rate_hz=4000, start_ns=T0_NS,
+                      sensors=(Quantity.VELOCITY,))
+    db = tmp_path / "t.sqlite"
+    assert main(["trend", "add", str(bag), "--machine", "m", "--db", str(db),
+                 "--window-s", "0.4", "--no-progress"]) == 0
+    assert "added 3 row(s) from 1 bag(s)" in capsys.readouterr().out
+    with TrendStore(db) as s:
+        rows = s.rows("m")
+    first = rows[0].time_ns - round(0.4e9)  # start of the record
+    assert abs(first - T0_NS) < 10**6
+    assert [r.time_ns - first for r in rows] == [round(k * 0.4e9) for k in (1, 2, 3)]
+    assert len({r.source for r in rows}) == 1 and all(r.zone for r in rows)
