@@ -45,6 +45,7 @@ from rotorcm.health import (
     Status,
     analysis_failed_status,
     collecting_status,
+    level_values,
     no_verdict_status,
     pending_confirmation_status,
     previous_verdict_status,
@@ -426,7 +427,10 @@ class LiveAnalyzer:
         if latest is not None and not latest.diagnosis.sensor.ok:
             return sensor_fault_status(latest.diagnosis.sensor.message, previous)
         if latest is not None and not latest.diagnosis.has_verdict and not restarted:
-            return no_verdict_status(latest.diagnosis.no_verdict)
+            st = no_verdict_status(latest.diagnosis.no_verdict)
+            # the overall levels and ISO zone hold without a fault verdict (issue 19)
+            return Status(st.level, st.message,
+                          (*st.values, *level_values(latest.diagnosis.as_dict())))
         if verdict is None:
             return collecting_status(buffered, self.buffer.window_s)
         current = status_from_diagnosis(verdict.diagnosis.as_dict(), self.policy)

@@ -237,6 +237,7 @@ def test_short_window_gives_no_verdict_and_no_fault_report():
     assert r.outputs == ("spectrum", "envelope", "poincare") and not r.diagnosis.has_verdict
     st = live.status(t)
     assert st.level is Level.WARN and "25.0 shaft turns" in st.message
+    assert "ISO 20816 zone" in dict(st.values)  # levels hold without a verdict (issue 19)
 
 
 @pytest.mark.parametrize("speed", [0.0])
