@@ -212,16 +212,17 @@ def _velocity_rms_of_spectrum(spec: np.ndarray, f: np.ndarray, n: int, quantity:
     samples (Parseval: each bin but DC and an even ``n``'s Nyquist bin counts twice)."""
     keep = (f >= band_hz[0]) & (f <= band_hz[1]) & (f > 0)
     sub, fk = spec[:, keep], f[keep]
-    power = sub.real ** 2 + sub.imag ** 2
     w = 2.0 * np.pi * fk
-    if quantity is Quantity.DISPLACEMENT:
-        power = power * w ** 2
-    elif quantity is Quantity.ACCELERATION:
-        power = power / w ** 2
     weight = np.full(fk.size, 2.0)
     if n % 2 == 0 and fk.size and fk[-1] == f[-1]:
         weight[-1] = 1.0
-    return np.sqrt(power @ weight) / n
+    with np.errstate(over="ignore", invalid="ignore"):  # huge samples: inf (the caller says)
+        power = sub.real ** 2 + sub.imag ** 2
+        if quantity is Quantity.DISPLACEMENT:
+            power = power * w ** 2
+        elif quantity is Quantity.ACCELERATION:
+            power = power / w ** 2
+        return np.sqrt(power @ weight) / n
 
 
 def velocity_rms(samples: np.ndarray, sample_rate_hz: float, quantity: Quantity, *,
@@ -275,12 +276,17 @@ def _block_levels(block: VibrationBlock, cfg: SeverityConfig) -> dict[str, dict[
     f = sp_fft.rfftfreq(n, 1.0 / block.sample_rate_hz)
     vel = _velocity_rms_of_spectrum(spec, f, n, block.quantity,
                                     (cfg.band_low_hz, cfg.band_high_hz))
-    acc = _acceleration(x, spec, f, block.quantity)
-    a2 = acc * acc
-    ms = a2.mean(axis=1)
-    rms = np.sqrt(ms)
-    peak = np.abs(acc).max(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    if not np.isfinite(vel).all():
+        msg = (f"record {block.frame_id!r}: velocity RMS overflows (samples too large): "
+               "no overall levels")
+        raise SignalError(msg)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge samples: inf, shown as None
+        acc = _acceleration(x, spec, f, block.quantity)
+        a2 = acc * acc
+        ms = a2.mean(axis=1)
+        rms = np.sqrt(ms)
+        peak = np.abs(acc).max(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         crest = np.where(rms > 0, peak / rms, np.nan)
         kurt = np.where(ms > 0, (a2 * a2).mean(axis=1) / ms ** 2, np.nan)
     pp = np.ptp(x, axis=1) if block.quantity is Quantity.DISPLACEMENT else None

@@ -150,3 +150,9 @@ def test_bad_input_is_a_clear_error():
         SeverityConfig(band_low_hz=100.0, band_high_hz=50.0)
     with pytest.raises(ParameterError, match="machine_group"):
         SeverityConfig(machine_group="group1")  # type: ignore[arg-type]
+
+
+def test_overflowing_samples_are_a_clear_error_not_a_crash():
+    huge = 1e305 * np.sin(2 * math.pi * 50.0 * _t())
+    with pytest.raises(SignalError, match="overflows"):
+        overall_levels(_block(huge, Quantity.DISPLACEMENT, "m"))
