@@ -491,7 +491,7 @@ def analyze(
         out = replace(out, faults=[], motion=Motion(MotionKind.NONSTATIONARY),
                       notes=[*out.notes, why], no_verdict=why)
     try:
-        out = replace(out, levels=overall_levels(blocks, cfg.severity))
+        out = replace(out, levels=overall_levels(blocks, cfg.severity, shaft_hz=f_s))
     except SignalError as exc:  # e.g. a unit without SI factor: levels skipped, said so
         out = replace(out, notes=[*out.notes, str(exc)])
     return out

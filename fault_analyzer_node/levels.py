@@ -20,7 +20,9 @@ With several simultaneous records of one machine (e.g. displacement and velocity
 same channels) each level comes from the most direct record (velocity r.m.s.: velocity,
 else acceleration, else displacement; acceleration levels: acceleration, else velocity,
 else displacement; ``sources`` says which). The zone (:mod:`rotorcm.iso20816`) is judged on
-the channel with the largest velocity r.m.s.
+the channel with the largest velocity r.m.s.; with the shaft speed known, the largest
+displacement p-p also gets its relative-shaft-vibration zone (ISO 7919-3 boundaries
+``k / sqrt(n)``, :func:`rotorcm.iso20816.shaft_limits`).
 
 References
 ----------
@@ -39,7 +41,14 @@ import numpy as np
 from scipy import fft as sp_fft
 
 from rotorcm.errors import ParameterError, SignalError
-from rotorcm.iso20816 import Foundation, MachineGroup, Zone, ZoneLimits, zone_limits
+from rotorcm.iso20816 import (
+    Foundation,
+    MachineGroup,
+    Zone,
+    ZoneLimits,
+    shaft_limits,
+    zone_limits,
+)
 from rotorcm.signals import Quantity, VibrationBlock
 from rotorcm.validation import check_range
 
@@ -150,6 +159,7 @@ class OverallLevels:
 
     channels: dict[str, ChannelLevels]
     config: SeverityConfig
+    shaft_hz: float | None = None
 
     @property
     def worst_channel(self) -> str:
@@ -178,6 +188,23 @@ class OverallLevels:
                 "limits_mm_s": {"ab": round(lim.ab_m_s * 1e3, 6),
                                 "bc": round(lim.bc_m_s * 1e3, 6),
                                 "cd": round(lim.cd_m_s * 1e3, 6)},
+                "source": lim.source,
+                **({"shaft_displacement": shaft} if (shaft := self.shaft_dict()) else {})}
+
+    def shaft_dict(self) -> dict[str, object] | None:
+        """Relative shaft vibration: the largest displacement p-p, its channel and zone
+        (:func:`rotorcm.iso20816.shaft_limits` at ``shaft_hz``); None without displacement
+        records or speed."""
+        pp = {c: lv.displacement_pp_m for c, lv in self.channels.items()
+              if lv.displacement_pp_m is not None and math.isfinite(lv.displacement_pp_m)}
+        if not pp or not self.shaft_hz or not math.isfinite(self.shaft_hz):
+            return None
+        ch = max(pp, key=lambda c: pp[c])
+        lim = shaft_limits(self.shaft_hz)
+        return {"zone": lim.zone(pp[ch]).value, "displacement_pp_um": round(pp[ch] * 1e6, 6),
+                "channel": ch, "speed_rpm": round(lim.speed_rpm, 3),
+                "limits_um": {"ab": round(lim.ab_m * 1e6, 3), "bc": round(lim.bc_m * 1e6, 3),
+                              "cd": round(lim.cd_m * 1e6, 3)},
                 "source": lim.source}
 
     def overall_dict(self) -> dict[str, dict[str, float | None]]:
@@ -297,7 +324,8 @@ def _block_levels(block: VibrationBlock, cfg: SeverityConfig) -> dict[str, dict[
 
 
 def overall_levels(blocks: VibrationBlock | Sequence[VibrationBlock],
-                   config: SeverityConfig | None = None) -> OverallLevels:
+                   config: SeverityConfig | None = None, *,
+                   shaft_hz: float | None = None) -> OverallLevels:
     """Overall levels of every channel of one or several simultaneous records.
 
     Parameters
@@ -306,6 +334,8 @@ def overall_levels(blocks: VibrationBlock | Sequence[VibrationBlock],
         Displacement, velocity or acceleration records (force records are skipped).
     config : SeverityConfig, optional
         Machine group, foundation and band (default group 2, rigid, 10-1000 Hz).
+    shaft_hz : float, optional
+        Shaft speed (Hz): the relative-shaft-vibration zone of displacement records.
 
     Returns
     -------
@@ -343,4 +373,4 @@ def overall_levels(blocks: VibrationBlock | Sequence[VibrationBlock],
             crest_factor=a["crest"], kurtosis=a["kurt"],
             sources={"velocity": vq.name.lower(), "acceleration": aq.name.lower(),
                      **({"displacement": "displacement"} if dq is not None else {})})
-    return OverallLevels(channels=out, config=cfg)
+    return OverallLevels(channels=out, config=cfg, shaft_hz=shaft_hz)

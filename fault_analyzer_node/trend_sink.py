@@ -28,6 +28,7 @@ from rotorcm.trend.alarms import (
     AlarmSet,
     AlarmState,
     default_alarm_set,
+    shaft_absolute,
 )
 from rotorcm.trend.store import TrendStore, TrendStoreError
 from rotorcm.validation import check_range
@@ -86,7 +87,8 @@ class TrendSink:
         self.alarms = AlarmSet(alarms)
         self._lock = threading.Lock()
         for row in self.store.rows(machine):
-            self.alarms.update(row.time_ns * 1e-9, _values(row), healthy=row.healthy)
+            self.alarms.update(row.time_ns * 1e-9, _values(row), healthy=row.healthy,
+                               absolute=shaft_absolute(row.shaft_hz))
             self._last_ns = row.time_ns
 
     @property
@@ -113,7 +115,8 @@ class TrendSink:
             error = str(exc)
         with self._lock:
             try:
-                self.alarms.update(row.time_ns * 1e-9, _values(row), healthy=row.healthy)
+                self.alarms.update(row.time_ns * 1e-9, _values(row), healthy=row.healthy,
+                                   absolute=shaft_absolute(row.shaft_hz))
             except ValueError as exc:  # a window older than the stored history
                 error = error or f"alarm not updated: {exc}"
         return error

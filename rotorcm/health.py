@@ -101,7 +101,17 @@ def level_values(diag: dict[str, Any]) -> list[tuple[str, str]]:
             ("acceleration RMS (m/s^2)", num(lv.get("acceleration_rms_m_s2"))),
             ("acceleration peak (m/s^2)", num(lv.get("acceleration_peak_m_s2"))),
             ("crest factor", num(lv.get("crest_factor"), ".2f")),
-            ("kurtosis", num(lv.get("kurtosis"), ".2f"))]
+            ("kurtosis", num(lv.get("kurtosis"), ".2f")),
+            *_shaft_values(iso.get("shaft_displacement"))]
+
+
+def _shaft_values(shaft: dict[str, Any] | None) -> list[tuple[str, str]]:
+    """The relative-shaft-vibration zone (ISO 7919-3) when the diagnosis has one."""
+    if not shaft:
+        return []
+    return [("shaft displacement zone (ISO 7919-3)",
+             f"{shaft['zone']} ({shaft['displacement_pp_um']:.1f} um p-p on {shaft['channel']} "
+             f"at {shaft['speed_rpm']:.0f} rpm)")]
 
 
 def status_from_diagnosis(diag: dict[str, Any], policy: HealthPolicy | None = None) -> Status:

@@ -30,7 +30,8 @@ from typing import Any
 from rotorcm.errors import ParameterError
 from rotorcm.validation import check_range
 
-__all__ = ["Foundation", "MachineGroup", "Zone", "ZoneLimits", "iso_table", "zone_limits"]
+__all__ = ["Foundation", "MachineGroup", "ShaftLimits", "Zone", "ZoneLimits", "iso_table",
+           "shaft_limits", "zone_limits"]
 
 
 class MachineGroup(Enum):
@@ -141,3 +142,50 @@ def zone_limits(machine_group: MachineGroup | str = MachineGroup.GROUP2,
     scale = {"mm/s": 1e-3, "m/s": 1.0}[table["unit"]]
     return ZoneLimits(ab_m_s=row["ab"] * scale, bc_m_s=row["bc"] * scale, cd_m_s=row["cd"] * scale,
                       machine_group=group, foundation=found, source=str(table["source"]))
+
+
+@dataclass(frozen=True, slots=True)
+class ShaftLimits:
+    """Zone boundaries of relative shaft displacement peak-to-peak at one speed (m).
+
+    ``boundary = coefficient / sqrt(n)`` with ``n`` in r/min (table ``[shaft_displacement]``,
+    ISO 7919-3:2009 Annex A); a value on a boundary is in the lower zone.
+    """
+
+    ab_m: float
+    bc_m: float
+    cd_m: float
+    speed_rpm: float
+    source: str = ""
+
+    def zone(self, displacement_pp_m: float) -> Zone:
+        """Zone of a displacement peak-to-peak (m).
+
+        Raises
+        ------
+        ParameterError
+            The value is negative or not finite.
+        """
+        v = check_range("displacement_pp_m", displacement_pp_m, 0.0)
+        if v <= self.ab_m:
+            return Zone.A
+        if v <= self.bc_m:
+            return Zone.B
+        return Zone.C if v <= self.cd_m else Zone.D
+
+
+def shaft_limits(shaft_hz: float) -> ShaftLimits:
+    """Relative shaft displacement zone boundaries at the shaft speed ``shaft_hz`` (Hz).
+
+    Raises
+    ------
+    ParameterError
+        Speed not positive or not finite.
+    """
+    f = check_range("shaft_hz", shaft_hz, 0.0, 1e5, lo_open=True)
+    row = iso_table()["shaft_displacement"]
+    scale = {"um": 1e-6, "m": 1.0}[row["unit"]]
+    root = (60.0 * f) ** 0.5
+    return ShaftLimits(ab_m=row["ab"] / root * scale, bc_m=row["bc"] / root * scale,
+                       cd_m=row["cd"] / root * scale, speed_rpm=60.0 * f,
+                       source=str(row["source"]))

@@ -18,7 +18,8 @@ so a value hovering at a limit does not toggle the alarm. :meth:`AlarmTracker.up
 explains the state, e.g. ``velocity RMS 4.9 mm/s, alert 4.5 mm/s (absolute), rising
 0.3 mm/s per day``. :class:`AlarmSet` tracks several quantities of a window at once
 (:func:`default_alarm_set`: velocity r.m.s. against the ISO zones and its baseline,
-displacement p-p and acceleration r.m.s. against their baselines).
+displacement p-p against the ISO relative-shaft-vibration zones at the window's speed
+(:func:`shaft_absolute`) and its baseline, acceleration r.m.s. against its baseline).
 """
 
 from __future__ import annotations
@@ -31,11 +32,11 @@ from enum import IntEnum
 import numpy as np
 
 from rotorcm.errors import ParameterError
-from rotorcm.iso20816 import ZoneLimits
+from rotorcm.iso20816 import ZoneLimits, shaft_limits
 from rotorcm.validation import check_int, check_range
 
 __all__ = ["QUANTITIES", "AlarmConfig", "AlarmLevel", "AlarmSet", "AlarmState", "AlarmTracker",
-           "default_alarm_set", "evaluate", "evaluate_rows", "iso_alarm_config"]
+           "default_alarm_set", "evaluate", "evaluate_rows", "iso_alarm_config", "shaft_absolute"]
 
 DAY_S = 86400.0
 
@@ -170,11 +171,13 @@ class AlarmTracker:
         self._on = {AlarmLevel.ALERT: False, AlarmLevel.DANGER: False}
         self._count = {AlarmLevel.ALERT: 0, AlarmLevel.DANGER: 0}
         self._last_t: float | None = None
+        self._absolute: tuple[float | None, float | None] = (config.alert, config.danger)
 
     def _limits(self) -> tuple[float, float]:
         c = self.config
-        alert = [c.alert] if c.alert is not None else []
-        danger = [c.danger] if c.danger is not None else []
+        abs_alert, abs_danger = self._absolute
+        alert = [abs_alert] if abs_alert is not None else []
+        danger = [abs_danger] if abs_danger is not None else []
         if self.baseline is not None:
             mean, sd = self.baseline
             rel_alert = mean + c.baseline_sigma * sd
@@ -194,9 +197,12 @@ class AlarmTracker:
             return math.nan
         return float(np.polyfit(t - t[0], v, 1)[0])
 
-    def update(self, time_s: float, value: float, *, healthy: bool = True) -> AlarmState:
+    def update(self, time_s: float, value: float, *, healthy: bool = True,
+               absolute: tuple[float | None, float | None] | None = None) -> AlarmState:
         """Feed one window: its time (s, any epoch, increasing), value and whether the
-        analyzer found the machine healthy (only healthy windows teach the baseline).
+        analyzer found the machine healthy (only healthy windows teach the baseline);
+        ``absolute`` = ``(alert, danger)`` replaces the config's absolute limits for this
+        window (limits that depend on the operating point, e.g. the shaft speed).
 
         Raises
         ------
@@ -211,6 +217,7 @@ class AlarmTracker:
         if self._last_t is not None and time_s < self._last_t:
             raise ParameterError("time_s", time_s, f">= the previous window's {self._last_t:g}")
         self._last_t = time_s
+        self._absolute = (c.alert, c.danger) if absolute is None else absolute
         if self.baseline is None and c.baseline_windows and healthy:
             self._healthy.append(value)
             if len(self._healthy) >= c.baseline_windows:
@@ -242,8 +249,7 @@ class AlarmTracker:
                           baseline=self.baseline, unit=c.unit)
 
     def _kind(self, limit: float, which: str) -> str:
-        c = self.config
-        absolute = c.alert if which == "alert" else c.danger
+        absolute = self._absolute[0] if which == "alert" else self._absolute[1]
         if absolute is not None and limit == absolute:
             return "absolute"
         return "baseline" if self.baseline is not None else "absolute"
@@ -294,8 +300,9 @@ QUANTITIES: dict[str, tuple[str, str]] = {
 def default_alarm_set(limits: ZoneLimits, **kw: object) -> dict[str, AlarmConfig]:
     """Alarm limits of every trended quantity: velocity r.m.s. against the ISO zones and its
     baseline (:func:`iso_alarm_config`); displacement p-p and acceleration r.m.s. against
-    their own learned baseline only (no absolute limit: ISO 20816-3's shaft limits depend on
-    the machine; set them with :class:`AlarmConfig` where known). ``kw`` applies to all."""
+    their own learned baseline (the displacement also against the speed-dependent ISO shaft
+    zones when the caller passes them per window, :func:`shaft_absolute`). ``kw`` applies
+    to all."""
     out = {"velocity_rms_mm_s": iso_alarm_config(limits, **kw)}
     for key in ("displacement_pp_um", "acceleration_rms_m_s2"):
         name, unit = QUANTITIES[key]
@@ -316,10 +323,12 @@ class AlarmSet:
         self.trackers = {k: AlarmTracker(c) for k, c in configs.items()}
         self.states: dict[str, AlarmState] = {}
 
-    def update(self, time_s: float, values: dict[str, float], *,
-               healthy: bool = True) -> dict[str, AlarmState]:
+    def update(self, time_s: float, values: dict[str, float], *, healthy: bool = True,
+               absolute: dict[str, tuple[float | None, float | None]] | None = None,
+               ) -> dict[str, AlarmState]:
         """Feed one window (a quantity missing or not finite keeps its previous state);
-        returns the state of every quantity fed so far.
+        ``absolute`` = ``{quantity: (alert, danger)}`` of this window (see
+        :meth:`AlarmTracker.update`); returns the state of every quantity fed so far.
 
         Raises
         ------
@@ -329,7 +338,8 @@ class AlarmSet:
         for key, tracker in self.trackers.items():
             v = values.get(key, math.nan)
             if v is not None and math.isfinite(v):
-                self.states[key] = tracker.update(time_s, float(v), healthy=healthy)
+                self.states[key] = tracker.update(time_s, float(v), healthy=healthy,
+                                                  absolute=(absolute or {}).get(key))
         return dict(self.states)
 
     def worst(self) -> AlarmState | None:
@@ -340,10 +350,23 @@ class AlarmSet:
         return max(self.states.values(), key=lambda s: s.level)  # max keeps the first
 
 
+def shaft_absolute(shaft_hz: float) -> dict[str, tuple[float | None, float | None]]:
+    """Absolute limits of the displacement p-p (um) at ``shaft_hz``: alert on entering zone C,
+    danger on entering zone D of relative shaft vibration (:func:`rotorcm.iso20816.shaft_limits`);
+    none when the speed is unknown."""
+    if not (math.isfinite(shaft_hz) and shaft_hz > 0):
+        return {}
+    lim = shaft_limits(shaft_hz)
+    return {"displacement_pp_um": (lim.bc_m * 1e6, lim.cd_m * 1e6)}
+
+
 def evaluate_rows(times_s: list[float], values: list[dict[str, float]],
-                  configs: dict[str, AlarmConfig], *,
-                  healthy: list[bool] | None = None) -> list[dict[str, AlarmState]]:
-    """Replay a history through a fresh :class:`AlarmSet`: the states after each window."""
+                  configs: dict[str, AlarmConfig], *, healthy: list[bool] | None = None,
+                  shaft_hz: list[float] | None = None) -> list[dict[str, AlarmState]]:
+    """Replay a history through a fresh :class:`AlarmSet`: the states after each window
+    (with ``shaft_hz`` per window, the displacement p-p also against the ISO shaft zones,
+    :func:`shaft_absolute`)."""
     alarms = AlarmSet(configs)
-    return [alarms.update(t, v, healthy=True if healthy is None else healthy[k])
+    return [alarms.update(t, v, healthy=True if healthy is None else healthy[k],
+                          absolute=shaft_absolute(shaft_hz[k]) if shaft_hz else None)
             for k, (t, v) in enumerate(zip(times_s, values, strict=True))]

@@ -156,3 +156,18 @@ def test_overflowing_samples_are_a_clear_error_not_a_crash():
     huge = 1e305 * np.sin(2 * math.pi * 50.0 * _t())
     with pytest.raises(SignalError, match="overflows"):
         overall_levels(_block(huge, Quantity.DISPLACEMENT, "m"))
+
+
+def test_shaft_displacement_zone_with_the_speed():
+    """100 um p-p at 3000 r/min: above A/B = 4800/sqrt(3000) = 87.6 um, below B/C (164 um):
+    zone B; no shaft zone without speed or without a displacement record."""
+    w = 2 * math.pi * 50.0
+    x = 50.0 * np.sin(w * _t())  # um, 100 um p-p
+    b = _block(x, Quantity.DISPLACEMENT, "um")
+    shaft = overall_levels(b, shaft_hz=50.0).iso_dict()["shaft_displacement"]
+    assert shaft["zone"] == "B" and shaft["channel"] == "a"
+    assert shaft["displacement_pp_um"] == pytest.approx(100.0, rel=1e-3)
+    assert shaft["limits_um"]["ab"] == pytest.approx(4800 / math.sqrt(3000), rel=1e-4)
+    assert "shaft_displacement" not in overall_levels(b).iso_dict()
+    v = _block(np.sin(w * _t()), Quantity.VELOCITY, "mm/s")
+    assert "shaft_displacement" not in overall_levels(v, shaft_hz=50.0).iso_dict()

@@ -118,3 +118,9 @@ def test_level_values_carry_the_iso_zone_and_units():
     assert values["ISO 20816 zone"].startswith("C (group2, rigid foundation; worst channel disc_y")
     assert values["displacement p-p (um)"] == "11.74" and values["kurtosis"] == "1.62"
     assert "ISO 20816 zone" not in dict(status_from_diagnosis({**BASE, "faults": []}).values)
+    assert "shaft displacement zone (ISO 7919-3)" not in values
+    diag["iso20816"]["shaft_displacement"] = {"zone": "A", "displacement_pp_um": 11.74,
+                                              "channel": "disc_y", "speed_rpm": 1000.0}
+    values = dict(status_from_diagnosis(diag).values)
+    assert (values["shaft displacement zone (ISO 7919-3)"]
+            == "A (11.7 um p-p on disc_y at 1000 rpm)")

@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from rotorcm.errors import ParameterError
-from rotorcm.iso20816 import Foundation, MachineGroup, Zone, ZoneLimits, iso_table, zone_limits
+from rotorcm.iso20816 import (
+    Foundation,
+    MachineGroup,
+    Zone,
+    ZoneLimits,
+    iso_table,
+    shaft_limits,
+    zone_limits,
+)
 
 #: ISO 20816-3:2022 Annex A (= ISO 10816-3) velocity r.m.s. boundaries A/B, B/C, C/D (mm/s)
 TABLE_MM_S = {("group1", "rigid"): (2.3, 4.5, 7.1), ("group1", "flexible"): (3.5, 7.1, 11.0),
@@ -48,3 +58,18 @@ def test_bad_group_foundation_and_level_are_parameter_errors():
         zone_limits().zone(-1e-3)
     with pytest.raises(ParameterError, match="bc_m_s"):
         ZoneLimits(ab_m_s=3e-3, bc_m_s=2e-3, cd_m_s=4e-3)
+
+
+@pytest.mark.parametrize("rpm", [1500.0, 3000.0, 3600.0])
+def test_shaft_displacement_boundaries_follow_k_over_root_n(rpm):
+    """ISO 7919-3 relative shaft vibration: 4800, 9000, 13200 um / sqrt(n r/min)."""
+    lim = shaft_limits(rpm / 60.0)
+    root = math.sqrt(rpm)
+    want = (4800e-6 / root, 9000e-6 / root, 13200e-6 / root)
+    assert (lim.ab_m, lim.bc_m, lim.cd_m) == pytest.approx(want, rel=1e-12)
+    for limit, below, above in ((lim.ab_m, Zone.A, Zone.B), (lim.bc_m, Zone.B, Zone.C),
+                                (lim.cd_m, Zone.C, Zone.D)):
+        assert lim.zone(limit) is below and lim.zone(limit * (1 + 1e-9)) is above
+    assert "ISO 7919-3" in lim.source
+    with pytest.raises(ParameterError, match="shaft_hz"):
+        shaft_limits(0.0)

@@ -23,8 +23,9 @@ and left untouched).
 Alarms (show, report): velocity RMS in the ISO band against the ISO 20816 zones (alert on
 entering zone C, danger on entering zone D, for --machine-group/--foundation), the
 machine's own baseline (mean + 3 sigma of its first 10 healthy windows; danger +6 dB) and
---rate-alert (mm/s per day); displacement p-p and acceleration RMS against their own
-baselines; with --persistence windows and --hysteresis. The row's alarm is the worst."""
+--rate-alert (mm/s per day); displacement p-p against the ISO relative-shaft-vibration
+zones at the row's speed and its own baseline; acceleration RMS against its own baseline;
+with --persistence windows and --hysteresis. The row's alarm is the worst."""
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -140,7 +141,8 @@ def history_alarms(rows, configs) -> list:
 
     states = evaluate_rows([r.time_ns * 1e-9 for r in rows],
                            [{k: getattr(r, k) for k in QUANTITIES} for r in rows], configs,
-                           healthy=[r.healthy for r in rows])
+                           healthy=[r.healthy for r in rows],
+                           shaft_hz=[r.shaft_hz for r in rows])
     return [(max(st.values(), key=lambda s: s.level) if st else None, st) for st in states]
 
 

@@ -139,3 +139,24 @@ def test_alarm_set_tracks_each_quantity_against_its_own_baseline():
     for k, v in enumerate(values):
         s.update(k * DAY_S, v)
     assert s.worst() is s.states["displacement_pp_um"]
+
+
+def test_displacement_against_the_shaft_zones_at_each_windows_speed():
+    """200 um p-p: normal at 1500 r/min (B/C 232 um), alert at 3000 r/min (B/C 164 um),
+    danger at 6000 r/min (C/D 170 um): the limits follow each window's speed."""
+    from rotorcm.trend.alarms import shaft_absolute
+
+    cfgs = default_alarm_set(zone_limits("group2", "rigid"), baseline_windows=0,
+                             persistence=1)
+    speeds_hz = [25.0, 50.0, 100.0]
+    values = [{"displacement_pp_um": 200.0}] * 3
+    states = evaluate_rows([0.0, DAY_S, 2 * DAY_S], values, cfgs, shaft_hz=speeds_hz)
+    levels = [s["displacement_pp_um"].level for s in states]
+    assert levels == [AlarmLevel.NORMAL, AlarmLevel.ALERT, AlarmLevel.DANGER]
+    assert states[1]["displacement_pp_um"].alert == pytest.approx(9000 / math.sqrt(3000))
+    assert "(absolute)" in states[2]["displacement_pp_um"].message
+    assert shaft_absolute(float("nan")) == {}
+    # the override replaces the config's limits for that window only
+    t = AlarmTracker(AlarmConfig(alert=10.0, baseline_windows=0, persistence=1))
+    assert t.update(0.0, 5.0, absolute=(4.0, None)).level is AlarmLevel.ALERT
+    assert t.update(1.0, 5.0).alert == 10.0
