@@ -239,8 +239,10 @@ def _show(args: argparse.Namespace) -> int:
         when = datetime.fromtimestamp(r.time_ns * 1e-9, UTC).strftime("%Y-%m-%d %H:%M:%S")
         fault = f"{r.top_fault} {r.top_confidence:.2f}" if r.top_fault else (
             "no verdict" if r.no_verdict else "healthy")
+        pp = ("      -" if math.isnan(r.displacement_pp_um)
+              else f"{r.displacement_pp_um:7.2f}")
         print(f"{when}  {60 * r.shaft_hz:7.0f} rpm  v {r.velocity_rms_mm_s:7.3f} mm/s  "
-              f"zone {r.zone or '-'}  pp {r.displacement_pp_um:7.2f} um  {fault:28s}  "
+              f"zone {r.zone or '-'}  pp {pp} um  {fault:28s}  "
               f"{level:6s} {message}")
     if args.plot:
         from rotorcm.apps.report.trendfig import trend_figure
