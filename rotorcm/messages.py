@@ -301,6 +301,7 @@ def make_fault_report(
         channel_acceleration_peak_m_s2=col("acceleration_peak_m_s2", 1.0),
         channel_crest_factor=col("crest_factor", 1.0),
         channel_kurtosis=col("kurtosis", 1.0),
+        shaft_displacement_zone=str((iso.get("shaft_displacement") or {}).get("zone", "")),
     )
 
 

@@ -23,3 +23,5 @@ float64[] channel_acceleration_rms_m_s2  # acceleration r.m.s. (m/s^2)
 float64[] channel_acceleration_peak_m_s2 # acceleration peak (m/s^2)
 float64[] channel_crest_factor           # crest factor of the acceleration (-)
 float64[] channel_kurtosis               # kurtosis of the acceleration (-, 3 = Gaussian)
+string shaft_displacement_zone           # ISO 7919-3 zone of the largest displacement p-p at
+                                         # shaft_hz ("" without displacement records)

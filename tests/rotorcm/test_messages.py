@@ -163,10 +163,12 @@ def test_fault_report_carries_the_overall_levels():
                        "acceleration_rms_m_s2": 2.0, "acceleration_peak_m_s2": 9.0,
                        "crest_factor": 4.5, "kurtosis": None}}
     iso = {"zone": "C", "machine_group": "group2", "foundation": "rigid",
-           "velocity_rms_mm_s": 3.25, "channel": "disc_x", "band_hz": [10.0, 1000.0]}
+           "velocity_rms_mm_s": 3.25, "channel": "disc_x", "band_hz": [10.0, 1000.0],
+           "shaft_displacement": {"zone": "A", "displacement_pp_um": 11.7}}
     raw = serialize(make_fault_report(**base, overall=overall, iso20816=iso), FAULT_REPORT_TYPE)
     msg = deserialize_message(raw, FaultReport)
     assert (msg.iso20816_zone, msg.iso20816_channel) == ("C", "disc_x")
+    assert msg.shaft_displacement_zone == "A"
     assert msg.velocity_rms_m_s == pytest.approx(3.25e-3)
     assert (msg.velocity_band_low_hz, msg.velocity_band_high_hz) == (10.0, 1000.0)
     assert list(msg.level_channels) == ["disc_x", "acc"]
@@ -176,4 +178,5 @@ def test_fault_report_carries_the_overall_levels():
     empty = deserialize_message(serialize(make_fault_report(**base), FAULT_REPORT_TYPE),
                                 FaultReport)
     assert empty.iso20816_zone == "" and math.isnan(empty.velocity_rms_m_s)
+    assert empty.shaft_displacement_zone == ""
     assert list(empty.level_channels) == []
