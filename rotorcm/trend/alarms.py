@@ -9,7 +9,8 @@ Limits per quantity (:class:`AlarmConfig`), each optional:
   (statistical baseline, 3σ by default; σ with ``ddof=1``), danger ``baseline_danger_db``
   above the mean (+6 dB = twice the amplitude, never below the relative alert);
 - rate of change: the least-squares slope over the last ``rate_window_days`` days (at
-  least 3 windows) above ``rate_alert_per_day`` / ``rate_danger_per_day``.
+  least 3 windows spanning at least a day, or half the window if shorter) above
+  ``rate_alert_per_day`` / ``rate_danger_per_day``.
 
 The limit that applies is the lowest available one. A level is raised after
 ``persistence`` consecutive windows beyond its limit (minimum persistence) and cleared
@@ -193,8 +194,8 @@ class AlarmTracker:
             return math.nan
         t = np.array([p[0] for p in self._recent]) / DAY_S
         v = np.array([p[1] for p in self._recent])
-        if np.ptp(t) <= 0:
-            return math.nan
+        if np.ptp(t) < min(1.0, self.config.rate_window_days / 2):
+            return math.nan  # seconds of history extrapolated to a day are noise
         return float(np.polyfit(t - t[0], v, 1)[0])
 
     def update(self, time_s: float, value: float, *, healthy: bool = True,

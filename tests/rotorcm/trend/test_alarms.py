@@ -160,3 +160,13 @@ def test_displacement_against_the_shaft_zones_at_each_windows_speed():
     t = AlarmTracker(AlarmConfig(alert=10.0, baseline_windows=0, persistence=1))
     assert t.update(0.0, 5.0, absolute=(4.0, None)).level is AlarmLevel.ALERT
     assert t.update(1.0, 5.0).alert == 10.0
+
+
+def test_no_rate_from_less_than_a_day_of_history():
+    """Live windows seconds apart: a slope per day would be noise; the rate needs a day."""
+    t = AlarmTracker(AlarmConfig(alert=4.5, baseline_windows=0))
+    for k, v in enumerate([1.0, 1.1, 1.0, 1.2, 1.05]):
+        s = t.update(k * 2.0, v)
+    assert math.isnan(s.rate_per_day) and "per day" not in s.message
+    s = t.update(DAY_S, 1.1)
+    assert math.isfinite(s.rate_per_day)
