@@ -43,6 +43,7 @@ from fault_analyzer_node.live import LiveAnalyzer, WindowResult
 from fault_analyzer_node.node_params import SPECS, check_analyzer_params
 from fault_analyzer_node.outputs import window_messages
 from fault_analyzer_node.runtime import AnalyzerRuntime
+from fault_analyzer_node.trend_sink import sink_from_params
 from rotorcm.errors import RotorcmError
 from rotorcm.health import Status, hardware_id
 from rotorcm.ros.diagnostics import to_array
@@ -112,6 +113,7 @@ class _AnalyzerShell(Node):
         self._diag = self._publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._identify_srv = self.create_service(IdentifyBearing, "~/identify_bearing",
                                                  self._on_identify)
+        self._trend = sink_from_params(self._p, self.hardware_id)  # issue 19: trend_db
 
     def _activate(self) -> None:
         """Subscribe, then start the analysis and the diagnostics."""
@@ -139,6 +141,7 @@ class _AnalyzerShell(Node):
         if self._runtime is not None:
             self._runtime.close()
             self._runtime = None
+        self._close_trend()
         for pub in [*self._pubs.values(), self._diag]:
             if pub is not None:
                 self._drop(pub)
@@ -180,13 +183,24 @@ class _AnalyzerShell(Node):
         response.success, response.message = True, text
         return response
 
+    def _close_trend(self) -> None:
+        if getattr(self, "_trend", None) is not None:
+            self._trend.close()
+            self._trend = None
+
     def _publish_results(self, r: WindowResult) -> None:
+        trend = getattr(self, "_trend", None)
+        if trend is not None and (problem := trend.record(r)):
+            self.get_logger().warning(f"trend_db: {problem}", throttle_duration_sec=30.0)
         keep = r.outputs
         for name, _, raw in window_messages(r, self.hardware_id) if keep else ():
             if name in keep:
                 self._pubs[name].publish(raw)
 
     def _publish_status(self, status: Status) -> None:
+        trend = getattr(self, "_trend", None)
+        if trend is not None:
+            status = trend.apply(status)
         self._diag.publish(to_array(self.get_clock().now(), self.status_name,
                                     self.hardware_id, status))
 
@@ -194,6 +208,7 @@ class _AnalyzerShell(Node):
         """Stop the threads and the baseline loader, then destroy the node."""
         if self._runtime is not None:
             self._runtime.close()
+        self._close_trend()
         super().destroy_node()
 
 

@@ -29,6 +29,7 @@ from fault_analyzer_node.excitation_buffer import ExcitationBuffer
 from fault_analyzer_node.live import LiveAnalyzer, StepOutcome, WindowResult
 from fault_analyzer_node.node_params import baseline_key, check_analyzer_params
 from fault_analyzer_node.offline import baseline_from_bag
+from fault_analyzer_node.trend_sink import severity_from_params
 from fault_analyzer_node.unbalance import RotorModel
 from fault_analyzer_node.vc_baseline import VcBaseline
 from rotorcm.bearing_catalog import load_bearing
@@ -98,7 +99,8 @@ def _config(p: dict[str, Any]) -> AnalyzerConfig:
     return AnalyzerConfig(window_s=min(p["spectrum_segment_s"], p["window_s"]),
                           fluid_film=p["fluid_film"],
                           journal_channels=channel_list(p["journal_channels"]),
-                          rotor=rotor, unbalance_alarm_m=p["unbalance_alarm_m"])
+                          rotor=rotor, unbalance_alarm_m=p["unbalance_alarm_m"],
+                          severity=severity_from_params(p))
 
 
 def build_live(p: dict[str, Any], baseline: VcBaseline | None = None) -> LiveAnalyzer:

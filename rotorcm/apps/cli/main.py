@@ -32,6 +32,7 @@ SUBCOMMANDS: dict[str, str] = {
     "demo": "demo",
     "bearing": "bearing",
     "view": "view",
+    "trend": "trend",
 }
 
 
