@@ -373,3 +373,27 @@ def geometry_from_metadata(meta: dict[str, object]) -> BearingGeometry | None:
         return BearingGeometry(**stored)  # type: ignore[arg-type]
     name = meta.get("bearing")
     return load_bearing(name) if isinstance(name, str) else None
+
+
+def bearing_of_record(spec: str | None, custom: dict[str, object]
+                      ) -> tuple[BearingGeometry, str, str]:
+    """``(geometry, name, source)`` of a recorded bag: ``spec`` (a preset, catalogue
+    designation or TOML file) when given, else the bag's ``custom_data`` (the geometry stored
+    by ``rotorcm import``, else the preset or spec it names), else ``jis6306``.
+
+    Raises
+    ------
+    PresetError
+        ``spec`` (or the name in the bag) is no preset, designation or readable file.
+    """
+    if spec:
+        return load_bearing(spec), spec, "--bearing"
+    for key, value in custom.items():
+        if isinstance(value, dict):
+            stored = geometry_from_metadata(value)
+            if stored is not None:
+                return stored, str(value.get("bearing") or stored.name), f"custom_data {key}"
+            name = value.get("bearing_preset")
+            if isinstance(name, str):
+                return load_bearing(name), name, f"custom_data {key}"
+    return load_bearing("jis6306"), "jis6306", "default"

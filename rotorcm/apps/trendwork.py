@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 import os
-from argparse import Namespace
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -97,18 +96,21 @@ def rows_of_bag(job: TrendJob) -> BagOutcome:
     """
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.levels import SeverityConfig
-    from fault_analyzer_node.offline import read_bag_records, rotor_from_custom_data
+    from fault_analyzer_node.offline import (
+        default_segment_s,
+        read_bag_records,
+        rotor_from_custom_data,
+    )
     from fault_analyzer_node.trend_rows import row_from_diagnosis
     from rotorcm.apps.cli._bagcli import quiet_bag_warnings
-    from rotorcm.apps.cli.analyze import _bearing_name, _default_segment_s
-    from rotorcm.bearings import load_preset
+    from rotorcm.bearing_catalog import bearing_of_record
     from rotorcm.iso20816 import Foundation, MachineGroup
 
     try:
         with quiet_bag_warnings():
             records = read_bag_records(job.bag)
         rec = records[0]
-        bearing = load_preset(_bearing_name(Namespace(bearing=job.bearing), rec.custom_data)[0])
+        bearing = bearing_of_record(job.bearing, rec.custom_data)[0]
         shaft_hz = job.rpm / 60.0 if job.rpm else None
         severity = SeverityConfig(machine_group=MachineGroup(job.machine_group),
                                   foundation=Foundation(job.foundation))
@@ -117,7 +119,8 @@ def rows_of_bag(job: TrendJob) -> BagOutcome:
         source = bag_source(job.bag)
         for t0, t1 in _windows(records, job.window_s):
             blocks = [_slice(r.block, t0, t1) for r in records]
-            seg = min(_default_segment_s(rec, shaft_hz), blocks[0].duration_s)
+            seg = min(default_segment_s(rec.block.duration_s, rec.shaft, shaft_hz),
+                      blocks[0].duration_s)
             cfg = AnalyzerConfig(window_s=seg,
                                  fluid_film=rec.custom_data.get("rotorcm.model") == "gas_journal",
                                  rotor=rotor_from_custom_data(rec.custom_data),

@@ -109,24 +109,6 @@ def validate(args: argparse.Namespace) -> str | None:
     return None
 
 
-def _bearing(args: argparse.Namespace, custom: dict[str, object]):
-    """(geometry, name, source): --bearing, else the bag's custom_data (the geometry stored
-    by ``rotorcm import``, else the preset or spec it names), else jis6306."""
-    from rotorcm.bearing_catalog import geometry_from_metadata, load_bearing
-
-    if args.bearing:
-        return load_bearing(args.bearing), args.bearing, "--bearing"
-    for key, value in custom.items():
-        if isinstance(value, dict):
-            stored = geometry_from_metadata(value)
-            if stored is not None:
-                return stored, str(value.get("bearing") or stored.name), f"custom_data {key}"
-            name = value.get("bearing_preset")
-            if isinstance(name, str):
-                return load_bearing(name), name, f"custom_data {key}"
-    return load_bearing("jis6306"), "jis6306", "default"
-
-
 def _require_speed(args: argparse.Namespace, shaft) -> None:
     """A bag without a shaft reference needs --rpm (one-line SignalError otherwise)."""
     if shaft is None and args.rpm is None:
@@ -188,7 +170,9 @@ def run(args: argparse.Namespace) -> int:
                    else read_bag_records(args.bag))
     rec = records[0]
     _require_speed(args, rec.shaft)
-    bearing, name, source = _bearing(args, rec.custom_data)
+    from rotorcm.bearing_catalog import bearing_of_record
+
+    bearing, name, source = bearing_of_record(args.bearing, rec.custom_data)
     shaft_hz = args.rpm / 60.0 if args.rpm is not None else None
     segment_s = args.window_s or default_segment_s(rec.block.duration_s, rec.shaft, shaft_hz)
     cfg = AnalyzerConfig(window_s=min(segment_s, rec.block.duration_s),
