@@ -25,7 +25,7 @@ amplitude, label}], bearing``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -33,6 +33,7 @@ import numpy as np
 
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
+    DefectScore,
     FaultType,
     Hypothesis,
     LabelledPeak,
@@ -44,7 +45,7 @@ from fault_analyzer_node.classify import (
 )
 from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
-from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
+from fault_analyzer_node.families import Family, Line, kinematic_lines, label_peaks
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
 from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
 from fault_analyzer_node.peaks import find_peaks
@@ -546,6 +547,224 @@ def line_power_fraction(spectrum: Spectrum, row: int, peak_freqs: np.ndarray, *,
     return float(p[mask].sum() / total)
 
 
+@dataclass(frozen=True, slots=True)
+class _Window:
+    """Stage 0: the validated record and the constants every later stage uses."""
+
+    x: np.ndarray
+    fs: float
+    duration_s: float
+    rms: np.ndarray
+    ci: int
+    channel: str
+    channel_names: tuple[str, ...]
+    quantity: Quantity
+    shaft_hz: float
+    bearing: BearingGeometry
+
+
+@dataclass(frozen=True, slots=True)
+class _Spectra:
+    """Stage 1 (spectra): the amplitude spectrum of every channel and the line table."""
+
+    amp: Spectrum
+    fmax_hz: float
+    floor_width_bins: int
+    lines: tuple[Line, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class _Evidence:
+    """Stage 3 (evidence): the measurements the rules judge (see ``_evidence``)."""
+
+    motion: Motion
+    journal_excursion_m: float | None
+    baseline_lines: tuple[tuple[float, float], ...]
+    vc_levels: dict[str, dict[int, float]]
+    vc_line: list[LabelledPeak]
+    envelope_views: dict[str, Spectrum]
+    envelope_scores: list[DefectScore]
+    envelope_kurtosis: float | None
+    envelope_baseline_db: Mapping[str, Mapping[str, float]]
+
+
+def _window(samples: np.ndarray, sample_rate_hz: float, *, channel_names: tuple[str, ...],
+            channel: str | None, quantity: Quantity, shaft_hz: float,
+            bearing: BearingGeometry) -> _Window:
+    """Stage 0: check the samples and pick the analysis channel (largest RMS by default)."""
+    x = np.asarray(samples, dtype=np.float64)
+    if x.ndim != 2 or x.shape[0] != len(channel_names):
+        msg = f"samples must be (n_channels={len(channel_names)}, n), got {x.shape}"
+        raise SignalError(msg)
+    if not np.all(np.isfinite(x)):
+        msg = "samples hold NaN/inf; drop or repair the record before analysis"
+        raise SignalError(msg)
+    fs = float(sample_rate_hz)
+    duration = x.shape[1] / fs
+    _check_turns(duration, shaft_hz)
+    rms = np.std(x, axis=1)
+    ci = channel_names.index(channel) if channel is not None else int(np.argmax(rms))
+    return _Window(x=x, fs=fs, duration_s=duration, rms=rms, ci=ci, channel=channel_names[ci],
+                   channel_names=channel_names, quantity=quantity, shaft_hz=shaft_hz,
+                   bearing=bearing)
+
+
+def _spectra(w: _Window, cfg: AnalyzerConfig) -> _Spectra:
+    """Stage 1: Welch amplitude spectra of every channel and the kinematic line table."""
+    fr = w.bearing.frequencies(w.shaft_hz)
+    nps = min(w.x.shape[1], max(16, round(cfg.window_s * w.fs)))
+    amp = amplitude_spectrum(w.x, w.fs, nperseg=nps, overlap=cfg.overlap, window=cfg.window)
+    fmax = min(w.fs / 2, max(4 * fr.bpfi_hz, 12 * w.shaft_hz) * 1.5)
+    lines = kinematic_lines(w.shaft_hz, w.bearing, fmax_hz=fmax, n_harmonics=cfg.n_harmonics)
+    if cfg.fluid_film:
+        lines = tuple(ln for ln in lines if ln.family in (Family.SHAFT, Family.SUBHARMONIC)
+                      and "VC" not in ln.label)
+    width = max(15, int(2 * w.shaft_hz / amp.resolution) | 1)
+    return _Spectra(amp=amp, fmax_hz=fmax, floor_width_bins=width, lines=lines)
+
+
+def _peaks(w: _Window, s: _Spectra, cfg: AnalyzerConfig) -> list[LabelledPeak]:
+    """Stage 2: peaks of the analysis channel above the floor, labelled kinematically."""
+    th = cfg.thresholds
+    pk = find_peaks(s.amp, row=w.ci, min_snr=min(th.min_peak_snr, 4.0),
+                    floor_width_bins=s.floor_width_bins, max_peaks=cfg.max_peaks,
+                    fmax=s.fmax_hz)
+    labels = label_peaks(pk.freq, s.lines, resolution_hz=s.amp.resolution, slip=cfg.slip)
+    return [LabelledPeak(float(f), float(a), float(sn), lab)
+            for f, a, sn, lab in zip(pk.freq, pk.amplitude, pk.snr, labels, strict=True)]
+
+
+def _motion(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak],
+            keyphasor_s: np.ndarray | None, cfg: AnalyzerConfig) -> Motion:
+    """Poincaré section and motion type: once per turn, or once per VC period when the
+    response has no 1X line but a VC line (balanced rotor, docs/model.md §5)."""
+    strong = [p for p in lpeaks if p.snr >= cfg.thresholds.min_peak_snr]
+    has_1x = any(p.label == "1X" for p in strong)
+    vc_line = [p for p in strong if p.label == "VC"]
+    try:
+        if not has_1x and vc_line:
+            sec = poincare_section(w.x, w.fs, period_s=1.0 / vc_line[0].freq_hz)
+        elif keyphasor_s is not None:
+            sec = poincare_section(w.x, w.fs, keyphasor_s=keyphasor_s)
+        else:
+            sec = poincare_section(w.x, w.fs, period_s=1.0 / w.shaft_hz)
+        scale = float(np.sqrt(np.sum(w.rms**2)))
+        fraction = line_power_fraction(s.amp, w.ci, np.array([p.freq_hz for p in strong]))
+        return classify_motion(sec.points, scale=scale, thresholds=cfg.motion,
+                               line_fraction=fraction)
+    except SignalError:
+        return Motion(MotionKind.UNKNOWN)
+
+
+def _distributed_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
+    """The line rules run on displacement and velocity (acceleration: with envelope off)."""
+    return not cfg.fluid_film and (w.quantity is not Quantity.ACCELERATION
+                                   or cfg.envelope is False)
+
+
+def _envelope_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
+    """The envelope (localized-defect) analysis runs on acceleration unless configured."""
+    use = cfg.envelope if cfg.envelope is not None else w.quantity is Quantity.ACCELERATION
+    return use and not cfg.fluid_film
+
+
+def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: Motion,
+              cfg: AnalyzerConfig, *, baseline: VcBaseline | None,
+              journal_excursion: float | None) -> _Evidence:
+    """Stage 3: the measurements the rules judge: journal excursion, the healthy baseline's
+    lines, the VC harmonics of every channel, the squared-envelope views and their family
+    scores."""
+    th = cfg.thresholds
+    fr = w.bearing.frequencies(w.shaft_hz)
+    strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
+    vc_line = [p for p in strong if p.label == "VC"]
+    excursion = journal_excursion
+    vc_levels: dict[str, dict[int, float]] = {}
+    base_lines: tuple[tuple[float, float], ...] = ()
+    if _distributed_applies(w, cfg):
+        if excursion is None and cfg.journal_channels and w.quantity is Quantity.DISPLACEMENT:
+            excursion = journal_excursion_m(w.x, w.channel_names, cfg.journal_channels)
+        base_lines = _baseline_lines(baseline, w.quantity, w.channel, w.shaft_hz, cfg)
+        # VC harmonics of every channel: compared with a baseline, and a healthy run's
+        # make one (outer-race waviness)
+        vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
+        vc_levels = vc_harmonic_levels(
+            s.amp, w.channel_names, vc_meas, n_harmonics=cfg.n_harmonics,
+            measured=bool(vc_line), slip=cfg.slip, floor_width_bins=s.floor_width_bins,
+            min_snr=th.min_peak_snr, dynamic_range_db=th.dynamic_range_db, fmax_hz=s.fmax_hz)
+    views: dict[str, Spectrum] = {}
+    scores: list[DefectScore] = []
+    kurt = None
+    base_env: Mapping[str, Mapping[str, float]] = {}
+    if _envelope_applies(w, cfg):
+        xe = w.x[w.ci, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
+        min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
+        if min_bw < w.fs / 2:
+            views, kg = envelope_views(xe, w.fs, max_level=cfg.kurtogram_level,
+                                       min_bandwidth_hz=min_bw / 2)
+            kurt = kg.best_kurtosis
+        else:
+            views = {"raw": squared_envelope_spectrum(xe, w.fs),
+                     "cpw": squared_envelope_spectrum(xe, w.fs, whiten=True)}
+        scores = score_defects(views, shaft_hz=w.shaft_hz, bearing=w.bearing, slip=cfg.slip,
+                               n_harmonics=cfg.n_harmonics)
+        base_env = (baseline.envelope_db if baseline is not None
+                    and baseline.serves(w.quantity, w.shaft_hz, cfg.baseline_speed_tol)
+                    else {})
+    return _Evidence(motion=motion, journal_excursion_m=excursion, baseline_lines=base_lines,
+                     vc_levels=vc_levels, vc_line=vc_line, envelope_views=views,
+                     envelope_scores=scores, envelope_kurtosis=kurt,
+                     envelope_baseline_db=base_env)
+
+
+def _rules(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], ev: _Evidence,
+           cfg: AnalyzerConfig, *, baseline: VcBaseline | None,
+           unbalance: UnbalanceEstimate | None, hertz_deflection: float | None,
+           ) -> tuple[list[Hypothesis], list[str]]:
+    """Stage 4: every rule's hypotheses (unranked) and the notes on unused inputs."""
+    th = cfg.thresholds
+    hyps: list[Hypothesis] = []
+    notes: list[str] = []
+    if cfg.fluid_film:
+        hyps = classify_fluid_film(lpeaks, shaft_hz=w.shaft_hz, th=th)
+    elif _distributed_applies(w, cfg):
+        hyps = classify_distributed(lpeaks, shaft_hz=w.shaft_hz, bearing=w.bearing,
+                                    resolution_hz=s.amp.resolution, slip=cfg.slip,
+                                    motion=ev.motion.label, th=th,
+                                    journal_excursion_m=ev.journal_excursion_m,
+                                    eccentricity_m=(unbalance.eccentricity_m
+                                                    if unbalance is not None else None),
+                                    unbalance_alarm_m=cfg.unbalance_alarm_m,
+                                    hertz_deflection_m=hertz_deflection,
+                                    baseline_lines=ev.baseline_lines)
+        if baseline is not None:
+            wavy, note = outer_waviness_hypothesis(
+                ev.vc_levels, baseline, shaft_hz=w.shaft_hz, quantity=w.quantity,
+                n_balls=w.bearing.n_balls, th=th, speed_tol=cfg.baseline_speed_tol)
+            hyps += [wavy] if wavy is not None else []
+            notes += [note] if note else []
+    if ev.envelope_scores:
+        hyps += classify_defects(ev.envelope_scores, th, kurtosis=ev.envelope_kurtosis,
+                                 baseline_db=ev.envelope_baseline_db)
+    return hyps, notes
+
+
+def _envelope_peaks(w: _Window, s: _Spectra, ev: _Evidence, cfg: AnalyzerConfig
+                    ) -> list[dict[str, object]]:
+    """Labelled peaks of the raw squared envelope spectrum (for the report; not evidence)."""
+    if "raw" not in ev.envelope_views:
+        return []
+    ses = ev.envelope_views["raw"]
+    epk = find_peaks(ses, min_snr=4.0, floor_width_bins=max(15, int(2 * w.shaft_hz
+                     / ses.resolution) | 1), max_peaks=cfg.max_peaks, fmax=s.fmax_hz / 1.5)
+    elines = kinematic_lines(w.shaft_hz, w.bearing, fmax_hz=s.fmax_hz,
+                             n_harmonics=cfg.n_harmonics, vc_label="BPFO")
+    elab = label_peaks(epk.freq, elines, resolution_hz=ses.resolution, slip=cfg.slip)
+    return [{"freq_hz": float(f), "amplitude": float(a), "label": lab, "snr": float(sn),
+             "spectrum": "envelope", "channel": w.channel}
+            for f, a, sn, lab in zip(epk.freq, epk.amplitude, epk.snr, elab, strict=True)]
+
+
 def analyze_samples(
     samples: np.ndarray,
     sample_rate_hz: float,
@@ -564,6 +783,11 @@ def analyze_samples(
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
+    The stages, in order: :func:`_window` (checks, analysis channel) → :func:`_spectra`
+    (amplitude spectra, line table) → :func:`_peaks` (labelled peaks) → :func:`_motion` →
+    :func:`_evidence` (journal excursion, baseline lines, VC harmonics, envelope scores) →
+    :func:`_rules` (every rule's hypotheses) → :func:`merge_hypotheses` (arbitration).
+
     ``journal_excursion`` (m) is the journal excursion measured on the run's displacement
     record (:func:`~fault_analyzer_node.classify.journal_excursion_m`); None = measure it
     here when ``config.journal_channels`` are given and the record is a displacement.
@@ -578,129 +802,27 @@ def analyze_samples(
         ``samples`` is not (n_channels, n), holds NaN/inf, or spans fewer than 3 shaft turns.
     """
     cfg = config
-    x = np.asarray(samples, dtype=np.float64)
-    if x.ndim != 2 or x.shape[0] != len(channel_names):
-        msg = f"samples must be (n_channels={len(channel_names)}, n), got {x.shape}"
-        raise SignalError(msg)
-    if not np.all(np.isfinite(x)):
-        msg = "samples hold NaN/inf; drop or repair the record before analysis"
-        raise SignalError(msg)
-    fs = float(sample_rate_hz)
-    duration = x.shape[1] / fs
-    _check_turns(duration, shaft_hz)
-    rms = np.std(x, axis=1)
-    ci = channel_names.index(channel) if channel is not None else int(np.argmax(rms))
-    ch = channel_names[ci]
-    fr = bearing.frequencies(shaft_hz)
-    th = cfg.thresholds
-    bearing_info = _bearing_info(bearing)
-
-    # 1. amplitude spectra and labelled peaks
-    nps = min(x.shape[1], max(16, round(cfg.window_s * fs)))
-    amp = amplitude_spectrum(x, fs, nperseg=nps, overlap=cfg.overlap, window=cfg.window)
-    fmax = min(fs / 2, max(4 * fr.bpfi_hz, 12 * shaft_hz) * 1.5)
-    lines = kinematic_lines(shaft_hz, bearing, fmax_hz=fmax, n_harmonics=cfg.n_harmonics)
-    if cfg.fluid_film:
-        lines = tuple(ln for ln in lines if ln.family in (Family.SHAFT, Family.SUBHARMONIC)
-                      and "VC" not in ln.label)
-    width = max(15, int(2 * shaft_hz / amp.resolution) | 1)
-    pk = find_peaks(amp, row=ci, min_snr=min(th.min_peak_snr, 4.0), floor_width_bins=width,
-                    max_peaks=cfg.max_peaks, fmax=fmax)
-    labels = label_peaks(pk.freq, lines, resolution_hz=amp.resolution, slip=cfg.slip)
-    lpeaks = [LabelledPeak(float(f), float(a), float(s), lab)
-              for f, a, s, lab in zip(pk.freq, pk.amplitude, pk.snr, labels, strict=True)]
+    w = _window(samples, sample_rate_hz, channel_names=channel_names, channel=channel,
+                quantity=quantity, shaft_hz=shaft_hz, bearing=bearing)
+    s = _spectra(w, cfg)
+    lpeaks = _peaks(w, s, cfg)
+    motion = _motion(w, s, lpeaks, keyphasor_s, cfg)
+    ev = _evidence(w, s, lpeaks, motion, cfg, baseline=baseline,
+                   journal_excursion=journal_excursion)
+    hyps, notes = _rules(w, s, lpeaks, ev, cfg, baseline=baseline, unbalance=unbalance,
+                         hertz_deflection=hertz_deflection)
+    faults = merge_hypotheses([hyps], cfg.thresholds)
     peaks_out: list[dict[str, object]] = [
         {"freq_hz": p.freq_hz, "amplitude": p.amplitude, "label": p.label, "snr": p.snr,
-         "spectrum": "amplitude", "channel": ch} for p in lpeaks]
-
-    # 3. Poincaré section and motion type: once per turn, or once per VC period when the
-    #    response has no 1X line but a VC line (balanced rotor, docs/model.md §5)
-    strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
-    has_1x = any(p.label == "1X" for p in strong)
-    vc_line = [p for p in strong if p.label == "VC"]
-    try:
-        if not has_1x and vc_line:
-            sec = poincare_section(x, fs, period_s=1.0 / vc_line[0].freq_hz)
-        elif keyphasor_s is not None:
-            sec = poincare_section(x, fs, keyphasor_s=keyphasor_s)
-        else:
-            sec = poincare_section(x, fs, period_s=1.0 / shaft_hz)
-        scale = float(np.sqrt(np.sum(rms**2)))
-        fraction = line_power_fraction(amp, ci, np.array([p.freq_hz for p in strong]))
-        motion = classify_motion(sec.points, scale=scale, thresholds=cfg.motion,
-                                 line_fraction=fraction)
-    except SignalError:
-        motion = Motion(MotionKind.UNKNOWN)
-
-    vc_levels: dict[str, dict[int, float]] = {}
-    notes: list[str] = []
-    hyps: list[Hypothesis] = []
-    if cfg.fluid_film:
-        hyps = classify_fluid_film(lpeaks, shaft_hz=shaft_hz, th=th)
-    elif quantity is not Quantity.ACCELERATION or cfg.envelope is False:
-        excursion = journal_excursion
-        if excursion is None and cfg.journal_channels and quantity is Quantity.DISPLACEMENT:
-            excursion = journal_excursion_m(x, channel_names, cfg.journal_channels)
-        hyps = classify_distributed(lpeaks, shaft_hz=shaft_hz, bearing=bearing,
-                                    resolution_hz=amp.resolution, slip=cfg.slip,
-                                    motion=motion.label, th=th,
-                                    journal_excursion_m=excursion,
-                                    eccentricity_m=(unbalance.eccentricity_m
-                                                    if unbalance is not None else None),
-                                    unbalance_alarm_m=cfg.unbalance_alarm_m,
-                                    hertz_deflection_m=hertz_deflection,
-                                    baseline_lines=_baseline_lines(baseline, quantity, ch,
-                                                                   shaft_hz, cfg))
-        # VC harmonics of every channel: compared with a baseline, and a healthy run's
-        # make one (outer-race waviness)
-        vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
-        vc_levels = vc_harmonic_levels(
-            amp, channel_names, vc_meas, n_harmonics=cfg.n_harmonics, measured=bool(vc_line),
-            slip=cfg.slip, floor_width_bins=width, min_snr=th.min_peak_snr,
-            dynamic_range_db=th.dynamic_range_db, fmax_hz=fmax)
-        if baseline is not None:
-            wavy, note = outer_waviness_hypothesis(
-                vc_levels, baseline, shaft_hz=shaft_hz, quantity=quantity,
-                n_balls=bearing.n_balls, th=th, speed_tol=cfg.baseline_speed_tol)
-            hyps += [wavy] if wavy is not None else []
-            notes += [note] if note else []
-    spectra: dict[str, Spectrum] = {"amplitude": amp}
-    envelope_db: dict[str, dict[str, float]] = {}
-
-    # 2. envelope views for localized defects
-    use_env = cfg.envelope if cfg.envelope is not None else quantity is Quantity.ACCELERATION
-    if use_env and not cfg.fluid_film:
-        xe = x[ci, : int(min(x.shape[1], cfg.envelope_max_s * fs))]
-        min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
-        kurt = None
-        if min_bw < fs / 2:
-            views, kg = envelope_views(xe, fs, max_level=cfg.kurtogram_level,
-                                       min_bandwidth_hz=min_bw / 2)
-            kurt = kg.best_kurtosis
-        else:
-            views = {"raw": squared_envelope_spectrum(xe, fs),
-                     "cpw": squared_envelope_spectrum(xe, fs, whiten=True)}
-        scores = score_defects(views, shaft_hz=shaft_hz, bearing=bearing, slip=cfg.slip,
-                               n_harmonics=cfg.n_harmonics)
-        envelope_db = {sc.view: {t.value: e for t, e in sc.energy_db.items()} for sc in scores}
-        base_env = (baseline.envelope_db if baseline is not None
-                    and baseline.serves(quantity, shaft_hz, cfg.baseline_speed_tol) else {})
-        hyps += classify_defects(scores, th, kurtosis=kurt, baseline_db=base_env)
-        spectra.update({f"envelope_{k}": v for k, v in views.items()})
-        ses = views["raw"]
-        epk = find_peaks(ses, min_snr=4.0, floor_width_bins=max(15, int(2 * shaft_hz
-                         / ses.resolution) | 1), max_peaks=cfg.max_peaks, fmax=fmax / 1.5)
-        elines = kinematic_lines(shaft_hz, bearing, fmax_hz=fmax, n_harmonics=cfg.n_harmonics,
-                                 vc_label="BPFO")
-        elab = label_peaks(epk.freq, elines, resolution_hz=ses.resolution, slip=cfg.slip)
-        peaks_out += [{"freq_hz": float(f), "amplitude": float(a), "label": lab,
-                       "snr": float(s), "spectrum": "envelope", "channel": ch}
-                      for f, a, s, lab in zip(epk.freq, epk.amplitude, epk.snr, elab,
-                                              strict=True)]
-
-    faults = merge_hypotheses([hyps], th)
-    return Diagnosis(shaft_hz=float(shaft_hz), vc_hz=float(fr.vc_hz), motion=motion,
-                     faults=faults, peaks=peaks_out, bearing=bearing_info, channel=ch,
-                     window_s=float(duration), spectra=spectra, all_hypotheses=hyps,
-                     quantity=quantity, vc_levels=vc_levels, notes=notes,
+         "spectrum": "amplitude", "channel": w.channel} for p in lpeaks]
+    peaks_out += _envelope_peaks(w, s, ev, cfg)
+    spectra: dict[str, Spectrum] = {"amplitude": s.amp}
+    spectra.update({f"envelope_{k}": v for k, v in ev.envelope_views.items()})
+    envelope_db = {sc.view: {t.value: e for t, e in sc.energy_db.items()}
+                   for sc in ev.envelope_scores}
+    return Diagnosis(shaft_hz=float(shaft_hz), vc_hz=float(bearing.frequencies(shaft_hz).vc_hz),
+                     motion=motion, faults=faults, peaks=peaks_out,
+                     bearing=_bearing_info(bearing), channel=w.channel,
+                     window_s=float(w.duration_s), spectra=spectra, all_hypotheses=hyps,
+                     quantity=quantity, vc_levels=ev.vc_levels, notes=notes,
                      unbalance=unbalance, envelope_db=envelope_db)
