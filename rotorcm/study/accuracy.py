@@ -34,6 +34,7 @@ __all__ = [
     "GEOMETRIES",
     "Outcome",
     "Scenario",
+    "cage_start_angle_rad",
     "draw_scenarios",
     "location",
     "run_scenario",
@@ -149,6 +150,14 @@ class Scenario:
                 f"{keys}")
 
 
+def _n_balls(geometry: str) -> int:
+    """Ball count of a :data:`GEOMETRIES` entry (the preset's unless overridden)."""
+    from rotorcm.bearings import load_preset
+
+    preset, bearing = GEOMETRIES[geometry]
+    return int(bearing.get("n_balls", load_preset(preset).n_balls))
+
+
 def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> tuple[float, float]:
     u = float(rng.uniform())
     return lo * (hi / lo) ** u, u
@@ -197,8 +206,7 @@ def draw_scenarios(seed: int, n: int) -> list[Scenario]:
     out = []
     for i in range(n):
         geometry = list(GEOMETRIES)[int(rng.integers(len(GEOMETRIES)))]
-        preset, bearing = GEOMETRIES[geometry]
-        n_balls = int(bearing.get("n_balls", 9 if preset == "skf6205" else 8))
+        n_balls = _n_balls(geometry)
         speed_hz = _log_uniform(rng, 10.0, 100.0)[0]
         gap_m = _log_uniform(rng, 5e-6, 25e-6)[0]
         residual = float(rng.uniform(0.0, 10e-6))
@@ -278,13 +286,29 @@ def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str
     return both, location(sc.primary) in {location(t) for t in types}
 
 
+def cage_start_angle_rad(n_balls: int) -> float:
+    """Cage angle at t = 0 that puts a ball at the bottom of the housing (rad).
+
+    Any start angle is a physical state; this one is the symmetric rest of the journal on
+    one ball, the start the 8-ball JIS 6306 has at angle 0. With an odd ball count at angle 0
+    (the 7-ball 6305-like geometry) no ball lies at the bottom and a journal with a large gap
+    rests between two balls off-centre: the simulator's static Newton solve then did not
+    converge from γ0 ≈ 25 µm (7 balls) and 60 µm (9 balls) on (residual 28.4 N, 4 % of the
+    draws), while from this angle it converges for gaps of 5–100 µm on all three geometries.
+    The bottom is the direction −y (gravity), i.e. the angle 3π/2 modulo the ball pitch.
+    """
+    return float((1.5 * math.pi) % (2.0 * math.pi / n_balls))
+
+
 def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_s: float):
     from rotor_sim_node.ball_rotor import simulate
     from rotor_sim_node.params import SimParams
 
     preset, bearing = GEOMETRIES[sc.geometry]
     updates: dict[str, Any] = {**bearing, "radial_gap_m": sc.gap_m,
-                               "shaft_speed_hz": sc.speed_hz, "eccentricity_m": sc.residual_m}
+                               "shaft_speed_hz": sc.speed_hz, "eccentricity_m": sc.residual_m,
+                               "cage_initial_angle_rad":
+                                   cage_start_angle_rad(_n_balls(sc.geometry))}
     if faulty:
         updates.update(sc.overrides)
     params = SimParams.from_preset(preset, **updates)

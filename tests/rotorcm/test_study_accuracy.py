@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -115,3 +116,27 @@ def test_fixed_seed_draw_guards_against_regressions():
     _, fig = summarize(outs)
     assert fig["type_accuracy"] >= 0.30, fig
     assert fig["confidently_wrong"] <= 0.30, fig
+
+
+@pytest.mark.parametrize("geometry", sorted(GEOMETRIES))
+def test_every_geometry_starts_from_static_equilibrium_at_the_largest_gap(geometry):
+    """The draws reach 4 × 25 µm of gap: from the cage start angle of the benchmark (a ball
+    at the bottom) the simulator's static solve converges on every geometry; from angle 0
+    the 7-ball geometry failed from 25 µm on (4 % of the draws did not run)."""
+    from rotor_sim_node.ball_rotor import static_equilibrium
+    from rotor_sim_node.params import SimParams
+    from rotorcm.bearings import load_preset
+    from rotorcm.study.accuracy import cage_start_angle_rad
+
+    preset, geo = GEOMETRIES[geometry]
+    nb = int(geo.get("n_balls", load_preset(preset).n_balls))
+    start = cage_start_angle_rad(nb)
+    # a ball at the bottom (−y): 3π/2 is a ball position modulo the pitch
+    assert math.isclose(math.remainder(1.5 * math.pi - start, 2 * math.pi / nb), 0.0,
+                        abs_tol=1e-12)
+    for gap in (5e-6, 25e-6, 100e-6):
+        p = SimParams.from_preset(preset, **geo, radial_gap_m=gap, shaft_speed_hz=30.0,
+                                  cage_initial_angle_rad=start)
+        q = static_equilibrium(p)
+        assert abs(q[2]) < 1e-9  # journal resting on the bottom ball: centred horizontally
+        assert q[3] < -gap  # below the housing centre by the gap and the Hertz deflection
