@@ -34,22 +34,34 @@ import numpy as np
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
     DefectScore,
-    FaultType,
     Hypothesis,
     LabelledPeak,
     classify_defects,
-    classify_distributed,
     classify_fluid_film,
     journal_excursion_m,
     score_defects,
 )
 from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
-from fault_analyzer_node.families import Family, Line, kinematic_lines, label_peaks
+from fault_analyzer_node.evidence import (
+    BaselineDelta,
+    CombEvidence,
+    JournalEvidence,
+    LineKind,
+    baseline_deltas,
+    comb_evidence,
+)
+from fault_analyzer_node.families import Family, Line, kinematic_lines, label_peaks, match_lines
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
 from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
+from fault_analyzer_node.rules import (
+    DistributedEvidence,
+    arbitrate,
+    distributed_hypotheses,
+    peak_evidence,
+)
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
 from fault_analyzer_node.stationarity import nonstationary_reason
@@ -221,6 +233,14 @@ class Diagnosis:
         Sensor checks of the record(s) (``rotorcm analyze --json``: ``sensor``).
     no_verdict : str
         Why the record got no fault verdict (sensor fault, too short); "" = a verdict.
+    unbalance : UnbalanceEstimate or None
+        The disc's eccentricity from its force balance (rotor known).
+    envelope_db : dict
+        ``{view: {fault type: dB}}`` envelope family energies (acceleration records).
+    evidence : tuple of CombEvidence
+        Every kinematic family on every channel of the record (not in the JSON).
+    baseline_deltas : tuple of BaselineDelta
+        The VC harmonics against the healthy baseline (not in the JSON).
     """
 
     shaft_hz: float
@@ -240,6 +260,8 @@ class Diagnosis:
     no_verdict: str = ""
     unbalance: UnbalanceEstimate | None = None
     envelope_db: dict[str, dict[str, float]] = field(default_factory=dict, repr=False)
+    evidence: tuple[CombEvidence, ...] = field(default=(), repr=False)
+    baseline_deltas: tuple[BaselineDelta, ...] = field(default=(), repr=False)
 
     @property
     def has_verdict(self) -> bool:
@@ -284,56 +306,11 @@ def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndar
     return fill_keyphasor_gaps((shaft.keyphasor_ns - block.stamp_ns).astype(np.float64) * 1e-9)
 
 
-#: localized defects (impacts, proven by the impulsiveness-gated envelope rules) and the
-#: distributed faults that yield to them (outer-race waviness yields to every other fault,
-#: the localized ones included)
-_DEFECTS = (FaultType.INNER_RACE_DEFECT, FaultType.OUTER_RACE_DEFECT, FaultType.BALL_DEFECT)
-_WAVINESS = (FaultType.INNER_RACE_WAVINESS, FaultType.BALL_WAVINESS)
-
-
-def _yield_to(h: Hypothesis, c: float, why: str) -> Hypothesis:
-    """``h`` with its confidence scaled by ``1 − c`` and the reason added to its evidence."""
-    return replace(h, confidence=h.confidence * (1.0 - c),
-                   evidence=h.evidence + f"; scaled by 1 − {c:.2f} ({why})")
-
-
 def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
                      th: ClassifierThresholds) -> list[Hypothesis]:
-    """Merge hypotheses of several records of one machine (most likely first).
-
-    Per type the most confident one is kept. Localized versus distributed: the inner-race
-    and ball waviness hypotheses are scaled by ``1 − c_defect`` when the envelope analysis
-    holds an (impulsiveness-gated) localized defect of any component with confidence
-    ``c_defect``: a periodic train of impacts puts a dense comb of harmonics into the
-    displacement and velocity spectra, which the line-family rules of every component can
-    match, so only the impacts tell localized from distributed.
-    Outer-race waviness is the explanation of last resort: it is seen only as VC harmonics
-    changed from the baseline, and every other fault changes them too (unbalance and
-    clearance through the nonlinear contacts, spalls through their impacts), but with lines
-    or impacts of its own. Its confidence is scaled by ``1 − c_other``, with ``c_other`` the
-    most confident other hypothesis. Hypotheses below ``th.report_confidence`` are dropped.
-    """
-    best: dict[FaultType, Hypothesis] = {}
-    for group in groups:
-        for h in group:
-            if h.type not in best or h.confidence > best[h.type].confidence:
-                best[h.type] = h
-    defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
-                 default=None)
-    if defect is not None:
-        for wavy in _WAVINESS:
-            if wavy in best:
-                best[wavy] = _yield_to(best[wavy], defect.confidence,
-                                       f"impacts point to a localized {defect.type.value}")
-    outer = best.get(FaultType.OUTER_RACE_WAVINESS)
-    other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
-                key=lambda h: h.confidence, default=None)
-    if outer is not None and other is not None and other.confidence > 0:
-        best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
-            outer, other.confidence,
-            f"{other.type.value} explains a changed VC response with lines of its own")
-    return sorted((h for h in best.values() if h.confidence >= th.report_confidence),
-                  key=lambda h: h.confidence, reverse=True)
+    """Merge the hypotheses of several records of one machine (most likely first): the one
+    arbitration, :func:`~fault_analyzer_node.rules.arbitrate`."""
+    return arbitrate(groups, th)
 
 
 def analyze(
@@ -466,7 +443,9 @@ def analyze(
         for d in diags[1:]:
             spectra.update({k: v for k, v in d.spectra.items() if k not in spectra})
         out = replace(diags[0], faults=faults, peaks=[p for d in diags for p in d.peaks],
-                      spectra=spectra, notes=[n for d in diags for n in d.notes])
+                      spectra=spectra, notes=[n for d in diags for n in d.notes],
+                      evidence=tuple(e for d in diags for e in d.evidence),
+                      baseline_deltas=tuple(b for d in diags for b in d.baseline_deltas))
     if short:
         out = replace(out, faults=[], notes=[*out.notes, short], no_verdict=short)
     elif changed := nonstationary_reason(
@@ -575,13 +554,18 @@ class _Spectra:
 
 @dataclass(frozen=True, slots=True)
 class _Evidence:
-    """Stage 3 (evidence): the measurements the rules judge (see ``_evidence``)."""
+    """Stage 3 (evidence): the measurements the rules judge (see ``_evidence``).
+
+    ``distributed`` is the typed evidence of the line rules (None where they do not apply),
+    ``combs`` every kinematic family on every channel, ``deltas`` the VC harmonics against
+    the healthy baseline; the envelope fields feed the localized-defect rules.
+    """
 
     motion: Motion
-    journal_excursion_m: float | None
-    baseline_lines: tuple[tuple[float, float], ...]
+    distributed: DistributedEvidence | None
+    combs: tuple[CombEvidence, ...]
+    deltas: tuple[BaselineDelta, ...]
     vc_levels: dict[str, dict[int, float]]
-    vc_line: list[LabelledPeak]
     envelope_views: dict[str, Spectrum]
     envelope_scores: list[DefectScore]
     envelope_kurtosis: float | None
@@ -618,7 +602,7 @@ def _spectra(w: _Window, cfg: AnalyzerConfig) -> _Spectra:
     lines = kinematic_lines(w.shaft_hz, w.bearing, fmax_hz=fmax, n_harmonics=cfg.n_harmonics)
     if cfg.fluid_film:
         lines = tuple(ln for ln in lines if ln.family in (Family.SHAFT, Family.SUBHARMONIC)
-                      and "VC" not in ln.label)
+                      and ln.carrier is None)
     width = max(15, int(2 * w.shaft_hz / amp.resolution) | 1)
     return _Spectra(amp=amp, fmax_hz=fmax, floor_width_bins=width, lines=lines)
 
@@ -629,9 +613,9 @@ def _peaks(w: _Window, s: _Spectra, cfg: AnalyzerConfig) -> list[LabelledPeak]:
     pk = find_peaks(s.amp, row=w.ci, min_snr=min(th.min_peak_snr, 4.0),
                     floor_width_bins=s.floor_width_bins, max_peaks=cfg.max_peaks,
                     fmax=s.fmax_hz)
-    labels = label_peaks(pk.freq, s.lines, resolution_hz=s.amp.resolution, slip=cfg.slip)
-    return [LabelledPeak(float(f), float(a), float(sn), lab)
-            for f, a, sn, lab in zip(pk.freq, pk.amplitude, pk.snr, labels, strict=True)]
+    matched = match_lines(pk.freq, s.lines, resolution_hz=s.amp.resolution, slip=cfg.slip)
+    return [LabelledPeak(float(f), float(a), float(sn), ln.label if ln else "", ln)
+            for f, a, sn, ln in zip(pk.freq, pk.amplitude, pk.snr, matched, strict=True)]
 
 
 def _motion(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak],
@@ -639,8 +623,8 @@ def _motion(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak],
     """Poincaré section and motion type: once per turn, or once per VC period when the
     response has no 1X line but a VC line (balanced rotor, docs/model.md §5)."""
     strong = [p for p in lpeaks if p.snr >= cfg.thresholds.min_peak_snr]
-    has_1x = any(p.label == "1X" for p in strong)
-    vc_line = [p for p in strong if p.label == "VC"]
+    has_1x = any(p.is_1x for p in strong)
+    vc_line = _vc_lines(strong)
     try:
         if not has_1x and vc_line:
             sec = poincare_section(w.x, w.fs, period_s=1.0 / vc_line[0].freq_hz)
@@ -654,6 +638,11 @@ def _motion(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak],
                                line_fraction=fraction)
     except SignalError:
         return Motion(MotionKind.UNKNOWN)
+
+
+def _vc_lines(peaks: Sequence[LabelledPeak]) -> list[LabelledPeak]:
+    """The peaks on the VC line itself (first VC harmonic)."""
+    return [p for p in peaks if p.kind is LineKind.VC_HARMONIC and p.harmonic == 1]
 
 
 def _distributed_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
@@ -670,28 +659,50 @@ def _envelope_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
 
 def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: Motion,
               cfg: AnalyzerConfig, *, baseline: VcBaseline | None,
-              journal_excursion: float | None) -> _Evidence:
-    """Stage 3: the measurements the rules judge: journal excursion, the healthy baseline's
-    lines, the VC harmonics of every channel, the squared-envelope views and their family
-    scores."""
+              journal_excursion: float | None, unbalance: UnbalanceEstimate | None,
+              hertz_deflection: float | None) -> _Evidence:
+    """Stage 3: the measurements the rules judge: the peaks attributed to the kinematic
+    families, the journal excursion, the healthy baseline's lines, every family on every
+    channel, the VC harmonics against the baseline, the squared-envelope views and their
+    family scores."""
     th = cfg.thresholds
     fr = w.bearing.frequencies(w.shaft_hz)
     strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
-    vc_line = [p for p in strong if p.label == "VC"]
+    vc_line = _vc_lines(strong)
+    vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
     excursion = journal_excursion
     vc_levels: dict[str, dict[int, float]] = {}
-    base_lines: tuple[tuple[float, float], ...] = ()
+    distributed = None
+    combs: tuple[CombEvidence, ...] = ()
+    deltas: tuple[BaselineDelta, ...] = ()
     if _distributed_applies(w, cfg):
         if excursion is None and cfg.journal_channels and w.quantity is Quantity.DISPLACEMENT:
             excursion = journal_excursion_m(w.x, w.channel_names, cfg.journal_channels)
         base_lines = _baseline_lines(baseline, w.quantity, w.channel, w.shaft_hz, cfg)
+        pe = peak_evidence(lpeaks, shaft_hz=w.shaft_hz, bearing=w.bearing,
+                           resolution_hz=s.amp.resolution, slip=cfg.slip, th=th,
+                           baseline_lines=base_lines)
+        journal = (JournalEvidence(excursion, w.bearing.radial_gap_m, hertz_deflection)
+                   if excursion is not None else None)
+        distributed = DistributedEvidence(
+            peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
+            eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
+            unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines)
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
-        vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
         vc_levels = vc_harmonic_levels(
             s.amp, w.channel_names, vc_meas, n_harmonics=cfg.n_harmonics,
             measured=bool(vc_line), slip=cfg.slip, floor_width_bins=s.floor_width_bins,
             min_snr=th.min_peak_snr, dynamic_range_db=th.dynamic_range_db, fmax_hz=s.fmax_hz)
+        if baseline is not None and baseline.serves(w.quantity, w.shaft_hz,
+                                                    cfg.baseline_speed_tol):
+            deltas = baseline_deltas(vc_levels, baseline.levels)
+    if not cfg.fluid_film:
+        combs = comb_evidence(s.amp, w.channel_names, w.quantity, shaft_hz=w.shaft_hz,
+                              vc_hz=vc_meas, bearing=w.bearing,
+                              floor_width_bins=s.floor_width_bins, min_snr=th.min_peak_snr,
+                              fmax_hz=s.fmax_hz, whirl_band_x=th.whirl_band_x,
+                              n_harmonics=cfg.n_harmonics)
     views: dict[str, Spectrum] = {}
     scores: list[DefectScore] = []
     kurt = None
@@ -711,32 +722,22 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
         base_env = (baseline.envelope_db if baseline is not None
                     and baseline.serves(w.quantity, w.shaft_hz, cfg.baseline_speed_tol)
                     else {})
-    return _Evidence(motion=motion, journal_excursion_m=excursion, baseline_lines=base_lines,
-                     vc_levels=vc_levels, vc_line=vc_line, envelope_views=views,
-                     envelope_scores=scores, envelope_kurtosis=kurt,
-                     envelope_baseline_db=base_env)
+    return _Evidence(motion=motion, distributed=distributed, combs=combs, deltas=deltas,
+                     vc_levels=vc_levels, envelope_views=views, envelope_scores=scores,
+                     envelope_kurtosis=kurt, envelope_baseline_db=base_env)
 
 
-def _rules(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], ev: _Evidence,
-           cfg: AnalyzerConfig, *, baseline: VcBaseline | None,
-           unbalance: UnbalanceEstimate | None, hertz_deflection: float | None,
-           ) -> tuple[list[Hypothesis], list[str]]:
-    """Stage 4: every rule's hypotheses (unranked) and the notes on unused inputs."""
+def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: AnalyzerConfig,
+           *, baseline: VcBaseline | None) -> tuple[list[Hypothesis], list[str]]:
+    """Stage 4: every rule's hypotheses (unranked, not arbitrated) and the notes on unused
+    inputs."""
     th = cfg.thresholds
     hyps: list[Hypothesis] = []
     notes: list[str] = []
     if cfg.fluid_film:
         hyps = classify_fluid_film(lpeaks, shaft_hz=w.shaft_hz, th=th)
-    elif _distributed_applies(w, cfg):
-        hyps = classify_distributed(lpeaks, shaft_hz=w.shaft_hz, bearing=w.bearing,
-                                    resolution_hz=s.amp.resolution, slip=cfg.slip,
-                                    motion=ev.motion.label, th=th,
-                                    journal_excursion_m=ev.journal_excursion_m,
-                                    eccentricity_m=(unbalance.eccentricity_m
-                                                    if unbalance is not None else None),
-                                    unbalance_alarm_m=cfg.unbalance_alarm_m,
-                                    hertz_deflection_m=hertz_deflection,
-                                    baseline_lines=ev.baseline_lines)
+    elif ev.distributed is not None:
+        hyps = distributed_hypotheses(ev.distributed, th)
         if baseline is not None:
             wavy, note = outer_waviness_hypothesis(
                 ev.vc_levels, baseline, shaft_hz=w.shaft_hz, quantity=w.quantity,
@@ -808,10 +809,10 @@ def analyze_samples(
     lpeaks = _peaks(w, s, cfg)
     motion = _motion(w, s, lpeaks, keyphasor_s, cfg)
     ev = _evidence(w, s, lpeaks, motion, cfg, baseline=baseline,
-                   journal_excursion=journal_excursion)
-    hyps, notes = _rules(w, s, lpeaks, ev, cfg, baseline=baseline, unbalance=unbalance,
-                         hertz_deflection=hertz_deflection)
-    faults = merge_hypotheses([hyps], cfg.thresholds)
+                   journal_excursion=journal_excursion, unbalance=unbalance,
+                   hertz_deflection=hertz_deflection)
+    hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
+    faults = arbitrate([hyps], cfg.thresholds)
     peaks_out: list[dict[str, object]] = [
         {"freq_hz": p.freq_hz, "amplitude": p.amplitude, "label": p.label, "snr": p.snr,
          "spectrum": "amplitude", "channel": w.channel} for p in lpeaks]
@@ -825,4 +826,5 @@ def analyze_samples(
                      bearing=_bearing_info(bearing), channel=w.channel,
                      window_s=float(w.duration_s), spectra=spectra, all_hypotheses=hyps,
                      quantity=quantity, vc_levels=ev.vc_levels, notes=notes,
-                     unbalance=unbalance, envelope_db=envelope_db)
+                     unbalance=unbalance, envelope_db=envelope_db, evidence=ev.combs,
+                     baseline_deltas=ev.deltas)

@@ -37,17 +37,20 @@ References
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
 
+from fault_analyzer_node.evidence import LineKind, line_kind
+from fault_analyzer_node.families import Line
+from fault_analyzer_node.motion import Motion
 from fault_analyzer_node.peaks import floor_prefix_length, noise_floor
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.bearings import BearingGeometry
-from rotorcm.errors import SignalError
-from rotorcm.validation import check_range
+from rotorcm.errors import ParameterError, SignalError
+from rotorcm.validation import check_int, check_range
 
 __all__ = [
     "NOISE_EXCESS_DB",
@@ -59,16 +62,19 @@ __all__ = [
     "LabelledPeak",
     "classify_defects",
     "classify_distributed",
+    "classify_fluid_film",
     "confidence",
     "family_energy_db",
     "impulsiveness",
     "journal_excursion_m",
     "score_defects",
+    "thresholds_table",
 ]
 
 #: band of the fluid-film half-frequency whirl in shaft orders (–): oil and gas films whirl at
 #: just under half the shaft speed (0.42–0.49X typical); 0.35 and 0.55 leave room for the
-#: film's speed dependence and the spectral resolution (docs/classification.md §2b)
+#: film's speed dependence and the spectral resolution (docs/classification.md §2b); the
+#: default of ``ClassifierThresholds.whirl_band_x``
 WHIRL_BAND_X = (0.35, 0.55)
 
 #: energy of a Rayleigh-distributed noise spectrum over its median floor, 10 log10(1/ln 2) (dB)
@@ -105,6 +111,9 @@ class Hypothesis:
         The peaks / indicators supporting it.
     wave_order : int or None
         Waviness order N where identified.
+    measured : bool
+        The cause itself was measured (the disc's eccentricity from its force balance), not
+        inferred from lines: arbitration does not let it yield to an amplifying fault.
     """
 
     type: FaultType
@@ -112,6 +121,7 @@ class Hypothesis:
     severity: float
     evidence: str
     wave_order: int | None = None
+    measured: bool = False
 
     def as_dict(self) -> dict[str, object]:
         """JSON form ``{type, confidence, severity, evidence}`` (+ ``wave_order`` if known)."""
@@ -122,55 +132,106 @@ class Hypothesis:
         return d
 
 
+def _c(value, reason: str):
+    """A rule constant: its default and the one-sentence physical reason (field metadata,
+    the source of the rules table of docs/classification.md)."""
+    return field(default=value, metadata={"reason": reason})
+
+
 @dataclass(frozen=True, slots=True)
 class ClassifierThresholds:
-    """Scales and thresholds of the rules (dimensionless unless stated).
+    """Every scale and threshold of the rules, each with its physical reason.
 
-    Attributes
-    ----------
-    excess_scale_db : float
-        x0 of the confidence law (dB).
-    contrast_scale_db : float
-        c0 of the confidence law (dB).
-    min_excess_db : float
-        A defect family needs at least this excess over the noise expectation (dB).
-    report_confidence : float
-        Hypotheses below this confidence are dropped (healthy = none left).
-    min_peak_snr : float
-        Amplitude-spectrum peaks used as evidence must exceed the floor by this factor.
-    dominant_ratio : float
-        A(1X)/A(VC) above which 1X "dominates" VC (clearance rule, unbalance scaling) (–).
-    baseline_rise_db : float
-        Rise of a VC harmonic over the healthy baseline that counts (dB).
-    kurtosis_scale : float
-        k0 of the impulsiveness factor of localized defects (–).
-    dynamic_range_db : float
-        Peaks more than this below the strongest peak are ignored by the distributed-fault
-        rules (a sensor's dynamic range; noise-free simulations reach 110 dB and their
-        window-leakage ripples are not machine lines) (dB).
-    clearance_ratio : float
-        Journal excursion from the housing centre over the nominal radial gap γ0 from which
-        the clearance has grown (excessive clearance): a nominal bearing lets the journal
-        reach γ0 plus the Hertz deflection of the loaded balls (docs/model.md §1.3: 4–6 µm at the
-        static load, ≈ 1.3 γ0 for the 6306), so 2 (the gap doubled) (–).
-    clearance_gap_ratio : float
-        The same alarm when the gap itself is measured (the excursion less the Hertz
-        deflection under the known bearing load, :mod:`~fault_analyzer_node.clearance`): 1.5,
-        the step from the normal to the next radial internal clearance group (ISO 5753-1:
-        mean C3 ≈ 1.6 × mean CN for a 30 mm bore) (–).
+    The reason of each field is in its metadata (``dataclasses.fields(...)[i].metadata
+    ["reason"]``) and in the rules table of ``docs/classification.md``
+    (:func:`thresholds_table`; a test checks that they agree). Units are in the names
+    (``_db``, ``_m``, ``_bins``, ``_x`` shaft orders); the others are dimensionless.
     """
 
-    excess_scale_db: float = 3.0
-    contrast_scale_db: float = 1.5
-    min_excess_db: float = 1.0
-    report_confidence: float = 0.2
-    min_peak_snr: float = 6.0
-    dominant_ratio: float = 1.0
-    baseline_rise_db: float = 6.0
-    kurtosis_scale: float = 1.0
-    dynamic_range_db: float = 60.0
-    clearance_ratio: float = 2.0
-    clearance_gap_ratio: float = 1.5
+    excess_scale_db: float = _c(
+        3.0, "x0 of the confidence law: 3 dB excess (a doubled power) gives 63 % of the "
+             "excess factor.")
+    contrast_scale_db: float = _c(
+        1.5, "c0 of the confidence law: half of x0, a family 1.5 dB over its rival already "
+             "wins 63 % of the contrast factor.")
+    min_excess_db: float = _c(
+        1.0, "An envelope family needs 1 dB over the Rayleigh noise expectation to be "
+             "distinguishable from noise at all.")
+    report_confidence: float = _c(
+        0.2, "Scores below 0.2 are not reported: at that level the evidence is not more "
+             "likely than a random line pattern.")
+    min_peak_snr: float = _c(
+        6.0, "A line needs 6 × (16 dB over) the moving-median floor: Rayleigh noise exceeds "
+             "it with probability exp(−36 ln2) ≈ 1e-11 per bin.")
+    dominant_ratio: float = _c(
+        1.0, "1X dominates VC when it is larger: the dominant line moves from VC to 1X as the "
+             "clearance grows (docs/model.md §4.3/§4.4).")
+    baseline_rise_db: float = _c(
+        6.0, "A line counts as changed against the healthy baseline when it doubled (6 dB), "
+             "above the 3.8 dB a 1 % speed change moves it.")
+    kurtosis_scale: float = _c(
+        1.0, "k0 of the impulsiveness gate: spectral kurtosis 1 (a Gaussian has 0, a sine −1) "
+             "gives 63 % of the gate.")
+    dynamic_range_db: float = _c(
+        60.0, "A sensor's dynamic range: lines 60 dB below the strongest are window leakage "
+              "of noise-free simulations, not machine lines.")
+    clearance_ratio: float = _c(
+        2.0, "Journal excursion over γ0 that means the gap doubled: a nominal bearing lets "
+             "the journal reach γ0 plus the Hertz deflection (≈ 1.3 γ0).")
+    clearance_gap_ratio: float = _c(
+        1.5, "The measured gap (excursion less the Hertz deflection) over γ0 from the normal "
+             "to the next ISO 5753-1 clearance group (C3 ≈ 1.6 × CN).")
+    energy_fraction_gain: float = _c(
+        10.0, "Contrast 10 log10(1 + 10 f) of a family holding the fraction f of the line "
+              "energy: 10 % of the energy gives 3 dB, a doubling over nothing.")
+    waviness_fraction_gain: float = _c(
+        20.0, "The same for a waviness comb, whose lines share the energy with the VC "
+              "response that carries them: 5 % of the energy gives 3 dB.")
+    db_per_extra_line: float = _c(
+        3.0, "Each further member of a comb is an independent observation of the same "
+             "pattern: it doubles the evidence (3 dB).")
+    irregular_motion_db: float = _c(
+        3.0, "Period-k (k ≥ 2) or chaotic motion is a nonlinear sign of a loose bearing "
+             "(docs/model.md §4.3), worth a doubling of the clearance contrast.")
+    measured_line_tol_bins: float = _c(
+        0.5, "Match tolerance of the line sets scaled by a measured VC line: a peak taken at "
+             "its bin centre errs by at most half a bin.")
+    kinematic_line_tol_bins: float = _c(
+        2.0, "Match tolerance without a VC line, plus the slip band: the kinematic cage speed "
+             "is only known to a bin or two.")
+    min_comb_lines: int = _c(
+        2, "A waviness or ball comb needs two lines: one line alone fits some order of "
+           "every family.")
+    ball_max_order: int = _c(
+        20, "Even ball-waviness orders N ≤ 20 are searched: odd orders cancel in the "
+            "two-point contact, and N·BSF beyond 20 lies above the analysed band.")
+    ball_comb_k: int = _c(
+        4, "Cage sidebands |k| ≤ 4 of N·BSF: a single wavy ball orbits with the cage, its "
+           "load-zone passage modulates at FTF with a few harmonics.")
+    ball_comb_harmonics: int = _c(
+        4, "Harmonics m ≤ 4 of 2·BSF in the single-ball comb |m·2BSF + k·FTF|, as the "
+           "envelope ball family 2h·BSF, h ≤ 4.")
+    torus_max_m: int = _c(
+        3, "Beside a 1X line the torus lines |q·f_vc ± m·f_s|, m ≤ 3, are unbalance lines: "
+           "the nonlinear contact mixes 1X into every VC harmonic.")
+    waviness_max_q: int = _c(
+        4, "VC harmonics q ≤ 4 carry the waviness and torus lines, as the VC harmonics "
+           "compared against a baseline.")
+    inner_min_order_with_1x: int = _c(
+        4, "Beside a 1X line inner-race orders below 4 are left to the unbalance torus, whose "
+           "orders m ≤ 3 it fills.")
+    inner_orders_per_ball: int = _c(
+        4, "Inner-race orders up to 4·Nb + 2 are searched: orders N = q·Nb ± 1 (q ≤ 4) raise "
+           "the VC harmonics most.")
+    whirl_band_x: tuple[float, float] = _c(
+        (0.35, 0.55), "Fluid films whirl just under half the shaft speed (at 42 to 49 %); the "
+                      "band leaves room for the speed dependence and the resolution.")
+    whirl_alarm_db: float = _c(
+        -50.0, "A whirl line more than −50 dB re 1X is a growing film instability, not the "
+               "decayed half-frequency whirl of the start transient.")
+    yield_to_amplifier: float = _c(
+        0.5, "An unbalance inferred from lines yields half the score of a loose bearing or "
+             "unstable film: those amplify the 1X response it is judged by.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -184,6 +245,42 @@ class ClassifierThresholds:
         check_range("dynamic_range_db", self.dynamic_range_db, 0.0, 400.0, lo_open=True)
         check_range("clearance_ratio", self.clearance_ratio, 1.0, 100.0, lo_open=True)
         check_range("clearance_gap_ratio", self.clearance_gap_ratio, 1.0, 100.0, lo_open=True)
+        check_range("energy_fraction_gain", self.energy_fraction_gain, 0.0, 1e3, lo_open=True)
+        check_range("waviness_fraction_gain", self.waviness_fraction_gain, 0.0, 1e3,
+                    lo_open=True)
+        check_range("db_per_extra_line", self.db_per_extra_line, 0.0, 100.0)
+        check_range("irregular_motion_db", self.irregular_motion_db, 0.0, 100.0)
+        check_range("measured_line_tol_bins", self.measured_line_tol_bins, 0.0, 10.0,
+                    lo_open=True)
+        check_range("kinematic_line_tol_bins", self.kinematic_line_tol_bins, 0.0, 10.0,
+                    lo_open=True)
+        for name in ("min_comb_lines", "ball_max_order", "ball_comb_k", "ball_comb_harmonics",
+                     "torus_max_m", "waviness_max_q", "inner_min_order_with_1x",
+                     "inner_orders_per_ball"):
+            check_int(name, getattr(self, name), 1, 1000)
+        lo, hi = self.whirl_band_x
+        if not 0.0 < lo < hi < 1.0:
+            raise ParameterError("whirl_band_x", self.whirl_band_x,
+                                 "(lo, hi) shaft orders with 0 < lo < hi < 1")
+        check_range("whirl_alarm_db", self.whirl_alarm_db, -200.0, 0.0)
+        check_range("yield_to_amplifier", self.yield_to_amplifier, 0.0, 1.0)
+
+    def inner_max_order(self, n_balls: int) -> int:
+        """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""
+        return self.inner_orders_per_ball * n_balls + 2
+
+
+def thresholds_table() -> str:
+    """The rules table of docs/classification.md: one row per :class:`ClassifierThresholds`
+    field, ``| `name` | default | reason |``."""
+    import dataclasses
+
+    rows = ["| constant | value | physical reason |", "|---|---|---|"]
+    for f in dataclasses.fields(ClassifierThresholds):
+        v = f.default
+        text = (f"{v[0]:g}–{v[1]:g}" if isinstance(v, tuple) else f"{v:g}")
+        rows.append(f"| `{f.name}` | {text} | {f.metadata['reason']} |")
+    return "\n".join(rows)
 
 
 def confidence(excess_db: float, contrast_db: float, th: ClassifierThresholds) -> float:
@@ -449,107 +546,33 @@ def journal_excursion_m(samples: np.ndarray, channel_names: Sequence[str],
 
 @dataclass(frozen=True, slots=True)
 class LabelledPeak:
-    """A peak with its label: frequency (Hz), amplitude (signal unit), SNR (–), label."""
+    """A peak: frequency (Hz), amplitude (signal unit), SNR (–), label and matched line.
+
+    ``line`` is the kinematic :class:`~fault_analyzer_node.families.Line` the peak matched
+    (None = unlabelled); the rules read its family, harmonic and carrier through
+    :attr:`kind`, :attr:`harmonic` and :attr:`is_1x`, never the display ``label``.
+    """
 
     freq_hz: float
     amplitude: float
     snr: float
     label: str
+    line: Line | None = None
 
+    @property
+    def kind(self) -> LineKind:
+        """Kinematic kind of the matched line."""
+        return line_kind(self.line)
 
-def _sum2(peaks: Sequence[LabelledPeak]) -> float:
-    return float(sum(p.amplitude**2 for p in peaks))
+    @property
+    def harmonic(self) -> int:
+        """Harmonic number of the matched line (0 = unlabelled)."""
+        return self.line.harmonic if self.line is not None else 0
 
-
-def _fmt(peaks: Sequence[LabelledPeak], n: int = 4,
-         name: Callable[[LabelledPeak], str] | None = None) -> str:
-    """The ``n`` strongest peaks as ``label f Hz (SNR dB)``; ``name`` names unlabelled ones."""
-    top = sorted(peaks, key=lambda p: p.amplitude, reverse=True)[:n]
-    return ", ".join(f"{p.label or (name(p) if name else '?')} {p.freq_hz:.2f} Hz "
-                     f"(SNR {20 * math.log10(p.snr):.0f} dB)" for p in top)
-
-
-def _combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int) -> str:
-    """The member of ``|q·f_vc ∓ N·f_s|`` (q = 1…4) nearest ``freq_hz``, e.g. ``4VC−9X``."""
-    f, names = _inner_family(f_vc, shaft_hz, order)
-    return names[int(np.argmin(np.abs(f - freq_hz)))]
-
-
-def _is_unbalance_label(label: str) -> bool:
-    """``1X`` or a ``qVC ± mX`` combination line (docs/model.md §4.2 unbalance family)."""
-    if label == "1X":
-        return True
-    for sep in ("+", "-"):
-        head, _, tail = label.partition(sep)
-        if tail and head.endswith("VC") and tail.endswith("X") and tail[:-1].isdigit():
-            return True
-    return False
-
-
-def _is_shaft_label(label: str) -> bool:
-    return label.endswith("X") and label[:-1].isdigit()
-
-
-def _inner_family(f_vc: float, shaft_hz: float, order: int) -> tuple[np.ndarray, list[str]]:
-    """``|q·f_vc − m·f_s|`` and ``q·f_vc + m·f_s`` for q = 1…4, m = ``order`` (Hz, > 0), and
-    their names (``4VC−9X``, ``9X−VC``, ``VC+9X``)."""
-    freqs: list[float] = []
-    names: list[str] = []
-    for q in range(1, 5):
-        vc = "VC" if q == 1 else f"{q}VC"
-        diff = q * f_vc - order * shaft_hz
-        for f, text in ((abs(diff), f"{vc}−{order}X" if diff > 0 else f"{order}X−{vc}"),
-                        (q * f_vc + order * shaft_hz, f"{vc}+{order}X")):
-            if f > 0:
-                freqs.append(f)
-                names.append(text)
-    return np.array(freqs), names
-
-
-def _inner_lines(f_vc: float, shaft_hz: float, order: int) -> np.ndarray:
-    """The frequencies of :func:`_inner_family` (Hz)."""
-    return _inner_family(f_vc, shaft_hz, order)[0]
-
-
-def _in_baseline(peaks: Sequence[LabelledPeak], lines: Sequence[tuple[float, float]],
-                 shaft_hz: float, tol_hz: float, rise_db: float) -> list[LabelledPeak]:
-    """The peaks a healthy baseline already had: a baseline line (shaft order, amplitude)
-    within ``tol_hz`` of the peak's frequency (orders scale with the speed) that the peak
-    does not exceed by ``rise_db``."""
-    if not lines:
-        return []
-    f = np.array([o for o, _ in lines]) * shaft_hz
-    a = np.array([amp for _, amp in lines])
-    out = []
-    for p in peaks:
-        d = np.abs(f - p.freq_hz)
-        i = int(np.argmin(d))
-        if d[i] <= tol_hz and p.amplitude <= a[i] * 10 ** (rise_db / 20):
-            out.append(p)
-    return out
-
-
-def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
-          ) -> list[LabelledPeak]:
-    if freqs.size == 0:
-        return []
-    return [p for p in peaks if np.min(np.abs(freqs - p.freq_hz)) <= tol_hz]
-
-
-#: harmonics m of 2·BSF in the single-ball comb ``|m·2BSF + k·FTF|`` (as the envelope ball
-#: family ``2h·BSF``, h ≤ 4)
-BALL_COMB_HARMONICS = 4
-
-
-def _comb_members(peaks: Sequence[LabelledPeak], base_hz: float, spacing_hz: float,
-                  ks: np.ndarray, tol_hz: float) -> set[int]:
-    """The k of the comb lines ``base + k·spacing`` that a peak matches within ``tol_hz``."""
-    out = set()
-    for p in peaks:
-        d = np.abs(base_hz + ks * spacing_hz - p.freq_hz)
-        if d.min() <= tol_hz:
-            out.add(int(ks[int(np.argmin(d))]))
-    return out
+    @property
+    def is_1x(self) -> bool:
+        """The peak is the 1X line."""
+        return self.kind is LineKind.SHAFT_HARMONIC and self.harmonic == 1
 
 
 def classify_distributed(
@@ -559,7 +582,7 @@ def classify_distributed(
     bearing: BearingGeometry,
     resolution_hz: float,
     slip: float,
-    motion: str,
+    motion: Motion,
     th: ClassifierThresholds,
     journal_excursion_m: float | None = None,
     eccentricity_m: float | None = None,
@@ -567,19 +590,17 @@ def classify_distributed(
     hertz_deflection_m: float | None = None,
     baseline_lines: Sequence[tuple[float, float]] = (),
 ) -> list[Hypothesis]:
-    """Hypotheses for unbalance, clearance and waviness from labelled peaks (rolling bearings;
-    fluid-film whirl is scored by :func:`classify_fluid_film`).
-
-    The measured VC line (label ``VC``) fixes the actual cage speed: the waviness and ball
-    line sets are computed with ``f_c = f_vc,measured / Nb`` and matched within two bins;
-    without a VC line the kinematic values and the ``slip`` tolerance are used.
+    """Hypotheses for unbalance, clearance and waviness from labelled peaks (rolling bearings),
+    arbitrated among themselves (:func:`~fault_analyzer_node.rules.arbitrate`, nothing
+    dropped): the evidence of :func:`~fault_analyzer_node.rules.peak_evidence`, the rules of
+    :data:`~fault_analyzer_node.rules.RULES`.
 
     Parameters
     ----------
     peaks : sequence of LabelledPeak
-        Peaks of the amplitude spectrum, labelled with
-        :func:`~fault_analyzer_node.families.label_peaks`; those below ``th.min_peak_snr``
-        are ignored.
+        Peaks of the amplitude spectrum with their matched kinematic lines
+        (:func:`~fault_analyzer_node.families.match_lines`); those below
+        ``th.min_peak_snr`` are ignored.
     shaft_hz : float
         Shaft speed (Hz).
     bearing : BearingGeometry
@@ -587,260 +608,56 @@ def classify_distributed(
         Spectral resolution (Hz).
     slip : float
         Allowed relative deviation of bearing frequencies (used without a VC line).
-    motion : str
-        Motion type (``period-1``, ``period-<k>``, ``quasi-periodic``, ``chaotic``,
-        ``unknown``).
+    motion : Motion
+        Motion type of the window.
     th : ClassifierThresholds
     journal_excursion_m : float, optional
         Measured journal excursion from the housing centre (m, :func:`journal_excursion_m`).
-        When given, excessive clearance is decided geometrically against
-        ``clearance_ratio · bearing.radial_gap_m`` instead of by the 1X/VC ratio (which
-        also grows with unbalance and speed).
     eccentricity_m : float, optional
-        Mass eccentricity of the disc measured from its force balance (m,
-        :func:`~fault_analyzer_node.unbalance.estimate_eccentricity`). When given, unbalance
-        is reported only when it reaches ``unbalance_alarm_m`` (m), with the excess over
-        it as the evidence; a 1X line below the alarm is a tolerated residual unbalance.
+        Mass eccentricity of the disc measured from its force balance (m).
     unbalance_alarm_m : float
         Permissible residual eccentricity (m).
     hertz_deflection_m : float, optional
-        Hertz deflection of the journal under the known bearing load (m,
-        :func:`~fault_analyzer_node.clearance.hertz_deflection_m`): the gap is then the
-        excursion less it, judged against ``th.clearance_gap_ratio``.
+        Hertz deflection of the journal under the known bearing load (m).
     baseline_lines : sequence of (order, amplitude)
-        Lines of the same machine when healthy (shaft orders, amplitudes): a peak the
-        healthy run already had within the matching tolerance and not raised by
-        ``th.baseline_rise_db`` is no evidence for the waviness rules (the torus lines of a
-        residual unbalance, the machine's own resonances).
+        Lines of the same machine when healthy (shaft orders, amplitudes).
 
     Returns
     -------
     list of Hypothesis
-        Unsorted.
+        Highest score first.
     """
-    strong = [p for p in peaks if p.snr >= th.min_peak_snr]
-    if not strong:
-        return []
-    a_min = max(p.amplitude for p in strong) * 10 ** (-th.dynamic_range_db / 20)
-    strong = [p for p in strong if p.amplitude >= a_min]
-    total = _sum2(strong)
-    fr = bearing.frequencies(shaft_hz)
-    a1 = max((p.amplitude for p in strong if p.label == "1X"), default=0.0)
-    vc = [p for p in strong if p.label == "VC" or (p.label.endswith("VC")
-                                                   and p.label[:-2].isdigit())]
-    vc1 = [p for p in vc if p.label == "VC"]
-    avc = max((p.amplitude for p in vc1), default=0.0)
-    if vc1:
-        scale = max(vc1, key=lambda p: p.amplitude).freq_hz / fr.vc_hz
-        tol = 0.5 * resolution_hz
-        slip_tol = 0.0
-    else:
-        scale, tol, slip_tol = 1.0, 2.0 * resolution_hz, slip
-    f_vc, f_c, f_b = fr.vc_hz * scale, fr.ftf_hz * scale, fr.bsf_hz * scale
-    out: list[Hypothesis] = []
-    x1 = 0.0
-    if a1 > 0:
-        x1 = 20 * math.log10(max(p.snr for p in strong if p.label == "1X") / th.min_peak_snr)
-    # 1X over VC (dB). A missing VC line is evidence of absence: VC lies below the detection
-    # limit (min_peak_snr × floor), so 1X exceeds it by at least x1, the 1X line's excess
-    # over that limit (floor taken at 1X); None without a 1X line
-    if a1 > 0 and avc > 0:
-        ratio_db: float | None = 20 * math.log10(a1 / avc)
-        ratio_text = f"1X {ratio_db:+.1f} dB re VC"
-        dominance = f"1X dominates VC by {ratio_db:.1f} dB ({a1:.3g} vs {avc:.3g})"
-    elif a1 > 0:
-        ratio_db = x1
-        ratio_text = (f"no VC line above the floor: 1X exceeds its detection limit by "
-                      f"≥ {x1:.1f} dB")
-        dominance = f"1X dominates VC: {ratio_text}"
-    else:
-        ratio_db, ratio_text, dominance = None, "no 1X line", ""
+    from fault_analyzer_node.evidence import JournalEvidence
+    from fault_analyzer_node.rules import (
+        DistributedEvidence,
+        arbitrate,
+        distributed_hypotheses,
+        peak_evidence,
+    )
 
-    # clearance measured geometrically: journal excursion over the nominal gap [docs/model.md §1.3]
-    geometric = journal_excursion_m is not None and bearing.radial_gap_m > 0
-    gap0 = bearing.radial_gap_m
-    limit = th.clearance_ratio
-    gap_ratio = journal_excursion_m / gap0 if geometric else 0.0  # type: ignore[operator]
-    gap_text = ""
-    if geometric and hertz_deflection_m is not None:  # the gap itself: excursion − δ(W)
-        gap_m = journal_excursion_m - hertz_deflection_m  # type: ignore[operator]
-        gap_ratio, limit = gap_m / gap0, th.clearance_gap_ratio
-        gap_text = (f"journal excursion {journal_excursion_m * 1e6:.1f} µm less the Hertz "
-                    f"deflection {hertz_deflection_m * 1e6:.1f} µm under the bearing load: gap "
-                    f"{gap_m * 1e6:.1f} µm = {gap_ratio:.2f} × the nominal {gap0 * 1e6:.1f} µm "
-                    f"(alarm {limit:g} ×)")
-    loose = geometric and gap_ratio >= limit
-    if geometric and not gap_text:
-        gap_text = (f"journal excursion {journal_excursion_m * 1e6:.1f} µm = {gap_ratio:.2f} "
-                    f"× the nominal gap {gap0 * 1e6:.1f} µm (alarm {limit:g} ×)")
-    sub = [p for p in strong if "/" in p.label]
-    frac_sub = _sum2(sub) / total
-    irregular = motion == "chaotic" or (motion.startswith("period-") and motion != "period-1")
-    dominant = ratio_db is not None and ratio_db > 20 * math.log10(th.dominant_ratio)
-    c_extra = 10 * math.log10(1 + 10 * frac_sub) + (3.0 if irregular else 0.0)
-    # spectral clearance signature: the dominant line moves from VC to 1X
-    # [docs/model.md §4.3, §4.4].
-    # 1X over VC is necessary but grows with unbalance × ω² just as well, so it gives no
-    # contrast between the two; only the nonlinear signs of a loose bearing (subharmonics,
-    # irregular motion; docs/model.md §4.3) do
-    conf_spectral = confidence(x1, c_extra, th) if dominant else 0.0
-    conf_loose = 0.0
-    if loose:  # the journal moves further than γ0 + Hertz deflection allows; the spectral
-        # signature, now attributable to the clearance, counts as a second view
-        attributed = (confidence(x1, ratio_db + c_extra, th)
-                      if dominant and ratio_db is not None else 0.0)
-        conf_loose = max(attributed, confidence(
-            20 * math.log10(gap_ratio / limit) + 3.0,
-            20 * math.log10(gap_ratio) + c_extra, th))
-        out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_loose,
-                              min(1.0, 20 * math.log10(gap_ratio) / 20.0),
-                              f"{gap_text}; {ratio_text}; motion {motion}; "
-                              f"subharmonics: {_fmt(sub) or 'none'}"))
-
-    # unbalance: 1X with qVC ± mX combination lines [docs/model.md §4.2]
-    unb = [p for p in strong if _is_unbalance_label(p.label)]
-    if a1 > 0:
-        frac = _sum2(unb) / total
-        c_lines = 10 * math.log10(1 + 10 * frac)
-        text = (f"1X line and unbalance sidebands qVC±mX hold {100 * frac:.0f} % "
-                f"of the line energy: {_fmt(unb)}")
-        conf = confidence(x1, c_lines, th)
-        if eccentricity_m is not None:  # the force balance measures the cause itself
-            g = eccentricity_m * 2 * math.pi * shaft_hz * 1e3
-            conf = (confidence(20 * math.log10(eccentricity_m / unbalance_alarm_m) + 3.0,
-                               c_lines, th) if eccentricity_m >= unbalance_alarm_m else 0.0)
-            text = (f"disc eccentricity {eccentricity_m * 1e6:.1f} µm (G {g:.2g} at "
-                    f"{60 * shaft_hz:.0f} rpm) from its force balance, alarm "
-                    f"{unbalance_alarm_m * 1e6:.1f} µm; " + text)
-        elif loose:  # a loose bearing ranks before the unbalance response it amplifies
-            conf *= 1.0 - 0.5 * conf_loose
-        elif geometric:
-            text += f"; {gap_text}: nominal gap, the 1X level is unbalance response"
-        elif dominant:  # a loose bearing's signs rank it before the unbalance it amplifies
-            conf *= 1.0 - 0.5 * conf_spectral
-        if conf > 0:  # below the alarm a measured eccentricity is a tolerated residual
-            out.append(Hypothesis(FaultType.UNBALANCE, conf, a1 / (a1 + avc), text))
-
-        # excessive clearance without a geometric measurement: the spectral signature alone
-        if dominant and ratio_db is not None and conf_spectral > 0 and not geometric:
-            out.append(Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf_spectral,
-                                  min(1.0, ratio_db / 20.0 + frac_sub),
-                                  f"{dominance}; motion {motion}; subharmonics: "
-                                  f"{_fmt(sub) or 'none'}"))
-
-    # ball waviness / single wavy ball: N·BSF + k·FTF (even N, |k| ≤ 4; cage modulation)
-    nw_orders = np.arange(2, 21, 2)
-    ks = np.arange(-4, 5)
-    explained = [p for p in strong if _is_shaft_label(p.label) or p in vc]
-    healthy_lines = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
-                                 th.baseline_rise_db)
-    explained += healthy_lines
-    if a1 > 0:  # with unbalance, |q f_vc ± m f_s| (m ≤ 3) are unbalance lines [docs/model.md §4.2]
-        qq, mm = np.meshgrid(np.arange(0, 5), np.arange(-3, 4))
-        f_unb = np.abs(qq * f_vc + mm * shaft_hz).ravel()
-        explained += [p for p in strong if _is_unbalance_label(p.label)
-                      or np.min(np.abs(f_unb - p.freq_hz)) <= tol]
-    best_ball: tuple[float, int, list[LabelledPeak], str] = (0.0, 0, [], "")
-    ball_any: list[LabelledPeak] = []
-    ball_orders: list[int] = []  # every order with a cage-modulated comb (breadth)
-    for nw in nw_orders:
-        f = nw * f_b + ks * f_c
-        t = tol + slip_tol * nw * f_b
-        hit = [p for p in _hits(strong, f[f > 0], t) if p not in explained]
-        ball_any += hit
-        # cage modulation must show: the Yhland pair N·BSF ± FTF (docs/model.md §4.1), or three
-        # comb members at consecutive k (spacing exactly f_c; VC, shaft and inner-race
-        # combinations are spaced by f_vc = Nb·f_c, f_s or N·f_s and cannot form one)
-        k_hit = _comb_members(hit, nw * f_b, f_c, ks, t)
-        why = ("N·BSF ± FTF pair" if {-1, 1} & k_hit else
-               "three lines spaced by FTF" if any({k, k + 1, k + 2} <= k_hit for k in ks)
-               else "")
-        if len(hit) >= 2 and why:
-            ball_orders.append(int(nw))
-        if len(hit) >= 2 and why and _sum2(hit) > best_ball[0]:
-            best_ball = (_sum2(hit), int(nw), hit, why)
-    ball_set = best_ball[2]
-    kept = (f"; {len(healthy_lines)} lines already in the healthy baseline left out"
-            if healthy_lines else "")
-    if ball_set:
-        frac = best_ball[0] / total
-        n = len(ball_set)
-        conf = confidence(10 * math.log10(1 + 20 * frac) + 3.0 * (n - 1), 3.0 * (n - 1), th)
-        orders = ", ".join(map(str, ball_orders))
-        out.append(Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac),
-                              f"lines N·BSF ± k·FTF of ball wave order N = {best_ball[1]} "
-                              f"({best_ball[3]}): {_fmt(ball_set)}; orders with a comb: "
-                              f"{orders}{kept}", wave_order=best_ball[1]))
-
-    # inner-race waviness of order N: |q f_vc − N f_s| (q ≥ 1) not explained otherwise
-    cand = [p for p in strong if p not in explained and not _is_unbalance_label(p.label)
-            and not (ball_set and p in ball_any)]
-    n_min = 4 if a1 > 0 else 2
-    # the single-ball comb |m·2BSF + k·FTF|: one defective ball (a spall, or waviness of any
-    # even order N, N·BSF = (N/2)·2BSF) modulated by its orbit with the cage, and for m = 0
-    # the cage harmonics (k not a multiple of Nb: those are VC lines). A race pattern shared
-    # by all balls cannot produce them: a line nearer to this comb than to its inner-race
-    # line is not inner-race evidence (nearest family wins)
-    k_c = np.arange(1, int(max((p.freq_hz for p in cand), default=0.0) / f_c) + 2)
-    k_all = np.arange(-k_c[-1] - 1, k_c[-1] + 2)
-    f_ball = np.concatenate([k_c[k_c % bearing.n_balls != 0] * f_c] + [
-        np.abs(m * 2 * f_b + k_all * f_c) for m in range(1, BALL_COMB_HARMONICS + 1)])
-    d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
-    best: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
-    t_inner = tol + slip_tol * 4 * f_vc
-    inner_orders: list[int] = []  # every order with ≥ 2 lines (breadth of the comb)
-    for order in range(n_min, 4 * bearing.n_balls + 3):
-        f = _inner_lines(f_vc, shaft_hz, order)
-        hit = [p for p in _hits(cand, f, t_inner) if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
-        if len(hit) >= 2:
-            inner_orders.append(order)
-        if len(hit) >= 2 and _sum2(hit) > best[0]:
-            best = (_sum2(hit), order, hit)
-    if best[1]:
-        frac = best[0] / total
-        n = len(best[2])
-        nx = [p for p in strong if p.label == f"{best[1]}X"]
-        c_lines = 3.0 * (n - 1)
-        # with a 1X line the response is a torus of bases f_s and f_vc whose combination
-        # lines |q·f_vc ± m·f_s| fill every order m: the inner-race lines (m = N) coincide
-        # with some of them, so order N must stand out from its neighbouring orders N ± 1
-        # (a shaft-fixed race pattern of order N forces only multiples of N·f_s)
-        standout = ""
-        if a1 > 0:
-            e_nb = max(_sum2([p for p in _hits(strong, _inner_lines(f_vc, shaft_hz, m),
-                                               t_inner) if p not in best[2]])
-                       for m in (best[1] - 1, best[1] + 1))
-            contrast = 10 * math.log10(best[0] / e_nb) if e_nb > 0 else math.inf
-            c_lines = min(c_lines, contrast)
-            standout = (f"; {contrast:+.1f} dB over the torus orders N ± 1"
-                        if math.isfinite(contrast) else "; no torus lines at orders N ± 1")
-        out.append(Hypothesis(FaultType.INNER_RACE_WAVINESS,
-                              confidence(10 * math.log10(1 + 20 * frac) + 3.0 * (n - 1),
-                                         c_lines, th),
-                              min(1.0, 2 * frac),
-                              f"lines |q·f_vc − N·f_s| of wave order N = {best[1]}: "
-                              + _fmt(best[2], name=lambda p, order=best[1]: _combination_name(
-                                  p.freq_hz, f_vc, shaft_hz, order))
-                              + (f"; {best[1]}X present" if nx else "") + standout
-                              + f"; orders with lines: {', '.join(map(str, inner_orders))}"
-                              + kept,
-                              wave_order=best[1]))
-
-    return out
+    pe = peak_evidence(peaks, shaft_hz=shaft_hz, bearing=bearing, resolution_hz=resolution_hz,
+                       slip=slip, th=th, baseline_lines=baseline_lines)
+    journal = (JournalEvidence(journal_excursion_m, bearing.radial_gap_m, hertz_deflection_m)
+               if journal_excursion_m is not None else None)
+    ev = DistributedEvidence(peaks=pe, shaft_hz=shaft_hz, bearing=bearing, motion=motion,
+                             journal=journal, eccentricity_m=eccentricity_m,
+                             unbalance_alarm_m=unbalance_alarm_m,
+                             baseline_lines=tuple(baseline_lines))
+    return arbitrate([distributed_hypotheses(ev, th)], th, keep_all=True)
 
 
 def classify_fluid_film(peaks: Sequence[LabelledPeak], *, shaft_hz: float,
-                        th: ClassifierThresholds, whirl_alarm_db: float = -50.0,
+                        th: ClassifierThresholds, whirl_alarm_db: float | None = None,
                         ) -> list[Hypothesis]:
     """Hypotheses for a rotor in a fluid-film (gas/oil journal) bearing.
 
     No rolling elements, so no VC or defect families: the 1X line is unbalance; a line at
     0.35–0.55 X (the film's half-frequency whirl, docs/model.md §6.8) standing more than
-    ``whirl_alarm_db`` above the 1X level is ``fluid_film_whirl`` and ranks first (the
-    unbalance confidence is scaled by ``1 − conf_whirl/2``: an unstable film is the
-    finding). Below the stability threshold the whirl of the start transient decays, above
-    it grows, so its level
-    relative to 1X (the severity) grows with rotor mass past the threshold.
+    ``whirl_alarm_db`` (default ``th.whirl_alarm_db``) above the 1X level is
+    ``fluid_film_whirl``; it ranks first through :func:`~fault_analyzer_node.rules.arbitrate`
+    (an unstable film is the finding, the unbalance response rides on it). Below the
+    stability threshold the whirl of the start transient decays, above it grows, so its
+    level relative to 1X (the severity) grows with rotor mass past the threshold.
 
     Parameters
     ----------
@@ -849,8 +666,8 @@ def classify_fluid_film(peaks: Sequence[LabelledPeak], *, shaft_hz: float,
     shaft_hz : float
         Shaft speed (Hz).
     th : ClassifierThresholds
-    whirl_alarm_db : float
-        Whirl level relative to 1X (dB) from which it is reported.
+    whirl_alarm_db : float, optional
+        Whirl level relative to 1X (dB) from which it is reported (``th.whirl_alarm_db``).
 
     Returns
     -------
@@ -859,28 +676,25 @@ def classify_fluid_film(peaks: Sequence[LabelledPeak], *, shaft_hz: float,
     """
     strong = [p for p in peaks if p.snr >= th.min_peak_snr]
     out: list[Hypothesis] = []
-    x1 = [p for p in strong if p.label == "1X"]
+    x1 = [p for p in strong if p.is_1x]
     a1 = max((p.amplitude for p in x1), default=0.0)
-    lo, hi = WHIRL_BAND_X
+    lo, hi = th.whirl_band_x
     whirl = [p for p in strong if lo * shaft_hz <= p.freq_hz <= hi * shaft_hz]
     w = max(whirl, key=lambda p: p.amplitude) if whirl else None
     level_db = 20 * math.log10(w.amplitude / a1) if w is not None and a1 > 0 else (
         0.0 if w is not None else -math.inf)
+    alarm = th.whirl_alarm_db if whirl_alarm_db is None else whirl_alarm_db
     if x1:
         p1 = max(x1, key=lambda p: p.amplitude)
         conf = confidence(20 * math.log10(p1.snr / th.min_peak_snr), -level_db, th)
         share = 1.0 / (1 + 10 ** (level_db / 20))
         out.append(Hypothesis(FaultType.UNBALANCE, conf, share,
                               f"1X {p1.freq_hz:.2f} Hz (SNR {20 * math.log10(p1.snr):.0f} dB)"))
-    if w is not None and level_db >= whirl_alarm_db:
-        conf = confidence(level_db - whirl_alarm_db + 3.0,
-                          20 * math.log10(w.snr / th.min_peak_snr), th)
-        if out:  # an unstable film ranks before the unbalance it rides on
-            u = out[0]
-            out[0] = Hypothesis(u.type, u.confidence * (1 - 0.5 * conf), u.severity, u.evidence)
+    if w is not None and level_db >= alarm:
+        conf = confidence(level_db - alarm + 3.0, 20 * math.log10(w.snr / th.min_peak_snr), th)
         out.append(Hypothesis(FaultType.FLUID_FILM_WHIRL, conf,
                               min(1.0, 10 ** (level_db / 20)),
                               f"subsynchronous line {w.freq_hz / shaft_hz:.3f}X "
                               f"{w.freq_hz:.2f} Hz at {level_db:.1f} dB re 1X "
-                              f"(alarm {whirl_alarm_db:g} dB)"))
+                              f"(alarm {alarm:g} dB)"))
     return out

@@ -31,7 +31,8 @@ import numpy as np
 from rotorcm.bearings import BearingGeometry
 from rotorcm.validation import check_int, check_range
 
-__all__ = ["PRIORITY", "Family", "Line", "kinematic_lines", "label_peaks", "waviness_lines"]
+__all__ = ["PRIORITY", "Family", "Line", "kinematic_lines", "label_peaks", "match_lines",
+           "waviness_lines"]
 
 
 class Family(IntEnum):
@@ -69,6 +70,13 @@ class Line:
         Part of the frequency that scales with bearing slip (Hz); 0 for shaft lines.
     harmonic : int
         Harmonic number of the defect frequency (1 for the fundamental).
+    carrier : Family or None
+        For a sideband or a subharmonic of a bearing line, the family of the line it
+        modulates or divides (``VC`` for ``qVC ± mX`` and ``VC/2``, ``BPFI`` for
+        ``hBPFI ± mX``, ``BALL`` for ``hBSF ± FTF``); None otherwise. Rules read this, never
+        the label.
+    side : int
+        Signed sideband order: ``m`` of ``± m·X`` or ``± m·FTF`` (0 for a carrier line).
     """
 
     label: str
@@ -76,6 +84,8 @@ class Line:
     family: Family
     slip_hz: float
     harmonic: int = 1
+    carrier: Family | None = None
+    side: int = 0
 
 
 def _h(n: int, name: str) -> str:
@@ -128,8 +138,10 @@ def kinematic_lines(
     for n in (1, 3, 5, 7):
         lines.append(Line("X/2" if n == 1 else f"{n}X/2", n * fs / 2, Family.SUBHARMONIC, 0.0))
     lines.append(Line("X/3", fs / 3, Family.SUBHARMONIC, 0.0))
-    lines.append(Line(f"{vc_label}/2", f.vc_hz / 2, Family.SUBHARMONIC, f.vc_hz / 2))
-    lines.append(Line(f"3{vc_label}/2", 1.5 * f.vc_hz, Family.SUBHARMONIC, 1.5 * f.vc_hz))
+    lines.append(Line(f"{vc_label}/2", f.vc_hz / 2, Family.SUBHARMONIC, f.vc_hz / 2,
+                      carrier=Family.VC))
+    lines.append(Line(f"3{vc_label}/2", 1.5 * f.vc_hz, Family.SUBHARMONIC, 1.5 * f.vc_hz,
+                      carrier=Family.VC))
     for h in range(1, nh + 1):
         lines.append(Line(_h(h, "FTF"), h * f.ftf_hz, Family.FTF, h * f.ftf_hz, h))
     n_vc = max(nh, int(fmax / f.vc_hz))
@@ -139,21 +151,22 @@ def kinematic_lines(
         for m in (1, 2):
             for sign in (-1, 1):
                 lines.append(Line(_pm(base, m, "X", sign), q * f.vc_hz + sign * m * fs,
-                                  Family.SIDEBAND, q * f.vc_hz, q))
+                                  Family.SIDEBAND, q * f.vc_hz, q, Family.VC, sign * m))
     for h in range(1, nh + 1):
         base = _h(h, "BPFI")
         lines.append(Line(base, h * f.bpfi_hz, Family.BPFI, h * f.bpfi_hz, h))
         for m in (1, 2):
             for sign in (-1, 1):
                 lines.append(Line(_pm(base, m, "X", sign), h * f.bpfi_hz + sign * m * fs,
-                                  Family.SIDEBAND, h * f.bpfi_hz, h))
+                                  Family.SIDEBAND, h * f.bpfi_hz, h, Family.BPFI, sign * m))
     for h in range(1, nh + 1):
         for name, fb in (("BSF", f.bsf_hz), ("2BSF", 2 * f.bsf_hz)):
             base = _h(h, name) if name == "BSF" else ("2BSF" if h == 1 else f"{2 * h}BSF")
             lines.append(Line(base, h * fb, Family.BALL, h * fb, h))
             for sign in (-1, 1):
                 lines.append(Line(_pm(base, 1, "FTF", sign), h * fb + sign * f.ftf_hz,
-                                  Family.SIDEBAND, h * fb + sign * f.ftf_hz, h))
+                                  Family.SIDEBAND, h * fb + sign * f.ftf_hz, h, Family.BALL,
+                                  sign))
     return tuple(ln for ln in lines if 0.0 < ln.freq_hz <= fmax)
 
 
@@ -207,6 +220,34 @@ def waviness_lines(
     return out
 
 
+def match_lines(
+    freq_hz: np.ndarray,
+    lines: Sequence[Line],
+    *,
+    resolution_hz: float,
+    slip: float = 0.02,
+    tol_bins: float = 1.0,
+) -> list[Line | None]:
+    """The best matching :class:`Line` of each peak frequency (None if none matches).
+
+    The matching rule of :func:`label_peaks` (which returns the labels of these lines).
+    """
+    check_range("resolution_hz", resolution_hz, 0.0, lo_open=True)
+    check_range("slip", slip, 0.0, 0.1)
+    check_range("tol_bins", tol_bins, 0.0, 100.0)
+    f = np.asarray(freq_hz, dtype=np.float64).reshape(-1)
+    if f.size == 0 or not lines:
+        return [None] * f.size
+    lf = np.array([ln.freq_hz for ln in lines])
+    tol = tol_bins * resolution_hz + slip * np.array([ln.slip_hz for ln in lines])
+    fam = np.array([PRIORITY[ln.family] for ln in lines], dtype=np.float64)
+    dist = np.abs(f[:, None] - lf[None, :]) / np.maximum(tol[None, :], 1e-300)
+    score = np.where(dist <= 1.0, 0.25 * fam[None, :] + dist, np.inf)
+    best = np.argmin(score, axis=1)
+    ok = np.isfinite(score[np.arange(f.size), best])
+    return [lines[b] if good else None for b, good in zip(best, ok, strict=True)]
+
+
 def label_peaks(
     freq_hz: np.ndarray,
     lines: Sequence[Line],
@@ -239,17 +280,6 @@ def label_peaks(
     -------
     list of str
     """
-    check_range("resolution_hz", resolution_hz, 0.0, lo_open=True)
-    check_range("slip", slip, 0.0, 0.1)
-    check_range("tol_bins", tol_bins, 0.0, 100.0)
-    f = np.asarray(freq_hz, dtype=np.float64).reshape(-1)
-    if f.size == 0 or not lines:
-        return [""] * f.size
-    lf = np.array([ln.freq_hz for ln in lines])
-    tol = tol_bins * resolution_hz + slip * np.array([ln.slip_hz for ln in lines])
-    fam = np.array([PRIORITY[ln.family] for ln in lines], dtype=np.float64)
-    dist = np.abs(f[:, None] - lf[None, :]) / np.maximum(tol[None, :], 1e-300)
-    score = np.where(dist <= 1.0, 0.25 * fam[None, :] + dist, np.inf)
-    best = np.argmin(score, axis=1)
-    ok = np.isfinite(score[np.arange(f.size), best])
-    return [lines[b].label if good else "" for b, good in zip(best, ok, strict=True)]
+    return [ln.label if ln is not None else ""
+            for ln in match_lines(freq_hz, lines, resolution_hz=resolution_hz, slip=slip,
+                                  tol_bins=tol_bins)]

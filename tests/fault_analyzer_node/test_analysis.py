@@ -193,16 +193,19 @@ def test_missing_vc_line_is_evidence_of_absence_not_a_stand_in():
     '40 dB … vs 0' stand-in)."""
     from fault_analyzer_node.classify import ClassifierThresholds, LabelledPeak
     from fault_analyzer_node.classify import classify_distributed as cd
+    from fault_analyzer_node.families import kinematic_lines
+    from fault_analyzer_node.motion import Motion, MotionKind
 
+    lines = {ln.label: ln for ln in kinematic_lines(10.0, SKF, fmax_hz=100.0)}
     th = ClassifierThresholds()
-    half = LabelledPeak(5.0, 2e-6, 200.0, "X/2")
+    half = LabelledPeak(5.0, 2e-6, 200.0, "X/2", lines["X/2"])
     kw = {"shaft_hz": 10.0, "bearing": SKF, "resolution_hz": 0.1, "slip": 0.02,
-          "motion": "period-2", "th": th}
-    one_x = LabelledPeak(10.0, 1e-5, 600.0, "1X")  # SNR 600: 40 dB over the limit of 6
+          "motion": Motion(MotionKind.PERIODIC, 2), "th": th}
+    one_x = LabelledPeak(10.0, 1e-5, 600.0, "1X", lines["1X"])  # SNR 600: 40 dB over 6
     clear = [h for h in cd([one_x, half], **kw) if h.type.value == "excessive_clearance"]
     assert clear and "no VC line above the floor" in clear[0].evidence
     assert "≥ 40.0 dB" in clear[0].evidence and "vs 0)" not in clear[0].evidence
-    weak = cd([LabelledPeak(10.0, 1e-5, 12.0, "1X"), half], **kw)
+    weak = cd([LabelledPeak(10.0, 1e-5, 12.0, "1X", lines["1X"]), half], **kw)
     cw = [h for h in weak if h.type.value == "excessive_clearance"]
     assert cw and "≥ 6.0 dB" in cw[0].evidence
 

@@ -18,12 +18,25 @@ from fault_analyzer_node.classify import (
     confidence,
     family_energy_db,
 )
+from fault_analyzer_node.families import kinematic_lines
+from fault_analyzer_node.motion import Motion, MotionKind
 from fault_analyzer_node.spectra import Spectrum, Window
 from rotorcm.bearings import load_preset
 from rotorcm.errors import ParameterError
 
 TH = ClassifierThresholds()
+QP, P1 = Motion(MotionKind.QUASI_PERIODIC), Motion(MotionKind.PERIODIC, 1)
 JIS = load_preset("jis6306")
+
+
+#: the kinematic line of each label (family, harmonic, carrier: what the rules read)
+_LINES = {ln.label: ln for ln in kinematic_lines(10.0, load_preset("jis6306"), fmax_hz=2000.0,
+                                                 n_harmonics=4)}
+
+
+def _lp(freq_hz, amplitude, snr, label):
+    """A peak as the analyzer labels it: with the kinematic line of its label (or none)."""
+    return LabelledPeak(freq_hz, amplitude, snr, label, _LINES[label] if label else None)
 
 
 def test_noise_excess_is_rayleigh_mean_square_over_median():
@@ -73,7 +86,7 @@ def test_defect_views_must_agree_for_confidence():
 
 
 def _peaks(ratios_amps, fs=10.0):
-    return [LabelledPeak(r * fs, a, 100.0, lab) for r, a, lab in ratios_amps]
+    return [_lp(r * fs, a, 100.0, lab) for r, a, lab in ratios_amps]
 
 
 def test_unbalance_rule():
@@ -81,7 +94,7 @@ def test_unbalance_rule():
     pk = _peaks([(1.0, 1.5, "1X"), (3.0846, 2.0, "VC"), (2.0846, 0.5, "VC-1X"),
                  (4.0846, 0.5, "VC+1X")])
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.05, slip=0.01,
-                             motion="quasi-periodic", th=TH)
+                             motion=QP, th=TH)
     top = max(h, key=lambda x: x.confidence)
     assert top.type is FaultType.UNBALANCE and "VC+1X" in top.evidence
 
@@ -91,7 +104,7 @@ def test_inner_waviness_rule_finds_order_9():
     pk = _peaks([(3.0846, 2.0, "VC"), (5.9154, 1.0, "BPFI+1X"), (2.8308, 0.4, ""),
                  (9.0, 0.3, "9X"), (0.2538, 0.2, "")])
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.02, slip=0.0,
-                             motion="quasi-periodic", th=TH)
+                             motion=QP, th=TH)
     w = [x for x in h if x.type is FaultType.INNER_RACE_WAVINESS]
     assert w and w[0].wave_order == 9
 
@@ -100,7 +113,7 @@ def test_healthy_vc_only_gives_no_confident_fault():
     """docs/model.md §8 check 14: perfect bearing, lines only at k·f_vc → nothing above 0.2."""
     pk = _peaks([(3.0846 * k, 1.0 / k, f"{k}VC" if k > 1 else "VC") for k in range(1, 5)])
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.02, slip=0.01,
-                             motion="period-1", th=TH)
+                             motion=P1, th=TH)
     assert all(x.confidence < TH.report_confidence for x in h)
 
 
@@ -121,7 +134,7 @@ def test_dynamic_range_cut_ignores_leakage_ripples():
     pk = _peaks([(3.0846, 1.0, "VC"), (5.9154, 1e-4, "BPFI+1X"), (2.8308, 1e-4, ""),
                  (0.2538, 1e-4, "")])
     h = classify_distributed(pk, shaft_hz=10.0, bearing=JIS, resolution_hz=0.02, slip=0.0,
-                             motion="period-1", th=TH)
+                             motion=P1, th=TH)
     assert h == []
 
 
@@ -147,8 +160,8 @@ def test_cage_rate_lines_are_ball_defect_evidence():
 
 def _ball_lines(ks, fs=25.0, n=2):
     fr = JIS.frequencies(fs)
-    return [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")] + [
-        LabelledPeak(n * fr.bsf_hz + k * fr.ftf_hz, 0.2, 100.0, "") for k in ks]
+    return [_lp(fr.vc_hz, 1.0, 1000.0, "VC")] + [
+        _lp(n * fr.bsf_hz + k * fr.ftf_hz, 0.2, 100.0, "") for k in ks]
 
 
 def test_ball_waviness_from_a_cage_spaced_comb_without_the_yhland_pair():
@@ -156,7 +169,7 @@ def test_ball_waviness_from_a_cage_spaced_comb_without_the_yhland_pair():
     exactly FTF) identify it even when the pair N·BSF ± FTF is below the floor; two lines
     2 FTF apart without the pair do not."""
     kw = {"shaft_hz": 25.0, "bearing": JIS, "resolution_hz": 0.4, "slip": 0.02,
-          "motion": "chaotic", "th": TH}
+          "motion": Motion(MotionKind.CHAOTIC), "th": TH}
     h = classify_distributed(_ball_lines([2, 3, 4]), **kw)
     top = max(h, key=lambda x: x.confidence)
     assert top.type is FaultType.BALL_WAVINESS and top.wave_order == 2
@@ -173,15 +186,15 @@ def test_cage_harmonics_are_not_inner_race_waviness():
     0.4 Hz) but exactly on the cage harmonics: the nearer family explains them."""
     fs = 25.0
     fr = JIS.frequencies(fs)
-    pk = [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")] + [
-        LabelledPeak(k * fr.ftf_hz, 0.2, 100.0, "") for k in (2, 6, 10)]
+    pk = [_lp(fr.vc_hz, 1.0, 1000.0, "VC")] + [
+        _lp(k * fr.ftf_hz, 0.2, 100.0, "") for k in (2, 6, 10)]
     kw = {"shaft_hz": fs, "bearing": JIS, "resolution_hz": 0.4167, "slip": 0.02,
-          "motion": "quasi-periodic", "th": TH}
+          "motion": QP, "th": TH}
     assert all(x.type is not FaultType.INNER_RACE_WAVINESS
                for x in classify_distributed(pk, **kw))
     # the same lines placed on the N = 10 family are inner-race waviness
     f10 = [abs(q * fr.vc_hz - 10 * fs) for q in (1, 2, 3, 4)]
-    pk10 = pk[:1] + [LabelledPeak(f, 0.2, 100.0, "") for f in f10]
+    pk10 = pk[:1] + [_lp(f, 0.2, 100.0, "") for f in f10]
     w = [x for x in classify_distributed(pk10, **kw) if x.type is FaultType.INNER_RACE_WAVINESS]
     assert w and w[0].wave_order == 10
 
@@ -208,9 +221,9 @@ def test_journal_excursion_is_the_orbit_radius_from_the_housing_centre():
 
 def _unbalance_dominant_peaks(fs=50.0):
     fr = JIS.frequencies(fs)
-    return [LabelledPeak(fs, 10.0, 1e4, "1X"), LabelledPeak(fr.vc_hz, 0.3, 300.0, "VC"),
-            LabelledPeak(fr.vc_hz + fs, 0.2, 200.0, "VC+1X"),
-            LabelledPeak(2 * fs, 2.0, 2000.0, "2X")]
+    return [_lp(fs, 10.0, 1e4, "1X"), _lp(fr.vc_hz, 0.3, 300.0, "VC"),
+            _lp(fr.vc_hz + fs, 0.2, 200.0, "VC+1X"),
+            _lp(2 * fs, 2.0, 2000.0, "2X")]
 
 
 def test_clearance_is_judged_geometrically_when_the_journal_excursion_is_measured():
@@ -222,22 +235,22 @@ def test_clearance_is_judged_geometrically_when_the_journal_excursion_is_measure
     both causes); the nonlinear signs of a loose bearing (a subharmonic, irregular motion)
     make the spectral clearance hypothesis and rank it first."""
     kw = {"shaft_hz": 50.0, "bearing": JIS, "resolution_hz": 0.4, "slip": 0.02,
-          "motion": "quasi-periodic", "th": TH}
+          "motion": QP, "th": TH}
     gap = JIS.radial_gap_m
     spectral = {h.type: h.confidence for h in classify_distributed(_unbalance_dominant_peaks(),
                                                                     **kw)}
     assert FaultType.EXCESSIVE_CLEARANCE not in spectral
     assert spectral[FaultType.UNBALANCE] > 0.9
-    half = LabelledPeak(25.0, 2.0, 2000.0, "X/2")
+    half = _lp(25.0, 2.0, 2000.0, "X/2")
     nonlinear = {h.type: h.confidence for h in classify_distributed(
-        [*_unbalance_dominant_peaks(), half], **{**kw, "motion": "period-2"})}
+        [*_unbalance_dominant_peaks(), half], **{**kw, "motion": Motion(MotionKind.PERIODIC, 2)})}
     assert max(nonlinear, key=nonlinear.get) is FaultType.EXCESSIVE_CLEARANCE
     nominal = {h.type: h.confidence for h in classify_distributed(
         _unbalance_dominant_peaks(), journal_excursion_m=1.45 * gap, **kw)}
     assert FaultType.EXCESSIVE_CLEARANCE not in nominal
     assert nominal[FaultType.UNBALANCE] > 0.9
     fr = JIS.frequencies(50.0)
-    weak_1x = [LabelledPeak(50.0, 0.5, 500.0, "1X"), LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")]
+    weak_1x = [_lp(50.0, 0.5, 500.0, "1X"), _lp(fr.vc_hz, 1.0, 1000.0, "VC")]
     loose = classify_distributed(weak_1x, journal_excursion_m=2.5 * gap, **kw)
     top = max(loose, key=lambda h: h.confidence)
     assert top.type is FaultType.EXCESSIVE_CLEARANCE and top.confidence > 0.5
@@ -256,12 +269,12 @@ def test_single_ball_comb_lines_are_not_inner_race_waviness():
     f3 = np.concatenate([np.abs(q * fr.vc_hz - 3 * fs), q * fr.vc_hz + 3 * fs])
     assert all(0.3 * res < np.min(np.abs(f3 - f)) <= 2 * res for f in comb)  # the premise
     kw = {"shaft_hz": fs, "bearing": JIS, "resolution_hz": res, "slip": 0.02,
-          "motion": "quasi-periodic", "th": TH}
-    vc = [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")]
-    h = classify_distributed(vc + [LabelledPeak(f, 0.2, 100.0, "") for f in comb], **kw)
+          "motion": QP, "th": TH}
+    vc = [_lp(fr.vc_hz, 1.0, 1000.0, "VC")]
+    h = classify_distributed(vc + [_lp(f, 0.2, 100.0, "") for f in comb], **kw)
     assert all(x.type is not FaultType.INNER_RACE_WAVINESS for x in h)
     on3 = [f3[np.argmin(np.abs(f3 - f))] for f in comb]
-    w = [x for x in classify_distributed(vc + [LabelledPeak(f, 0.2, 100.0, "") for f in on3],
+    w = [x for x in classify_distributed(vc + [_lp(f, 0.2, 100.0, "") for f in on3],
                                          **kw) if x.type is FaultType.INNER_RACE_WAVINESS]
     assert w and w[0].wave_order == 3
 
@@ -271,17 +284,17 @@ def test_single_ball_comb_lines_are_not_inner_race_waviness():
 def test_waviness_evidence_names_the_combination(freq, name):
     """Unlabelled lines of the inner-race waviness evidence are named |q·VC ∓ N·X| (JIS 6306,
     1500 rpm: f_vc = 77.115 Hz, N = 9)."""
-    from fault_analyzer_node.classify import _combination_name
+    from fault_analyzer_node.rules import combination_name
 
-    assert _combination_name(freq, 77.115, 25.0, 9) == name
+    assert combination_name(freq, 77.115, 25.0, 9) == name
 
 
 def _torus(fs: float, amps: dict[int, float]):
     """1X + VC + the torus lines |q·f_vc − m·f_s| (q = 1, 2) of amplitude ``amps[m]``."""
     fr = JIS.frequencies(fs)
-    pk = [LabelledPeak(fs, 2.0, 1e4, "1X"), LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC")]
+    pk = [_lp(fs, 2.0, 1e4, "1X"), _lp(fr.vc_hz, 2.0, 1e4, "VC")]
     for m, a in amps.items():
-        pk += [LabelledPeak(abs(q * fr.vc_hz - m * fs), a, 300.0, "") for q in (1, 2)]
+        pk += [_lp(abs(q * fr.vc_hz - m * fs), a, 300.0, "") for q in (1, 2)]
     return pk
 
 
@@ -293,7 +306,7 @@ def test_inner_waviness_beside_unbalance_must_stand_out_of_the_torus(amps, wavy)
     """With a 1X line every order m of |q·f_vc − m·f_s| is a combination tone of the
     unbalance torus; only an order standing out of its neighbours m ± 1 is a race pattern."""
     h = classify_distributed(_torus(16.667, amps), shaft_hz=16.667, bearing=JIS,
-                             resolution_hz=0.1, slip=0.0, motion="quasi-periodic", th=TH)
+                             resolution_hz=0.1, slip=0.0, motion=QP, th=TH)
     w = [x for x in h if x.type is FaultType.INNER_RACE_WAVINESS and x.wave_order == 4]
     assert w, "the order-4 lines must be scored"
     assert (w[0].confidence >= TH.report_confidence) is wavy, w[0]
@@ -310,9 +323,9 @@ def test_lines_of_the_healthy_baseline_are_no_waviness_evidence():
     q = np.arange(1, 5)
     f5 = np.abs(q * fr.vc_hz - 5 * fs)
     kw = {"shaft_hz": fs, "bearing": JIS, "resolution_hz": res, "slip": 0.02,
-          "motion": "quasi-periodic", "th": TH}
-    peaks = [LabelledPeak(fr.vc_hz, 1.0, 1000.0, "VC")] + [
-        LabelledPeak(float(f), 0.2, 100.0, "") for f in f5]
+          "motion": QP, "th": TH}
+    peaks = [_lp(fr.vc_hz, 1.0, 1000.0, "VC")] + [
+        _lp(float(f), 0.2, 100.0, "") for f in f5]
 
     def inner(baseline_lines):
         return [h for h in classify_distributed(peaks, baseline_lines=baseline_lines, **kw)

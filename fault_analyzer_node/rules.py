@@ -1,0 +1,532 @@
+"""Rules as data: one rule per fault type over typed evidence, and the one arbitration.
+
+Each rule of :data:`RULES` maps the evidence of a window
+(:mod:`~fault_analyzer_node.evidence`) to at most one :class:`~fault_analyzer_node.classify.
+Hypothesis`: a *score* in [0, 1] from the confidence law ``(1 − e^{−x/x0})(1 − e^{−c/c0})``
+of an excess ``x`` and a contrast ``c`` (dB), a severity and a short evidence text. Every
+number a rule uses is a named field of :class:`~fault_analyzer_node.classify.
+ClassifierThresholds` with its physical reason; ``docs/classification.md`` holds the same
+table (a test checks that they agree).
+
+Rules do not know each other. How hypotheses of different types rank against each other is
+decided in one place, :func:`arbitrate`:
+
+1. per type the highest score over the records of the run;
+2. a loose bearing (excessive clearance) and an unstable film (whirl) rank before the
+   unbalance response they amplify: an unbalance inferred from lines (not measured from the
+   disc's force balance) is scaled by ``1 − yield_to_amplifier · c``;
+3. impacts tell localized from distributed: inner-race and ball waviness are scaled by
+   ``1 − c_defect`` of the most confident localized defect;
+4. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
+   explanation of last resort: scaled by ``1 − c_other`` of the most confident other fault
+   whose own evidence changes the VC response too;
+5. scores below ``report_confidence`` are dropped, the rest ranked.
+
+The localized-defect rules (envelope families, impulsiveness) are
+:func:`~fault_analyzer_node.classify.classify_defects`; this module calls them unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from fault_analyzer_node.classify import (
+    ClassifierThresholds,
+    FaultType,
+    Hypothesis,
+    LabelledPeak,
+    confidence,
+)
+from fault_analyzer_node.evidence import JournalEvidence, LineKind, PeakEvidence
+from fault_analyzer_node.motion import Motion, MotionKind
+from rotorcm.bearings import BearingGeometry
+
+__all__ = [
+    "RULES",
+    "DistributedEvidence",
+    "Rule",
+    "arbitrate",
+    "distributed_hypotheses",
+    "peak_evidence",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class DistributedEvidence:
+    """What the distributed-fault rules read (one record of a rolling-element bearing).
+
+    Attributes
+    ----------
+    peaks : PeakEvidence
+    shaft_hz : float
+    bearing : BearingGeometry
+    motion : Motion
+    journal : JournalEvidence or None
+        The measured journal excursion (None = no journal probes).
+    eccentricity_m : float or None
+        The disc's mass eccentricity from its force balance (None = not measured).
+    unbalance_alarm_m : float
+        Permissible residual eccentricity (m).
+    baseline_lines : tuple of (order, amplitude)
+        The healthy baseline's lines (shaft orders, amplitudes).
+    """
+
+    peaks: PeakEvidence
+    shaft_hz: float
+    bearing: BearingGeometry
+    motion: Motion
+    journal: JournalEvidence | None = None
+    eccentricity_m: float | None = None
+    unbalance_alarm_m: float = 10e-6
+    baseline_lines: tuple[tuple[float, float], ...] = ()
+
+    @property
+    def irregular(self) -> bool:
+        """Period-k (k ≥ 2) or chaotic motion: a nonlinear sign of a loose bearing
+        (docs/model.md §4.3)."""
+        m = self.motion
+        return m.kind is MotionKind.CHAOTIC or (m.kind is MotionKind.PERIODIC
+                                                and (m.period or 1) >= 2)
+
+
+# ------------------------------------------------------------------ peak attribution
+
+
+def _sum2(peaks: Sequence[LabelledPeak]) -> float:
+    return float(sum(p.amplitude**2 for p in peaks))
+
+
+def _fmt(peaks: Sequence[LabelledPeak], n: int = 4,
+         name: Callable[[LabelledPeak], str] | None = None) -> str:
+    """The ``n`` strongest peaks as ``label f Hz (SNR dB)``; ``name`` names unlabelled ones."""
+    top = sorted(peaks, key=lambda p: p.amplitude, reverse=True)[:n]
+    return ", ".join(f"{p.label or (name(p) if name else '?')} {p.freq_hz:.2f} Hz "
+                     f"(SNR {20 * math.log10(p.snr):.0f} dB)" for p in top)
+
+
+def _hits(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: float
+          ) -> list[LabelledPeak]:
+    if freqs.size == 0:
+        return []
+    return [p for p in peaks if np.min(np.abs(freqs - p.freq_hz)) <= tol_hz]
+
+
+def _in_baseline(peaks: Sequence[LabelledPeak], lines: Sequence[tuple[float, float]],
+                 shaft_hz: float, tol_hz: float, rise_db: float) -> list[LabelledPeak]:
+    """The peaks a healthy baseline already had: a baseline line (shaft order, amplitude)
+    within ``tol_hz`` of the peak's frequency (orders scale with the speed) that the peak
+    does not exceed by ``rise_db``."""
+    if not lines:
+        return []
+    f = np.array([o for o, _ in lines]) * shaft_hz
+    a = np.array([amp for _, amp in lines])
+    out = []
+    for p in peaks:
+        d = np.abs(f - p.freq_hz)
+        i = int(np.argmin(d))
+        if d[i] <= tol_hz and p.amplitude <= a[i] * 10 ** (rise_db / 20):
+            out.append(p)
+    return out
+
+
+def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: BearingGeometry,
+                  resolution_hz: float, slip: float, th: ClassifierThresholds,
+                  baseline_lines: Sequence[tuple[float, float]] = ()) -> PeakEvidence:
+    """Attribute the strong peaks of a record to the kinematic families (docs/model.md §4).
+
+    The measured VC line fixes the cage speed: the ball and inner-race line sets are then
+    built from it and matched within ``th.measured_line_tol_bins``; without a VC line the
+    kinematic values, ``th.kinematic_line_tol_bins`` and the ``slip`` tolerance are used.
+    """
+    strong = [p for p in peaks if p.snr >= th.min_peak_snr]
+    if not strong:
+        return PeakEvidence()
+    a_min = max(p.amplitude for p in strong) * 10 ** (-th.dynamic_range_db / 20)
+    strong = [p for p in strong if p.amplitude >= a_min]
+    fr = bearing.frequencies(shaft_hz)
+    one_x = [p for p in strong if p.is_1x]
+    a1 = max((p.amplitude for p in one_x), default=0.0)
+    snr1 = max((p.snr for p in one_x), default=0.0)
+    vc = [p for p in strong if p.kind is LineKind.VC_HARMONIC]
+    vc1 = [p for p in vc if p.harmonic == 1]
+    avc = max((p.amplitude for p in vc1), default=0.0)
+    if vc1:
+        scale = max(vc1, key=lambda p: p.amplitude).freq_hz / fr.vc_hz
+        tol, slip_tol = th.measured_line_tol_bins * resolution_hz, 0.0
+    else:
+        scale, tol, slip_tol = 1.0, th.kinematic_line_tol_bins * resolution_hz, slip
+    f_vc = fr.vc_hz * scale
+    torus = [p for p in strong if p.is_1x or p.kind is LineKind.TORUS]
+    explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc]
+    kept = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
+                        th.baseline_rise_db)
+    explained += kept
+    if a1 > 0:  # with unbalance, |q f_vc ± m f_s| are unbalance lines [docs/model.md §4.2]
+        qq, mm = np.meshgrid(np.arange(0, th.waviness_max_q + 1),
+                             np.arange(-th.torus_max_m, th.torus_max_m + 1))
+        f_unb = np.abs(qq * f_vc + mm * shaft_hz).ravel()
+        explained += [p for p in strong if p in torus
+                      or np.min(np.abs(f_unb - p.freq_hz)) <= tol]
+    return PeakEvidence(
+        strong=tuple(strong), total=_sum2(strong), a1x=a1, snr_1x=snr1, a_vc=avc, f_vc=f_vc,
+        f_cage=fr.ftf_hz * scale, f_bsf=fr.bsf_hz * scale, tol_hz=tol, slip_tol=slip_tol,
+        vc=tuple(vc), subharmonics=tuple(p for p in strong if p.kind is LineKind.SUBHARMONIC),
+        torus=tuple(torus), explained=tuple(explained), baseline_kept=len(kept))
+
+
+# ------------------------------------------------------------------ the rules
+
+
+@dataclass(frozen=True, slots=True)
+class _OneXOverVc:
+    """1X over VC (dB) and its text. A missing VC line is evidence of absence: VC lies below
+    the detection limit, so 1X exceeds it by at least the 1X line's excess over that limit."""
+
+    x1_db: float
+    ratio_db: float | None
+    text: str
+    dominance: str
+
+    @classmethod
+    def of(cls, pe: PeakEvidence, th: ClassifierThresholds) -> _OneXOverVc:
+        x1 = 20 * math.log10(pe.snr_1x / th.min_peak_snr) if pe.a1x > 0 else 0.0
+        if pe.a1x > 0 and pe.a_vc > 0:
+            r = 20 * math.log10(pe.a1x / pe.a_vc)
+            return cls(x1, r, f"1X {r:+.1f} dB re VC",
+                       f"1X dominates VC by {r:.1f} dB ({pe.a1x:.3g} vs {pe.a_vc:.3g})")
+        if pe.a1x > 0:
+            text = f"no VC line above the floor: 1X exceeds its detection limit by ≥ {x1:.1f} dB"
+            return cls(x1, x1, text, f"1X dominates VC: {text}")
+        return cls(0.0, None, "no 1X line", "")
+
+    def dominant(self, th: ClassifierThresholds) -> bool:
+        return self.ratio_db is not None and self.ratio_db > 20 * math.log10(th.dominant_ratio)
+
+
+def _nonlinear_contrast_db(ev: DistributedEvidence, th: ClassifierThresholds) -> float:
+    """Contrast of the nonlinear signs of a loose bearing: sub-harmonic energy fraction and
+    irregular motion (docs/model.md §4.3) (dB)."""
+    frac_sub = _sum2(ev.peaks.subharmonics) / ev.peaks.total
+    return (10 * math.log10(1 + th.energy_fraction_gain * frac_sub)
+            + (th.irregular_motion_db if ev.irregular else 0.0))
+
+
+def _journal_text(j: JournalEvidence, th: ClassifierThresholds) -> tuple[str, float]:
+    """Evidence text of the journal excursion and its alarm ratio."""
+    g0 = j.nominal_gap_m
+    if j.hertz_deflection_m is not None:
+        limit = th.clearance_gap_ratio
+        return (f"journal excursion {j.excursion_m * 1e6:.1f} µm less the Hertz deflection "
+                f"{j.hertz_deflection_m * 1e6:.1f} µm under the bearing load: gap "
+                f"{j.gap_m * 1e6:.1f} µm = {j.ratio:.2f} × the nominal {g0 * 1e6:.1f} µm "
+                f"(alarm {limit:g} ×)"), limit
+    limit = th.clearance_ratio
+    return (f"journal excursion {j.excursion_m * 1e6:.1f} µm = {j.ratio:.2f} × the nominal "
+            f"gap {g0 * 1e6:.1f} µm (alarm {limit:g} ×)"), limit
+
+
+def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
+                             ) -> Hypothesis | None:
+    """Excessive clearance: measured with journal probes (the gap against its alarm), else
+    the spectral signature (1X over VC) with the nonlinear signs of a loose bearing."""
+    pe = ev.peaks
+    r = _OneXOverVc.of(pe, th)
+    sub = _fmt(pe.subharmonics) or "none"
+    c_extra = _nonlinear_contrast_db(ev, th)
+    j = ev.journal
+    if j is not None and j.nominal_gap_m > 0:
+        text, limit = _journal_text(j, th)
+        if j.ratio < limit:
+            return None
+        attributed = (confidence(r.x1_db, r.ratio_db + c_extra, th)
+                      if r.dominant(th) and r.ratio_db is not None else 0.0)
+        conf = max(attributed, confidence(20 * math.log10(j.ratio / limit) + 3.0,
+                                          20 * math.log10(j.ratio) + c_extra, th))
+        return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf,
+                          min(1.0, 20 * math.log10(j.ratio) / 20.0),
+                          f"{text}; {r.text}; motion {ev.motion.label}; subharmonics: {sub}")
+    if pe.a1x <= 0 or not r.dominant(th) or r.ratio_db is None:
+        return None
+    conf = confidence(r.x1_db, c_extra, th)
+    if conf <= 0:
+        return None
+    frac_sub = _sum2(pe.subharmonics) / pe.total
+    return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, r.ratio_db / 20.0 + frac_sub),
+                      f"{r.dominance}; motion {ev.motion.label}; subharmonics: {sub}")
+
+
+def rule_unbalance(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothesis | None:
+    """Unbalance: the 1X line and the torus lines ``qVC ± mX``; with the rotor known, the
+    measured eccentricity against its alarm."""
+    pe = ev.peaks
+    if pe.a1x <= 0:
+        return None
+    r = _OneXOverVc.of(pe, th)
+    frac = _sum2(pe.torus) / pe.total
+    c_lines = 10 * math.log10(1 + th.energy_fraction_gain * frac)
+    text = (f"1X line and unbalance sidebands qVC±mX hold {100 * frac:.0f} % "
+            f"of the line energy: {_fmt(pe.torus)}")
+    conf = confidence(r.x1_db, c_lines, th)
+    measured = ev.eccentricity_m is not None
+    if ev.eccentricity_m is not None:  # the force balance measures the cause itself
+        e = ev.eccentricity_m
+        g = e * 2 * math.pi * ev.shaft_hz * 1e3
+        conf = (confidence(20 * math.log10(e / ev.unbalance_alarm_m) + 3.0, c_lines, th)
+                if e >= ev.unbalance_alarm_m else 0.0)
+        text = (f"disc eccentricity {e * 1e6:.1f} µm (G {g:.2g} at {60 * ev.shaft_hz:.0f} rpm)"
+                f" from its force balance, alarm {ev.unbalance_alarm_m * 1e6:.1f} µm; " + text)
+    elif ev.journal is not None and ev.journal.nominal_gap_m > 0:
+        jt, limit = _journal_text(ev.journal, th)
+        if ev.journal.ratio < limit:
+            text += f"; {jt}: nominal gap, the 1X level is unbalance response"
+    if conf <= 0:  # below the alarm a measured eccentricity is a tolerated residual
+        return None
+    return Hypothesis(FaultType.UNBALANCE, conf, pe.a1x / (pe.a1x + pe.a_vc), text,
+                      measured=measured)
+
+
+def _comb_members(peaks: Sequence[LabelledPeak], base_hz: float, spacing_hz: float,
+                  ks: np.ndarray, tol_hz: float) -> set[int]:
+    """The k of the comb lines ``base + k·spacing`` that a peak matches within ``tol_hz``."""
+    out = set()
+    for p in peaks:
+        d = np.abs(base_hz + ks * spacing_hz - p.freq_hz)
+        if d.min() <= tol_hz:
+            out.add(int(ks[int(np.argmin(d))]))
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class _BallCombs:
+    """The cage-modulated combs ``N·BSF + k·FTF`` (even N) among the unexplained peaks."""
+
+    best: tuple[float, int, tuple[LabelledPeak, ...], str]
+    any_hit: tuple[LabelledPeak, ...]
+    orders: tuple[int, ...]
+
+    @classmethod
+    def of(cls, pe: PeakEvidence, th: ClassifierThresholds) -> _BallCombs:
+        ks = np.arange(-th.ball_comb_k, th.ball_comb_k + 1)
+        best: tuple[float, int, tuple[LabelledPeak, ...], str] = (0.0, 0, (), "")
+        any_hit: list[LabelledPeak] = []
+        orders: list[int] = []
+        for nw in range(2, th.ball_max_order + 1, 2):
+            f = nw * pe.f_bsf + ks * pe.f_cage
+            t = pe.tol_hz + pe.slip_tol * nw * pe.f_bsf
+            hit = [p for p in _hits(pe.strong, f[f > 0], t) if p not in pe.explained]
+            any_hit += hit
+            # cage modulation must show: the Yhland pair N·BSF ± FTF (docs/model.md §4.1), or
+            # three comb members at consecutive k (spacing exactly f_c; VC, shaft and
+            # inner-race combinations are spaced by f_vc = Nb·f_c, f_s or N·f_s)
+            k_hit = _comb_members(hit, nw * pe.f_bsf, pe.f_cage, ks, t)
+            why = ("N·BSF ± FTF pair" if {-1, 1} & k_hit else
+                   "three lines spaced by FTF" if any({k, k + 1, k + 2} <= k_hit for k in ks)
+                   else "")
+            if len(hit) >= th.min_comb_lines and why:
+                orders.append(nw)
+                if _sum2(hit) > best[0]:
+                    best = (_sum2(hit), nw, tuple(hit), why)
+        return cls(best, tuple(any_hit), tuple(orders))
+
+
+def _kept_text(pe: PeakEvidence) -> str:
+    return (f"; {pe.baseline_kept} lines already in the healthy baseline left out"
+            if pe.baseline_kept else "")
+
+
+def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothesis | None:
+    """Ball waviness: a cage-modulated comb ``N·BSF + k·FTF`` of an even order N."""
+    pe = ev.peaks
+    combs = _BallCombs.of(pe, th)
+    energy, nw, hit, why = combs.best
+    if not hit:
+        return None
+    frac = energy / pe.total
+    n = len(hit)
+    conf = confidence(10 * math.log10(1 + th.waviness_fraction_gain * frac)
+                      + th.db_per_extra_line * (n - 1), th.db_per_extra_line * (n - 1), th)
+    return Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac),
+                      f"lines N·BSF ± k·FTF of ball wave order N = {nw} ({why}): {_fmt(hit)}; "
+                      f"orders with a comb: {', '.join(map(str, combs.orders))}{_kept_text(pe)}",
+                      wave_order=nw)
+
+
+def _inner_family(f_vc: float, shaft_hz: float, order: int, max_q: int
+                  ) -> tuple[np.ndarray, list[str]]:
+    """``|q·f_vc − m·f_s|`` and ``q·f_vc + m·f_s`` for q = 1…max_q, m = ``order`` (Hz, > 0),
+    and their names (``4VC−9X``, ``9X−VC``, ``VC+9X``)."""
+    freqs: list[float] = []
+    names: list[str] = []
+    for q in range(1, max_q + 1):
+        vc = "VC" if q == 1 else f"{q}VC"
+        diff = q * f_vc - order * shaft_hz
+        for f, text in ((abs(diff), f"{vc}−{order}X" if diff > 0 else f"{order}X−{vc}"),
+                        (q * f_vc + order * shaft_hz, f"{vc}+{order}X")):
+            if f > 0:
+                freqs.append(f)
+                names.append(text)
+    return np.array(freqs), names
+
+
+def combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int,
+                     max_q: int = 4) -> str:
+    """The member of ``|q·f_vc ∓ N·f_s|`` (q = 1…max_q) nearest ``freq_hz``, e.g. ``4VC−9X``."""
+    f, names = _inner_family(f_vc, shaft_hz, order, max_q)
+    return names[int(np.argmin(np.abs(f - freq_hz)))]
+
+
+def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
+                             ) -> Hypothesis | None:
+    """Inner-race waviness of order N: ``|q f_vc ∓ N f_s|`` not explained otherwise; beside
+    a 1X line the order must stand out of the unbalance torus orders N ± 1."""
+    pe = ev.peaks
+    if not pe.strong:
+        return None
+    balls = _BallCombs.of(pe, th)
+    cand = [p for p in pe.strong if p not in pe.explained and p not in pe.torus
+            and not (balls.best[2] and p in balls.any_hit)]
+    n_min = th.inner_min_order_with_1x if pe.a1x > 0 else 2
+    f_vc, f_s, f_c, max_q = pe.f_vc, ev.shaft_hz, pe.f_cage, th.waviness_max_q
+    # the single-ball comb |m·2BSF + k·FTF|: one defective ball (a spall, or waviness of any
+    # even order N) modulated by its orbit with the cage, and for m = 0 the cage harmonics
+    # (k not a multiple of Nb: those are VC lines). A race pattern shared by all balls
+    # cannot produce them: a line nearer to this comb than to its inner-race line is not
+    # inner-race evidence (nearest family wins)
+    k_c = np.arange(1, int(max((p.freq_hz for p in cand), default=0.0) / f_c) + 2)
+    k_all = np.arange(-k_c[-1] - 1, k_c[-1] + 2)
+    f_ball = np.concatenate([k_c[k_c % ev.bearing.n_balls != 0] * f_c] + [
+        np.abs(m * 2 * pe.f_bsf + k_all * f_c) for m in range(1, th.ball_comb_harmonics + 1)])
+    d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
+    best: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
+    t_inner = pe.tol_hz + pe.slip_tol * max_q * f_vc
+    orders: list[int] = []  # every order with ≥ 2 lines (breadth of the comb)
+    for order in range(n_min, th.inner_max_order(ev.bearing.n_balls) + 1):
+        f = _inner_family(f_vc, f_s, order, max_q)[0]
+        hit = [p for p in _hits(cand, f, t_inner) if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
+        if len(hit) >= th.min_comb_lines:
+            orders.append(order)
+            if _sum2(hit) > best[0]:
+                best = (_sum2(hit), order, hit)
+    energy, order, hit = best
+    if not order:
+        return None
+    frac = energy / pe.total
+    n = len(hit)
+    c_lines = th.db_per_extra_line * (n - 1)
+    # with a 1X line the response is a torus of bases f_s and f_vc whose combination lines
+    # |q·f_vc ± m·f_s| fill every order m: order N must stand out of its neighbours N ± 1
+    standout = ""
+    if pe.a1x > 0:
+        e_nb = max(_sum2([p for p in _hits(pe.strong, _inner_family(f_vc, f_s, m, max_q)[0],
+                                           t_inner) if p not in hit])
+                   for m in (order - 1, order + 1))
+        contrast = 10 * math.log10(energy / e_nb) if e_nb > 0 else math.inf
+        c_lines = min(c_lines, contrast)
+        standout = (f"; {contrast:+.1f} dB over the torus orders N ± 1"
+                    if math.isfinite(contrast) else "; no torus lines at orders N ± 1")
+    nx = [p for p in pe.strong if p.kind is LineKind.SHAFT_HARMONIC and p.harmonic == order]
+    return Hypothesis(
+        FaultType.INNER_RACE_WAVINESS,
+        confidence(10 * math.log10(1 + th.waviness_fraction_gain * frac)
+                   + th.db_per_extra_line * (n - 1), c_lines, th),
+        min(1.0, 2 * frac),
+        f"lines |q·f_vc − N·f_s| of wave order N = {order}: "
+        + _fmt(hit, name=lambda p: combination_name(p.freq_hz, f_vc, f_s, order, max_q))
+        + (f"; {order}X present" if nx else "") + standout
+        + f"; orders with lines: {', '.join(map(str, orders))}" + _kept_text(pe),
+        wave_order=order)
+
+
+@dataclass(frozen=True, slots=True)
+class Rule:
+    """One rule: the fault type it scores and its function of the evidence."""
+
+    fault_type: FaultType
+    score: Callable[[DistributedEvidence, ClassifierThresholds], Hypothesis | None]
+
+
+#: the distributed-fault rules of rolling-element bearings, one per fault type (outer-race
+#: waviness: :func:`~fault_analyzer_node.vc_baseline.outer_waviness_hypothesis`; localized
+#: defects: :func:`~fault_analyzer_node.classify.classify_defects`; fluid-film bearings:
+#: :func:`~fault_analyzer_node.classify.classify_fluid_film`)
+RULES: tuple[Rule, ...] = (
+    Rule(FaultType.EXCESSIVE_CLEARANCE, rule_excessive_clearance),
+    Rule(FaultType.UNBALANCE, rule_unbalance),
+    Rule(FaultType.BALL_WAVINESS, rule_ball_waviness),
+    Rule(FaultType.INNER_RACE_WAVINESS, rule_inner_race_waviness),
+)
+
+
+def distributed_hypotheses(ev: DistributedEvidence, th: ClassifierThresholds
+                           ) -> list[Hypothesis]:
+    """Every rule of :data:`RULES` on the evidence (unranked; None results left out)."""
+    if not ev.peaks.strong:
+        return []
+    return [h for rule in RULES if (h := rule.score(ev, th)) is not None]
+
+
+# ------------------------------------------------------------------ arbitration
+
+
+_DEFECTS = (FaultType.INNER_RACE_DEFECT, FaultType.OUTER_RACE_DEFECT, FaultType.BALL_DEFECT)
+_WAVINESS = (FaultType.INNER_RACE_WAVINESS, FaultType.BALL_WAVINESS)
+#: faults that amplify the 1X response of an unbalance (docs/model.md §4.3, §6.8)
+_AMPLIFIERS = (FaultType.EXCESSIVE_CLEARANCE, FaultType.FLUID_FILM_WHIRL)
+
+
+def _yield_to(h: Hypothesis, c: float, why: str) -> Hypothesis:
+    """``h`` with its score scaled by ``1 − c`` and the reason added to its evidence."""
+    return replace(h, confidence=h.confidence * (1.0 - c),
+                   evidence=h.evidence + f"; scaled by 1 − {c:.2f} ({why})")
+
+
+def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, *,
+              keep_all: bool = False) -> list[Hypothesis]:
+    """The one arbitration of the hypotheses of one machine (see the module docstring).
+
+    Parameters
+    ----------
+    groups : sequence of sequences of Hypothesis
+        The rules' hypotheses per record of the run.
+    th : ClassifierThresholds
+    keep_all : bool
+        Keep the hypotheses below ``th.report_confidence`` (for the rule tests).
+
+    Returns
+    -------
+    list of Hypothesis
+        Highest score first.
+    """
+    best: dict[FaultType, Hypothesis] = {}
+    for group in groups:
+        for h in group:
+            if h.type not in best or h.confidence > best[h.type].confidence:
+                best[h.type] = h
+    unb = best.get(FaultType.UNBALANCE)
+    amp = max((best[t] for t in _AMPLIFIERS if t in best), key=lambda h: h.confidence,
+              default=None)
+    if unb is not None and amp is not None and not unb.measured:
+        # a loose bearing / unstable film ranks before the unbalance response it amplifies
+        best[FaultType.UNBALANCE] = replace(
+            unb, confidence=unb.confidence * (1.0 - th.yield_to_amplifier * amp.confidence))
+    defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
+                 default=None)
+    if defect is not None:
+        for wavy in _WAVINESS:
+            if wavy in best:
+                best[wavy] = _yield_to(best[wavy], defect.confidence,
+                                       f"impacts point to a localized {defect.type.value}")
+    outer = best.get(FaultType.OUTER_RACE_WAVINESS)
+    other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
+                key=lambda h: h.confidence, default=None)
+    if outer is not None and other is not None and other.confidence > 0:
+        best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
+            outer, other.confidence,
+            f"{other.type.value} explains a changed VC response with lines of its own")
+    floor = -1.0 if keep_all else th.report_confidence
+    return sorted((h for h in best.values() if h.confidence >= floor),
+                  key=lambda h: h.confidence, reverse=True)
