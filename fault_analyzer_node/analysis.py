@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from fault_analyzer_node.calibration import ConfidenceCalibration, default_calibration
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
     DefectScore,
@@ -146,6 +147,10 @@ class AnalyzerConfig:
         analysed (spectra, peaks) but gets no verdict and a note.
     sensor : SensorLimits
         Thresholds of the sensor-health checks (:mod:`~fault_analyzer_node.sensor_health`).
+    calibration : ConfidenceCalibration or None
+        Monotone map from a rule's score to the reported confidence
+        (:mod:`~fault_analyzer_node.calibration`; default: the shipped, fitted map); None =
+        report the scores themselves.
     """
 
     window_s: float = 1.0
@@ -166,6 +171,7 @@ class AnalyzerConfig:
     baseline_speed_tol: float = 0.01
     min_turns: float = 50.0
     sensor: SensorLimits = field(default_factory=SensorLimits)
+    calibration: ConfidenceCalibration | None = field(default_factory=default_calibration)
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -192,6 +198,10 @@ class AnalyzerConfig:
         check_range("unbalance_alarm_m", self.unbalance_alarm_m, 0.0, 1e-2, lo_open=True)
         if not isinstance(self.sensor, SensorLimits):
             raise ParameterError("sensor", self.sensor, "a SensorLimits")
+        if self.calibration is not None and not isinstance(self.calibration,
+                                                           ConfidenceCalibration):
+            raise ParameterError("calibration", self.calibration,
+                                 "a ConfidenceCalibration or None")
 
 
 @dataclass(frozen=True, slots=True)
@@ -309,8 +319,18 @@ def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndar
 def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
                      th: ClassifierThresholds) -> list[Hypothesis]:
     """Merge the hypotheses of several records of one machine (most likely first): the one
-    arbitration, :func:`~fault_analyzer_node.rules.arbitrate`."""
+    arbitration, :func:`~fault_analyzer_node.rules.arbitrate` (scores, not calibrated)."""
     return arbitrate(groups, th)
+
+
+def _report(groups: Sequence[Sequence[Hypothesis]], cfg: AnalyzerConfig) -> list[Hypothesis]:
+    """Stage 5: arbitration, then the calibrated confidence of each reported hypothesis
+    (its rule score kept as ``score``; which are reported is decided on the score)."""
+    faults = arbitrate(groups, cfg.thresholds)
+    cal = cfg.calibration
+    if cal is None:
+        return faults
+    return [replace(h, confidence=cal(h.confidence), score=h.confidence) for h in faults]
 
 
 def analyze(
@@ -438,7 +458,7 @@ def analyze(
     if len(diags) == 1:
         out = diags[0]
     else:
-        faults = merge_hypotheses([d.all_hypotheses for d in diags], cfg.thresholds)
+        faults = _report([d.all_hypotheses for d in diags], cfg)
         spectra = dict(diags[0].spectra)
         for d in diags[1:]:
             spectra.update({k: v for k, v in d.spectra.items() if k not in spectra})
@@ -787,7 +807,8 @@ def analyze_samples(
     The stages, in order: :func:`_window` (checks, analysis channel) → :func:`_spectra`
     (amplitude spectra, line table) → :func:`_peaks` (labelled peaks) → :func:`_motion` →
     :func:`_evidence` (journal excursion, baseline lines, VC harmonics, envelope scores) →
-    :func:`_rules` (every rule's hypotheses) → :func:`merge_hypotheses` (arbitration).
+    :func:`_rules` (every rule's hypotheses) → :func:`_report` (arbitration, calibrated
+    confidence).
 
     ``journal_excursion`` (m) is the journal excursion measured on the run's displacement
     record (:func:`~fault_analyzer_node.classify.journal_excursion_m`); None = measure it
@@ -812,7 +833,7 @@ def analyze_samples(
                    journal_excursion=journal_excursion, unbalance=unbalance,
                    hertz_deflection=hertz_deflection)
     hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
-    faults = arbitrate([hyps], cfg.thresholds)
+    faults = _report([hyps], cfg)
     peaks_out: list[dict[str, object]] = [
         {"freq_hz": p.freq_hz, "amplitude": p.amplitude, "label": p.label, "snr": p.snr,
          "spectrum": "amplitude", "channel": w.channel} for p in lpeaks]

@@ -114,6 +114,9 @@ class Hypothesis:
     measured : bool
         The cause itself was measured (the disc's eccentricity from its force balance), not
         inferred from lines: arbitration does not let it yield to an amplifying fault.
+    score : float or None
+        The rule's score when ``confidence`` is its calibrated value
+        (:mod:`~fault_analyzer_node.calibration`); None = ``confidence`` is the score.
     """
 
     type: FaultType
@@ -122,13 +125,17 @@ class Hypothesis:
     evidence: str
     wave_order: int | None = None
     measured: bool = False
+    score: float | None = None
 
     def as_dict(self) -> dict[str, object]:
-        """JSON form ``{type, confidence, severity, evidence}`` (+ ``wave_order`` if known)."""
+        """JSON form ``{type, confidence, severity, evidence}`` (+ ``wave_order`` if known, +
+        ``score``, the rule's score, when the confidence is calibrated)."""
         d: dict[str, object] = {"type": self.type.value, "confidence": round(self.confidence, 3),
                                 "severity": round(self.severity, 3), "evidence": self.evidence}
         if self.wave_order is not None:
             d["wave_order"] = self.wave_order
+        if self.score is not None:
+            d["score"] = round(self.score, 3)
         return d
 
 

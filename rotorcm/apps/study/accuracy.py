@@ -21,6 +21,7 @@ No rule, threshold or weight of the analyzer is fitted here: this module only me
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import Counter, defaultdict
@@ -338,8 +339,12 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
     return noisy, shaft
 
 
-def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
-    """Simulate, analyse and score one scenario (never raises: failures become ``error``)."""
+def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
+                 calibrated: bool = True) -> Outcome:
+    """Simulate, analyse and score one scenario (never raises: failures become ``error``).
+
+    ``calibrated=False`` reports the rules' scores instead of the calibrated confidences
+    (the input of ``bench/fit_confidence_calibration.py``)."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.unbalance import RotorModel
     from fault_analyzer_node.vc_baseline import VcBaseline
@@ -368,6 +373,8 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
                              journal_channels=(("journal_l_x", "journal_l_y", "journal_r_x",
                                                 "journal_r_y") if sc.journal else ()),
                              rotor=rotor)
+        if not calibrated:
+            cfg = dataclasses.replace(cfg, calibration=None)
         rng = np.random.default_rng(sc.seed)
         blocks, shaft = _blocks(faulty, sc, rng)
         baseline = None
