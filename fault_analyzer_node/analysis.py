@@ -704,10 +704,18 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
                            baseline_lines=base_lines)
         journal = (JournalEvidence(excursion, w.bearing.radial_gap_m, hertz_deflection)
                    if excursion is not None else None)
+        load_ratio = None
+        if unbalance is not None and cfg.rotor is not None:
+            r = cfg.rotor
+            static = (r.disc_mass_kg / 2 + r.journal_mass_kg) * r.gravity_m_per_s2
+            rotating = r.disc_mass_kg * unbalance.eccentricity_m * (
+                2 * np.pi * w.shaft_hz) ** 2 / 2
+            load_ratio = rotating / static if static > 0 else None
         distributed = DistributedEvidence(
             peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
             eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
-            unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines)
+            unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines,
+            unbalance_load_ratio=load_ratio)
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_levels = vc_harmonic_levels(

@@ -117,6 +117,9 @@ class Hypothesis:
     score : float or None
         The rule's score when ``confidence`` is its calibrated value
         (:mod:`~fault_analyzer_node.calibration`); None = ``confidence`` is the score.
+    vc_share : float
+        The share (0–1) of a changed VC response this fault can explain (1 unless measured
+        otherwise): the arbitration lets outer-race waviness yield to it in that proportion.
     """
 
     type: FaultType
@@ -126,6 +129,7 @@ class Hypothesis:
     wave_order: int | None = None
     measured: bool = False
     score: float | None = None
+    vc_share: float = 1.0
 
     def as_dict(self) -> dict[str, object]:
         """JSON form ``{type, confidence, severity, evidence}`` (+ ``wave_order`` if known, +
@@ -227,6 +231,10 @@ class ClassifierThresholds:
     inner_min_order_with_1x: int = _c(
         4, "Beside a 1X line inner-race orders below 4 are left to the unbalance torus, whose "
            "orders m ≤ 3 it fills.")
+    torus_standout_db: float = _c(
+        6.0, "An inner-race order must stand 6 dB (a doubling) over the torus orders N ± 1: "
+             "shaft-synchronous mixing fills neighbouring orders alike, a race pattern only "
+             "its own.")
     inner_orders_per_ball: int = _c(
         4, "Inner-race orders up to 4·Nb + 2 are searched: orders N = q·Nb ± 1 (q ≤ 4) raise "
            "the VC harmonics most.")
@@ -271,6 +279,7 @@ class ClassifierThresholds:
                                  "(lo, hi) shaft orders with 0 < lo < hi < 1")
         check_range("whirl_alarm_db", self.whirl_alarm_db, -200.0, 0.0)
         check_range("yield_to_amplifier", self.yield_to_amplifier, 0.0, 1.0)
+        check_range("torus_standout_db", self.torus_standout_db, 0.0, 100.0)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -18,8 +18,9 @@ decided in one place, :func:`arbitrate`:
 3. impacts tell localized from distributed: inner-race and ball waviness are scaled by
    ``1 − c_defect`` of the most confident localized defect;
 4. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
-   explanation of last resort: scaled by ``1 − c_other`` of the most confident other fault
-   whose own evidence changes the VC response too;
+   explanation of last resort: scaled by ``1 − c_other·s_other`` of the other fault that
+   explains most, ``s`` being the share of a VC change that fault can explain (1, except a
+   measured unbalance: its rotating force over the static bearing load);
 5. scores below ``report_confidence`` are dropped, the rest ranked.
 
 The localized-defect rules (envelope families, impulsiveness) are
@@ -73,6 +74,9 @@ class DistributedEvidence:
         Permissible residual eccentricity (m).
     baseline_lines : tuple of (order, amplitude)
         The healthy baseline's lines (shaft orders, amplitudes).
+    unbalance_load_ratio : float or None
+        The measured unbalance's rotating force per bearing over the static bearing load,
+        ``(m_d e ω²/2) / ((m_d/2 + m_b) g)`` (–; None = rotor or eccentricity unknown).
     """
 
     peaks: PeakEvidence
@@ -83,6 +87,7 @@ class DistributedEvidence:
     eccentricity_m: float | None = None
     unbalance_alarm_m: float = 10e-6
     baseline_lines: tuple[tuple[float, float], ...] = ()
+    unbalance_load_ratio: float | None = None
 
     @property
     def irregular(self) -> bool:
@@ -161,7 +166,12 @@ def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: Be
         scale, tol, slip_tol = 1.0, th.kinematic_line_tol_bins * resolution_hz, slip
     f_vc = fr.vc_hz * scale
     torus = [p for p in strong if p.is_1x or p.kind is LineKind.TORUS]
-    explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc]
+    subharmonics = [p for p in strong if p.kind is LineKind.SUBHARMONIC]
+    # shaft and VC harmonics are the machine's own lines; a sub-harmonic (X/2, VC/2, 3VC/2,
+    # ...) is period doubling of the nonlinear contact, a sign of looseness (docs/model.md
+    # §4.3), which a race or ball pattern cannot produce
+    explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc
+                 or p in subharmonics]
     kept = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
                         th.baseline_rise_db)
     explained += kept
@@ -174,7 +184,7 @@ def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: Be
     return PeakEvidence(
         strong=tuple(strong), total=_sum2(strong), a1x=a1, snr_1x=snr1, a_vc=avc, f_vc=f_vc,
         f_cage=fr.ftf_hz * scale, f_bsf=fr.bsf_hz * scale, tol_hz=tol, slip_tol=slip_tol,
-        vc=tuple(vc), subharmonics=tuple(p for p in strong if p.kind is LineKind.SUBHARMONIC),
+        vc=tuple(vc), subharmonics=tuple(subharmonics),
         torus=tuple(torus), explained=tuple(explained), baseline_kept=len(kept))
 
 
@@ -285,8 +295,14 @@ def rule_unbalance(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothe
             text += f"; {jt}: nominal gap, the 1X level is unbalance response"
     if conf <= 0:  # below the alarm a measured eccentricity is a tolerated residual
         return None
+    # the VC response comes from the balls rolling through the load zone: an unbalance
+    # changes it only as far as its rotating force moves that zone, i.e. in proportion to
+    # its force over the static bearing load (a 122 µm unbalance at 1759 rpm, 0.34 of the
+    # load, raised no VC harmonic by 6 dB over its healthy twin)
+    share = (min(1.0, ev.unbalance_load_ratio) if measured and ev.unbalance_load_ratio
+             is not None else 1.0)
     return Hypothesis(FaultType.UNBALANCE, conf, pe.a1x / (pe.a1x + pe.a_vc), text,
-                      measured=measured)
+                      measured=measured, vc_share=share)
 
 
 def _comb_members(peaks: Sequence[LabelledPeak], base_hz: float, spacing_hz: float,
@@ -417,17 +433,17 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
     frac = energy / pe.total
     n = len(hit)
     c_lines = th.db_per_extra_line * (n - 1)
-    # with a 1X line the response is a torus of bases f_s and f_vc whose combination lines
-    # |q·f_vc ± m·f_s| fill every order m: order N must stand out of its neighbours N ± 1
-    standout = ""
-    if pe.a1x > 0:
-        e_nb = max(_sum2([p for p in _hits(pe.strong, _inner_family(f_vc, f_s, m, max_q)[0],
-                                           t_inner) if p not in hit])
-                   for m in (order - 1, order + 1))
-        contrast = 10 * math.log10(energy / e_nb) if e_nb > 0 else math.inf
-        c_lines = min(c_lines, contrast)
-        standout = (f"; {contrast:+.1f} dB over the torus orders N ± 1"
-                    if math.isfinite(contrast) else "; no torus lines at orders N ± 1")
+    # any shaft-synchronous mixing with the VC response (an unbalance, a loose bearing's
+    # nonlinear contact) is a torus of bases f_s and f_vc whose combination lines
+    # |q·f_vc ± m·f_s| fill every order m; a race pattern fixed to the shaft forces only
+    # multiples of N·f_s, so order N must stand out of its neighbours N ± 1
+    e_nb = max(_sum2([p for p in _hits(pe.strong, _inner_family(f_vc, f_s, m, max_q)[0],
+                                       t_inner) if p not in hit])
+               for m in (order - 1, order + 1))
+    contrast = 10 * math.log10(energy / e_nb) if e_nb > 0 else math.inf
+    c_lines = min(c_lines, contrast - th.torus_standout_db)
+    standout = (f"; {contrast:+.1f} dB over the torus orders N ± 1"
+                if math.isfinite(contrast) else "; no torus lines at orders N ± 1")
     nx = [p for p in pe.strong if p.kind is LineKind.SHAFT_HARMONIC and p.harmonic == order]
     return Hypothesis(
         FaultType.INNER_RACE_WAVINESS,
@@ -522,10 +538,10 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
                                        f"impacts point to a localized {defect.type.value}")
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
-                key=lambda h: h.confidence, default=None)
-    if outer is not None and other is not None and other.confidence > 0:
+                key=lambda h: h.confidence * h.vc_share, default=None)
+    if outer is not None and other is not None and other.confidence * other.vc_share > 0:
         best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
-            outer, other.confidence,
+            outer, other.confidence * other.vc_share,
             f"{other.type.value} explains a changed VC response with lines of its own")
     floor = -1.0 if keep_all else th.report_confidence
     return sorted((h for h in best.values() if h.confidence >= floor),
