@@ -120,3 +120,77 @@ def test_rules_read_the_matched_lines_not_the_labels():
     assert {t for t, _ in with_labels} >= {FaultType.UNBALANCE, FaultType.EXCESSIVE_CLEARANCE}
     assert run(False, True) == with_labels
     assert FaultType.UNBALANCE not in {t for t, _ in run(True, False)}
+
+
+def _lines_at(fs: float):
+    jis = load_preset("jis6306")
+    return jis, jis.frequencies(fs), {ln.label: ln for ln in kinematic_lines(
+        fs, jis, fmax_hz=800.0, n_harmonics=4)}
+
+
+def test_torus_orders_without_a_1x_line_are_no_inner_race_waviness():
+    """Lines of orders 3, 4 and 5 of |q·f_vc − m·f_s| alike and no detectable 1X (a loose
+    bearing's mixing, a sub-threshold residual unbalance): no order stands out, so none is a
+    race pattern; order 4 alone 14 dB above its neighbours is one."""
+    fs = 16.667
+    jis, fr, lines = _lines_at(fs)
+    kw = {"shaft_hz": fs, "bearing": jis, "resolution_hz": 0.1, "slip": 0.0,
+          "motion": Motion(MotionKind.QUASI_PERIODIC), "th": TH}
+
+    def peaks(amps):
+        pk = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])]
+        for m, a in amps.items():
+            pk += [LabelledPeak(abs(q * fr.vc_hz - m * fs), a, 300.0, "") for q in (1, 2, 3)]
+        return pk
+
+    def inner(amps):
+        return [h for h in classify_distributed(peaks(amps), **kw)
+                if h.type is FaultType.INNER_RACE_WAVINESS and h.confidence >= 0.2]
+
+    assert not inner({3: 0.1, 4: 0.1, 5: 0.1})
+    found = inner({3: 0.02, 4: 0.1, 5: 0.02})
+    assert found and found[0].wave_order == 4
+
+
+def test_subharmonic_lines_are_no_waviness_evidence():
+    """A line matched as a sub-harmonic (period doubling of a loose contact) is explained as
+    such, even where it lies on an inner-race family: with it one of two lines, no waviness
+    (JIS 6306 at 10 Hz, order 9: 2.8308 and 5.9154 f_s)."""
+    fs = 10.0
+    jis, fr, lines = _lines_at(fs)
+    kw = {"shaft_hz": fs, "bearing": jis, "resolution_hz": 0.02, "slip": 0.0,
+          "motion": Motion(MotionKind.QUASI_PERIODIC), "th": TH}
+    base = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"]),
+            LabelledPeak(2.8308 * fs, 0.3, 300.0, "")]
+    as_line = [*base, LabelledPeak(5.9154 * fs, 0.3, 300.0, "")]
+    as_sub = [*base, LabelledPeak(5.9154 * fs, 0.3, 300.0, "3VC/2", lines["3VC/2"])]
+
+    def inner(pk):
+        return [h for h in classify_distributed(pk, **kw)
+                if h.type is FaultType.INNER_RACE_WAVINESS]
+    assert inner(as_line) and inner(as_line)[0].wave_order == 9
+    assert not inner(as_sub)
+
+
+def test_outer_waviness_yields_to_a_measured_unbalance_by_its_load_share():
+    """The VC response is the balls rolling through the load zone: a measured unbalance whose
+    rotating force is 0.3 of the static bearing load explains 0.3 of a changed VC response;
+    an unbalance inferred from lines (load unknown) explains all of it, as before."""
+    ow, u = FaultType.OUTER_RACE_WAVINESS, FaultType.UNBALANCE
+    measured = Hypothesis(u, 1.0, 0.5, "x", measured=True, vc_share=0.3)
+    by = {h.type: h.confidence for h in arbitrate([[measured, _h(ow, 0.9)]], TH)}
+    assert by[ow] == pytest.approx(0.9 * 0.7)
+    assert ow not in {h.type for h in arbitrate([[_h(u, 1.0), _h(ow, 0.9)]], TH)}
+    from fault_analyzer_node.evidence import PeakEvidence
+    from fault_analyzer_node.rules import DistributedEvidence, rule_unbalance
+
+    jis, _, lines = _lines_at(30.0)
+    pe = PeakEvidence(strong=(LabelledPeak(30.0, 1.0, 1e3, "1X", lines["1X"]),), total=1.0,
+                      a1x=1.0, snr_1x=1e3, torus=(LabelledPeak(30.0, 1.0, 1e3, "1X",
+                                                               lines["1X"]),))
+    ev = DistributedEvidence(peaks=pe, shaft_hz=30.0, bearing=jis,
+                             motion=Motion(MotionKind.PERIODIC, 1), eccentricity_m=50e-6,
+                             unbalance_load_ratio=0.3)
+    h = rule_unbalance(ev, TH)
+    assert h is not None and h.measured and h.vc_share == pytest.approx(0.3)
+    assert rule_unbalance(dataclasses.replace(ev, unbalance_load_ratio=2.5), TH).vc_share == 1.0
