@@ -2,9 +2,10 @@
 
 Runs ``--n`` scenarios of :mod:`rotorcm.apps.study.accuracy` (the benchmark's draw, a seed of
 its own, printed first) with the calibration switched off, collects every reported
-hypothesis as (rule score, names an injected fault type) and fits the monotone isotonic map
-of :class:`fault_analyzer_node.calibration.ConfidenceCalibration`. The map is written with
-its provenance (seed, draws, date, commit, method) to
+hypothesis as (type, rule score, names an injected fault type) and fits the monotone
+isotonic maps of :class:`fault_analyzer_node.calibration.ConfidenceMaps`. The map is written with
+its provenance (seed, draws, date, commit, method) — one map per fault type with enough
+data, a pooled one for the rest — to
 ``fault_analyzer_node/confidence_calibration.json`` (``--out``). Evaluate it only on fresh
 seeds of ``bench/diagnosis_accuracy.py``, never on the seed it was fitted on.
 
@@ -24,7 +25,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from fault_analyzer_node.calibration import DEFAULT_MAP_PATH, ConfidenceCalibration
+from fault_analyzer_node.calibration import DEFAULT_MAP_PATH, ConfidenceCalibration, ConfidenceMaps
 from rotorcm.apps.study.accuracy import draw_scenarios, run_scenario
 
 
@@ -37,6 +38,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--min-block", type=int, default=20,
                     help="fewest hypotheses per isotonic block (default 20)")
     ap.add_argument("--out", type=Path, default=DEFAULT_MAP_PATH, help="map file to write")
+    ap.add_argument("--rows", type=Path, default=None,
+                    help="also write the fitted (type, score, right) rows here")
     args = ap.parse_args(argv)
     seed = args.seed if args.seed is not None else secrets.randbelow(2**31)
     print(f"seed: {seed}  (repeat with --seed {seed})", flush=True)
@@ -44,30 +47,38 @@ def main(argv: list[str] | None = None) -> int:
     run = functools.partial(run_scenario, calibrated=False)
     with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
         outcomes = list(pool.map(run, draw_scenarios(seed, args.n), chunksize=1))
-    pairs = [(c, t in o.scenario.faults) for o in outcomes if not o.error for t, c in o.calls]
+    rows = [(t, c, t in o.scenario.faults) for o in outcomes if not o.error
+            for t, c in o.calls]
+    types, scores, right = [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows]
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
                                 text=True, check=False,
                                 cwd=Path(__file__).parent).stdout.strip()
     except OSError:
         commit = ""
-    cal = ConfidenceCalibration.fit(
-        [p[0] for p in pairs], [p[1] for p in pairs], min_block=args.min_block,
+    cal = ConfidenceMaps.fit(
+        types, scores, right, min_block=args.min_block,
         provenance={
             "script": "bench/fit_confidence_calibration.py", "seed": seed, "scenarios": args.n,
-            "failed": sum(bool(o.error) for o in outcomes), "hypotheses": len(pairs),
-            "right": sum(p[1] for p in pairs), "min_block": args.min_block,
+            "failed": sum(bool(o.error) for o in outcomes), "hypotheses": len(rows),
+            "right": sum(right), "min_block": args.min_block,
             "method": "isotonic regression (PAV) of 'names an injected fault' on the rule "
-                      "score, Laplace-smoothed blocks",
+                      "score, Laplace-smoothed blocks; one map per fault type with at least "
+                      "2 x min_block hypotheses, the pooled map for the others",
             "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%MZ"),
             "commit": commit})
     raw_ece = ConfidenceCalibration((0.0, 1.0), (0.0, 1.0)).expected_calibration_error(
-        [p[0] for p in pairs], [p[1] for p in pairs])
-    print(f"{len(pairs)} hypotheses of {args.n} scenarios, {time.perf_counter() - t0:.0f} s; "
-          f"in-sample ECE: scores {raw_ece:.3f}, calibrated "
-          f"{cal.expected_calibration_error([p[0] for p in pairs], [p[1] for p in pairs]):.3f}")
-    for s, c in zip(cal.scores, cal.confidences, strict=True):
-        print(f"  score {s:.3f} -> confidence {c:.3f}")
+        scores, right)
+    print(f"{len(rows)} hypotheses of {args.n} scenarios, {time.perf_counter() - t0:.0f} s; "
+          f"in-sample ECE: scores {raw_ece:.3f}, pooled map "
+          f"{cal.pooled.expected_calibration_error(scores, right):.3f}, per-type maps "
+          f"{cal.expected_calibration_error(types, scores, right):.3f}")
+    for name, m in [("pooled", cal.pooled), *sorted(cal.by_type.items())]:
+        n = sum(t == name for t in types) if name != "pooled" else len(types)
+        print(f"  {name} ({n} hypotheses): " + ", ".join(
+            f"{s:.2f}->{c:.2f}" for s, c in zip(m.scores, m.confidences, strict=True)))
+    if args.rows is not None:  # the fitted data, for the record: (type, score, right)
+        args.rows.write_text(json.dumps(rows), encoding="utf-8")
     args.out.write_text(json.dumps(cal.as_json(), indent=1) + "\n", encoding="utf-8")
     print(f"wrote {args.out}")
     return 0

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from fault_analyzer_node.calibration import ConfidenceCalibration, default_calibration
+from fault_analyzer_node.calibration import ConfidenceMaps, default_calibration
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
     DefectScore,
@@ -147,8 +147,8 @@ class AnalyzerConfig:
         analysed (spectra, peaks) but gets no verdict and a note.
     sensor : SensorLimits
         Thresholds of the sensor-health checks (:mod:`~fault_analyzer_node.sensor_health`).
-    calibration : ConfidenceCalibration or None
-        Monotone map from a rule's score to the reported confidence
+    calibration : ConfidenceMaps or None
+        Monotone maps (per fault type) from a rule's score to the reported confidence
         (:mod:`~fault_analyzer_node.calibration`; default: the shipped, fitted map); None =
         report the scores themselves.
     """
@@ -171,7 +171,7 @@ class AnalyzerConfig:
     baseline_speed_tol: float = 0.01
     min_turns: float = 50.0
     sensor: SensorLimits = field(default_factory=SensorLimits)
-    calibration: ConfidenceCalibration | None = field(default_factory=default_calibration)
+    calibration: ConfidenceMaps | None = field(default_factory=default_calibration)
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -198,10 +198,8 @@ class AnalyzerConfig:
         check_range("unbalance_alarm_m", self.unbalance_alarm_m, 0.0, 1e-2, lo_open=True)
         if not isinstance(self.sensor, SensorLimits):
             raise ParameterError("sensor", self.sensor, "a SensorLimits")
-        if self.calibration is not None and not isinstance(self.calibration,
-                                                           ConfidenceCalibration):
-            raise ParameterError("calibration", self.calibration,
-                                 "a ConfidenceCalibration or None")
+        if self.calibration is not None and not isinstance(self.calibration, ConfidenceMaps):
+            raise ParameterError("calibration", self.calibration, "a ConfidenceMaps or None")
 
 
 @dataclass(frozen=True, slots=True)
@@ -330,7 +328,8 @@ def _report(groups: Sequence[Sequence[Hypothesis]], cfg: AnalyzerConfig) -> list
     cal = cfg.calibration
     if cal is None:
         return faults
-    return [replace(h, confidence=cal(h.confidence), score=h.confidence) for h in faults]
+    return [replace(h, confidence=cal(h.type.value, h.confidence), score=h.confidence)
+            for h in faults]
 
 
 def analyze(

@@ -5,14 +5,17 @@ The rules score their evidence with the confidence law ``(1 − e^{−x/x0})(1 �
 (:func:`~fault_analyzer_node.classify.confidence`). That score orders hypotheses well but is
 not a probability: on randomized machines (``bench/diagnosis_accuracy.py``) hypotheses scored
 0.9–1.0 were right about two times in three. The reported confidence is therefore
-``c = g(score)`` with ``g`` a non-decreasing piecewise-linear map fitted by isotonic
+``c = g_T(score)`` with ``g_T`` a non-decreasing piecewise-linear map of the hypothesis
+type ``T`` (the pooled map for types with few fitting data), fitted by isotonic
 regression (pool-adjacent-violators) of "the hypothesis names an injected fault" on the
 score, over randomized draws with their own recorded seed (``bench/fit_confidence_
-calibration.py``; the provenance is stored with the map). Being monotone, ``g`` keeps the
-ranking of the arbitration and every rule's meaning; only the numbers become frequencies.
+calibration.py``; the provenance is stored with the map). Each ``g_T`` is monotone, so a
+rule's stronger evidence never reads as less confident.
 
-Which hypotheses are reported is still decided on the score (``report_confidence``), so the
-calibration changes no diagnosis, only the confidence attached to it.
+Which hypotheses are reported, and their order, are still decided on the score by the
+arbitration (``report_confidence``), so the calibration changes no diagnosis, only the
+confidence attached to it: the reliability of that rule at that score. (Two hypotheses of
+different types may therefore be listed in score order with confidences in another order.)
 
 References
 ----------
@@ -35,7 +38,7 @@ import numpy as np
 
 from rotorcm.errors import ParameterError
 
-__all__ = ["DEFAULT_MAP_PATH", "ConfidenceCalibration", "default_calibration"]
+__all__ = ["DEFAULT_MAP_PATH", "ConfidenceCalibration", "ConfidenceMaps", "default_calibration"]
 
 #: the fitted map shipped with the analyzer (with its provenance)
 DEFAULT_MAP_PATH = Path(__file__).with_name("confidence_calibration.json")
@@ -140,10 +143,73 @@ class ConfidenceCalibration:
         return ece if math.isfinite(ece) else 0.0
 
 
+@dataclass(frozen=True, slots=True)
+class ConfidenceMaps:
+    """One calibration map per fault type, the pooled map for the others.
+
+    The rules differ in how often their evidence is shared by another cause (an unbalance
+    torus, a spall's comb), so one score means different reliabilities for different types;
+    a type is given its own map when the fit had at least ``2 × min_block`` of its
+    hypotheses, else it uses the pooled map of all types.
+
+    Attributes
+    ----------
+    pooled : ConfidenceCalibration
+    by_type : mapping
+        Fault-type value (``"unbalance"`` …) → its map.
+    provenance : mapping
+    """
+
+    pooled: ConfidenceCalibration
+    by_type: Mapping[str, ConfidenceCalibration] = field(default_factory=dict)
+    provenance: Mapping[str, Any] = field(default_factory=dict)
+
+    def __call__(self, fault_type: str, score: float) -> float:
+        """Calibrated confidence of a hypothesis of ``fault_type`` (its value) and score."""
+        return self.by_type.get(fault_type, self.pooled)(score)
+
+    @classmethod
+    def fit(cls, fault_types: Sequence[str], scores: Sequence[float], right: Sequence[bool],
+            *, min_block: int = 20, provenance: Mapping[str, Any] | None = None
+            ) -> ConfidenceMaps:
+        """Pooled and per-type isotonic fits (:meth:`ConfidenceCalibration.fit`)."""
+        t = list(fault_types)
+        pooled = ConfidenceCalibration.fit(scores, right, min_block=min_block)
+        by_type = {}
+        for ft in sorted(set(t)):
+            idx = [i for i, x in enumerate(t) if x == ft]
+            if len(idx) >= 2 * min_block:
+                by_type[ft] = ConfidenceCalibration.fit([scores[i] for i in idx],
+                                                        [right[i] for i in idx],
+                                                        min_block=min_block)
+        return cls(pooled, by_type, dict(provenance or {}))
+
+    def expected_calibration_error(self, fault_types: Sequence[str], scores: Sequence[float],
+                                   right: Sequence[bool], bins: int = 10) -> float:
+        """ECE of the calibrated confidences (equal-width bins, as the benchmark's)."""
+        c = [self(ft, x) for ft, x in zip(fault_types, scores, strict=True)]
+        return ConfidenceCalibration((0.0, 1.0), (0.0, 1.0)).expected_calibration_error(
+            c, right, bins)
+
+    def as_json(self) -> dict[str, Any]:
+        """``{pooled, by_type, provenance}``."""
+        return {"pooled": self.pooled.as_json(),
+                "by_type": {k: v.as_json() for k, v in self.by_type.items()},
+                "provenance": dict(self.provenance)}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> ConfidenceMaps:
+        """The maps of :meth:`as_json`."""
+        return cls(ConfidenceCalibration.from_json(data["pooled"]),
+                   {k: ConfidenceCalibration.from_json(v)
+                    for k, v in data.get("by_type", {}).items()},
+                   dict(data.get("provenance", {})))
+
+
 @functools.lru_cache(maxsize=1)
-def default_calibration() -> ConfidenceCalibration | None:
-    """The shipped map (:data:`DEFAULT_MAP_PATH`), None when there is none (scores are then
+def default_calibration() -> ConfidenceMaps | None:
+    """The shipped maps (:data:`DEFAULT_MAP_PATH`), None when there are none (scores are then
     reported as they are)."""
     if not DEFAULT_MAP_PATH.is_file():
         return None
-    return ConfidenceCalibration.from_json(json.loads(DEFAULT_MAP_PATH.read_text("utf-8")))
+    return ConfidenceMaps.from_json(json.loads(DEFAULT_MAP_PATH.read_text("utf-8")))

@@ -10,6 +10,7 @@ import pytest
 from fault_analyzer_node.calibration import (
     DEFAULT_MAP_PATH,
     ConfidenceCalibration,
+    ConfidenceMaps,
     default_calibration,
 )
 from rotorcm.errors import ParameterError
@@ -42,6 +43,24 @@ def test_a_map_must_be_monotone_and_in_range():
     assert ConfidenceCalibration.from_json(json.loads(json.dumps(cal.as_json()))) == cal
 
 
+def test_per_type_maps_where_the_data_allow_and_the_pooled_map_elsewhere():
+    """Type a is right with probability s, type b never: each gets its own map when it has
+    2 × min_block hypotheses; a rare type c falls back to the pooled map."""
+    rng = np.random.default_rng(8)
+    s = rng.uniform(0.2, 1.0, 600)
+    types = ["a"] * 400 + ["b"] * 180 + ["c"] * 20
+    right = np.r_[rng.uniform(size=400) < s[:400], np.zeros(200, bool)]
+    maps = ConfidenceMaps.fit(types, s, right, min_block=40)
+    assert set(maps.by_type) == {"a", "b"}
+    assert maps("a", 0.9) == pytest.approx(0.9, abs=0.1) and maps("b", 0.9) < 0.05
+    assert maps("c", 0.9) == maps.pooled(0.9)
+    b = slice(400, 580)  # within type b the pooled map is far off, its own map is not
+    assert maps.expected_calibration_error(types[b], s[b], right[b]) < 0.05
+    assert maps.pooled.expected_calibration_error(s[b], right[b]) > 0.2
+    again = ConfidenceMaps.from_json(json.loads(json.dumps(maps.as_json())))
+    assert again("a", 0.5) == pytest.approx(maps("a", 0.5), abs=1e-6)
+
+
 def test_the_shipped_map_is_monotone_and_says_where_it_came_from():
     """The map is data with its provenance: fitted by the bench script on a recorded seed."""
     if not DEFAULT_MAP_PATH.is_file():
@@ -51,7 +70,8 @@ def test_the_shipped_map_is_monotone_and_says_where_it_came_from():
     p = cal.provenance
     assert p["script"] == "bench/fit_confidence_calibration.py"
     assert isinstance(p["seed"], int) and p["hypotheses"] >= 100
-    assert np.all(np.diff(cal.confidences) >= 0)
+    for m in (cal.pooled, *cal.by_type.values()):
+        assert np.all(np.diff(m.confidences) >= 0)
 
 
 def test_calibration_changes_the_numbers_not_the_diagnosis():
@@ -65,12 +85,13 @@ def test_calibration_changes_the_numbers_not_the_diagnosis():
     t = np.arange(int(6 * fs)) / fs
     x = np.vstack([50e-6 * np.cos(2 * np.pi * f_s * t), 50e-6 * np.sin(2 * np.pi * f_s * t)])
     x += 1e-7 * np.random.default_rng(3).standard_normal(x.shape)
-    cal = ConfidenceCalibration((0.2, 1.0), (0.1, 0.6), {"seed": 0})
+    cal = ConfidenceMaps(ConfidenceCalibration((0.2, 1.0), (0.1, 0.6), {"seed": 0}))
     kw = {"quantity": Quantity.DISPLACEMENT, "channel_names": ("disc_x", "disc_y"),
           "shaft_hz": f_s, "bearing": load_preset("jis6306")}
     raw = analyze_samples(x, fs, config=AnalyzerConfig(calibration=None), **kw)
     mapped = analyze_samples(x, fs, config=AnalyzerConfig(calibration=cal), **kw)
     assert raw.faults and [h.type for h in raw.faults] == [h.type for h in mapped.faults]
     for r, m in zip(raw.faults, mapped.faults, strict=True):
-        assert m.score == r.confidence and m.confidence == pytest.approx(cal(r.confidence))
+        assert m.score == r.confidence
+        assert m.confidence == pytest.approx(cal(r.type.value, r.confidence))
         assert m.as_dict()["score"] == round(r.confidence, 3) and "score" not in r.as_dict()
