@@ -150,7 +150,7 @@ class ConfidenceMaps:
     The rules differ in how often their evidence is shared by another cause (an unbalance
     torus, a spall's comb), so one score means different reliabilities for different types;
     a type is given its own map when the fit had at least ``2 × min_block`` of its
-    hypotheses, else it uses the pooled map of all types.
+    hypotheses, else it uses the pooled map, fitted on the hypotheses of those other types.
 
     Attributes
     ----------
@@ -174,7 +174,6 @@ class ConfidenceMaps:
             ) -> ConfidenceMaps:
         """Pooled and per-type isotonic fits (:meth:`ConfidenceCalibration.fit`)."""
         t = list(fault_types)
-        pooled = ConfidenceCalibration.fit(scores, right, min_block=min_block)
         by_type = {}
         for ft in sorted(set(t)):
             idx = [i for i, x in enumerate(t) if x == ft]
@@ -182,6 +181,12 @@ class ConfidenceMaps:
                 by_type[ft] = ConfidenceCalibration.fit([scores[i] for i in idx],
                                                         [right[i] for i in idx],
                                                         min_block=min_block)
+        # the pooled map serves the types without a map of their own: fitted on them
+        rest = [i for i, x in enumerate(t) if x not in by_type]
+        if len(rest) < min_block:
+            rest = list(range(len(t)))
+        pooled = ConfidenceCalibration.fit([scores[i] for i in rest], [right[i] for i in rest],
+                                           min_block=min_block)
         return cls(pooled, by_type, dict(provenance or {}))
 
     def expected_calibration_error(self, fault_types: Sequence[str], scores: Sequence[float],

@@ -131,6 +131,11 @@ class Hypothesis:
     score: float | None = None
     vc_share: float = 1.0
 
+    @property
+    def rule_score(self) -> float:
+        """The rule's score: ``score`` when the confidence is calibrated, else ``confidence``."""
+        return self.score if self.score is not None else self.confidence
+
     def as_dict(self) -> dict[str, object]:
         """JSON form ``{type, confidence, severity, evidence}`` (+ ``wave_order`` if known, +
         ``score``, the rule's score, when the confidence is calibrated)."""

@@ -41,7 +41,7 @@ def _outer_race_record(seed=0, shaft_hz=29.95, slip=0.99, n_s=4.0):
 def test_outer_race_defect_found_with_evidence_and_json_contract():
     d = analyze(_block(_outer_race_record()), bearing=SKF, shaft_hz=29.95)
     assert d.faults and d.faults[0].type.value == "outer_race_defect"
-    assert d.faults[0].confidence > 0.5 and "BPFO" in d.faults[0].evidence
+    assert d.faults[0].rule_score > 0.5 and "BPFO" in d.faults[0].evidence
     out = json.loads(json.dumps(d.as_dict()))
     assert set(out) == {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing"}
     assert out["vc_hz"] == pytest.approx(3.5848 * 29.95, rel=2e-4)

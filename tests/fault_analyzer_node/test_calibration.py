@@ -69,7 +69,8 @@ def test_the_shipped_map_is_monotone_and_says_where_it_came_from():
     assert cal is not None
     p = cal.provenance
     assert p["script"] == "bench/fit_confidence_calibration.py"
-    assert isinstance(p["seed"], int) and p["hypotheses"] >= 100
+    seeds = p["seed"] if isinstance(p["seed"], list) else [p["seed"]]
+    assert seeds and all(isinstance(x, int) for x in seeds) and p["hypotheses"] >= 100
     for m in (cal.pooled, *cal.by_type.values()):
         assert np.all(np.diff(m.confidences) >= 0)
 

@@ -51,7 +51,8 @@ def _confirmed(st) -> bool:
 
 def _live(**kw) -> LiveAnalyzer:
     args = {"bearing": JIS, "window_s": 2.5, "hop_s": 0.5,
-            "config": AnalyzerConfig(window_s=2.5), "shaft_speed_hz": F_S,
+            # the confirmation machinery is tested on the rule scores (no calibration map)
+            "config": AnalyzerConfig(window_s=2.5, calibration=None), "shaft_speed_hz": F_S,
             "stale_timeout_s": 2.0, "confirm_windows": 1}  # persistence: its own test
     args.update(kw)
     return LiveAnalyzer(**args)
@@ -220,7 +221,7 @@ def test_setting_a_parameter_to_its_value_does_not_restart_the_window():
 def test_changed_analysis_restarts_but_keeps_the_alarm_marked_re_evaluating():
     live = _live()
     _, t = _feed(live, range(30))
-    new = live.adopt(_live(window_s=3.0, config=AnalyzerConfig(window_s=3.0)))
+    new = live.adopt(_live(window_s=3.0, config=AnalyzerConfig(window_s=3.0, calibration=None)))
     assert new is not live
     st = new.status(t)
     assert st.level is Level.ERROR and "re-evaluating: analysis parameters changed" in st.message
@@ -231,7 +232,7 @@ def test_changed_analysis_restarts_but_keeps_the_alarm_marked_re_evaluating():
 def test_short_window_gives_no_verdict_and_no_fault_report():
     """A 1 s window holds 25 shaft turns (< 50): WARN "no fault verdict", no fault report
     published (its empty hypothesis list would read healthy)."""
-    live = _live(window_s=1.0, config=AnalyzerConfig(window_s=1.0))
+    live = _live(window_s=1.0, config=AnalyzerConfig(window_s=1.0, calibration=None))
     outs, t = _feed(live, range(15))
     r = outs[-1].result
     assert r.outputs == ("spectrum", "envelope", "poincare") and not r.diagnosis.has_verdict

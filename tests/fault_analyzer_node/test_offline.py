@@ -53,7 +53,8 @@ def test_journal_channels_option_of_analyze(capsys):
     assert main(["analyze", bag, "--json", "--journal-channels", names]) == 0
     faults = {f["type"]: f for f in json.loads(capsys.readouterr().out)["faults"]}
     clear = faults["excessive_clearance"]  # the bag holds a 50 µm unbalance as well
-    assert clear["confidence"] > 0.6 and "journal excursion" in clear["evidence"]
+    assert clear.get("score", clear["confidence"]) > 0.6  # the rule score (uncalibrated)
+    assert "journal excursion" in clear["evidence"]
     assert "disc eccentricity 50.0 µm" in faults["unbalance"]["evidence"]
     assert main(["analyze", bag, "--journal-channels", "journal_l_x"]) == 1
     assert "journal_channels" in capsys.readouterr().err
@@ -145,7 +146,8 @@ def test_sound_record_keeps_the_contract_and_adds_sensor_and_notes(tmp_path, cap
     out = _analyze_json(_record_bag(tmp_path / "good", "good"), capsys)
     assert {"shaft_hz", "vc_hz", "motion", "faults", "peaks", "bearing"} <= set(out)
     assert out["sensor"] == {"status": "ok", "problems": []} and out["notes"] == []
-    assert out["faults"] and out["faults"][0]["confidence"] > 0.5  # a verdict is given
+    top = out["faults"][0] if out["faults"] else {}
+    assert top.get("score", top.get("confidence", 0.0)) > 0.5  # a verdict is given
 
 
 @pytest.mark.parametrize(("kind", "problem"), [("flat", "disc_x: flat line"),

@@ -145,4 +145,4 @@ def test_unbalance_torus_is_not_inner_race_waviness(updates, inner_order):
     if inner_order is None:
         assert inner == [], inner[0].evidence
     else:
-        assert inner and inner[0].wave_order == inner_order and inner[0].confidence > 0.9
+        assert inner and inner[0].wave_order == inner_order and inner[0].rule_score > 0.9

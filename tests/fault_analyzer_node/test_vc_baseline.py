@@ -85,7 +85,7 @@ def test_a_rise_on_the_quiet_axis_is_outer_race_waviness():
     wavy = _analyze(_record([4.3e-6, 1e-6], [1e-6, 5e-7]), baseline=base)
     top = wavy.faults[0]
     assert top.type is FaultType.OUTER_RACE_WAVINESS
-    assert top.confidence > 0.9
+    assert top.rule_score > 0.9
     assert "VC +20.0 dB (disc_y)" in top.evidence
     assert "N = 7 or 9" in top.evidence and "healthy run" in top.evidence
     # the healthy record against its own baseline: nothing
