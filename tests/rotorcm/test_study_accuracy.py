@@ -126,7 +126,7 @@ def test_every_geometry_starts_from_static_equilibrium_at_the_largest_gap(geomet
     from rotor_sim_node.ball_rotor import static_equilibrium
     from rotor_sim_node.params import SimParams
     from rotorcm.bearings import load_preset
-    from rotorcm.study.accuracy import cage_start_angle_rad
+    from rotorcm.apps.study.accuracy import cage_start_angle_rad
 
     preset, geo = GEOMETRIES[geometry]
     nb = int(geo.get("n_balls", load_preset(preset).n_balls))
