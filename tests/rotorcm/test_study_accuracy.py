@@ -140,3 +140,15 @@ def test_every_geometry_starts_from_static_equilibrium_at_the_largest_gap(geomet
         q = static_equilibrium(p)
         assert abs(q[2]) < 1e-9  # journal resting on the bottom ball: centred horizontally
         assert q[3] < -gap  # below the housing centre by the gap and the Hertz deflection
+
+
+def test_two_fault_run_is_not_scored_on_a_fault_no_sensor_shows():
+    """Outer-race waviness adds no line: beside an unbalance, without a baseline, only the
+    unbalance can be diagnosed, and reporting it is right; with the fault visible both are
+    required."""
+    sc = dataclasses.replace(draw_scenarios(3, 1)[0],
+                             faults=("unbalance", "outer_race_waviness"), baseline=False)
+    calls = [("unbalance", 0.99)]
+    assert score(sc, calls, "") == (False, False)
+    assert score(sc, calls, "", hidden=("outer_race_waviness",)) == (True, True)
+    assert score(sc, [], "", hidden=("outer_race_waviness",)) == (False, False)

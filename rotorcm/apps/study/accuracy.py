@@ -251,6 +251,9 @@ class Outcome:
         Simulation and analysis wall time (s).
     error : str
         Exception text when the scenario failed to run ("" otherwise).
+    hidden : tuple of str
+        Faults of a two-fault run that no method can see from its sensors (outer-race
+        waviness without a baseline): not required by :func:`score`.
     """
 
     scenario: Scenario
@@ -261,6 +264,7 @@ class Outcome:
     motion: str = ""
     wall_s: float = 0.0
     error: str = ""
+    hidden: tuple[str, ...] = ()
 
     @property
     def top(self) -> tuple[str, float]:
@@ -268,13 +272,15 @@ class Outcome:
         return self.calls[0] if self.calls else ("healthy", 0.0)
 
 
-def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str
-          ) -> tuple[bool, bool]:
+def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str,
+          hidden: Sequence[str] = ()) -> tuple[bool, bool]:
     """``(type right, location right)`` of the reported calls.
 
     Healthy or declinable: right when nothing is reported. One fault: the top call has its
     type (location: its component). Unbalance plus a bearing fault: both are reported
-    (location: the bearing fault's component is reported).
+    (location: the bearing fault's component is reported); a fault in ``hidden`` (no method
+    can see it from the scenario's sensors: outer-race waviness without a baseline) is not
+    required, the other is (location: its component).
     """
     types = [t for t, _ in calls]
     if not sc.faults or declinable:
@@ -283,8 +289,10 @@ def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str
     if len(sc.faults) == 1:
         top = types[0] if types else "healthy"
         return top == sc.faults[0], bool(types) and location(top) == location(sc.faults[0])
-    both = all(f in types for f in sc.faults)
-    return both, location(sc.primary) in {location(t) for t in types}
+    required = [f for f in sc.faults if f not in hidden]
+    both = all(f in types for f in required)
+    where = sc.primary if sc.primary in required else required[-1]
+    return both, location(where) in {location(t) for t in types}
 
 
 def cage_start_angle_rad(n_balls: int) -> float:
@@ -365,6 +373,9 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
             out.declinable = "no effect on the response (identical to the healthy twin)"
         elif sc.faults == ("outer_race_waviness",) and not sc.baseline:
             out.declinable = "outer-race waviness without a baseline adds no line"
+        elif "outer_race_waviness" in sc.faults and not sc.baseline:
+            # the same physics beside an unbalance: only the unbalance can be diagnosed
+            out.hidden = ("outer_race_waviness",)
         preset, geo = GEOMETRIES[sc.geometry]
         bearing = load_preset(preset, **geo, radial_gap_m=sc.gap_m)
         # the machine model a simulated bag carries (custom_data), as rotorcm analyze uses it
@@ -386,7 +397,7 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
         d = analyze(blocks, bearing=bearing, shaft=shaft, config=cfg, baseline=baseline)
         out.calls = [(h.type.value, float(h.confidence)) for h in d.faults]
         out.motion = d.motion.label
-        out.type_right, out.location_right = score(sc, out.calls, out.declinable)
+        out.type_right, out.location_right = score(sc, out.calls, out.declinable, out.hidden)
     except Exception as exc:  # a benchmark records every failure
         out.error = f"{type(exc).__name__}: {exc}"
     out.wall_s = time.perf_counter() - t0
@@ -428,6 +439,11 @@ def summarize(outcomes: Iterable[Outcome]) -> tuple[list[str], dict[str, float]]
     for why, n in Counter(o.declinable for o in decl).items():
         right = sum(o.type_right for o in decl if o.declinable == why)
         lines.append(f"  {n:3d} {why}; declined in {right}")
+    part = [o for o in ran if o.hidden]
+    if part:
+        names = ", ".join(sorted({h for o in part for h in o.hidden}))
+        lines.append(f"two-fault runs scored without their {names} (no line without a "
+                     f"baseline): {len(part)}, right in {sum(o.type_right for o in part)}")
     diag = [o for o in ran if not o.declinable]
     # confusion matrix: truth label x top call
     calls = sorted({o.top[0] for o in diag} | {"healthy"})
