@@ -125,8 +125,8 @@ def test_every_geometry_starts_from_static_equilibrium_at_the_largest_gap(geomet
     the 7-ball geometry failed from 25 µm on (4 % of the draws did not run)."""
     from rotor_sim_node.ball_rotor import static_equilibrium
     from rotor_sim_node.params import SimParams
-    from rotorcm.bearings import load_preset
     from rotorcm.apps.study.accuracy import cage_start_angle_rad
+    from rotorcm.bearings import load_preset
 
     preset, geo = GEOMETRIES[geometry]
     nb = int(geo.get("n_balls", load_preset(preset).n_balls))
