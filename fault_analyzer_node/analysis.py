@@ -25,27 +25,35 @@ amplitude, label}], bearing``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
+from fault_analyzer_node.calibration import ConfidenceMaps, default_calibration
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
-    FaultType,
+    DefectScore,
     Hypothesis,
     LabelledPeak,
     classify_defects,
-    classify_distributed,
     classify_fluid_film,
     journal_excursion_m,
     score_defects,
 )
 from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
-from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
-from fault_analyzer_node.impulsive import measure_impulsiveness
+from fault_analyzer_node.evidence import (
+    BaselineDelta,
+    CombEvidence,
+    JournalEvidence,
+    LineKind,
+    baseline_deltas,
+    comb_evidence,
+)
+from fault_analyzer_node.families import Family, Line, kinematic_lines, label_peaks, match_lines
+from fault_analyzer_node.impulsive import Impulsiveness, measure_impulsiveness
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
 from fault_analyzer_node.levels import OverallLevels, SeverityConfig, overall_levels
 from fault_analyzer_node.motion import (
@@ -57,6 +65,12 @@ from fault_analyzer_node.motion import (
 )
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
+from fault_analyzer_node.rules import (
+    DistributedEvidence,
+    arbitrate,
+    distributed_hypotheses,
+    peak_evidence,
+)
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
 from fault_analyzer_node.stationarity import nonstationary_reason
@@ -144,6 +158,10 @@ class AnalyzerConfig:
     severity : SeverityConfig
         Machine group, foundation and band of the overall levels and the ISO 20816 zone
         (:mod:`~fault_analyzer_node.levels`).
+    calibration : ConfidenceMaps or None
+        Monotone maps (per fault type) from a rule's score to the reported confidence
+        (:mod:`~fault_analyzer_node.calibration`; default: the shipped, fitted map); None =
+        report the scores themselves.
     """
 
     window_s: float = 1.0
@@ -165,6 +183,7 @@ class AnalyzerConfig:
     min_turns: float = 50.0
     sensor: SensorLimits = field(default_factory=SensorLimits)
     severity: SeverityConfig = field(default_factory=SeverityConfig)
+    calibration: ConfidenceMaps | None = field(default_factory=default_calibration)
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -193,6 +212,8 @@ class AnalyzerConfig:
             raise ParameterError("sensor", self.sensor, "a SensorLimits")
         if not isinstance(self.severity, SeverityConfig):
             raise ParameterError("severity", self.severity, "a SeverityConfig")
+        if self.calibration is not None and not isinstance(self.calibration, ConfidenceMaps):
+            raise ParameterError("calibration", self.calibration, "a ConfidenceMaps or None")
 
 
 @dataclass(frozen=True, slots=True)
@@ -234,6 +255,14 @@ class Diagnosis:
         Sensor checks of the record(s) (``rotorcm analyze --json``: ``sensor``).
     no_verdict : str
         Why the record got no fault verdict (sensor fault, too short); "" = a verdict.
+    unbalance : UnbalanceEstimate or None
+        The disc's eccentricity from its force balance (rotor known).
+    envelope_db : dict
+        ``{view: {fault type: dB}}`` envelope family energies (acceleration records).
+    evidence : tuple of CombEvidence
+        Every kinematic family on every channel of the record (not in the JSON).
+    baseline_deltas : tuple of BaselineDelta
+        The VC harmonics against the healthy baseline (not in the JSON).
     levels : OverallLevels or None
         Overall levels per channel and the ISO 20816 zone (``rotorcm analyze --json``:
         ``overall``, ``iso20816``); None for a record that failed the sensor checks.
@@ -256,6 +285,8 @@ class Diagnosis:
     no_verdict: str = ""
     unbalance: UnbalanceEstimate | None = None
     envelope_db: dict[str, dict[str, float]] = field(default_factory=dict, repr=False)
+    evidence: tuple[CombEvidence, ...] = field(default=(), repr=False)
+    baseline_deltas: tuple[BaselineDelta, ...] = field(default=(), repr=False)
     levels: OverallLevels | None = None
 
     @property
@@ -306,56 +337,22 @@ def _keyphasor_s(shaft: ShaftReference | None, block: VibrationBlock) -> np.ndar
     return fill_keyphasor_gaps((shaft.keyphasor_ns - block.stamp_ns).astype(np.float64) * 1e-9)
 
 
-#: localized defects (impacts, proven by the impulsiveness-gated envelope rules) and the
-#: distributed faults that yield to them (outer-race waviness yields to every other fault,
-#: the localized ones included)
-_DEFECTS = (FaultType.INNER_RACE_DEFECT, FaultType.OUTER_RACE_DEFECT, FaultType.BALL_DEFECT)
-_WAVINESS = (FaultType.INNER_RACE_WAVINESS, FaultType.BALL_WAVINESS)
-
-
-def _yield_to(h: Hypothesis, c: float, why: str) -> Hypothesis:
-    """``h`` with its confidence scaled by ``1 − c`` and the reason added to its evidence."""
-    return replace(h, confidence=h.confidence * (1.0 - c),
-                   evidence=h.evidence + f"; scaled by 1 − {c:.2f} ({why})")
-
-
 def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
                      th: ClassifierThresholds) -> list[Hypothesis]:
-    """Merge hypotheses of several records of one machine (most likely first).
+    """Merge the hypotheses of several records of one machine (most likely first): the one
+    arbitration, :func:`~fault_analyzer_node.rules.arbitrate` (scores, not calibrated)."""
+    return arbitrate(groups, th)
 
-    Per type the most confident one is kept. Localized versus distributed: the inner-race
-    and ball waviness hypotheses are scaled by ``1 − c_defect`` when the envelope analysis
-    holds an (impulsiveness-gated) localized defect of any component with confidence
-    ``c_defect``: a periodic train of impacts puts a dense comb of harmonics into the
-    displacement and velocity spectra, which the line-family rules of every component can
-    match, so only the impacts tell localized from distributed.
-    Outer-race waviness is the explanation of last resort: it is seen only as VC harmonics
-    changed from the baseline, and every other fault changes them too (unbalance and
-    clearance through the nonlinear contacts, spalls through their impacts), but with lines
-    or impacts of its own. Its confidence is scaled by ``1 − c_other``, with ``c_other`` the
-    most confident other hypothesis. Hypotheses below ``th.report_confidence`` are dropped.
-    """
-    best: dict[FaultType, Hypothesis] = {}
-    for group in groups:
-        for h in group:
-            if h.type not in best or h.confidence > best[h.type].confidence:
-                best[h.type] = h
-    defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
-                 default=None)
-    if defect is not None:
-        for wavy in _WAVINESS:
-            if wavy in best:
-                best[wavy] = _yield_to(best[wavy], defect.confidence,
-                                       f"impacts point to a localized {defect.type.value}")
-    outer = best.get(FaultType.OUTER_RACE_WAVINESS)
-    other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
-                key=lambda h: h.confidence, default=None)
-    if outer is not None and other is not None and other.confidence > 0:
-        best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
-            outer, other.confidence,
-            f"{other.type.value} explains a changed VC response with lines of its own")
-    return sorted((h for h in best.values() if h.confidence >= th.report_confidence),
-                  key=lambda h: h.confidence, reverse=True)
+
+def _report(groups: Sequence[Sequence[Hypothesis]], cfg: AnalyzerConfig) -> list[Hypothesis]:
+    """Stage 5: arbitration, then the calibrated confidence of each reported hypothesis
+    (its rule score kept as ``score``; which are reported is decided on the score)."""
+    faults = arbitrate(groups, cfg.thresholds)
+    cal = cfg.calibration
+    if cal is None:
+        return faults
+    return [replace(h, confidence=cal(h.type.value, h.confidence), score=h.confidence)
+            for h in faults]
 
 
 def analyze(
@@ -489,12 +486,14 @@ def analyze(
     if len(diags) == 1:
         out = diags[0]
     else:
-        faults = merge_hypotheses([d.all_hypotheses for d in diags], cfg.thresholds)
+        faults = _report([d.all_hypotheses for d in diags], cfg)
         spectra = dict(diags[0].spectra)
         for d in diags[1:]:
             spectra.update({k: v for k, v in d.spectra.items() if k not in spectra})
         out = replace(diags[0], faults=faults, peaks=[p for d in diags for p in d.peaks],
-                      spectra=spectra, notes=[n for d in diags for n in d.notes])
+                      spectra=spectra, notes=[n for d in diags for n in d.notes],
+                      evidence=tuple(e for d in diags for e in d.evidence),
+                      baseline_deltas=tuple(b for d in diags for b in d.baseline_deltas))
     if short:
         out = replace(out, faults=[], notes=[*out.notes, short], no_verdict=short)
     elif changed := nonstationary_reason(
@@ -548,6 +547,254 @@ def _without_verdict(block: VibrationBlock, reason: str, *, shaft_hz: float,
                      sensor=sensor, no_verdict=reason)
 
 
+@dataclass(frozen=True, slots=True)
+class _Window:
+    """Stage 0: the validated record and the constants every later stage uses."""
+
+    x: np.ndarray
+    fs: float
+    duration_s: float
+    rms: np.ndarray
+    ci: int
+    channel: str
+    channel_names: tuple[str, ...]
+    quantity: Quantity
+    shaft_hz: float
+    bearing: BearingGeometry
+
+
+@dataclass(frozen=True, slots=True)
+class _Spectra:
+    """Stage 1 (spectra): the amplitude spectrum of every channel and the line table."""
+
+    amp: Spectrum
+    fmax_hz: float
+    floor_width_bins: int
+    lines: tuple[Line, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class _Evidence:
+    """Stage 3 (evidence): the measurements the rules judge (see ``_evidence``).
+
+    ``distributed`` is the typed evidence of the line rules (None where they do not apply),
+    ``combs`` every kinematic family on every channel, ``deltas`` the VC harmonics against
+    the healthy baseline; the envelope fields feed the localized-defect rules.
+    """
+
+    motion: Motion
+    distributed: DistributedEvidence | None
+    combs: tuple[CombEvidence, ...]
+    deltas: tuple[BaselineDelta, ...]
+    vc_levels: dict[str, dict[int, float]]
+    envelope_views: dict[str, Spectrum]
+    envelope_scores: list[DefectScore]
+    envelope_impulsive: Impulsiveness | None
+    envelope_baseline_db: Mapping[str, Mapping[str, float]]
+
+
+def _window(samples: np.ndarray, sample_rate_hz: float, *, channel_names: tuple[str, ...],
+            channel: str | None, quantity: Quantity, shaft_hz: float,
+            bearing: BearingGeometry) -> _Window:
+    """Stage 0: check the samples and pick the analysis channel (largest RMS by default)."""
+    x = np.asarray(samples, dtype=np.float64)
+    if x.ndim != 2 or x.shape[0] != len(channel_names):
+        msg = f"samples must be (n_channels={len(channel_names)}, n), got {x.shape}"
+        raise SignalError(msg)
+    if not np.all(np.isfinite(x)):
+        msg = "samples hold NaN/inf; drop or repair the record before analysis"
+        raise SignalError(msg)
+    fs = float(sample_rate_hz)
+    duration = x.shape[1] / fs
+    _check_turns(duration, shaft_hz)
+    rms = np.std(x, axis=1)
+    ci = channel_names.index(channel) if channel is not None else int(np.argmax(rms))
+    return _Window(x=x, fs=fs, duration_s=duration, rms=rms, ci=ci, channel=channel_names[ci],
+                   channel_names=channel_names, quantity=quantity, shaft_hz=shaft_hz,
+                   bearing=bearing)
+
+
+def _spectra(w: _Window, cfg: AnalyzerConfig) -> _Spectra:
+    """Stage 1: Welch amplitude spectra of every channel and the kinematic line table."""
+    fr = w.bearing.frequencies(w.shaft_hz)
+    nps = min(w.x.shape[1], max(16, round(cfg.window_s * w.fs)))
+    amp = amplitude_spectrum(w.x, w.fs, nperseg=nps, overlap=cfg.overlap, window=cfg.window)
+    fmax = min(w.fs / 2, max(4 * fr.bpfi_hz, 12 * w.shaft_hz) * 1.5)
+    lines = kinematic_lines(w.shaft_hz, w.bearing, fmax_hz=fmax, n_harmonics=cfg.n_harmonics)
+    if cfg.fluid_film:
+        lines = tuple(ln for ln in lines if ln.family in (Family.SHAFT, Family.SUBHARMONIC)
+                      and ln.carrier is None)
+    width = max(15, int(2 * w.shaft_hz / amp.resolution) | 1)
+    return _Spectra(amp=amp, fmax_hz=fmax, floor_width_bins=width, lines=lines)
+
+
+def _peaks(w: _Window, s: _Spectra, cfg: AnalyzerConfig) -> list[LabelledPeak]:
+    """Stage 2: peaks of the analysis channel above the floor, labelled kinematically."""
+    th = cfg.thresholds
+    pk = find_peaks(s.amp, row=w.ci, min_snr=min(th.min_peak_snr, 4.0),
+                    floor_width_bins=s.floor_width_bins, max_peaks=cfg.max_peaks,
+                    fmax=s.fmax_hz)
+    matched = match_lines(pk.freq, s.lines, resolution_hz=s.amp.resolution, slip=cfg.slip)
+    return [LabelledPeak(float(f), float(a), float(sn), ln.label if ln else "", ln)
+            for f, a, sn, ln in zip(pk.freq, pk.amplitude, pk.snr, matched, strict=True)]
+
+
+def _motion(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak],
+            keyphasor_s: np.ndarray | None, cfg: AnalyzerConfig) -> Motion:
+    """Poincaré section and motion type: once per turn, or once per VC period when the
+    response has no 1X line but a VC line (balanced rotor, docs/model.md §5)."""
+    strong = [p for p in lpeaks if p.snr >= cfg.thresholds.min_peak_snr]
+    has_1x = any(p.is_1x for p in strong)
+    vc_line = _vc_lines(strong)
+    try:
+        if not has_1x and vc_line:
+            sec = poincare_section(w.x, w.fs, period_s=1.0 / vc_line[0].freq_hz)
+        elif keyphasor_s is not None:
+            sec = poincare_section(w.x, w.fs, keyphasor_s=keyphasor_s)
+        else:
+            sec = poincare_section(w.x, w.fs, period_s=1.0 / w.shaft_hz)
+        scale = float(np.sqrt(np.sum(w.rms**2)))
+        return section_motion(sec.points, s.amp, scale=scale, row=w.ci,
+                              thresholds=cfg.motion,
+                              line_freqs_hz=np.array([p.freq_hz for p in strong]))
+    except SignalError:
+        return Motion(MotionKind.UNKNOWN)
+
+
+def _vc_lines(peaks: Sequence[LabelledPeak]) -> list[LabelledPeak]:
+    """The peaks on the VC line itself (first VC harmonic)."""
+    return [p for p in peaks if p.kind is LineKind.VC_HARMONIC and p.harmonic == 1]
+
+
+def _distributed_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
+    """The line rules run on displacement and velocity (acceleration: with envelope off)."""
+    return not cfg.fluid_film and (w.quantity is not Quantity.ACCELERATION
+                                   or cfg.envelope is False)
+
+
+def _envelope_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
+    """The envelope (localized-defect) analysis runs on acceleration unless configured."""
+    use = cfg.envelope if cfg.envelope is not None else w.quantity is Quantity.ACCELERATION
+    return use and not cfg.fluid_film
+
+
+def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: Motion,
+              cfg: AnalyzerConfig, *, baseline: VcBaseline | None,
+              journal_excursion: float | None, unbalance: UnbalanceEstimate | None,
+              hertz_deflection: float | None) -> _Evidence:
+    """Stage 3: the measurements the rules judge: the peaks attributed to the kinematic
+    families, the journal excursion, the healthy baseline's lines, every family on every
+    channel, the VC harmonics against the baseline, the squared-envelope views and their
+    family scores."""
+    th = cfg.thresholds
+    fr = w.bearing.frequencies(w.shaft_hz)
+    strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
+    vc_line = _vc_lines(strong)
+    vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
+    excursion = journal_excursion
+    vc_levels: dict[str, dict[int, float]] = {}
+    distributed = None
+    combs: tuple[CombEvidence, ...] = ()
+    deltas: tuple[BaselineDelta, ...] = ()
+    if _distributed_applies(w, cfg):
+        if excursion is None and cfg.journal_channels and w.quantity is Quantity.DISPLACEMENT:
+            excursion = journal_excursion_m(w.x, w.channel_names, cfg.journal_channels)
+        base_lines = _baseline_lines(baseline, w.quantity, w.channel, w.shaft_hz, cfg)
+        pe = peak_evidence(lpeaks, shaft_hz=w.shaft_hz, bearing=w.bearing,
+                           resolution_hz=s.amp.resolution, slip=cfg.slip, th=th,
+                           baseline_lines=base_lines)
+        journal = (JournalEvidence(excursion, w.bearing.radial_gap_m, hertz_deflection)
+                   if excursion is not None else None)
+        load_ratio = None
+        if unbalance is not None and cfg.rotor is not None:
+            r = cfg.rotor
+            static = (r.disc_mass_kg / 2 + r.journal_mass_kg) * r.gravity_m_per_s2
+            rotating = r.disc_mass_kg * unbalance.eccentricity_m * (
+                2 * np.pi * w.shaft_hz) ** 2 / 2
+            load_ratio = rotating / static if static > 0 else None
+        distributed = DistributedEvidence(
+            peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
+            eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
+            unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines,
+            unbalance_load_ratio=load_ratio)
+        # VC harmonics of every channel: compared with a baseline, and a healthy run's
+        # make one (outer-race waviness)
+        vc_levels = vc_harmonic_levels(
+            s.amp, w.channel_names, vc_meas, n_harmonics=cfg.n_harmonics,
+            measured=bool(vc_line), slip=cfg.slip, floor_width_bins=s.floor_width_bins,
+            min_snr=th.min_peak_snr, dynamic_range_db=th.dynamic_range_db, fmax_hz=s.fmax_hz)
+        if baseline is not None and baseline.serves(w.quantity, w.shaft_hz,
+                                                    cfg.baseline_speed_tol):
+            deltas = baseline_deltas(vc_levels, baseline.levels)
+    if not cfg.fluid_film:
+        combs = comb_evidence(s.amp, w.channel_names, w.quantity, shaft_hz=w.shaft_hz,
+                              vc_hz=vc_meas, bearing=w.bearing,
+                              floor_width_bins=s.floor_width_bins, min_snr=th.min_peak_snr,
+                              fmax_hz=s.fmax_hz, whirl_band_x=th.whirl_band_x,
+                              n_harmonics=cfg.n_harmonics)
+    views: dict[str, Spectrum] = {}
+    scores: list[DefectScore] = []
+    impulsive: Impulsiveness | None = None
+    base_env: Mapping[str, Mapping[str, float]] = {}
+    if _envelope_applies(w, cfg):
+        xe = w.x[w.ci, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
+        min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
+        if min_bw < w.fs / 2:
+            views, kg = envelope_views(xe, w.fs, max_level=cfg.kurtogram_level,
+                                       min_bandwidth_hz=min_bw / 2)
+            impulsive = measure_impulsiveness(xe, w.fs, quantity=w.quantity, kurtogram=kg)
+        else:
+            views = {"raw": squared_envelope_spectrum(xe, w.fs),
+                     "cpw": squared_envelope_spectrum(xe, w.fs, whiten=True)}
+        scores = score_defects(views, shaft_hz=w.shaft_hz, bearing=w.bearing, slip=cfg.slip,
+                               n_harmonics=cfg.n_harmonics)
+        base_env = (baseline.envelope_db if baseline is not None
+                    and baseline.serves(w.quantity, w.shaft_hz, cfg.baseline_speed_tol)
+                    else {})
+    return _Evidence(motion=motion, distributed=distributed, combs=combs, deltas=deltas,
+                     vc_levels=vc_levels, envelope_views=views, envelope_scores=scores,
+                     envelope_impulsive=impulsive, envelope_baseline_db=base_env)
+
+
+def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: AnalyzerConfig,
+           *, baseline: VcBaseline | None) -> tuple[list[Hypothesis], list[str]]:
+    """Stage 4: every rule's hypotheses (unranked, not arbitrated) and the notes on unused
+    inputs."""
+    th = cfg.thresholds
+    hyps: list[Hypothesis] = []
+    notes: list[str] = []
+    if cfg.fluid_film:
+        hyps = classify_fluid_film(lpeaks, shaft_hz=w.shaft_hz, th=th)
+    elif ev.distributed is not None:
+        hyps = distributed_hypotheses(ev.distributed, th)
+        if baseline is not None:
+            wavy, note = outer_waviness_hypothesis(
+                ev.vc_levels, baseline, shaft_hz=w.shaft_hz, quantity=w.quantity,
+                n_balls=w.bearing.n_balls, th=th, speed_tol=cfg.baseline_speed_tol)
+            hyps += [wavy] if wavy is not None else []
+            notes += [note] if note else []
+    if ev.envelope_scores:
+        hyps += classify_defects(ev.envelope_scores, th, impulsive=ev.envelope_impulsive,
+                                 baseline_db=ev.envelope_baseline_db)
+    return hyps, notes
+
+
+def _envelope_peaks(w: _Window, s: _Spectra, ev: _Evidence, cfg: AnalyzerConfig
+                    ) -> list[dict[str, object]]:
+    """Labelled peaks of the raw squared envelope spectrum (for the report; not evidence)."""
+    if "raw" not in ev.envelope_views:
+        return []
+    ses = ev.envelope_views["raw"]
+    epk = find_peaks(ses, min_snr=4.0, floor_width_bins=max(15, int(2 * w.shaft_hz
+                     / ses.resolution) | 1), max_peaks=cfg.max_peaks, fmax=s.fmax_hz / 1.5)
+    elines = kinematic_lines(w.shaft_hz, w.bearing, fmax_hz=s.fmax_hz,
+                             n_harmonics=cfg.n_harmonics, vc_label="BPFO")
+    elab = label_peaks(epk.freq, elines, resolution_hz=ses.resolution, slip=cfg.slip)
+    return [{"freq_hz": float(f), "amplitude": float(a), "label": lab, "snr": float(sn),
+             "spectrum": "envelope", "channel": w.channel}
+            for f, a, sn, lab in zip(epk.freq, epk.amplitude, epk.snr, elab, strict=True)]
+
+
 def analyze_samples(
     samples: np.ndarray,
     sample_rate_hz: float,
@@ -566,6 +813,12 @@ def analyze_samples(
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
+    The stages, in order: :func:`_window` (checks, analysis channel) → :func:`_spectra`
+    (amplitude spectra, line table) → :func:`_peaks` (labelled peaks) → :func:`_motion` →
+    :func:`_evidence` (journal excursion, baseline lines, VC harmonics, envelope scores) →
+    :func:`_rules` (every rule's hypotheses) → :func:`_report` (arbitration, calibrated
+    confidence).
+
     ``journal_excursion`` (m) is the journal excursion measured on the run's displacement
     record (:func:`~fault_analyzer_node.classify.journal_excursion_m`); None = measure it
     here when ``config.journal_channels`` are given and the record is a displacement.
@@ -580,128 +833,28 @@ def analyze_samples(
         ``samples`` is not (n_channels, n), holds NaN/inf, or spans fewer than 3 shaft turns.
     """
     cfg = config
-    x = np.asarray(samples, dtype=np.float64)
-    if x.ndim != 2 or x.shape[0] != len(channel_names):
-        msg = f"samples must be (n_channels={len(channel_names)}, n), got {x.shape}"
-        raise SignalError(msg)
-    if not np.all(np.isfinite(x)):
-        msg = "samples hold NaN/inf; drop or repair the record before analysis"
-        raise SignalError(msg)
-    fs = float(sample_rate_hz)
-    duration = x.shape[1] / fs
-    _check_turns(duration, shaft_hz)
-    rms = np.std(x, axis=1)
-    ci = channel_names.index(channel) if channel is not None else int(np.argmax(rms))
-    ch = channel_names[ci]
-    fr = bearing.frequencies(shaft_hz)
-    th = cfg.thresholds
-    bearing_info = _bearing_info(bearing)
-
-    # 1. amplitude spectra and labelled peaks
-    nps = min(x.shape[1], max(16, round(cfg.window_s * fs)))
-    amp = amplitude_spectrum(x, fs, nperseg=nps, overlap=cfg.overlap, window=cfg.window)
-    fmax = min(fs / 2, max(4 * fr.bpfi_hz, 12 * shaft_hz) * 1.5)
-    lines = kinematic_lines(shaft_hz, bearing, fmax_hz=fmax, n_harmonics=cfg.n_harmonics)
-    if cfg.fluid_film:
-        lines = tuple(ln for ln in lines if ln.family in (Family.SHAFT, Family.SUBHARMONIC)
-                      and "VC" not in ln.label)
-    width = max(15, int(2 * shaft_hz / amp.resolution) | 1)
-    pk = find_peaks(amp, row=ci, min_snr=min(th.min_peak_snr, 4.0), floor_width_bins=width,
-                    max_peaks=cfg.max_peaks, fmax=fmax)
-    labels = label_peaks(pk.freq, lines, resolution_hz=amp.resolution, slip=cfg.slip)
-    lpeaks = [LabelledPeak(float(f), float(a), float(s), lab)
-              for f, a, s, lab in zip(pk.freq, pk.amplitude, pk.snr, labels, strict=True)]
+    w = _window(samples, sample_rate_hz, channel_names=channel_names, channel=channel,
+                quantity=quantity, shaft_hz=shaft_hz, bearing=bearing)
+    s = _spectra(w, cfg)
+    lpeaks = _peaks(w, s, cfg)
+    motion = _motion(w, s, lpeaks, keyphasor_s, cfg)
+    ev = _evidence(w, s, lpeaks, motion, cfg, baseline=baseline,
+                   journal_excursion=journal_excursion, unbalance=unbalance,
+                   hertz_deflection=hertz_deflection)
+    hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
+    faults = _report([hyps], cfg)
     peaks_out: list[dict[str, object]] = [
         {"freq_hz": p.freq_hz, "amplitude": p.amplitude, "label": p.label, "snr": p.snr,
-         "spectrum": "amplitude", "channel": ch} for p in lpeaks]
-
-    # 3. Poincaré section and motion type: once per turn, or once per VC period when the
-    #    response has no 1X line but a VC line (balanced rotor, docs/model.md §5)
-    strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
-    has_1x = any(p.label == "1X" for p in strong)
-    vc_line = [p for p in strong if p.label == "VC"]
-    try:
-        if not has_1x and vc_line:
-            sec = poincare_section(x, fs, period_s=1.0 / vc_line[0].freq_hz)
-        elif keyphasor_s is not None:
-            sec = poincare_section(x, fs, keyphasor_s=keyphasor_s)
-        else:
-            sec = poincare_section(x, fs, period_s=1.0 / shaft_hz)
-        scale = float(np.sqrt(np.sum(rms**2)))
-        motion = section_motion(sec.points, amp, scale=scale, row=ci, thresholds=cfg.motion,
-                                line_freqs_hz=np.array([p.freq_hz for p in strong]))
-    except SignalError:
-        motion = Motion(MotionKind.UNKNOWN)
-
-    vc_levels: dict[str, dict[int, float]] = {}
-    notes: list[str] = []
-    hyps: list[Hypothesis] = []
-    if cfg.fluid_film:
-        hyps = classify_fluid_film(lpeaks, shaft_hz=shaft_hz, th=th)
-    elif quantity is not Quantity.ACCELERATION or cfg.envelope is False:
-        excursion = journal_excursion
-        if excursion is None and cfg.journal_channels and quantity is Quantity.DISPLACEMENT:
-            excursion = journal_excursion_m(x, channel_names, cfg.journal_channels)
-        hyps = classify_distributed(lpeaks, shaft_hz=shaft_hz, bearing=bearing,
-                                    resolution_hz=amp.resolution, slip=cfg.slip,
-                                    motion=motion.label, th=th,
-                                    journal_excursion_m=excursion,
-                                    eccentricity_m=(unbalance.eccentricity_m
-                                                    if unbalance is not None else None),
-                                    unbalance_alarm_m=cfg.unbalance_alarm_m,
-                                    hertz_deflection_m=hertz_deflection,
-                                    baseline_lines=_baseline_lines(baseline, quantity, ch,
-                                                                   shaft_hz, cfg))
-        # VC harmonics of every channel: compared with a baseline, and a healthy run's
-        # make one (outer-race waviness)
-        vc_meas = max(vc_line, key=lambda p: p.amplitude).freq_hz if vc_line else fr.vc_hz
-        vc_levels = vc_harmonic_levels(
-            amp, channel_names, vc_meas, n_harmonics=cfg.n_harmonics, measured=bool(vc_line),
-            slip=cfg.slip, floor_width_bins=width, min_snr=th.min_peak_snr,
-            dynamic_range_db=th.dynamic_range_db, fmax_hz=fmax)
-        if baseline is not None:
-            wavy, note = outer_waviness_hypothesis(
-                vc_levels, baseline, shaft_hz=shaft_hz, quantity=quantity,
-                n_balls=bearing.n_balls, th=th, speed_tol=cfg.baseline_speed_tol)
-            hyps += [wavy] if wavy is not None else []
-            notes += [note] if note else []
-    spectra: dict[str, Spectrum] = {"amplitude": amp}
-    envelope_db: dict[str, dict[str, float]] = {}
-
-    # 2. envelope views for localized defects
-    use_env = cfg.envelope if cfg.envelope is not None else quantity is Quantity.ACCELERATION
-    if use_env and not cfg.fluid_film:
-        xe = x[ci, : int(min(x.shape[1], cfg.envelope_max_s * fs))]
-        min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
-        impulsive = None
-        if min_bw < fs / 2:
-            views, kg = envelope_views(xe, fs, max_level=cfg.kurtogram_level,
-                                       min_bandwidth_hz=min_bw / 2)
-            impulsive = measure_impulsiveness(xe, fs, quantity=quantity, kurtogram=kg)
-        else:
-            views = {"raw": squared_envelope_spectrum(xe, fs),
-                     "cpw": squared_envelope_spectrum(xe, fs, whiten=True)}
-        scores = score_defects(views, shaft_hz=shaft_hz, bearing=bearing, slip=cfg.slip,
-                               n_harmonics=cfg.n_harmonics)
-        envelope_db = {sc.view: {t.value: e for t, e in sc.energy_db.items()} for sc in scores}
-        base_env = (baseline.envelope_db if baseline is not None
-                    and baseline.serves(quantity, shaft_hz, cfg.baseline_speed_tol) else {})
-        hyps += classify_defects(scores, th, impulsive=impulsive, baseline_db=base_env)
-        spectra.update({f"envelope_{k}": v for k, v in views.items()})
-        ses = views["raw"]
-        epk = find_peaks(ses, min_snr=4.0, floor_width_bins=max(15, int(2 * shaft_hz
-                         / ses.resolution) | 1), max_peaks=cfg.max_peaks, fmax=fmax / 1.5)
-        elines = kinematic_lines(shaft_hz, bearing, fmax_hz=fmax, n_harmonics=cfg.n_harmonics,
-                                 vc_label="BPFO")
-        elab = label_peaks(epk.freq, elines, resolution_hz=ses.resolution, slip=cfg.slip)
-        peaks_out += [{"freq_hz": float(f), "amplitude": float(a), "label": lab,
-                       "snr": float(s), "spectrum": "envelope", "channel": ch}
-                      for f, a, s, lab in zip(epk.freq, epk.amplitude, epk.snr, elab,
-                                              strict=True)]
-
-    faults = merge_hypotheses([hyps], th)
-    return Diagnosis(shaft_hz=float(shaft_hz), vc_hz=float(fr.vc_hz), motion=motion,
-                     faults=faults, peaks=peaks_out, bearing=bearing_info, channel=ch,
-                     window_s=float(duration), spectra=spectra, all_hypotheses=hyps,
-                     quantity=quantity, vc_levels=vc_levels, notes=notes,
-                     unbalance=unbalance, envelope_db=envelope_db)
+         "spectrum": "amplitude", "channel": w.channel} for p in lpeaks]
+    peaks_out += _envelope_peaks(w, s, ev, cfg)
+    spectra: dict[str, Spectrum] = {"amplitude": s.amp}
+    spectra.update({f"envelope_{k}": v for k, v in ev.envelope_views.items()})
+    envelope_db = {sc.view: {t.value: e for t, e in sc.energy_db.items()}
+                   for sc in ev.envelope_scores}
+    return Diagnosis(shaft_hz=float(shaft_hz), vc_hz=float(bearing.frequencies(shaft_hz).vc_hz),
+                     motion=motion, faults=faults, peaks=peaks_out,
+                     bearing=_bearing_info(bearing), channel=w.channel,
+                     window_s=float(w.duration_s), spectra=spectra, all_hypotheses=hyps,
+                     quantity=quantity, vc_levels=ev.vc_levels, notes=notes,
+                     unbalance=unbalance, envelope_db=envelope_db, evidence=ev.combs,
+                     baseline_deltas=ev.deltas)

@@ -21,6 +21,7 @@ No rule, threshold or weight of the analyzer is fitted here: this module only me
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import Counter, defaultdict
@@ -34,6 +35,7 @@ __all__ = [
     "GEOMETRIES",
     "Outcome",
     "Scenario",
+    "cage_start_angle_rad",
     "draw_scenarios",
     "location",
     "run_scenario",
@@ -149,6 +151,14 @@ class Scenario:
                 f"{keys}")
 
 
+def _n_balls(geometry: str) -> int:
+    """Ball count of a :data:`GEOMETRIES` entry (the preset's unless overridden)."""
+    from rotorcm.bearings import load_preset
+
+    preset, bearing = GEOMETRIES[geometry]
+    return int(bearing.get("n_balls", load_preset(preset).n_balls))
+
+
 def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> tuple[float, float]:
     u = float(rng.uniform())
     return lo * (hi / lo) ** u, u
@@ -197,8 +207,7 @@ def draw_scenarios(seed: int, n: int) -> list[Scenario]:
     out = []
     for i in range(n):
         geometry = list(GEOMETRIES)[int(rng.integers(len(GEOMETRIES)))]
-        preset, bearing = GEOMETRIES[geometry]
-        n_balls = int(bearing.get("n_balls", 9 if preset == "skf6205" else 8))
+        n_balls = _n_balls(geometry)
         speed_hz = _log_uniform(rng, 10.0, 100.0)[0]
         gap_m = _log_uniform(rng, 5e-6, 25e-6)[0]
         residual = float(rng.uniform(0.0, 10e-6))
@@ -242,6 +251,9 @@ class Outcome:
         Simulation and analysis wall time (s).
     error : str
         Exception text when the scenario failed to run ("" otherwise).
+    hidden : tuple of str
+        Faults of a two-fault run that no method can see from its sensors (outer-race
+        waviness without a baseline): not required by :func:`score`.
     """
 
     scenario: Scenario
@@ -252,6 +264,7 @@ class Outcome:
     motion: str = ""
     wall_s: float = 0.0
     error: str = ""
+    hidden: tuple[str, ...] = ()
 
     @property
     def top(self) -> tuple[str, float]:
@@ -259,13 +272,15 @@ class Outcome:
         return self.calls[0] if self.calls else ("healthy", 0.0)
 
 
-def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str
-          ) -> tuple[bool, bool]:
+def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str,
+          hidden: Sequence[str] = ()) -> tuple[bool, bool]:
     """``(type right, location right)`` of the reported calls.
 
     Healthy or declinable: right when nothing is reported. One fault: the top call has its
     type (location: its component). Unbalance plus a bearing fault: both are reported
-    (location: the bearing fault's component is reported).
+    (location: the bearing fault's component is reported); a fault in ``hidden`` (no method
+    can see it from the scenario's sensors: outer-race waviness without a baseline) is not
+    required, the other is (location: its component).
     """
     types = [t for t, _ in calls]
     if not sc.faults or declinable:
@@ -274,8 +289,24 @@ def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str
     if len(sc.faults) == 1:
         top = types[0] if types else "healthy"
         return top == sc.faults[0], bool(types) and location(top) == location(sc.faults[0])
-    both = all(f in types for f in sc.faults)
-    return both, location(sc.primary) in {location(t) for t in types}
+    required = [f for f in sc.faults if f not in hidden]
+    both = all(f in types for f in required)
+    where = sc.primary if sc.primary in required else required[-1]
+    return both, location(where) in {location(t) for t in types}
+
+
+def cage_start_angle_rad(n_balls: int) -> float:
+    """Cage angle at t = 0 that puts a ball at the bottom of the housing (rad).
+
+    Any start angle is a physical state; this one is the symmetric rest of the journal on
+    one ball, the start the 8-ball JIS 6306 has at angle 0. With an odd ball count at angle 0
+    (the 7-ball 6305-like geometry) no ball lies at the bottom and a journal with a large gap
+    rests between two balls off-centre: the simulator's static Newton solve then did not
+    converge from γ0 ≈ 25 µm (7 balls) and 60 µm (9 balls) on (residual 28.4 N, 4 % of the
+    draws), while from this angle it converges for gaps of 5–100 µm on all three geometries.
+    The bottom is the direction −y (gravity), i.e. the angle 3π/2 modulo the ball pitch.
+    """
+    return float((1.5 * math.pi) % (2.0 * math.pi / n_balls))
 
 
 def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_s: float):
@@ -284,7 +315,9 @@ def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_
 
     preset, bearing = GEOMETRIES[sc.geometry]
     updates: dict[str, Any] = {**bearing, "radial_gap_m": sc.gap_m,
-                               "shaft_speed_hz": sc.speed_hz, "eccentricity_m": sc.residual_m}
+                               "shaft_speed_hz": sc.speed_hz, "eccentricity_m": sc.residual_m,
+                               "cage_initial_angle_rad":
+                                   cage_start_angle_rad(_n_balls(sc.geometry))}
     if faulty:
         updates.update(sc.overrides)
     params = SimParams.from_preset(preset, **updates)
@@ -314,8 +347,12 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
     return noisy, shaft
 
 
-def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
-    """Simulate, analyse and score one scenario (never raises: failures become ``error``)."""
+def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
+                 calibrated: bool = True) -> Outcome:
+    """Simulate, analyse and score one scenario (never raises: failures become ``error``).
+
+    ``calibrated=False`` reports the rules' scores instead of the calibrated confidences
+    (the input of ``bench/fit_confidence_calibration.py``)."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.unbalance import RotorModel
     from fault_analyzer_node.vc_baseline import VcBaseline
@@ -336,6 +373,9 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
             out.declinable = "no effect on the response (identical to the healthy twin)"
         elif sc.faults == ("outer_race_waviness",) and not sc.baseline:
             out.declinable = "outer-race waviness without a baseline adds no line"
+        elif "outer_race_waviness" in sc.faults and not sc.baseline:
+            # the same physics beside an unbalance: only the unbalance can be diagnosed
+            out.hidden = ("outer_race_waviness",)
         preset, geo = GEOMETRIES[sc.geometry]
         bearing = load_preset(preset, **geo, radial_gap_m=sc.gap_m)
         # the machine model a simulated bag carries (custom_data), as rotorcm analyze uses it
@@ -344,6 +384,8 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
                              journal_channels=(("journal_l_x", "journal_l_y", "journal_r_x",
                                                 "journal_r_y") if sc.journal else ()),
                              rotor=rotor)
+        if not calibrated:
+            cfg = dataclasses.replace(cfg, calibration=None)
         rng = np.random.default_rng(sc.seed)
         blocks, shaft = _blocks(faulty, sc, rng)
         baseline = None
@@ -355,7 +397,7 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0) -> Outcome:
         d = analyze(blocks, bearing=bearing, shaft=shaft, config=cfg, baseline=baseline)
         out.calls = [(h.type.value, float(h.confidence)) for h in d.faults]
         out.motion = d.motion.label
-        out.type_right, out.location_right = score(sc, out.calls, out.declinable)
+        out.type_right, out.location_right = score(sc, out.calls, out.declinable, out.hidden)
     except Exception as exc:  # a benchmark records every failure
         out.error = f"{type(exc).__name__}: {exc}"
     out.wall_s = time.perf_counter() - t0
@@ -397,6 +439,11 @@ def summarize(outcomes: Iterable[Outcome]) -> tuple[list[str], dict[str, float]]
     for why, n in Counter(o.declinable for o in decl).items():
         right = sum(o.type_right for o in decl if o.declinable == why)
         lines.append(f"  {n:3d} {why}; declined in {right}")
+    part = [o for o in ran if o.hidden]
+    if part:
+        names = ", ".join(sorted({h for o in part for h in o.hidden}))
+        lines.append(f"two-fault runs scored without their {names} (no line without a "
+                     f"baseline): {len(part)}, right in {sum(o.type_right for o in part)}")
     diag = [o for o in ran if not o.declinable]
     # confusion matrix: truth label x top call
     calls = sorted({o.top[0] for o in diag} | {"healthy"})
