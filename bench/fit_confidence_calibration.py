@@ -59,7 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     else:
         run = functools.partial(run_scenario, calibrated=False)
         with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-            outcomes = list(pool.map(run, draw_scenarios(seeds[0], args.n), chunksize=1))
+            draws = [sc for sd in seeds for sc in draw_scenarios(sd, args.n)]  # n per seed
+            outcomes = list(pool.map(run, draws, chunksize=1))
         rows = [(t, c, t in o.scenario.faults) for o in outcomes if not o.error
                 for t, c in o.calls]
         failed = sum(bool(o.error) for o in outcomes)
