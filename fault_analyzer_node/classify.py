@@ -51,6 +51,7 @@ from fault_analyzer_node.peaks import floor_prefix_length, noise_floor
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.bearings import BearingGeometry
 from rotorcm.errors import ParameterError, SignalError
+from rotorcm.signals import Quantity
 from rotorcm.validation import check_int, check_range
 
 __all__ = [
@@ -579,7 +580,12 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
             top = max((sc.comb_count.get(ftype, 0) for sc in scores), default=0)
-            shown = impacts_shown(kurtosis, top,
+            # a velocity or displacement record carries the VC lines k·f_vc = k·BPFO of
+            # every loaded bearing itself: their beats make a BPFO envelope comb whatever the
+            # outer race's state, so there only SK > 2 shows impacts
+            beats = (ftype is FaultType.OUTER_RACE_DEFECT and impulsive is not None
+                     and impulsive.quantity is not Quantity.ACCELERATION)
+            shown = impacts_shown(kurtosis, 0 if beats else top,
                                   impulsive.kurtosis if impulsive is not None else None)
             conf *= g if shown else 0.0
             evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else
