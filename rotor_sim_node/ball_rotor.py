@@ -429,6 +429,24 @@ class BallBearingRotor:
         """Copy of the current state ``[q, q̇]`` (m, m/s)."""
         return self._z.copy()
 
+    def set_state(self, state: np.ndarray) -> None:
+        """Continue from ``state`` ``[q, q̇]`` (m, m/s) at the current time and angles.
+
+        Unlike :meth:`reset`, the sample index, the shaft, cage and spin angles and the
+        section phases are kept: e.g. a perturbed copy of a run advanced in lockstep with it
+        (the largest Lyapunov exponent by renormalization). The step size restarts.
+
+        Raises
+        ------
+        ParameterError
+            Wrong size or non-finite ``state``.
+        """
+        z = np.asarray(state, dtype=np.float64).reshape(-1)
+        if z.size != self._z.size or not np.all(np.isfinite(z)):
+            raise ParameterError("state", state, f"{self._z.size} finite values (m, m/s)")
+        self._z = z.copy()
+        self._h = 0.0
+
     def set_params(self, params: SimParams) -> None:
         """Replace the parameters; the motion continues from the current state and angles.
 

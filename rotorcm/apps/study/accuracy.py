@@ -37,6 +37,7 @@ __all__ = [
     "draw_scenarios",
     "location",
     "run_scenario",
+    "scenario_params",
     "summarize",
 ]
 
@@ -278,8 +279,9 @@ def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str
     return both, location(sc.primary) in {location(t) for t in types}
 
 
-def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_s: float):
-    from rotor_sim_node.ball_rotor import simulate
+def scenario_params(sc: Scenario, *, faulty: bool = True):
+    """Simulator parameters (``SimParams``) of the scenario's machine, with its condition
+    (``faulty``) or healthy (the twin: the residual unbalance only)."""
     from rotor_sim_node.params import SimParams
 
     preset, bearing = GEOMETRIES[sc.geometry]
@@ -287,8 +289,14 @@ def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_
                                "shaft_speed_hz": sc.speed_hz, "eccentricity_m": sc.residual_m}
     if faulty:
         updates.update(sc.overrides)
-    params = SimParams.from_preset(preset, **updates)
-    return simulate(params, duration_s, fs, discard_s, with_acceleration="a" in sc.sensors)
+    return SimParams.from_preset(preset, **updates)
+
+
+def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_s: float):
+    from rotor_sim_node.ball_rotor import simulate
+
+    return simulate(scenario_params(sc, faulty=faulty), duration_s, fs, discard_s,
+                    with_acceleration="a" in sc.sensors)
 
 
 def _blocks(chunk, sc: Scenario, rng: np.random.Generator):

@@ -1,0 +1,68 @@
+"""Motion-type benchmark: the analyzer's call on its default window against a long run's truth.
+
+Draws ``--n`` scenarios (default 100) of the diagnosis benchmark's envelope with a fresh seed,
+printed first (``--seed`` repeats a run). Each is simulated from rest; after the transient a
+reference run of ≥ 400 turns gives the truth from first principles (exact return of the
+simulator's section states, the largest Lyapunov exponent of a perturbed twin, the
+two-frequency line set: :mod:`rotorcm.apps.study.motion_truth`), and the analyzer classifies
+four consecutive disjoint windows of its default length with the drawn sensor noise
+(:mod:`rotorcm.apps.study.motion_accuracy`). Prints the confusion matrix truth × call, the
+disagreements and the flips between consecutive windows; the last line is
+
+    motion_agreement: X consecutive_agreement: Y n: N
+
+(targets of issue 15: X ≥ 0.90, Y ≥ 0.95).
+
+    .venv/bin/python bench/motion_accuracy.py [--n 100] [--seed S] [--workers 1]
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import os
+import secrets
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+from rotorcm.apps.study.motion_accuracy import (
+    draw_scenarios,
+    run_motion_scenario,
+    summarize_motion,
+)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark; returns the exit code."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=100, help="scenarios to draw (default 100)")
+    ap.add_argument("--seed", type=int, default=None, help="seed of the draw (default: new)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                    help="processes (default: all cores)")
+    ap.add_argument("--sample-rate", type=float, default=20000.0, help="sensor rate (Hz)")
+    args = ap.parse_args(argv)
+    seed = args.seed if args.seed is not None else secrets.randbelow(2**31)
+    print(f"seed: {seed}  (repeat with --seed {seed})", flush=True)
+    scenarios = draw_scenarios(seed, args.n)
+    t0 = time.perf_counter()
+    run = functools.partial(run_motion_scenario, sample_rate_hz=args.sample_rate)
+    outcomes = []
+    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
+        for i, o in enumerate(pool.map(run, scenarios, chunksize=1), 1):
+            outcomes.append(o)
+            if i % 10 == 0:
+                print(f"  {i}/{len(scenarios)} scenarios, {time.perf_counter() - t0:.0f} s",
+                      file=sys.stderr, flush=True)
+    lines, fig = summarize_motion(outcomes)
+    print("\n".join(lines))
+    print(f"scenarios: {len(outcomes)}  wall {time.perf_counter() - t0:.0f} s on "
+          f"{args.workers} workers; kind agreement (periodic / quasi-periodic / chaotic) "
+          f"{fig['kind_agreement']:.3f}")
+    print(f"motion_agreement: {fig['motion_agreement']:.3f} consecutive_agreement: "
+          f"{fig['consecutive_agreement']:.3f} n: {int(fig['n'])}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
