@@ -7,6 +7,7 @@ checks 10–12 (static sag, disc mode).
 
 from __future__ import annotations
 
+import copy
 import math
 import sys
 from pathlib import Path
@@ -182,6 +183,31 @@ def test_speed_change_keeps_angles_and_state_continuous(faulty):
     assert np.diff(b.keyphasor_s) == pytest.approx(np.full(b.keyphasor_s.size - 1, 1 / 40.0))
     assert b.first_revolution_index == a.first_revolution_index + a.keyphasor_s.size
     assert b.shaft_speed_hz == 40.0 and rotor.params.faults.outer_waviness_pmax_m == 2e-6
+
+
+def test_set_state_continues_at_the_current_time_and_angles(faulty):
+    """set_state keeps the sample index, angles and section phases (unlike reset): the same
+    state continues the same trajectory, a perturbed state a nearby one in lockstep."""
+    rotor = BallBearingRotor(faulty, sample_rate_hz=4000.0)
+    rotor.advance(1000)
+    twin = copy.deepcopy(rotor)
+    angle, index, state = rotor.shaft_angle_rad, rotor.sample_index, rotor.state
+    twin.set_state(state)
+    assert (twin.shaft_angle_rad, twin.sample_index) == (angle, index)
+    a, b = rotor.advance(800), twin.advance(800)
+    np.testing.assert_allclose(b.displacement[:, 0], state[:6])
+    scale = np.ptp(a.displacement, axis=1).max()
+    assert np.max(np.abs(a.displacement - b.displacement)) < 1e-5 * scale
+    np.testing.assert_allclose(b.keyphasor_s, a.keyphasor_s, atol=1e-12)
+    np.testing.assert_allclose(b.vc_s, a.vc_s, atol=1e-12)
+    kicked = rotor.state
+    kicked[6] += 1e-4  # disc x velocity (m/s)
+    twin.set_state(kicked)
+    assert twin.state[6] == pytest.approx(rotor.state[6] + 1e-4)
+    assert twin.advance(10).first_sample_index == rotor.sample_index
+    for bad in (np.zeros(5), np.full(12, np.nan)):
+        with pytest.raises(ParameterError, match="state"):
+            twin.set_state(bad)
 
 
 def test_symmetric_model_matches_full_model(faulty):
