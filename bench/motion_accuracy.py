@@ -1,7 +1,7 @@
 """Motion-type benchmark: the analyzer's call on its default window against a long run's truth.
 
-Draws ``--n`` scenarios (default 100) of the diagnosis benchmark's envelope with a fresh seed,
-printed first (``--seed`` repeats a run). Each is simulated from rest; after the transient a
+Draws ``--n`` scenarios (default 100) of the diagnosis benchmark's envelope, 30 % of the
+machines balanced, with a fresh seed, printed first (``--seed`` repeats a run). Each is simulated from rest; after the transient a
 reference run of ≥ 400 turns gives the truth from first principles (exact return of the
 simulator's section states, the largest Lyapunov exponent of a perturbed twin, the
 two-frequency line set: :mod:`rotorcm.apps.study.motion_truth`), and the analyzer classifies
@@ -27,7 +27,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 from rotorcm.apps.study.motion_accuracy import (
-    draw_scenarios,
+    draw_motion_scenarios,
     run_motion_scenario,
     summarize_motion,
 )
@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     seed = args.seed if args.seed is not None else secrets.randbelow(2**31)
     print(f"seed: {seed}  (repeat with --seed {seed})", flush=True)
-    scenarios = draw_scenarios(seed, args.n)
+    scenarios = draw_motion_scenarios(seed, args.n)
     t0 = time.perf_counter()
     run = functools.partial(run_motion_scenario, sample_rate_hz=args.sample_rate)
     outcomes = []

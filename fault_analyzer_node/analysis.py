@@ -46,7 +46,13 @@ from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
 from fault_analyzer_node.families import Family, kinematic_lines, label_peaks
 from fault_analyzer_node.keyphasor import fill_keyphasor_gaps, shaft_speed_from_keyphasors
-from fault_analyzer_node.motion import Motion, MotionKind, MotionThresholds, classify_motion
+from fault_analyzer_node.motion import (
+    Motion,
+    MotionKind,
+    MotionThresholds,
+    classify_motion,
+    line_evidence,
+)
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
@@ -620,15 +626,25 @@ def analyze_samples(
     vc_line = [p for p in strong if p.label == "VC"]
     try:
         if not has_1x and vc_line:
-            sec = poincare_section(x, fs, period_s=1.0 / vc_line[0].freq_hz)
+            # the kinematic f_vc (from the measured shaft speed) when the VC peak lies within
+            # a bin of it: the peak's frequency is quantized to ±½ bin, and a section period
+            # off by that drifts through the VC cycle over the window (no return)
+            f_vc = vc_line[0].freq_hz
+            f_vc = fr.vc_hz if abs(f_vc - fr.vc_hz) <= amp.resolution else f_vc
+            sec = poincare_section(x, fs, period_s=1.0 / f_vc)
         elif keyphasor_s is not None:
             sec = poincare_section(x, fs, keyphasor_s=keyphasor_s)
         else:
             sec = poincare_section(x, fs, period_s=1.0 / shaft_hz)
         scale = float(np.sqrt(np.sum(rms**2)))
         fraction = line_power_fraction(amp, ci, np.array([p.freq_hz for p in strong]))
+        evidence = line_evidence(x[ci], fs, section_hz=1.0 / sec.period_s,
+                                 lines_hz=np.array([p.freq_hz for p in strong]),
+                                 resolution_hz=amp.resolution, motion_fmax_hz=fmax,
+                                 section_tol_hz=(0.5 * amp.resolution
+                                                 if not has_1x and vc_line else 0.0))
         motion = classify_motion(sec.points, scale=scale, thresholds=cfg.motion,
-                                 line_fraction=fraction)
+                                 line_fraction=fraction, lines=evidence)
     except SignalError:
         motion = Motion(MotionKind.UNKNOWN)
 

@@ -26,6 +26,26 @@ Rules (docs/model.md §5, "Motion-type classification"):
 
 The local linearity (λ2/λ1 of neighbourhoods) is reported as a closed-curve indicator.
 
+With the window's spectrum (:class:`LineEvidence`, from :func:`line_evidence`) two rules
+of the line set come first, because a period-k motion has lines only at multiples of
+``f_sec/k`` (the Fourier series of a signal of period k·T_sec [4]_):
+
+0a. a strong line (SNR ≥ the rules' ``min_peak_snr``) off every multiple of ``f_sec/k``
+    rules period-k out, whatever the return residual: a weak second frequency (a torus
+    whose section stays within ``period_tol`` of a point) is a torus, not period-k. Only
+    periods whose harmonics are resolved (``f_sec/k`` ≥ :data:`RESOLVED_BINS` bins) are
+    judged so; for the others the return test alone decides.
+0b. all strong lines at multiples of ``f_sec`` and a white floor between them (the median
+    amplitude of the motion band within :data:`WHITE_FLOOR_RATIO` of that of the band
+    above it, where a displacement response has no dynamics left) → **period-1**, even
+    when the return residual is above ``period_tol``: white sensor noise of a few per cent
+    of the RMS enters every section point (the return residual of noisy data is
+    ≈ 2 × the noise fraction of the RMS) but spreads over all bins of the spectrum, so the
+    line set and the floor still show that nothing but the harmonics moves. Only k = 1:
+    within a window's resolution every torus near a resonance p/k looks k-harmonic
+    (401/130 is 37/12 to 0.0013 f_s, a tenth of a bin of a 4 s window at 90 Hz), so a
+    subharmonic period still needs the return test.
+
 References
 ----------
 .. [1] G. A. Gottwald, I. Melbourne, "A new test for chaos in deterministic systems",
@@ -34,6 +54,8 @@ References
    SIAM J. Appl. Dyn. Syst. 8 (2009) 129–145.
 .. [3] H. Kantz, T. Schreiber, *Nonlinear Time Series Analysis*, 2nd ed., CUP 2004, §4
    (nearest-neighbour prediction as a test of determinism).
+.. [4] F. C. Moon, *Chaotic and Fractal Dynamics*, Wiley 1992, §2.3 (spectra of periodic,
+   subharmonic, quasi-periodic and chaotic motion).
 """
 
 from __future__ import annotations
@@ -47,7 +69,25 @@ from fault_analyzer_node import _kernels
 from fault_analyzer_node._input import as_float_array
 from rotorcm.validation import check_int, check_range
 
-__all__ = ["Motion", "MotionKind", "MotionThresholds", "classify_motion", "zero_one_test"]
+__all__ = [
+    "RESOLVED_BINS",
+    "WHITE_FLOOR_RATIO",
+    "LineEvidence",
+    "Motion",
+    "MotionKind",
+    "MotionThresholds",
+    "classify_motion",
+    "line_evidence",
+    "zero_one_test",
+]
+
+#: a period k is judged by its line set only when the harmonics of f_sec/k lie at least
+#: this many bins apart (a Hann line is ±2 bins wide; closer harmonics match any line)
+RESOLVED_BINS = 4.0
+#: white floor: median amplitude of the motion band over that of the band above it (–), at
+#: most this (6 dB: broadband motion below 3× the noise power; Welch medians of white noise
+#: agree to a few per cent over hundreds of bins)
+WHITE_FLOOR_RATIO = 2.0
 
 
 class MotionKind(Enum):
@@ -99,6 +139,106 @@ class Motion:
         return self.kind.value
 
 
+@dataclass(frozen=True, slots=True)
+class LineEvidence:
+    """What the window's spectrum says about the motion (see the module docstring, 0a/0b).
+
+    Attributes
+    ----------
+    section_hz : float
+        Section frequency f_sec (Hz): shaft speed (keyphasor) or VC frequency.
+    resolution_hz : float
+        Bin spacing of the spectrum (Hz).
+    lines_hz : tuple of float
+        Frequencies of the strong lines (Hz).
+    floor_ratio : float or None
+        Median amplitude of the motion band (between the lines) over that of the band above
+        it (–); None when there is no band above the motion band.
+    section_tol_hz : float
+        Uncertainty of ``section_hz`` (Hz): 0 from keyphasors, half a bin when it is a
+        spectral peak's frequency (the VC section of a balanced rotor).
+    """
+
+    section_hz: float
+    resolution_hz: float
+    lines_hz: tuple[float, ...]
+    floor_ratio: float | None
+    section_tol_hz: float = 0.0
+
+    def harmonic(self, k: int) -> bool | None:
+        """All strong lines at multiples of ``f_sec/k`` (None: k not resolved): within a
+        bin, plus the section frequency's uncertainty times the multiple of f_sec."""
+        base = self.section_hz / k
+        if base < RESOLVED_BINS * self.resolution_hz:
+            return None
+        f = np.asarray(self.lines_hz, dtype=np.float64)
+        if f.size == 0:
+            return True
+        off = np.abs(f - np.round(f / base) * base)
+        tol = self.resolution_hz + self.section_tol_hz * f / self.section_hz
+        return bool(np.all(off <= tol))
+
+    @property
+    def white_floor(self) -> bool:
+        """The floor between the lines is white (sensor noise, no broadband motion)."""
+        return (self.floor_ratio is not None
+                and 1.0 / WHITE_FLOOR_RATIO <= self.floor_ratio <= WHITE_FLOOR_RATIO)
+
+
+def line_evidence(x: np.ndarray, sample_rate_hz: float, *, section_hz: float,
+                  lines_hz: np.ndarray, resolution_hz: float, motion_fmax_hz: float,
+                  section_tol_hz: float = 0.0) -> LineEvidence:
+    """:class:`LineEvidence` of one channel of the window.
+
+    The floor is read from a Blackman–Harris spectrum of the whole window (sidelobes
+    −92 dB, so the skirts of lines 80 dB above a noise floor do not fill the bins between
+    them, as a Hann window's would): the median amplitude of the motion band
+    ``[f_sec/4, motion_fmax_hz]``, the bins within 5 of its bins plus ``resolution_hz`` of a
+    strong line left out, over the median of the band above it up to 95 % of Nyquist (None
+    when that band is narrower than the motion band's half, or empty).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        Samples of the channel (unit of the signal).
+    sample_rate_hz : float
+        Sample rate (Hz).
+    section_hz : float
+        Section frequency (Hz).
+    lines_hz : ndarray
+        Strong line frequencies (Hz), from the analyzer's spectrum.
+    resolution_hz : float
+        Bin spacing of the spectrum the lines come from (Hz).
+    motion_fmax_hz : float
+        Upper end of the motion band, where the analyzer looks for lines (Hz).
+    section_tol_hz : float
+        Uncertainty of ``section_hz`` (Hz), see :class:`LineEvidence`.
+
+    Returns
+    -------
+    LineEvidence
+    """
+    from scipy.signal import get_window
+
+    v = np.asarray(x, dtype=np.float64).reshape(-1)
+    lines = np.asarray(lines_hz, dtype=np.float64).reshape(-1)
+    ratio = None
+    if v.size >= 64:
+        amp = np.abs(np.fft.rfft((v - v.mean()) * get_window("blackmanharris", v.size)))
+        df = sample_rate_hz / v.size
+        f = np.arange(amp.size) * df
+        low = (f >= 0.25 * section_hz) & (f <= motion_fmax_hz)
+        for fl in lines:
+            low &= np.abs(f - fl) > 5.0 * df + resolution_hz
+        high = (f > motion_fmax_hz) & (f <= 0.95 * sample_rate_hz / 2)
+        n_low, n_high = int(np.count_nonzero(low)), int(np.count_nonzero(high))
+        if n_low and n_high >= max(16, n_low // 2):
+            ref = float(np.median(amp[high]))
+            ratio = float(np.median(amp[low]) / ref) if ref > 0 else None
+    return LineEvidence(float(section_hz), float(resolution_hz),
+                        tuple(float(q) for q in lines), ratio, float(section_tol_hz))
+
+
 def zero_one_test(series: np.ndarray, *, n_c: int = 64) -> float:
     """Median K of the 0–1 test over ``n_c`` values of c in (π/5, 4π/5) [2]_.
 
@@ -139,6 +279,7 @@ def classify_motion(
     scale: float | None = None,
     thresholds: MotionThresholds | None = None,
     line_fraction: float | None = None,
+    lines: LineEvidence | None = None,
 ) -> Motion:
     """Classify the motion from Poincaré points (rules in the module docstring).
 
@@ -153,6 +294,8 @@ def classify_motion(
     line_fraction : float, optional
         Fraction of the signal power in discrete spectral lines (–); enables the
         broadband criterion of rule 4.
+    lines : LineEvidence, optional
+        The window's line set and floor: enables rules 0a and 0b.
 
     Returns
     -------
@@ -169,7 +312,12 @@ def classify_motion(
     ind: dict[str, float] = {"n_points": float(m), "spread": spread, "scale": s}
     if s <= 0.0:
         return Motion(MotionKind.PERIODIC, 1, ind)
+    if lines is not None:
+        ind["floor_ratio"] = (float(lines.floor_ratio) if lines.floor_ratio is not None
+                              else float("nan"))
     for k in range(1, min(th.max_period, m // 3) + 1):
+        if lines is not None and lines.harmonic(k) is False:
+            continue  # rule 0a: a strong line off the k-harmonics
         res = _return_residual(p, k)
         if res < th.period_tol * s:
             # the return must hold over the whole record, not only after k sections: a
@@ -185,6 +333,11 @@ def classify_motion(
             if res < th.period_tol * s and (k == 1 or res < th.period_spread_tol * spread):
                 ind["period_residual"] = float(res / s)
                 return Motion(MotionKind.PERIODIC, k, ind)
+    if lines is not None and lines.white_floor:
+        # rule 0b: only harmonic lines over a white floor (noise in the section points)
+        if lines.harmonic(1):
+            ind["period_residual"] = float(_return_residual(p, 1) / s)
+            return Motion(MotionKind.PERIODIC, 1, ind)
     centred = p - p.mean(axis=0)
     _, _, vt = np.linalg.svd(centred, full_matrices=False)
     series = centred @ vt[0]

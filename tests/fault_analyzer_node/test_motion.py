@@ -114,3 +114,74 @@ def test_zero_one_logistic_map():
         return x[100:]
     assert zero_one_test(logistic(4.0)) > 0.8
     assert zero_one_test(logistic(3.55)) < 0.2
+
+
+# ---- the line set of the window (rules 0a, 0b) ------------------------------------------------
+def _two_channel(fs, t, tones, noise, seed):
+    """x, y of a forward orbit holding ``tones`` [(f_hz, amplitude)], plus white noise of
+    ``noise`` × the RMS of each channel."""
+    x = sum(a * np.cos(2 * np.pi * f * t) for f, a in tones)
+    y = sum(a * np.sin(2 * np.pi * f * t) for f, a in tones)
+    z = np.vstack([x, y])
+    rng = np.random.default_rng(seed)
+    return z + noise * np.std(z, axis=1, keepdims=True) * rng.standard_normal(z.shape)
+
+
+def _with_lines(z, fs, f_sec, tones, fmax):
+    from fault_analyzer_node.motion import line_evidence
+
+    sec = poincare_section(z, fs, period_s=1.0 / f_sec)
+    ev = line_evidence(z[0], fs, section_hz=f_sec, lines_hz=np.array([f for f, _ in tones]),
+                       resolution_hz=0.5, motion_fmax_hz=fmax)
+    scale = float(np.sqrt(np.sum(np.var(z, axis=1))))
+    return (classify_motion(sec.points, scale=scale),
+            classify_motion(sec.points, scale=scale, lines=ev), ev)
+
+
+def test_noisy_period_1_is_period_1_by_its_harmonic_lines_over_a_white_floor():
+    """3 % white noise puts the return residual at ~6 % of the RMS (not period-1 by return),
+    but the lines are all harmonics of f_sec and the floor between them is white."""
+    fs, f_sec = 5000.0, 20.0
+    t = np.arange(int(4 * fs)) / fs
+    tones = [(20.0, 1.0), (40.0, 0.3), (60.0, 0.1)]
+    z = _two_channel(fs, t, tones, 0.03, seed=4)
+    old, new, ev = _with_lines(z, fs, f_sec, tones, fmax=400.0)
+    assert old.label != "period-1"
+    assert ev.white_floor and ev.harmonic(1)
+    assert new.label == "period-1"
+
+
+def test_a_strong_line_off_the_harmonics_rules_the_period_out():
+    """A second frequency whose section wobble stays below period_tol (0.4 % of the orbit) is
+    a torus when its line is strong: quasi-periodic, not period-1."""
+    fs, f_sec = 5000.0, 20.0
+    t = np.arange(int(4 * fs)) / fs
+    tones = [(20.0, 1.0), (20.0 * 401 / 130, 0.004)]
+    z = _two_channel(fs, t, tones, 0.0, seed=0)
+    old, new, ev = _with_lines(z, fs, f_sec, tones, fmax=400.0)
+    assert old.label == "period-1"
+    assert ev.harmonic(1) is False
+    assert new.label == "quasi-periodic"
+
+
+def test_a_broadband_floor_is_not_white():
+    """Broadband motion below 400 Hz (filtered noise) raises the motion band's floor 10×
+    over the white floor above it: no period from the lines."""
+    from scipy.signal import butter, sosfilt
+
+    from fault_analyzer_node.motion import LineEvidence, line_evidence
+
+    fs = 5000.0
+    t = np.arange(int(4 * fs)) / fs
+    rng = np.random.default_rng(9)
+    band = sosfilt(butter(4, 400.0, fs=fs, output="sos"), rng.standard_normal(t.size))
+    x = np.cos(2 * np.pi * 20.0 * t) + 0.3 * band + 0.01 * rng.standard_normal(t.size)
+    ev = line_evidence(x, fs, section_hz=20.0, lines_hz=np.array([20.0]), resolution_hz=0.5,
+                       motion_fmax_hz=400.0)
+    assert ev.floor_ratio is not None and ev.floor_ratio > 5 and not ev.white_floor
+    # no band above the motion band: no floor evidence
+    assert line_evidence(x, fs, section_hz=20.0, lines_hz=np.array([20.0]), resolution_hz=0.5,
+                         motion_fmax_hz=2400.0).floor_ratio is None
+    # a period whose harmonics lie closer than 4 bins is not judged by lines
+    ev = LineEvidence(20.0, 0.5, (20.0, 30.0), 1.0)
+    assert ev.harmonic(1) is False and ev.harmonic(2) is True and ev.harmonic(16) is None

@@ -3,7 +3,11 @@
 For each scenario of the diagnosis benchmark's draw (:func:`rotorcm.apps.study.accuracy.
 draw_scenarios`: three bearing geometries, 600–6000 rpm, gaps 5–25 µm, residual unbalance,
 every fault from barely visible to severe, including large clearances and waviness that go
-subharmonic, quasi-periodic or chaotic), :func:`run_motion_scenario`
+subharmonic, quasi-periodic or chaotic), with :data:`BALANCED_SHARE` of the machines
+without residual unbalance (:func:`draw_motion_scenarios`: a balanced rotor on a healthy or
+outer-wavy bearing is forced at T_vc only and runs period-1 or bifurcates from it, the
+periodic side of the motion envelope, which the draw's residual unbalance of 0–10 µm turns
+into tori almost always), :func:`run_motion_scenario`
 
 1. simulates the ball-bearing rotor from static equilibrium, discards the transient
    (max(200 turns, 1 s), the sweeps' rule of docs/model.md §5), then keeps a reference run
@@ -54,11 +58,13 @@ __all__ = [
     "REF_TURNS",
     "MotionOutcome",
     "analyzer_windows",
-    "draw_scenarios",
+    "draw_motion_scenarios",
     "run_motion_scenario",
     "summarize_motion",
 ]
 
+#: share of the draws (without an unbalance fault) whose residual unbalance is set to 0
+BALANCED_SHARE = 0.3
 #: shortest reference run (shaft turns after the transient): ≥ 400 sections, 25 returns of
 #: the longest tested period (16)
 REF_TURNS = 400
@@ -79,6 +85,19 @@ LYAPUNOV_D0 = (1e-4, 1e-3)
 REFERENCE_TOLERANCES = (1e-10, 1e-14, 1e-11)
 #: leading renormalization intervals left out of the Lyapunov mean (alignment)
 _LYAP_DISCARD = 10
+
+
+def draw_motion_scenarios(seed: int, n: int) -> list[Scenario]:
+    """The diagnosis draw ``draw_scenarios(seed, n)`` with :data:`BALANCED_SHARE` of the
+    machines whose condition has no unbalance fault balanced (residual unbalance 0), chosen
+    by ``np.random.default_rng((seed, 15))``."""
+    rng = np.random.default_rng((seed, 15))
+    out = []
+    for sc in draw_scenarios(seed, n):
+        if rng.uniform() < BALANCED_SHARE and "unbalance" not in sc.faults:
+            sc = dataclasses.replace(sc, residual_m=0.0)
+        out.append(sc)
+    return out
 
 
 def _node_default(name: str) -> float:
