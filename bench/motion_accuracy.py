@@ -1,12 +1,13 @@
 """Motion-type benchmark: the analyzer's call on its default window against a long run's truth.
 
 Draws ``--n`` scenarios (default 100) of the diagnosis benchmark's envelope, 30 % of the
-machines balanced, with a fresh seed, printed first (``--seed`` repeats a run). Each is simulated from rest; after the transient a
-reference run of ≥ 400 turns gives the truth from first principles (exact return of the
-simulator's section states, the largest Lyapunov exponent of a perturbed twin, the
-two-frequency line set: :mod:`rotorcm.apps.study.motion_truth`), and the analyzer classifies
-four consecutive disjoint windows of its default length with the drawn sensor noise
-(:mod:`rotorcm.apps.study.motion_accuracy`). Prints the confusion matrix truth × call, the
+machines balanced, with a fresh seed, printed first (``--seed`` repeats a run). Each is
+simulated from rest; after the transient a reference run of ≥ 400 turns gives the truth
+from first principles (exact return of the simulator's section states, the largest
+Lyapunov exponent of perturbed twins, the two-frequency line set:
+:mod:`rotorcm.apps.study.motion_truth`), and the analyzer classifies four consecutive
+disjoint windows of its default length (``--window-s`` overrides it) with the drawn sensor
+noise (:mod:`rotorcm.apps.study.motion_accuracy`). Prints the confusion matrix truth × call, the
 disagreements and the flips between consecutive windows; the last line is
 
     motion_agreement: X consecutive_agreement: Y n: N
@@ -41,12 +42,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                     help="processes (default: all cores)")
     ap.add_argument("--sample-rate", type=float, default=20000.0, help="sensor rate (Hz)")
+    ap.add_argument("--window-s", type=float, default=None,
+                    help="analyzer window (s; default: the node's window_s)")
     args = ap.parse_args(argv)
     seed = args.seed if args.seed is not None else secrets.randbelow(2**31)
     print(f"seed: {seed}  (repeat with --seed {seed})", flush=True)
     scenarios = draw_motion_scenarios(seed, args.n)
     t0 = time.perf_counter()
-    run = functools.partial(run_motion_scenario, sample_rate_hz=args.sample_rate)
+    if args.window_s is not None and not args.window_s > 0:
+        ap.error(f"--window-s must be > 0, got {args.window_s}")
+    run = functools.partial(run_motion_scenario, sample_rate_hz=args.sample_rate,
+                            window_s=args.window_s)
     outcomes = []
     with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
         for i, o in enumerate(pool.map(run, scenarios, chunksize=1), 1):

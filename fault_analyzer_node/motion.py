@@ -35,16 +35,18 @@ of the line set come first, because a period-k motion has lines only at multiple
     whose section stays within ``period_tol`` of a point) is a torus, not period-k. Only
     periods whose harmonics are resolved (``f_sec/k`` ≥ :data:`RESOLVED_BINS` bins) are
     judged so; for the others the return test alone decides.
-0b. all strong lines at multiples of ``f_sec`` and a white floor between them (the median
-    amplitude of the motion band within :data:`WHITE_FLOOR_RATIO` of that of the band
-    above it, where a displacement response has no dynamics left) → **period-1**, even
-    when the return residual is above ``period_tol``: white sensor noise of a few per cent
-    of the RMS enters every section point (the return residual of noisy data is
-    ≈ 2 × the noise fraction of the RMS) but spreads over all bins of the spectrum, so the
-    line set and the floor still show that nothing but the harmonics moves. Only k = 1:
-    within a window's resolution every torus near a resonance p/k looks k-harmonic
-    (401/130 is 37/12 to 0.0013 f_s, a tenth of a bin of a 4 s window at 90 Hz), so a
-    subharmonic period still needs the return test.
+0b. all strong lines at multiples of ``f_sec/k`` (smallest such k) and a white floor
+    between them (the median amplitude of the motion band within :data:`WHITE_FLOOR_RATIO`
+    of that of the band above it, where a displacement response has no dynamics left) →
+    **period-k**, even when the return residual is above ``period_tol``: white sensor
+    noise of a few per cent of the RMS enters every section point (the return residual of
+    noisy data is ≈ 2 × the noise fraction of the RMS) but spreads over all bins of the
+    spectrum, so the line set and the floor still show that nothing but the k-harmonics
+    moves. Only for ``f_sec/k`` ≥ :data:`LINE_GRID_BINS` bins: a line of a torus falls
+    within a bin of the k-grid by chance with probability 2 bins / grid spacing (≤ 10 %
+    there, per line); on a finer grid every torus near a resonance p/k looks k-harmonic
+    (401/130 is 37/12 to 0.0013 f_s, a tenth of a bin of a 4 s window at 90 Hz), and the
+    period needs the return test.
 
 References
 ----------
@@ -70,6 +72,7 @@ from fault_analyzer_node._input import as_float_array
 from rotorcm.validation import check_int, check_range
 
 __all__ = [
+    "LINE_GRID_BINS",
     "RESOLVED_BINS",
     "WHITE_FLOOR_RATIO",
     "LineEvidence",
@@ -84,6 +87,10 @@ __all__ = [
 #: a period k is judged by its line set only when the harmonics of f_sec/k lie at least
 #: this many bins apart (a Hann line is ±2 bins wide; closer harmonics match any line)
 RESOLVED_BINS = 4.0
+#: a period k is read from the line set alone (rule 0b) only when the harmonics of f_sec/k
+#: lie at least this many bins apart: a torus's line then falls within ±1 bin of the grid by
+#: chance with probability ≤ 2/20 = 10 % per line
+LINE_GRID_BINS = 20.0
 #: white floor: median amplitude of the motion band over that of the band above it (–), at
 #: most this (6 dB: broadband motion below 3× the noise power; Welch medians of white noise
 #: agree to a few per cent over hundreds of bins)
@@ -334,10 +341,13 @@ def classify_motion(
                 ind["period_residual"] = float(res / s)
                 return Motion(MotionKind.PERIODIC, k, ind)
     if lines is not None and lines.white_floor:
-        # rule 0b: only harmonic lines over a white floor (noise in the section points)
-        if lines.harmonic(1):
-            ind["period_residual"] = float(_return_residual(p, 1) / s)
-            return Motion(MotionKind.PERIODIC, 1, ind)
+        # rule 0b: only k-harmonic lines over a white floor (noise in the section points)
+        k_lines = next((k for k in range(1, min(th.max_period, m // 3) + 1)
+                        if lines.section_hz / k >= LINE_GRID_BINS * lines.resolution_hz
+                        and lines.harmonic(k)), None)
+        if k_lines is not None:
+            ind["period_residual"] = float(_return_residual(p, k_lines) / s)
+            return Motion(MotionKind.PERIODIC, k_lines, ind)
     centred = p - p.mean(axis=0)
     _, _, vt = np.linalg.svd(centred, full_matrices=False)
     series = centred @ vt[0]

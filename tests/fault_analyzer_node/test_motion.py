@@ -185,3 +185,20 @@ def test_a_broadband_floor_is_not_white():
     # a period whose harmonics lie closer than 4 bins is not judged by lines
     ev = LineEvidence(20.0, 0.5, (20.0, 30.0), 1.0)
     assert ev.harmonic(1) is False and ev.harmonic(2) is True and ev.harmonic(16) is None
+
+
+def test_noisy_period_2_by_its_lines_only_on_a_coarse_enough_grid():
+    """A period-2 orbit (lines at f/2 multiples) under 4 % noise: period-2 from the lines when
+    f_sec/2 spans ≥ 20 bins (40 Hz at 0.5 Hz bins); at f_sec = 20 Hz (f_sec/2 = 20 bins is
+    still enough) and at 15 Hz (15 bins) the lines alone do not decide."""
+    fs = 5000.0
+    t = np.arange(int(4 * fs)) / fs
+    for f_sec, want in ((40.0, "period-2"), (20.0, "period-2"), (15.0, None)):
+        tones = [(f_sec, 1.0), (f_sec / 2, 0.4), (1.5 * f_sec, 0.2)]
+        z = _two_channel(fs, t, tones, 0.04, seed=2)
+        old, new, ev = _with_lines(z, fs, f_sec, tones, fmax=400.0)
+        assert old.label != "period-2" and ev.white_floor
+        if want:
+            assert new.label == want
+        else:
+            assert new.label != "period-2"

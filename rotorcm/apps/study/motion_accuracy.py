@@ -247,10 +247,12 @@ def truth_of(chunk, lam: float, lam_min: float, vc_hz: float) -> Truth:
 
 
 def run_motion_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
-                        n_windows: int = N_WINDOWS, ref_turns: int = REF_TURNS
-                        ) -> MotionOutcome:
+                        n_windows: int = N_WINDOWS, ref_turns: int = REF_TURNS,
+                        window_s: float | None = None) -> MotionOutcome:
     """Simulate, classify the truth and take the analyzer's calls (never raises: failures
-    become ``error``)."""
+    become ``error``). ``window_s`` overrides the analyzer's default window (s), e.g. to
+    find the window a motion type needs; its Welch segment stays the default (or the
+    window, when shorter)."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from rotor_sim_node.ball_rotor import chunk_to_records
     from rotorcm.bearings import load_preset
@@ -258,7 +260,8 @@ def run_motion_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
     t0 = time.perf_counter()
     out = MotionOutcome(sc)
     try:
-        window_s, segment_s = analyzer_windows()
+        default_s, segment_s = analyzer_windows()
+        window_s = default_s if window_s is None else float(window_s)
         duration = max(ref_turns / sc.speed_hz, n_windows * window_s)
         chunk, lam, lam_min = reference_run(sc, sample_rate_hz=sample_rate_hz,
                                             duration_s=duration,

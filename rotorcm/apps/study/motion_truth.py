@@ -357,8 +357,11 @@ def classify_reference(sections: Sequence[np.ndarray], scale: float, *,
         ind["lyapunov_per_turn"] = float(lyapunov_per_turn)
         ind["lyapunov_resolution"] = float(lyapunov_min)
         if lyapunov_per_turn > lyapunov_min:
+            share = ("" if line_fraction is None else
+                     f"; {100 * line_fraction:.2f} % of the non-synchronous power in the "
+                     "two-frequency line set")
             return Truth("chaotic", f"largest Lyapunov exponent {lyapunov_per_turn:.3g}/turn "
-                         f"> {lyapunov_min:.2g}/turn", ind)
+                         f"> {lyapunov_min:.2g}/turn{share}", ind)
         return Truth("quasi-periodic", f"no exact return (best {best:.1e}), largest Lyapunov "
                      f"exponent {lyapunov_per_turn:.3g}/turn ≤ {lyapunov_min:.2g}/turn", ind)
     if line_fraction is None:
