@@ -1,4 +1,4 @@
-"""rotorcm.apps.study.motion_accuracy: reference runs, their truth, scoring and a fixed-seed guard."""
+"""rotorcm.apps.study.motion_accuracy: reference runs, their truth, scoring, a fixed-seed guard."""
 
 from __future__ import annotations
 
