@@ -638,8 +638,13 @@ def analyze_samples(
             sec = poincare_section(x, fs, period_s=1.0 / shaft_hz)
         scale = float(np.sqrt(np.sum(rms**2)))
         fraction = line_power_fraction(amp, ci, np.array([p.freq_hz for p in strong]))
+        # the line set of the motion: strong lines within the rules' dynamic range of the
+        # strongest (the peaks of a noise-free record's numerical floor are no lines)
+        a_top = max((p.amplitude for p in strong), default=0.0)
+        in_range = [p.freq_hz for p in strong
+                    if p.amplitude >= a_top * 10 ** (-th.dynamic_range_db / 20)]
         evidence = line_evidence(x[ci], fs, section_hz=1.0 / sec.period_s,
-                                 lines_hz=np.array([p.freq_hz for p in strong]),
+                                 lines_hz=np.array(in_range),
                                  resolution_hz=amp.resolution, motion_fmax_hz=fmax,
                                  section_tol_hz=(0.5 * amp.resolution
                                                  if not has_1x and vc_line else 0.0))
