@@ -624,13 +624,15 @@ def analyze_samples(
     strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
     has_1x = any(p.label == "1X" for p in strong)
     vc_line = [p for p in strong if p.label == "VC"]
+    kinematic_vc = False
     try:
         if not has_1x and vc_line:
             # the kinematic f_vc (from the measured shaft speed) when the VC peak lies within
             # a bin of it: the peak's frequency is quantized to ±½ bin, and a section period
             # off by that drifts through the VC cycle over the window (no return)
             f_vc = vc_line[0].freq_hz
-            f_vc = fr.vc_hz if abs(f_vc - fr.vc_hz) <= amp.resolution else f_vc
+            kinematic_vc = abs(f_vc - fr.vc_hz) <= amp.resolution
+            f_vc = fr.vc_hz if kinematic_vc else f_vc
             sec = poincare_section(x, fs, period_s=1.0 / f_vc)
         elif keyphasor_s is not None:
             sec = poincare_section(x, fs, keyphasor_s=keyphasor_s)
@@ -646,8 +648,8 @@ def analyze_samples(
         evidence = line_evidence(x[ci], fs, section_hz=1.0 / sec.period_s,
                                  lines_hz=np.array(in_range),
                                  resolution_hz=amp.resolution, motion_fmax_hz=fmax,
-                                 section_tol_hz=(0.5 * amp.resolution
-                                                 if not has_1x and vc_line else 0.0))
+                                 section_tol_hz=(0.5 * amp.resolution if not has_1x
+                                                 and vc_line and not kinematic_vc else 0.0))
         motion = classify_motion(sec.points, scale=scale, thresholds=cfg.motion,
                                  line_fraction=fraction, lines=evidence)
     except SignalError:

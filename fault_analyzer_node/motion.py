@@ -42,11 +42,11 @@ of the line set come first, because a period-k motion has lines only at multiple
     noise of a few per cent of the RMS enters every section point (the return residual of
     noisy data is ≈ 2 × the noise fraction of the RMS) but spreads over all bins of the
     spectrum, so the line set and the floor still show that nothing but the k-harmonics
-    moves. Only for ``f_sec/k`` ≥ :data:`LINE_GRID_BINS` bins: a line of a torus falls
-    within a bin of the k-grid by chance with probability 2 bins / grid spacing (≤ 10 %
-    there, per line); on a finer grid every torus near a resonance p/k looks k-harmonic
-    (401/130 is 37/12 to 0.0013 f_s, a tenth of a bin of a 4 s window at 90 Hz), and the
-    period needs the return test.
+    moves. Only for ``f_sec/k`` ≥ :data:`LINE_GRID_BINS` bins: a torus's second frequency
+    falls within a bin of the k-grid by chance with probability 2 bins / grid spacing
+    (≤ 10 % there), and with it all its combination lines; on a finer grid every torus
+    near a resonance p/k looks k-harmonic (401/130 is 37/12 to 0.0013 f_s, a tenth of a
+    bin of a 4 s window at 90 Hz), and the period needs the return test.
 
 References
 ----------
@@ -88,8 +88,9 @@ __all__ = [
 #: this many bins apart (a Hann line is ±2 bins wide; closer harmonics match any line)
 RESOLVED_BINS = 4.0
 #: a period k is read from the line set alone (rule 0b) only when the harmonics of f_sec/k
-#: lie at least this many bins apart: a torus's line then falls within ±1 bin of the grid by
-#: chance with probability ≤ 2/20 = 10 % per line
+#: lie at least this many bins apart: a torus's second frequency (and with it its
+#: combination lines) then falls within ±1 bin of the grid by chance with probability
+#: ≤ 2/20 = 10 %
 LINE_GRID_BINS = 20.0
 #: white floor: median amplitude of the motion band over that of the band above it (–), at
 #: most this (6 dB: broadband motion below 3× the noise power; Welch medians of white noise
