@@ -95,6 +95,7 @@ GUARD_SEED, GUARD_N = 20261217, 20
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1200)  # 90 s on a quiet machine, 250 s at a load of 10 on 2 cores
 def test_fixed_seed_motion_agreement():
     outs = [run_motion_scenario(sc, sample_rate_hz=5000.0, n_windows=2, ref_turns=200)
             for sc in draw_motion_scenarios(GUARD_SEED, GUARD_N)]
