@@ -649,7 +649,8 @@ def analyze_samples(
                                  lines_hz=np.array(in_range),
                                  resolution_hz=amp.resolution, motion_fmax_hz=fmax,
                                  section_tol_hz=(0.5 * amp.resolution if not has_1x
-                                                 and vc_line and not kinematic_vc else 0.0))
+                                                 and vc_line and not kinematic_vc else 0.0),
+                                 noise_samples=x)
         motion = classify_motion(sec.points, scale=scale, thresholds=cfg.motion,
                                  line_fraction=fraction, lines=evidence)
     except SignalError:

@@ -42,7 +42,14 @@ of the line set come first, because a period-k motion has lines only at multiple
     noise of a few per cent of the RMS enters every section point (the return residual of
     noisy data is ≈ 2 × the noise fraction of the RMS) but spreads over all bins of the
     spectrum, so the line set and the floor still show that nothing but the k-harmonics
-    moves. Only for ``f_sec/k`` ≥ :data:`LINE_GRID_BINS` bins: a torus's second frequency
+    moves. The return must still hold averaged over blocks: the mean of every residue
+    class mod k over each of :data:`DRIFT_BLOCKS` consecutive blocks stays within
+    ``period_tol`` × the motion size of its mean over the record, beyond 3 standard errors
+    of the white noise (its variance from the band above the motion band; averaging over n
+    points divides it by n): a torus whose second frequency is within a bin of the k-grid
+    (a whirl at 0.498 X) drifts through its cycle over the window, a noisy period-k does
+    not. Only for ``f_sec/k`` ≥
+    :data:`LINE_GRID_BINS` bins: a torus's second frequency
     falls within a bin of the k-grid by chance with probability 2 bins / grid spacing
     (≤ 10 % there), and with it all its combination lines; on a finer grid every torus
     near a resonance p/k looks k-harmonic (401/130 is 37/12 to 0.0013 f_s, a tenth of a
@@ -62,6 +69,8 @@ References
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -72,6 +81,7 @@ from fault_analyzer_node._input import as_float_array
 from rotorcm.validation import check_int, check_range
 
 __all__ = [
+    "DRIFT_BLOCKS",
     "LINE_GRID_BINS",
     "RESOLVED_BINS",
     "WHITE_FLOOR_RATIO",
@@ -165,6 +175,9 @@ class LineEvidence:
     section_tol_hz : float
         Uncertainty of ``section_hz`` (Hz): 0 from keyphasors, half a bin when it is a
         spectral peak's frequency (the VC section of a balanced rotor).
+    noise_var : float or None
+        White-noise variance per sample summed over the channels (unit²), from the band
+        above the motion band; None when not measured.
     """
 
     section_hz: float
@@ -172,6 +185,7 @@ class LineEvidence:
     lines_hz: tuple[float, ...]
     floor_ratio: float | None
     section_tol_hz: float = 0.0
+    noise_var: float | None = None
 
     def harmonic(self, k: int) -> bool | None:
         """All strong lines at multiples of ``f_sec/k`` (None: k not resolved): within a
@@ -195,7 +209,8 @@ class LineEvidence:
 
 def line_evidence(x: np.ndarray, sample_rate_hz: float, *, section_hz: float,
                   lines_hz: np.ndarray, resolution_hz: float, motion_fmax_hz: float,
-                  section_tol_hz: float = 0.0) -> LineEvidence:
+                  section_tol_hz: float = 0.0, noise_samples: np.ndarray | None = None
+                  ) -> LineEvidence:
     """:class:`LineEvidence` of one channel of the window.
 
     The floor is read from a Blackman–Harris spectrum of the whole window (sidelobes
@@ -221,6 +236,9 @@ def line_evidence(x: np.ndarray, sample_rate_hz: float, *, section_hz: float,
         Upper end of the motion band, where the analyzer looks for lines (Hz).
     section_tol_hz : float
         Uncertainty of ``section_hz`` (Hz), see :class:`LineEvidence`.
+    noise_samples : ndarray, shape (channels, n), optional
+        All channels of the section: their white-noise variance from the same high band,
+        ``median|X|² / (ln 2 · Σ w²)`` (the median of a complex Gaussian's modulus), summed.
 
     Returns
     -------
@@ -231,6 +249,7 @@ def line_evidence(x: np.ndarray, sample_rate_hz: float, *, section_hz: float,
     v = np.asarray(x, dtype=np.float64).reshape(-1)
     lines = np.asarray(lines_hz, dtype=np.float64).reshape(-1)
     ratio = None
+    noise_var = None
     if v.size >= 64:
         amp = np.abs(np.fft.rfft((v - v.mean()) * get_window("blackmanharris", v.size)))
         df = sample_rate_hz / v.size
@@ -243,8 +262,18 @@ def line_evidence(x: np.ndarray, sample_rate_hz: float, *, section_hz: float,
         if n_low and n_high >= max(16, n_low // 2):
             ref = float(np.median(amp[high]))
             ratio = float(np.median(amp[low]) / ref) if ref > 0 else None
+            if noise_samples is not None:
+                ns = np.asarray(noise_samples, dtype=np.float64)
+                ns = ns.reshape(-1, ns.shape[-1])
+                if ns.shape[1] == v.size:
+                    w = get_window("blackmanharris", v.size)
+                    mags = np.abs(np.fft.rfft((ns - ns.mean(axis=1, keepdims=True)) * w,
+                                              axis=1))[:, high]
+                    noise_var = float(np.sum(np.median(mags, axis=1) ** 2)
+                                      / (math.log(2.0) * float(np.sum(w * w))))
     return LineEvidence(float(section_hz), float(resolution_hz),
-                        tuple(float(q) for q in lines), ratio, float(section_tol_hz))
+                        tuple(float(q) for q in lines), ratio, float(section_tol_hz),
+                        noise_var)
 
 
 def zero_one_test(series: np.ndarray, *, n_c: int = 64) -> float:
@@ -274,6 +303,34 @@ def zero_one_test(series: np.ndarray, *, n_c: int = 64) -> float:
 def _return_residual(p: np.ndarray, lag: int) -> float:
     """95 % quantile of ``‖p_{n+lag} − p_n‖`` over the record."""
     return float(np.quantile(np.linalg.norm(p[lag:] - p[:-lag], axis=1), 0.95))
+
+
+#: blocks of the record whose residue-class means the averaged return compares: a drift of
+#: up to 4 cycles of a near-resonant torus over the window is resolved
+DRIFT_BLOCKS = 8
+
+
+def _block_drift(p: np.ndarray, k: int, noise_var: float) -> float:
+    """Largest move of a residue class mod k between :data:`DRIFT_BLOCKS` consecutive
+    blocks of the record and its mean over the record, beyond 3 standard errors of the
+    white noise (unit of the points): the period-k return averaged over each block, where
+    the noise falls as 1/√(points)."""
+    m = p.shape[0]
+    n_blocks = max(1, min(DRIFT_BLOCKS, m // (2 * k)))
+    edges = np.linspace(0, m, n_blocks + 1).round().astype(int)
+    idx = np.arange(m)
+    worst = 0.0
+    for r in range(k):
+        cls = idx % k == r
+        mean = p[cls].mean(axis=0)
+        for lo, hi in itertools.pairwise(edges):
+            sel = cls & (idx >= lo) & (idx < hi)
+            n = int(np.count_nonzero(sel))
+            if n == 0:
+                continue
+            d = float(np.linalg.norm(p[sel].mean(axis=0) - mean))
+            worst = max(worst, d - 3.0 * math.sqrt(noise_var / n))
+    return worst
 
 
 def _embed(points: np.ndarray, dim: int) -> np.ndarray:
@@ -346,9 +403,12 @@ def classify_motion(
         k_lines = next((k for k in range(1, min(th.max_period, m // 3) + 1)
                         if lines.section_hz / k >= LINE_GRID_BINS * lines.resolution_hz
                         and lines.harmonic(k)), None)
-        if k_lines is not None:
-            ind["period_residual"] = float(_return_residual(p, k_lines) / s)
-            return Motion(MotionKind.PERIODIC, k_lines, ind)
+        if k_lines is not None and lines.noise_var is not None:
+            drift = _block_drift(p, k_lines, lines.noise_var)
+            ind["block_drift"] = drift / s
+            if drift <= th.period_tol * s:
+                ind["period_residual"] = float(_return_residual(p, k_lines) / s)
+                return Motion(MotionKind.PERIODIC, k_lines, ind)
     centred = p - p.mean(axis=0)
     _, _, vt = np.linalg.svd(centred, full_matrices=False)
     series = centred @ vt[0]

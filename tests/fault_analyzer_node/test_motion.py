@@ -132,7 +132,7 @@ def _with_lines(z, fs, f_sec, tones, fmax):
 
     sec = poincare_section(z, fs, period_s=1.0 / f_sec)
     ev = line_evidence(z[0], fs, section_hz=f_sec, lines_hz=np.array([f for f, _ in tones]),
-                       resolution_hz=0.5, motion_fmax_hz=fmax)
+                       resolution_hz=0.5, motion_fmax_hz=fmax, noise_samples=z)
     scale = float(np.sqrt(np.sum(np.var(z, axis=1))))
     return (classify_motion(sec.points, scale=scale),
             classify_motion(sec.points, scale=scale, lines=ev), ev)
@@ -202,3 +202,21 @@ def test_noisy_period_2_by_its_lines_only_on_a_coarse_enough_grid():
             assert new.label == want
         else:
             assert new.label != "period-2"
+
+
+def test_a_whirl_within_a_bin_of_half_x_drifts_and_is_no_period_2():
+    """A whirl at 0.4978 X (the gas rotor's, 0.45 Hz from X/2 at 206 Hz, under a 0.5 Hz bin)
+    with 4 % noise: every line is on the X/2 grid over a white floor, but the residue
+    classes mod 2 move between blocks of the window far beyond the noise: not period-2.
+    The noise estimate from the band above the motion band is the injected one."""
+    fs, f_sec = 5000.0, 206.0
+    t = np.arange(int(4 * fs)) / fs
+    tones = [(f_sec, 1.0), (0.4978 * f_sec, 0.5)]
+    z = _two_channel(fs, t, tones, 0.04, seed=3)
+    _, new, ev = _with_lines(z, fs, f_sec, tones, fmax=1500.0)
+    assert ev.white_floor and ev.harmonic(2)
+    assert new.label == "quasi-periodic" and new.indicators["block_drift"] > 0.1
+    clean = _two_channel(fs, t, tones, 0.0, seed=3)
+    want = np.sum((0.04 * np.std(clean, axis=1)) ** 2)
+    assert ev.noise_var == pytest.approx(want, rel=0.1)
+
