@@ -60,6 +60,7 @@ from fault_analyzer_node.motion import (
     Motion,
     MotionKind,
     MotionThresholds,
+    line_evidence,
     line_power_fraction,
     section_motion,
 )
@@ -643,20 +644,40 @@ def _motion(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak],
             keyphasor_s: np.ndarray | None, cfg: AnalyzerConfig) -> Motion:
     """Poincaré section and motion type: once per turn, or once per VC period when the
     response has no 1X line but a VC line (balanced rotor, docs/model.md §5)."""
-    strong = [p for p in lpeaks if p.snr >= cfg.thresholds.min_peak_snr]
+    th = cfg.thresholds
+    strong = [p for p in lpeaks if p.snr >= th.min_peak_snr]
     has_1x = any(p.is_1x for p in strong)
     vc_line = _vc_lines(strong)
+    kinematic_vc = False
     try:
         if not has_1x and vc_line:
-            sec = poincare_section(w.x, w.fs, period_s=1.0 / vc_line[0].freq_hz)
+            # the kinematic f_vc (from the measured shaft speed) when the VC peak lies within
+            # a bin of it: the peak's frequency is quantized to ±½ bin, and a section period
+            # off by that drifts through the VC cycle over the window (no return)
+            f_vc = vc_line[0].freq_hz
+            kin = w.bearing.frequencies(w.shaft_hz).vc_hz
+            kinematic_vc = abs(f_vc - kin) <= s.amp.resolution
+            sec = poincare_section(w.x, w.fs, period_s=1.0 / (kin if kinematic_vc else f_vc))
         elif keyphasor_s is not None:
             sec = poincare_section(w.x, w.fs, keyphasor_s=keyphasor_s)
         else:
             sec = poincare_section(w.x, w.fs, period_s=1.0 / w.shaft_hz)
         scale = float(np.sqrt(np.sum(w.rms**2)))
+        # the line set of the motion: strong lines within the rules' dynamic range of the
+        # strongest (the peaks of a noise-free record's numerical floor are no lines)
+        a_top = max((p.amplitude for p in strong), default=0.0)
+        in_range = [p.freq_hz for p in strong
+                    if p.amplitude >= a_top * 10 ** (-th.dynamic_range_db / 20)]
+        evidence = line_evidence(w.x[w.ci], w.fs, section_hz=1.0 / sec.period_s,
+                                 lines_hz=np.array(in_range),
+                                 resolution_hz=s.amp.resolution, motion_fmax_hz=s.fmax_hz,
+                                 section_tol_hz=(0.5 * s.amp.resolution if not has_1x
+                                                 and vc_line and not kinematic_vc else 0.0),
+                                 noise_samples=w.x)
         return section_motion(sec.points, s.amp, scale=scale, row=w.ci,
                               thresholds=cfg.motion,
-                              line_freqs_hz=np.array([p.freq_hz for p in strong]))
+                              line_freqs_hz=np.array([p.freq_hz for p in strong]),
+                              lines=evidence)
     except SignalError:
         return Motion(MotionKind.UNKNOWN)
 

@@ -39,6 +39,7 @@ __all__ = [
     "draw_scenarios",
     "location",
     "run_scenario",
+    "scenario_params",
     "summarize",
 ]
 
@@ -309,8 +310,9 @@ def cage_start_angle_rad(n_balls: int) -> float:
     return float((1.5 * math.pi) % (2.0 * math.pi / n_balls))
 
 
-def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_s: float):
-    from rotor_sim_node.ball_rotor import simulate
+def scenario_params(sc: Scenario, *, faulty: bool = True):
+    """Simulator parameters (``SimParams``) of the scenario's machine, with its condition
+    (``faulty``) or healthy (the twin: the residual unbalance only)."""
     from rotor_sim_node.params import SimParams
 
     preset, bearing = GEOMETRIES[sc.geometry]
@@ -320,8 +322,14 @@ def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_
                                    cage_start_angle_rad(_n_balls(sc.geometry))}
     if faulty:
         updates.update(sc.overrides)
-    params = SimParams.from_preset(preset, **updates)
-    return simulate(params, duration_s, fs, discard_s, with_acceleration="a" in sc.sensors)
+    return SimParams.from_preset(preset, **updates)
+
+
+def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_s: float):
+    from rotor_sim_node.ball_rotor import simulate
+
+    return simulate(scenario_params(sc, faulty=faulty), duration_s, fs, discard_s,
+                    with_acceleration="a" in sc.sensors)
 
 
 def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
