@@ -555,6 +555,12 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
     if impulsive is not None:
         kurtosis = impulsive.spectral_kurtosis
     families = list(scores[0].energy_db)
+    if (impulsive is not None and impulsive.quantity is not Quantity.ACCELERATION
+            and not baseline_db):
+        # a velocity or displacement record carries the VC lines k·f_vc = k·BPFO of every
+        # loaded bearing, impulsive where the balls enter the load zone: there an outer-race
+        # spall differs from the healthy response only against a healthy baseline
+        families = [f for f in families if f is not FaultType.OUTER_RACE_DEFECT]
     hyps = []
     for ftype in families:
         confs, best = [], (-math.inf, 0.0, "", "")
@@ -580,12 +586,7 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
             top = max((sc.comb_count.get(ftype, 0) for sc in scores), default=0)
-            # a velocity or displacement record carries the VC lines k·f_vc = k·BPFO of
-            # every loaded bearing itself: their beats make a BPFO envelope comb whatever the
-            # outer race's state, so there only SK > 2 shows impacts
-            beats = (ftype is FaultType.OUTER_RACE_DEFECT and impulsive is not None
-                     and impulsive.quantity is not Quantity.ACCELERATION)
-            shown = impacts_shown(kurtosis, 0 if beats else top,
+            shown = impacts_shown(kurtosis, top,
                                   impulsive.kurtosis if impulsive is not None else None)
             conf *= g if shown else 0.0
             evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else

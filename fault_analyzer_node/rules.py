@@ -490,9 +490,6 @@ def distributed_hypotheses(ev: DistributedEvidence, th: ClassifierThresholds
 
 _DEFECTS = (FaultType.INNER_RACE_DEFECT, FaultType.OUTER_RACE_DEFECT, FaultType.BALL_DEFECT)
 _WAVINESS = (FaultType.INNER_RACE_WAVINESS, FaultType.BALL_WAVINESS)
-#: (waviness, the localized defect of the same component it yields to)
-_WAVINESS_OF = ((FaultType.INNER_RACE_WAVINESS, FaultType.INNER_RACE_DEFECT),
-                (FaultType.BALL_WAVINESS, FaultType.BALL_DEFECT))
 #: faults that amplify the 1X response of an unbalance (docs/model.md §4.3, §6.8)
 _AMPLIFIERS = (FaultType.EXCESSIVE_CLEARANCE, FaultType.FLUID_FILM_WHIRL)
 
@@ -532,13 +529,13 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
         # a loose bearing / unstable film ranks before the unbalance response it amplifies
         best[FaultType.UNBALANCE] = replace(
             unb, confidence=unb.confidence * (1.0 - th.yield_to_amplifier * amp.confidence))
-    for wavy, spall in _WAVINESS_OF:
-        # a spall explains the distributed lines of its own component only: an inner spall's
-        # BPFI ± k·f_s comb covers the inner torus lines, an outer spall makes none of them
-        defect = best.get(spall)
-        if wavy in best and defect is not None:
-            best[wavy] = _yield_to(best[wavy], defect.confidence,
-                                   f"impacts point to a localized {defect.type.value}")
+    defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
+                 default=None)
+    if defect is not None:
+        for wavy in _WAVINESS:
+            if wavy in best:
+                best[wavy] = _yield_to(best[wavy], defect.confidence,
+                                       f"impacts point to a localized {defect.type.value}")
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence * h.vc_share, default=None)

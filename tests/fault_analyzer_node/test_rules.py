@@ -86,20 +86,15 @@ def test_arbitration_loose_bearing_before_inferred_unbalance_not_measured():
 
 
 def test_arbitration_over_records_defects_and_last_resort():
-    """Per type the best record; waviness yields to impacts on its own component (an
-    outer spall explains no inner torus line); outer waviness to any other fault; below
-    report_confidence nothing is reported."""
-    iw, od, ow, idf = (FaultType.INNER_RACE_WAVINESS, FaultType.OUTER_RACE_DEFECT,
-                       FaultType.OUTER_RACE_WAVINESS, FaultType.INNER_RACE_DEFECT)
+    """Per type the best record; waviness yields to impacts; outer waviness to any other
+    fault; below report_confidence nothing is reported."""
+    iw, od, ow = (FaultType.INNER_RACE_WAVINESS, FaultType.OUTER_RACE_DEFECT,
+                  FaultType.OUTER_RACE_WAVINESS)
     out = arbitrate([[_h(iw, 0.5)], [_h(iw, 0.9), _h(od, 0.6)], [_h(ow, 0.95)]], TH)
     by = {h.type: h.confidence for h in out}
-    assert by[iw] == pytest.approx(0.9)  # an outer spall: no yield
-    assert ow not in by  # 0.95 x (1 - 0.9): under the report confidence
-    assert [h.type for h in out] == [iw, od]
-    by = {h.type: h.confidence for h in arbitrate([[_h(od, 0.6)], [_h(ow, 0.95)]], TH)}
+    assert by[iw] == pytest.approx(0.9 * 0.4)
     assert by[ow] == pytest.approx(0.95 * (1 - 0.6))
-    out = arbitrate([[_h(iw, 0.9), _h(idf, 0.6)]], TH)
-    assert {h.type: h.confidence for h in out}[iw] == pytest.approx(0.9 * 0.4)
+    assert [h.type for h in out] == [od, ow, iw]
     assert arbitrate([[_h(iw, 0.19)]], TH) == []
     assert arbitrate([[_h(iw, 0.19)]], TH, keep_all=True)
 
