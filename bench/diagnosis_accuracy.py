@@ -26,7 +26,13 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from rotorcm.apps.study.accuracy import draw_scenarios, run_scenario, summarize
+from fault_analyzer_node.calibration import default_calibration
+from rotorcm.apps.study.accuracy import (
+    calibrated_outcome,
+    draw_scenarios,
+    run_scenario,
+    summarize,
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,6 +56,12 @@ def main(argv: list[str] | None = None) -> int:
             if i % 25 == 0:
                 print(f"  {i}/{len(scenarios)} scenarios, {time.perf_counter() - t0:.0f} s",
                       file=sys.stderr, flush=True)
+    maps = default_calibration()
+    if maps is not None:  # the opt-in map of AnalyzerConfig(calibration=...), applied after
+        _, cal = summarize([calibrated_outcome(o, maps) for o in outcomes])
+        print(f"with the opt-in confidence map (fault_analyzer_node/confidence_calibration.json"
+              f"): confidently_wrong: {cal['confidently_wrong']:.3f} "
+              f"false_alarm: {cal['false_alarm']:.3f} ece: {cal['ece']:.3f}")
     lines, fig = summarize(outcomes)
     print("\n".join(lines))
     print(f"scenarios: {len(outcomes)}  wall {time.perf_counter() - t0:.0f} s on "

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from fault_analyzer_node.calibration import ConfidenceMaps, default_calibration
+from fault_analyzer_node.calibration import ConfidenceMaps
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
     DefectScore,
@@ -161,8 +161,11 @@ class AnalyzerConfig:
         (:mod:`~fault_analyzer_node.levels`).
     calibration : ConfidenceMaps or None
         Monotone maps (per fault type) from a rule's score to the reported confidence
-        (:mod:`~fault_analyzer_node.calibration`; default: the shipped, fitted map); None =
-        report the scores themselves.
+        (:mod:`~fault_analyzer_node.calibration`; ``default_calibration()`` is the shipped
+        map, fitted on simulated machines). Default None: the rules' scores are reported.
+        The map is opt-in because it is learnt on the simulator alone: on measured records it
+        puts clear outer-race defects at 0.33 and no outer-race, ball-waviness or clearance
+        fault would reach the live monitor's confirmation level.
     """
 
     window_s: float = 1.0
@@ -184,7 +187,7 @@ class AnalyzerConfig:
     min_turns: float = 50.0
     sensor: SensorLimits = field(default_factory=SensorLimits)
     severity: SeverityConfig = field(default_factory=SeverityConfig)
-    calibration: ConfidenceMaps | None = field(default_factory=default_calibration)
+    calibration: ConfidenceMaps | None = None
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)

@@ -356,11 +356,13 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
 
 
 def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
-                 calibrated: bool = True) -> Outcome:
+                 calibrated: bool = False) -> Outcome:
     """Simulate, analyse and score one scenario (never raises: failures become ``error``).
 
-    ``calibrated=False`` reports the rules' scores instead of the calibrated confidences
-    (the input of ``bench/fit_confidence_calibration.py``)."""
+    The analyzer's default reports the rules' scores (the input of
+    ``bench/fit_confidence_calibration.py``); ``calibrated=True`` applies the shipped map
+    (:func:`calibrated_outcome` does the same afterwards, exactly: the map is monotone and
+    ranking and reporting are decided on the scores)."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.unbalance import RotorModel
     from fault_analyzer_node.vc_baseline import VcBaseline
@@ -392,8 +394,10 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
                              journal_channels=(("journal_l_x", "journal_l_y", "journal_r_x",
                                                 "journal_r_y") if sc.journal else ()),
                              rotor=rotor)
-        if not calibrated:
-            cfg = dataclasses.replace(cfg, calibration=None)
+        if calibrated:
+            from fault_analyzer_node.calibration import default_calibration
+
+            cfg = dataclasses.replace(cfg, calibration=default_calibration())
         rng = np.random.default_rng(sc.seed)
         blocks, shaft = _blocks(faulty, sc, rng)
         baseline = None
@@ -410,6 +414,17 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
         out.error = f"{type(exc).__name__}: {exc}"
     out.wall_s = time.perf_counter() - t0
     return out
+
+
+def calibrated_outcome(out: Outcome, maps) -> Outcome:
+    """``out`` with the confidences of its calls mapped by ``maps`` (a
+    :class:`~fault_analyzer_node.calibration.ConfidenceMaps`): the scores become calibrated
+    confidences; the order and the scoring of the calls do not change."""
+    import copy
+
+    c = copy.copy(out)
+    c.calls = [(t, float(maps(t, s))) for t, s in out.calls]
+    return c
 
 
 def _ece(pairs: Sequence[tuple[float, bool]], bins: int = 10) -> tuple[float, list[str]]:
