@@ -254,7 +254,7 @@ def run_motion_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
     find the window a motion type needs; its Welch segment stays the default (or the
     window, when shorter)."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
-    from rotor_sim_node.ball_rotor import chunk_to_records
+    from rotor_sim_node.chunk import chunk_to_records
     from rotorcm.bearings import load_preset
 
     t0 = time.perf_counter()

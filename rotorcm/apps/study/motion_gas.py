@@ -133,7 +133,7 @@ def run_gas_scenario(sc: GasScenario, *, n_windows: int = 2, ref_turns: int = RE
                      window_s: float | None = None) -> MotionOutcome:
     """Simulate, classify the truth and take the analyzer's calls (never raises)."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
-    from rotor_sim_node.ball_rotor import chunk_to_records
+    from rotor_sim_node.chunk import chunk_to_records
     from rotor_sim_node.gas_journal.model import GasJournalModel
     from rotorcm.bearings import load_preset
 
