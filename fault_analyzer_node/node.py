@@ -25,7 +25,7 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle import LifecycleNode
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rotorcm_msgs.msg import (
@@ -48,6 +48,7 @@ from rotorcm.errors import RotorcmError
 from rotorcm.health import Status, hardware_id
 from rotorcm.ros.diagnostics import to_array
 from rotorcm.ros.main import run_node, split_managed_flag
+from rotorcm.ros.managed import ManagedTransitions
 from rotorcm.ros.params import RuntimeParams, declare_all
 from rotorcm.ros.qos import DIAGNOSTICS_QOS, RESULT_QOS, SENSOR_QOS
 
@@ -232,7 +233,7 @@ class FaultAnalyzerNode(_AnalyzerShell):
         self._activate()
 
 
-class ManagedFaultAnalyzerNode(_AnalyzerShell, LifecycleNode):
+class ManagedFaultAnalyzerNode(ManagedTransitions, _AnalyzerShell, LifecycleNode):
     """Analyzer node as a managed (lifecycle) node; see the module docstring.
 
     Starts unconfigured. A configure with refused parameters or an unusable baseline fails
@@ -245,39 +246,6 @@ class ManagedFaultAnalyzerNode(_AnalyzerShell, LifecycleNode):
 
     def _publisher(self, msg_type, topic: str, qos):
         return self.create_lifecycle_publisher(msg_type, topic, qos)
-
-    def _drop(self, pub) -> None:
-        self.destroy_lifecycle_publisher(pub)
-
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        try:
-            self._configure()
-        except RotorcmError as exc:
-            self.get_logger().error(f"configure failed: {exc}")
-            self._cleanup()
-            return TransitionCallbackReturn.FAILURE
-        return super().on_configure(state)
-
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        ret = super().on_activate(state)  # enable the publishers before the threads start
-        self._activate()
-        return ret
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._deactivate()  # threads joined before the publishers are disabled
-        return super().on_deactivate(state)
-
-    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._cleanup()
-        return super().on_cleanup(state)
-
-    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._cleanup()
-        return super().on_shutdown(state)
-
-    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._cleanup()
-        return TransitionCallbackReturn.SUCCESS
 
 
 def main(args: list[str] | None = None) -> int:

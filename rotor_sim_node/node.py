@@ -26,7 +26,7 @@ import threading
 
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle import LifecycleNode
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from rotorcm_msgs.msg import ShaftReference, VibrationChunk
@@ -41,6 +41,7 @@ from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.messages import encode_block, encode_shaft
 from rotorcm.paramspec import ParamSpec, renamed
 from rotorcm.ros.main import run_node, split_managed_flag
+from rotorcm.ros.managed import ManagedTransitions
 from rotorcm.ros.params import RuntimeParams, declare_all
 from rotorcm.ros.qos import CLOCK_QOS, SENSOR_QOS
 from rotorcm.signals import Quantity, parse_sensors
@@ -301,7 +302,7 @@ class RotorSimNode(_SimShell):
         self._activate()
 
 
-class ManagedRotorSimNode(_SimShell, LifecycleNode):
+class ManagedRotorSimNode(ManagedTransitions, _SimShell, LifecycleNode):
     """Simulation node as a managed (lifecycle) node; see the module docstring.
 
     Starts unconfigured. A configure whose parameters the model refuses fails (the reason
@@ -317,39 +318,6 @@ class ManagedRotorSimNode(_SimShell, LifecycleNode):
         if self._active:  # advertised at run time (publish_clock, excitation) while active
             pub.on_activate(None)
         return pub
-
-    def _drop(self, pub) -> None:
-        self.destroy_lifecycle_publisher(pub)
-
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        try:
-            self._configure()
-        except RotorcmError as exc:
-            self.get_logger().error(f"configure failed: {exc}")
-            self._cleanup()
-            return TransitionCallbackReturn.FAILURE
-        return super().on_configure(state)
-
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        ret = super().on_activate(state)  # enable the publishers before the first chunk
-        self._activate()
-        return ret
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._deactivate()  # the last chunk is out before the publishers are disabled
-        return super().on_deactivate(state)
-
-    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._cleanup()
-        return super().on_cleanup(state)
-
-    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._cleanup()
-        return super().on_shutdown(state)
-
-    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._cleanup()
-        return TransitionCallbackReturn.SUCCESS
 
 
 def main(args: list[str] | None = None) -> int:
