@@ -96,3 +96,20 @@ def message_class(msgtype: str) -> type | None:
         base, _, part = name.rpartition("_")
         cls = getattr(getattr(module, base, None), part, None)
     return cls if isinstance(cls, type) else None
+
+
+def discovered_topic(node, name: str, types: list[str]) -> tuple[str, type, list] | str | None:
+    """A discovered topic, ready to subscribe raw: ``(msgtype, class, publisher infos)``.
+
+    A ``str`` is why the topic can never be used (several types, a type not installed): skip
+    it for good. None: nothing publishes it yet (only subscribers, e.g. our own): look again
+    at the next discovery. ``node`` is the :class:`rclpy.node.Node` that discovered it.
+    """
+    if len(types) != 1:
+        return f"more than one type on the topic: {types}"
+    msgtype = types[0]
+    cls = message_class(msgtype)
+    if cls is None:
+        return f"message type {msgtype} is not installed"
+    infos = node.get_publishers_info_by_topic(name)
+    return (msgtype, cls, infos) if infos else None

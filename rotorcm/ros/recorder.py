@@ -26,7 +26,7 @@ from rotorcm.bag.drops import DropCounter
 from rotorcm.bag.qos import adapt_request_to_offers
 from rotorcm.bag.writer import BagWriter, Compression
 from rotorcm.messages import VIBRATION_TYPE
-from rotorcm.ros.bagtools import from_rclpy, message_class, to_rclpy
+from rotorcm.ros.bagtools import discovered_topic, from_rclpy, to_rclpy
 
 __all__ = ["DEFAULT_FLUSH_PERIOD_S", "NOISE_TOPICS", "Recorder"]
 
@@ -119,17 +119,13 @@ class Recorder(Node):
         self.get_logger().warning(f"not recording {name}: {reason}")
 
     def _subscribe(self, name: str, types: list[str]) -> None:
-        if len(types) != 1:
-            self._skip(name, f"more than one type on the topic: {types}")
+        found = discovered_topic(self, name, types)
+        if isinstance(found, str):
+            self._skip(name, found)
             return
-        msgtype = types[0]
-        cls = message_class(msgtype)
-        if cls is None:
-            self._skip(name, f"message type {msgtype} is not installed")
-            return
-        infos = self.get_publishers_info_by_topic(name)
-        if not infos:
+        if found is None:
             return  # only subscribers so far; try again on the next discovery
+        msgtype, cls, infos = found
         offers = [from_rclpy(i.qos_profile) for i in infos]
         type_hash = str(infos[0].topic_type_hash)
         with self._lock:

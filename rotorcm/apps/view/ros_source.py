@@ -18,7 +18,7 @@ from rclpy.node import Node
 from rotorcm.apps.view.bridge import FoxgloveBridge
 from rotorcm.bag.qos import adapt_request_to_offers
 from rotorcm.bag.schemas import schema_for
-from rotorcm.ros.bagtools import from_rclpy, message_class, to_rclpy
+from rotorcm.ros.bagtools import discovered_topic, from_rclpy, to_rclpy
 
 __all__ = ["GraphSource"]
 
@@ -66,17 +66,13 @@ class GraphSource(Node):
         self.get_logger().warning(f"not serving {name}: {reason}")
 
     def _subscribe(self, name: str, types: list[str]) -> None:
-        if len(types) != 1:
-            self._skip(name, f"more than one type on the topic: {types}")
+        found = discovered_topic(self, name, types)
+        if isinstance(found, str):
+            self._skip(name, found)
             return
-        msgtype = types[0]
-        cls = message_class(msgtype)
-        if cls is None:
-            self._skip(name, f"message type {msgtype} is not installed")
-            return
-        infos = self.get_publishers_info_by_topic(name)
-        if not infos:
+        if found is None:
             return  # only subscribers so far (our own, or a viewer): look again later
+        msgtype, cls, infos = found
         if not self.bridge.add_topic(name, msgtype, schema_for(msgtype).data):
             self._skip(name, f"no message definition for {msgtype}")
             return

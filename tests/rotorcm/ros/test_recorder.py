@@ -183,3 +183,23 @@ def test_default_flush_puts_received_messages_on_disk_within_a_fraction_of_a_sec
                 assert sum(1 for _ in r.messages()) == rec.message_count
     finally:
         rec.stop()
+
+
+def test_discovered_topic_says_why_a_topic_cannot_be_used_or_is_not_ready():
+    """rotorcm.ros.bagtools.discovered_topic, shared by the recorder and the live view."""
+    from rotorcm.ros.bagtools import discovered_topic
+
+    class _Graph:
+        def __init__(self, infos):
+            self.infos = infos
+
+        def get_publishers_info_by_topic(self, name):
+            return self.infos
+
+    why = discovered_topic(_Graph(["p"]), "/t", ["std_msgs/msg/String", "std_msgs/msg/Int32"])
+    assert isinstance(why, str) and "more than one type" in why
+    why = discovered_topic(_Graph(["p"]), "/t", ["no_such_pkg/msg/Thing"])
+    assert isinstance(why, str) and "not installed" in why
+    assert discovered_topic(_Graph([]), "/t", ["std_msgs/msg/String"]) is None
+    msgtype, cls, infos = discovered_topic(_Graph(["p"]), "/t", ["std_msgs/msg/String"])
+    assert msgtype == "std_msgs/msg/String" and cls.__name__ == "String" and infos == ["p"]
