@@ -70,6 +70,16 @@ def iso_table() -> dict[str, Any]:
     return tomllib.loads(text)
 
 
+def _zone_of(value: float, ab: float, bc: float, cd: float) -> Zone:
+    """Zone of ``value`` between the boundaries A/B, B/C, C/D; a boundary value is in the
+    lower zone."""
+    if value <= ab:
+        return Zone.A
+    if value <= bc:
+        return Zone.B
+    return Zone.C if value <= cd else Zone.D
+
+
 @dataclass(frozen=True, slots=True)
 class ZoneLimits:
     """Zone boundaries of velocity r.m.s. (m/s) of one machine group and foundation.
@@ -105,11 +115,7 @@ class ZoneLimits:
             The level is negative or not finite.
         """
         v = check_range("velocity_rms_m_s", velocity_rms_m_s, 0.0)
-        if v <= self.ab_m_s:
-            return Zone.A
-        if v <= self.bc_m_s:
-            return Zone.B
-        return Zone.C if v <= self.cd_m_s else Zone.D
+        return _zone_of(v, self.ab_m_s, self.bc_m_s, self.cd_m_s)
 
     def as_dict(self) -> dict[str, object]:
         """``{machine_group, foundation, ab_mm_s, bc_mm_s, cd_mm_s, source}``."""
@@ -167,11 +173,7 @@ class ShaftLimits:
             The value is negative or not finite.
         """
         v = check_range("displacement_pp_m", displacement_pp_m, 0.0)
-        if v <= self.ab_m:
-            return Zone.A
-        if v <= self.bc_m:
-            return Zone.B
-        return Zone.C if v <= self.cd_m else Zone.D
+        return _zone_of(v, self.ab_m, self.bc_m, self.cd_m)
 
 
 def shaft_limits(shaft_hz: float) -> ShaftLimits:
