@@ -62,6 +62,7 @@ __all__ = [
     "prewhiten",
     "squared_envelope_spectrum",
     "taper_alpha",
+    "tapered_spectrum",
 ]
 
 
@@ -84,7 +85,7 @@ def taper_alpha(n: int) -> float:
     return min(1.0, max(TAPER_FRACTION, 2.0 * TAPER_MIN_SAMPLES / n))
 
 
-def _tapered_spectrum(xa: np.ndarray) -> np.ndarray:
+def tapered_spectrum(xa: np.ndarray) -> np.ndarray:
     """One-sided spectrum of the mean-removed, edge-tapered record (last axis)."""
     n = xa.shape[-1]
     w = windows.tukey(n, taper_alpha(n))
@@ -192,7 +193,7 @@ def fast_kurtogram(
     fs = check_rate(sample_rate_hz)
     xa = as_float_array(x, "x", ndim=(1,), min_samples=64).astype(np.float64)
     kmax = check_int("max_level", max_level, 1, 12)
-    return _kurtogram_from_spectrum(_tapered_spectrum(xa), fs, kmax, fmin_hz,
+    return _kurtogram_from_spectrum(tapered_spectrum(xa), fs, kmax, fmin_hz,
                                     min_bandwidth_hz)
 
 
@@ -265,7 +266,7 @@ def squared_envelope_spectrum(
     fs = check_rate(sample_rate_hz)
     xa = as_float_array(x, "x", min_samples=16).astype(np.float64)
     check_range("overlap", overlap, 0.0, 1.0, hi_open=True)
-    spec = _tapered_spectrum(xa)
+    spec = tapered_spectrum(xa)
     return _ses_from_spectrum(spec, xa.shape[-1], fs, band_hz, whiten=whiten,
                               nperseg_s=nperseg_s, overlap=overlap, window=window,
                               normalize=normalize)
@@ -336,7 +337,7 @@ def envelope_views(
     xa = as_float_array(x, "x", ndim=(1,), min_samples=64).astype(np.float64)
     kmax = check_int("max_level", max_level, 1, 12)
     n = xa.size
-    spec = _tapered_spectrum(xa)
+    spec = tapered_spectrum(xa)
     kg = _kurtogram_from_spectrum(spec, fs, kmax, 0.0, min_bandwidth_hz)
     views = {"raw": _ses_from_spectrum(spec, n, fs, None),
              "cpw": _ses_from_spectrum(spec, n, fs, None, whiten=True),

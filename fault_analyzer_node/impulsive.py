@@ -36,10 +36,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft as sfft
-from scipy.signal import windows
 
 from fault_analyzer_node._input import as_float_array, check_rate
-from fault_analyzer_node.envelope import Kurtogram, fast_kurtogram, taper_alpha
+from fault_analyzer_node.envelope import (
+    Kurtogram,
+    fast_kurtogram,
+    taper_alpha,
+    tapered_spectrum,
+)
 from rotorcm.signals import Quantity
 
 __all__ = [
@@ -147,7 +151,7 @@ def measure_impulsiveness(x: np.ndarray, sample_rate_hz: float, *, quantity: Qua
                                      min_bandwidth_hz=min_bandwidth_hz)
     n = xa.size
     alpha = taper_alpha(n)
-    spec = sfft.rfft((xa - xa.mean()) * windows.tukey(n, alpha))
+    spec = tapered_spectrum(xa)
     f = np.arange(spec.size) * fs / n
     lo, hi = kg.band_hz
     y = sfft.irfft(np.where((f >= lo) & (f <= hi), spec, 0.0), n)
