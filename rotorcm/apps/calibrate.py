@@ -36,7 +36,7 @@ from fault_analyzer_node.model_fit import (
     floor_limited,
     line_levels_db,
 )
-from rotor_sim_node.ball_rotor import simulate
+from rotor_sim_node.ball_rotor import CHANNEL_NAMES, simulate
 from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.apps.fit import (
@@ -118,12 +118,11 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
         raise ParameterError("quantity", block.quantity.name.lower(), "displacement")
     rate = float(block.sample_rate_hz)
     machine = healthy_start(start).with_updates(shaft_speed_hz=float(shaft_hz))
-    probe = chunk_to_records(simulate(machine, 0.01, rate, 0.0))[0]
-    missing = [c for c in block.channel_names if c not in probe.channel_names]
+    missing = [c for c in block.channel_names if c not in CHANNEL_NAMES]
     if missing:
         raise ParameterError("channels", missing,
-                             f"channels of the simulator: {', '.join(probe.channel_names)}")
-    rows = [list(probe.channel_names).index(c) for c in block.channel_names]
+                             f"channels of the simulator: {', '.join(CHANNEL_NAMES)}")
+    rows = [CHANNEL_NAMES.index(c) for c in block.channel_names]
     vc = machine.bearing.frequencies(shaft_hz).vc_hz
     freqs = [f for f in (shaft_hz, *(q * vc for q in range(1, VC_HARMONICS + 1)))
              if f < 0.45 * rate]

@@ -31,7 +31,7 @@ from fault_analyzer_node.model_fit import (
     floor_limited,
     line_levels_db,
 )
-from rotor_sim_node.ball_rotor import simulate
+from rotor_sim_node.ball_rotor import CHANNEL_NAMES, simulate
 from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
@@ -190,11 +190,6 @@ def machine_from_custom_data(custom: dict[str, object]) -> tuple[SimParams | Non
         return None, f"machine model unreadable: {exc}"
 
 
-def machine_channels(machine: SimParams) -> tuple[str, ...]:
-    """Channel names of the machine model's displacement record."""
-    return tuple(chunk_to_records(simulate(machine, 0.002, 10_000.0, 0.0))[0].channel_names)
-
-
 def fit_weight(misfit: float) -> float:
     """``exp(−½ max(0, m² − 1))``: the tempered Gaussian likelihood of a per-line misfit
     ``m`` (1 for a hypothesis whose best size reproduces the evidence within σ per line,
@@ -281,7 +276,7 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
         machine, why = machine_from_custom_data(custom_data)
     if machine is None:
         return [], [f"fit skipped: {why}"]
-    names = set(machine_channels(machine))
+    names = set(CHANNEL_NAMES)
     if not all(c in names for b in blocks for c in b.channel_names):
         return [], ["fit skipped: the record's channels are not the machine model's "
                     f"({', '.join(sorted(names))})"]
