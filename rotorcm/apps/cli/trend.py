@@ -55,7 +55,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add = sub.add_parser("add", help="analyse bags and append one row per window")
     add.add_argument("bags", nargs="+", metavar="BAG", help="bags, or directories of bags")
     _common(add)
-    add.add_argument("--bearing", default=None, help="bearing preset (default: the bag's)")
+    add.add_argument("--bearing", default=None,
+                     help="bearing preset, catalogue designation or TOML file (default: the "
+                          "bag's)")
     add.add_argument("--rpm", type=float, default=None, help="shaft speed without keyphasor")
     add.add_argument("--window-s", type=float, default=None,
                      help="window length (s); default: the whole record is one window")
@@ -85,7 +87,8 @@ def validate(args: argparse.Namespace) -> str | None:
     if not args.machine.strip():
         return "--machine must not be empty"
     if args.trend_command == "add":
-        from rotorcm.bearings import available_presets
+        from rotorcm.bearing_catalog import resolve_bearing
+        from rotorcm.errors import RotorcmError
 
         missing = [b for b in args.bags if not Path(b).exists()]
         if missing:
@@ -98,9 +101,11 @@ def validate(args: argparse.Namespace) -> str | None:
             return f"--workers must be >= 1, got {args.workers}"
         if args.serial and args.scheduler:
             return "--serial and --scheduler exclude each other"
-        if args.bearing is not None and args.bearing not in available_presets():
-            return (f"unknown bearing preset {args.bearing!r}: valid "
-                    f"{', '.join(available_presets())}")
+        if args.bearing is not None:
+            try:  # a preset, a catalogue designation or a TOML file, as rotorcm analyze
+                resolve_bearing(args.bearing)
+            except RotorcmError as exc:
+                return str(exc)
     else:
         db = _db(args)
         if not db.is_file():

@@ -143,3 +143,26 @@ def test_window_s_cuts_a_bag_into_rows(tmp_path, capsys):
     assert abs(first - T0_NS) < 10**6
     assert [r.time_ns - first for r in rows] == [round(k * 0.4e9) for k in (1, 2, 3)]
     assert len({r.source for r in rows}) == 1 and all(r.zone for r in rows)
+
+
+def test_add_takes_a_bearing_file_or_designation_as_analyze_does(tmp_path, capsys):
+    """--bearing of trend add is resolved as rotorcm analyze's (issue 19 item 5): a TOML
+    file and a catalogue designation are taken, a malformed file is a one-line ERROR."""
+    bag = tmp_path / "b"
+    record_simulation(bag, overrides={"shaft_speed_hz": 40.0, "eccentricity_m": 0.0},
+                      duration_s=1.25, sample_rate_hz=4000, start_ns=T0_NS,
+                      sensors=(Quantity.VELOCITY,))
+    f = tmp_path / "rig.toml"
+    f.write_text("[bearing]\nn_balls = 8\nball_diameter_m = 0.005969\n"
+                 "pitch_diameter_m = 0.031623\n")
+    db = tmp_path / "t.sqlite"
+    for spec in (str(f), "6205"):
+        assert main(["trend", "add", str(bag), "--machine", spec, "--db", str(db),
+                     "--bearing", spec, "--no-progress"]) == 0
+        assert "added 1 row(s) from 1 bag(s)" in capsys.readouterr().out
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[bearing]\nn_balls = 8\nball_diameter_m = 'big'\npitch_diameter_m = 0.03\n")
+    assert main(["trend", "add", str(bag), "--machine", "m", "--db", str(db),
+                 "--bearing", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("ERROR: ") and "ball_diameter_m" in err and err.count("\n") == 1
