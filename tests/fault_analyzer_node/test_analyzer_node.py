@@ -98,8 +98,14 @@ def test_live_diagnosis_reaches_injected_fault(ros_graph, case):
     assert last.count(truth) >= 2, last
     st = w.last_status("bearing jis6306")
     assert st.name == "/fault_analyzer_node: bearing jis6306" and st.hardware_id == "m1"
-    keys = {kv.key for kv in st.values}
-    assert {"shaft speed (Hz)", "VC frequency (Hz)", "motion type", "top peaks"} <= keys
+    want = {"shaft speed (Hz)", "VC frequency (Hz)", "motion type", "top peaks"}
+
+    def keys() -> set[str]:
+        return {kv.key for kv in w.last_status("bearing jis6306").values}
+
+    # a best-effort drop under load restarts the window, whose status then has no verdict
+    # values until it is full again: wait for a window's status, not the instant one
+    assert wait_for(lambda: want <= keys(), 30.0), keys()
     expected = Level.OK if truth == "healthy" else Level.ERROR
     assert wait_for(lambda: level_of(w.last_status("jis6306")) is expected, 10.0), st.message
 
