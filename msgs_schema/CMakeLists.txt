@@ -27,6 +27,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FaultReport.msg"
   "msg/BearingCoefficients.msg"
   "srv/IdentifyBearing.srv"
+  "srv/FitFaults.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

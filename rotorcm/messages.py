@@ -35,6 +35,7 @@ __all__ = [
     "make_poincare",
     "make_spectrum",
     "ns_to_time",
+    "size_fields",
     "time_to_ns",
 ]
 
@@ -245,6 +246,22 @@ def make_poincare(
     )
 
 
+def size_fields(fault: dict[str, Any]) -> dict[str, Any]:
+    """``FaultHypothesis`` size fields from a fault dict's ``size`` (``{parameter, value, low,
+    high, unit}`` as ``rotorcm analyze --fit`` gives it), ``misfit`` and ``size_note``; a fault
+    that was not fitted gets ``""`` and NaN."""
+    nan = float("nan")
+    size = fault.get("size") or {}
+
+    def num(v: Any) -> float:
+        return nan if v is None else float(v)
+
+    return {"size_parameter": str(size.get("parameter", "")),
+            "size_unit": str(size.get("unit", "")), "size_value": num(size.get("value")),
+            "size_low": num(size.get("low")), "size_high": num(size.get("high")),
+            "misfit": num(fault.get("misfit")), "size_note": str(fault.get("size_note", ""))}
+
+
 def make_fault_report(
     *,
     stamp_ns: int,
@@ -282,7 +299,8 @@ def make_fault_report(
         window_s=float(window_s), shaft_hz=float(shaft_hz), vc_hz=float(vc_hz),
         motion_type=motion_type,
         hypotheses=[hyp(fault_type=str(f["type"]), confidence=float(f["confidence"]),
-                        severity=float(f.get("severity", 0.0)), evidence=str(f.get("evidence", "")))
+                        severity=float(f.get("severity", 0.0)), evidence=str(f.get("evidence", "")),
+                        **size_fields(f))
                     for f in faults],
         peaks=[peak(frequency_hz=float(p["freq_hz"]), amplitude=float(p["amplitude"]),
                     label=str(p.get("label", "")), spectrum=str(p.get("spectrum", "amplitude")),

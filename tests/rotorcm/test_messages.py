@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -111,6 +113,30 @@ def test_fault_report_builder():
     assert time_to_ns(msg.header.stamp) == 2_500_000_000
     assert msg.hypotheses[0].fault_type == "unbalance" and msg.peaks[0].label == "1X"
     assert len(serialize(msg, FAULT_REPORT_TYPE)) > 0
+
+
+def test_fault_report_carries_the_fitted_size_with_units():
+    """A fitted fault's size (``analyze --fit``'s ``size`` and ``misfit``) reaches the
+    FaultHypothesis fields and survives CDR; an unfitted one has NaN and an empty parameter."""
+    from rotorcm.messages import FAULT_REPORT_TYPE
+    from rotorcm.typestore import deserialize
+
+    fitted = {"type": "inner_race_waviness", "confidence": 0.9, "severity": 0.5,
+              "evidence": "4VC-9X", "misfit": 0.8,
+              "size": {"parameter": "inner_waviness_pmax_m", "value": 1.4e-6, "low": 1.2e-6,
+                       "high": 1.6e-6, "unit": "m"}}
+    bare = {"type": "unbalance", "confidence": 0.5, "severity": 0.2, "evidence": "1X",
+            "size_note": "no machine model"}
+    msg = make_fault_report(stamp_ns=1, frame_id="disc", machine_id="m1", bearing="jis6306",
+                            window_s=2.0, shaft_hz=16.67, vc_hz=51.41, motion_type="",
+                            faults=[fitted, bare], peaks=[])
+    back = deserialize(serialize(msg, FAULT_REPORT_TYPE), FAULT_REPORT_TYPE)
+    h0, h1 = back.hypotheses
+    assert (h0.size_parameter, h0.size_unit) == ("inner_waviness_pmax_m", "m")
+    assert (h0.size_low, h0.size_value, h0.size_high, h0.misfit) == pytest.approx(
+        (1.2e-6, 1.4e-6, 1.6e-6, 0.8))
+    assert h1.size_parameter == "" and math.isnan(h1.size_value) and math.isnan(h1.misfit)
+    assert h1.size_note == "no machine model"
 
 
 @pytest.mark.parametrize(("names", "per_channel", "match"), [
