@@ -17,28 +17,41 @@ analysing from construction) and :class:`ManagedFaultAnalyzerNode` (a lifecycle 
 baseline and creates the publishers and ``~/identify_bearing``; *activate* subscribes and
 starts the analysis and the diagnostics; *deactivate* unsubscribes and stops them (nothing
 is published while inactive, ``/diagnostics`` included); *cleanup* frees the analyzer.
+
+Fault sizes (issue 16, README "Live fault size"): built with a
+:class:`~fault_analyzer_node.fit_worker.ForwardModel` (the ``fault_analyzer_node``
+executable, :mod:`rotorcm.apps.analyzer_main`, gives the simulator), the node fits the
+size of the top hypotheses every ``fit_every_windows`` windows off the receive path and on
+demand through ``~/fit`` (``rotorcm_msgs/srv/FitFaults``, in its own callback group: a fit
+of seconds occupies one thread of the multi-threaded executor, never the subscriptions);
+the FaultReport hypotheses and ``/diagnostics`` carry the size. Built without one, every
+fit is skipped with the reason "no forward model in this process".
 """
 
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.lifecycle import LifecycleNode
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rotorcm_msgs.msg import (
     BearingCoefficients,
+    FaultHypothesis,
     FaultReport,
     PoincareSection,
     ShaftReference,
     Spectrum,
     VibrationChunk,
 )
-from rotorcm_msgs.srv import IdentifyBearing
+from rotorcm_msgs.srv import FitFaults, IdentifyBearing
 
 from fault_analyzer_node._input import channel_list
+from fault_analyzer_node.fit_worker import ForwardModel
 from fault_analyzer_node.live import LiveAnalyzer, WindowResult
 from fault_analyzer_node.node_params import SPECS, check_analyzer_params
 from fault_analyzer_node.outputs import window_messages
@@ -46,6 +59,7 @@ from fault_analyzer_node.runtime import AnalyzerRuntime
 from fault_analyzer_node.trend_sink import sink_from_params
 from rotorcm.errors import RotorcmError
 from rotorcm.health import Status, hardware_id
+from rotorcm.messages import size_fields
 from rotorcm.ros.diagnostics import to_array
 from rotorcm.ros.main import run_node, split_managed_flag
 from rotorcm.ros.managed import ManagedTransitions
@@ -62,7 +76,9 @@ class _AnalyzerShell(Node):
     """Wiring of the analyzer shared by the plain and the managed node: parameters,
     publishers, subscriptions and services around an :class:`AnalyzerRuntime`."""
 
-    def _declare(self) -> None:
+    def _declare(self, forward_model: ForwardModel | None = None) -> None:
+        self._forward_model = forward_model
+        self._fit_srv: Any = None
         self._p = declare_all(self, SPECS)
         self._params = RuntimeParams(self, SPECS,
                                      allow_protected=self._p["allow_runtime_reconfigure"])
@@ -108,12 +124,16 @@ class _AnalyzerShell(Node):
                                         publish_results=self._publish_results,
                                         publish_status=self._publish_status,
                                         startup_baseline=self._startup_baseline,
-                                        keep_running=self.context.ok)
+                                        keep_running=self.context.ok,
+                                        forward_model=self._forward_model)
         self._pubs = {name: self._publisher(t, topic, RESULT_QOS)
                       for name, (t, topic) in _OUTPUTS.items()}
         self._diag = self._publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._identify_srv = self.create_service(IdentifyBearing, "~/identify_bearing",
                                                  self._on_identify)
+        # a fit takes seconds: its own group, so the subscriptions (default group) go on
+        self._fit_srv = self.create_service(FitFaults, "~/fit", self._on_fit,
+                                            callback_group=MutuallyExclusiveCallbackGroup())
         self._trend = sink_from_params(self._p, self.hardware_id)  # issue 19: trend_db
 
     def _activate(self) -> None:
@@ -150,6 +170,9 @@ class _AnalyzerShell(Node):
         if self._identify_srv is not None:
             self.destroy_service(self._identify_srv)
             self._identify_srv = None
+        if self._fit_srv is not None:
+            self.destroy_service(self._fit_srv)
+            self._fit_srv = None
 
     def _publisher(self, msg_type, topic: str, qos):
         return self.create_publisher(msg_type, topic, qos)
@@ -184,6 +207,31 @@ class _AnalyzerShell(Node):
         response.success, response.message = True, text
         return response
 
+    def _on_fit(self, request, response):
+        """Fit the newest window with a fault verdict; success false with the reason when
+        there is no forward model, machine model, window or verdict, or nothing fitted."""
+        if self._runtime is None:  # a managed node not configured
+            response.success, response.message = False, "the analyzer is not configured"
+            return response
+        try:
+            res = self._runtime.fit_now(max_hypotheses=int(request.max_hypotheses))
+        except RotorcmError as exc:
+            response.success, response.message = False, str(exc)
+            return response
+        response.window_stamp.sec, response.window_stamp.nanosec = divmod(
+            int(res.window_end_ns), 1_000_000_000)
+        response.fit_s = float(res.fit_s)
+        response.hypotheses = [
+            FaultHypothesis(fault_type=f.type, confidence=float(f.confidence),
+                            **size_fields(f.fault_fields()))
+            for f in res.faults]
+        response.success = True
+        response.message = "; ".join(
+            [f"{f.type}: {f.size['parameter']} {f.size['value']:.4g} {f.size['unit']}, misfit "
+             f"{f.misfit:.2f}" if f.size else f"{f.type}: {f.note}" for f in res.faults]
+            + ([res.note] if res.note else []))
+        return response
+
     def _close_trend(self) -> None:
         if getattr(self, "_trend", None) is not None:
             self._trend.close()
@@ -194,7 +242,9 @@ class _AnalyzerShell(Node):
         if trend is not None and (problem := trend.record(r)):
             self.get_logger().warning(f"trend_db: {problem}", throttle_duration_sec=30.0)
         keep = r.outputs
-        for name, _, raw in window_messages(r, self.hardware_id) if keep else ():
+        rt = self._runtime
+        faults = rt.report_faults(r) if rt is not None and "report" in keep else None
+        for name, _, raw in window_messages(r, self.hardware_id, faults) if keep else ():
             if name in keep:
                 self._pubs[name].publish(raw)
 
@@ -222,9 +272,9 @@ class FaultAnalyzerNode(_AnalyzerShell):
         Refused start-up parameters or an unusable start-up baseline.
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, *, forward_model: ForwardModel | None = None, **kwargs) -> None:
         super().__init__("fault_analyzer_node", **kwargs)
-        self._declare()
+        self._declare(forward_model)
         try:
             self._configure()
         except BaseException:
@@ -240,19 +290,22 @@ class ManagedFaultAnalyzerNode(ManagedTransitions, _AnalyzerShell, LifecycleNode
     (the reason is logged) and leaves the node unconfigured.
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, *, forward_model: ForwardModel | None = None, **kwargs) -> None:
         LifecycleNode.__init__(self, "fault_analyzer_node", **kwargs)
-        self._declare()
+        self._declare(forward_model)
 
     def _publisher(self, msg_type, topic: str, qos):
         return self.create_lifecycle_publisher(msg_type, topic, qos)
 
 
-def main(args: list[str] | None = None) -> int:
-    """Entry point of the ``fault_analyzer_node`` console script (accepts ``--ros-args``;
-    ``--managed`` starts the lifecycle node, unconfigured)."""
+def main(args: list[str] | None = None, *, forward_model: ForwardModel | None = None) -> int:
+    """Run the node (accepts ``--ros-args``; ``--managed`` starts the lifecycle node,
+    unconfigured). The ``fault_analyzer_node`` console script is
+    :func:`rotorcm.apps.analyzer_main.main`, which passes the simulator as
+    ``forward_model``; without one the node fits no fault size."""
     managed, rest = split_managed_flag(sys.argv if args is None else args)
-    return run_node(ManagedFaultAnalyzerNode if managed else FaultAnalyzerNode, rest)
+    cls = ManagedFaultAnalyzerNode if managed else FaultAnalyzerNode
+    return run_node(lambda: cls(forward_model=forward_model), rest)
 
 
 if __name__ == "__main__":

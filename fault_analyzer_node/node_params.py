@@ -84,6 +84,16 @@ SPECS = [
               read_only=True),
     ParamSpec("alarm_persistence", 2, "consecutive windows that raise or clear a trend alarm",
               "", 1, 10000, read_only=True),
+    # issue 16 (h1): live fault-size fits (fault_analyzer_node.fit_worker, README "Live
+    # fault size")
+    ParamSpec("machine_file", "", "machine file of `rotorcm calibrate` (TOML): the forward "
+              "model of the fault-size fit (empty = no model: sizes are not fitted, the "
+              "reason is in /diagnostics and size_note); checked when set", protected=True),
+    ParamSpec("fit_every_windows", 0, "fit the fault size of the analysed window every this "
+              "many windows with a verdict, off the receive path (0 = never; ~/fit fits on "
+              "demand)", "", 0, 1000000),
+    ParamSpec("fit_timeout_s", 120.0, "longest wall time of one fit, including the start of "
+              "the fit worker process (a longer fit is ended and noted)", "s", 1.0, 86400.0),
     ParamSpec("identification_mass_kg", 4.0, "mass of the excited body for ~/identify_bearing",
               "kg", 0.0, 1e6),
     ParamSpec("identification_channels", "journal_l_x,journal_l_y", "response channels x,y "

@@ -23,8 +23,11 @@ from rotorcm.typestore import serialize, typestore
 __all__ = ["window_messages"]
 
 
-def window_messages(r: WindowResult, machine_id: str) -> list[tuple[str, str, bytes]]:
-    """``[(output, msgtype, raw)]`` with output in ``spectrum, envelope, poincare, report``."""
+def window_messages(r: WindowResult, machine_id: str,
+                    faults: list[dict[str, Any]] | None = None) -> list[tuple[str, str, bytes]]:
+    """``[(output, msgtype, raw)]`` with output in ``spectrum, envelope, poincare, report``;
+    ``faults`` replaces the diagnosis' fault dicts in the report (the node's, with the size
+    fields of the live fit, ``AnalyzerRuntime.report_faults``)."""
     spec_cls: Any = typestore().types[SPECTRUM_TYPE]
     sec_cls: Any = typestore().types[POINCARE_TYPE]
     d, frame = r.diagnosis, r.window.frame_id
@@ -53,6 +56,7 @@ def window_messages(r: WindowResult, machine_id: str) -> list[tuple[str, str, by
     out.append(("report", FAULT_REPORT_TYPE, make_fault_report(
         stamp_ns=r.end_ns, frame_id=frame, machine_id=machine_id,
         bearing=str(d.bearing["name"]), window_s=d.window_s, shaft_hz=d.shaft_hz,
-        vc_hz=d.vc_hz, motion_type=motion, faults=js["faults"], peaks=peaks,
+        vc_hz=d.vc_hz, motion_type=motion, faults=js["faults"] if faults is None else faults,
+        peaks=peaks,
         overall=js.get("overall"), iso20816=js.get("iso20816"))))
     return [(name, t, serialize(msg, t)) for name, t, msg in out]

@@ -26,6 +26,17 @@ from fault_analyzer_node._input import channel_list
 from fault_analyzer_node.analysis import AnalyzerConfig
 from fault_analyzer_node.baseline_loader import BaselineLoader, resolve_baseline_path
 from fault_analyzer_node.excitation_buffer import ExcitationBuffer
+from fault_analyzer_node.fit_worker import (
+    DEFAULT_MAX_FITTED,
+    NO_FORWARD_MODEL,
+    FitJob,
+    FitResult,
+    FitState,
+    FitWorker,
+    ForwardModel,
+    size_text,
+    window_note,
+)
 from fault_analyzer_node.live import LiveAnalyzer, StepOutcome, WindowResult
 from fault_analyzer_node.node_params import baseline_key, check_analyzer_params
 from fault_analyzer_node.offline import baseline_from_bag
@@ -35,8 +46,8 @@ from fault_analyzer_node.vc_baseline import VcBaseline
 from rotorcm.bearing_catalog import load_bearing
 from rotorcm.bearings import BearingGeometry, load_preset_table
 from rotorcm.clock import Clock
-from rotorcm.errors import ParameterError, RotorcmError
-from rotorcm.health import HealthPolicy, Status
+from rotorcm.errors import NotAvailableError, ParameterError, RotorcmError
+from rotorcm.health import HealthPolicy, Level, Status
 from rotorcm.messages import decode_block, decode_shaft
 from rotorcm.signals import Quantity
 from rotorcm.window_buffer import Event, PushResult
@@ -143,19 +154,23 @@ class AnalyzerRuntime:
         ``baseline_dir`` (default: ``params["baseline_bag"]``).
     keep_running : callable() -> bool
         False once the ROS context is shut down: the threads then end quietly.
+    forward_model : ForwardModel, optional
+        The forward model of the fault-size fits (the application layer's simulator); None:
+        every fit is skipped with :data:`~fault_analyzer_node.fit_worker.NO_FORWARD_MODEL`.
 
     Raises
     ------
     ParameterError
-        Parameters the core refuses, or an unusable start-up baseline (it loads in place:
-        the start-up ends with the reason).
+        Parameters the core refuses, an unusable start-up baseline (it loads in place:
+        the start-up ends with the reason), or a bad ``machine_file``.
     """
 
     def __init__(self, *, params: dict[str, Any], log: Log,
                  publish_results: Callable[[WindowResult], object],
                  publish_status: Callable[[Status], object], clock: Clock = time.monotonic,
                  startup_baseline: str | None = None,
-                 keep_running: Callable[[], bool] = lambda: True) -> None:
+                 keep_running: Callable[[], bool] = lambda: True,
+                 forward_model: ForwardModel | None = None) -> None:
         self._clock, self._log = clock, log
         self._publish_results, self._publish_status = publish_results, publish_status
         self._keep_running = keep_running
@@ -166,7 +181,16 @@ class AnalyzerRuntime:
                                   else startup_baseline)
         self._loader: BaselineLoader | None = None  # start-up: the baseline loads in place
         self._p = dict(params)
+        self._model = forward_model
+        self._machine = self._load_machine(self._p)
         self.live = self.build(self._p)
+        #: the newest fault-size fit and what of it is shown (issue 16)
+        self.fits = FitState()
+        self._fitter = (None if forward_model is None else
+                        FitWorker(forward_model.fit, mode=forward_model.mode,
+                                  timeout_s=lambda: float(self._p["fit_timeout_s"])))
+        self._fit_source: WindowResult | None = None  # newest window with a verdict
+        self._since_fit = 0  # windows with a verdict since the last live fit
         self._loader = BaselineLoader(on_loaded=self._baseline_loaded,
                                       on_failed=self._baseline_failed)
         self.excitation = ExcitationBuffer(
@@ -212,7 +236,15 @@ class AnalyzerRuntime:
             The new set is refused (nothing changes).
         """
         new = dict(self._p, **changes)
+        machine = (self._load_machine(new) if new["machine_file"] != self._p["machine_file"]
+                   else self._machine)
+        old_live = self.live
         self._swap(new, self.build(new))
+        if machine is not self._machine:
+            self._machine = machine
+            self._reset_fits("machine_file changed")
+        elif self.live is not old_live:
+            self._reset_fits("analysis parameters changed")
 
     def _baseline(self, p: dict[str, Any], bearing: BearingGeometry,
                   config: AnalyzerConfig) -> VcBaseline | None:
@@ -305,6 +337,8 @@ class AnalyzerRuntime:
         except RotorcmError as exc:
             self._skip("vibration chunk", exc)
             return None
+        if res.reset or res.event is Event.NONFINITE:
+            self._reset_fits(f"window restarted ({res.event.value})")
         if res.event is not Event.NONE and self._throttle.allow("restart", SKIP_LOG_EVERY_S):
             lost = f", {res.dropped_samples} samples" if res.dropped_samples else ""
             self._log.warning(f"{res.event.value}{lost}; analysis window restarted")
@@ -351,8 +385,11 @@ class AnalyzerRuntime:
 
     # ------------------------------------------------------------------ status and analysis
     def status(self) -> Status:
-        """The diagnostic status now (:meth:`LiveAnalyzer.status` at the clock's reading)."""
-        return self.live.status(self._clock())
+        """The diagnostic status now (:meth:`LiveAnalyzer.status` at the clock's reading),
+        with the fault size of the top hypothesis (:meth:`fit_values`)."""
+        st = self.live.status(self._clock())
+        values = self.fit_values(st)
+        return Status(st.level, st.message, (*st.values, *values)) if values else st
 
     def publish_status_once(self) -> bool:
         """One turn of the diagnostics thread: publish the status now. False when
@@ -371,6 +408,11 @@ class AnalyzerRuntime:
         when the context shut down meanwhile (the worker ends)."""
         self._due.clear()
         out = self.live.run_step(self._publish_results)
+        if out.result is not None:
+            try:
+                self._maybe_fit(out.result)
+            except Exception as exc:  # a fit scheduling bug must not stop the analysis
+                self.fits.skipped(f"fit not scheduled: {type(exc).__name__}: {exc}")
         if not self._keep_running():
             return None  # shut down under us (publishing failed for that reason)
         if out.trace:
@@ -382,6 +424,157 @@ class AnalyzerRuntime:
             for note in out.result.diagnosis.notes:
                 if self._throttle.allow(f"note: {note}", NOTE_LOG_EVERY_S):
                     self._log.warning(note)
+        return out
+
+    # ------------------------------------------------------------------ fault-size fits
+    def _load_machine(self, p: dict[str, Any]) -> object | None:
+        """The machine model of ``p["machine_file"]`` (None when empty or without a forward
+        model: the fit is then skipped with the reason).
+
+        Raises
+        ------
+        ParameterError
+            The forward model refuses the file (the reason).
+        """
+        path = p["machine_file"]
+        if not path or self._model is None:
+            return None
+        try:
+            return self._model.load_machine(path)
+        except Exception as exc:  # a loader's own bug is a refusal too, never a crash
+            why = str(exc) if isinstance(exc, RotorcmError) else f"{type(exc).__name__}: {exc}"
+            raise ParameterError("machine_file", path, f"a machine file of `rotorcm "
+                                 f"calibrate` ({why})") from exc
+
+    def _reset_fits(self, why: str) -> None:
+        self.fits.reset(why)
+        self._fit_source, self._since_fit = None, 0
+
+    def fit_unavailable(self) -> str:
+        """Why no fit can run now ("" when one can): no forward model or no machine model."""
+        if self._model is None or self._fitter is None:
+            return NO_FORWARD_MODEL
+        if self._machine is None:
+            return ("no machine model: machine_file is empty (write one with `rotorcm "
+                    "calibrate HEALTHY_BAG -o machine.toml`)")
+        return ""
+
+    def _job(self, r: WindowResult, max_fitted: int) -> FitJob:
+        return FitJob(diagnosis=r.diagnosis, blocks=(r.window,), machine=self._machine,
+                      max_fitted=max_fitted, window_end_ns=r.end_ns,
+                      generation=self.fits.generation)
+
+    def _fit_done(self, result: FitResult) -> None:
+        """Worker callback: keep a current result, log a failure (throttled)."""
+        if not self.fits.accept(result):
+            return
+        if not result.ok and self._throttle.allow(f"fit: {result.note}", NOTE_LOG_EVERY_S):
+            self._log.warning(f"fault-size fit of the window ending at "
+                              f"{result.window_end_ns * 1e-9:.3f} s: {result.note}")
+
+    def _maybe_fit(self, r: WindowResult) -> None:
+        """After an analysed window: remember it when it has a verdict; every
+        ``fit_every_windows`` such windows submit a fit when the worker is idle."""
+        if not r.diagnosis.has_verdict:
+            return
+        self._fit_source = r
+        every = int(self._p["fit_every_windows"])
+        if every <= 0 or not r.diagnosis.faults:
+            return
+        self._since_fit += 1
+        if self._since_fit < every:
+            return
+        if self.fit_unavailable():
+            return  # the reason is shown (:meth:`no_fit_reason`)
+        assert self._fitter is not None
+        if self._fitter.busy:
+            return  # the previous fit still runs: the next window due is fitted
+        self._since_fit = 0
+        fut = self._fitter.submit(self._job(r, DEFAULT_MAX_FITTED))
+        fut.add_done_callback(lambda f: self._fit_done(f.result()))
+
+    def fit_now(self, *, max_hypotheses: int = 0, wait_s: float | None = None) -> FitResult:
+        """Fit the newest window with a fault verdict now (the ``~/fit`` service).
+
+        Parameters
+        ----------
+        max_hypotheses : int
+            Hypotheses to fit, most confident first (0 = the default, 2).
+        wait_s : float, optional
+            Longest wait (s); default twice ``fit_timeout_s`` (a live fit may run first).
+
+        Returns
+        -------
+        FitResult
+            With at least one size (it is then shown in the reports too).
+
+        Raises
+        ------
+        NotAvailableError
+            No forward model, no machine model, no window with a verdict, a healthy
+            verdict, or the fit gave no size (the reason).
+        """
+        why = self.fit_unavailable()
+        if why:
+            raise NotAvailableError(why)
+        r, latest = self._fit_source, self.live.latest
+        if r is None:
+            if latest is None:
+                raise NotAvailableError("no window analysed yet")
+            reason = latest.diagnosis.no_verdict or "no verdict since the window restarted"
+            raise NotAvailableError(f"no analysed window with a fault verdict ({reason})")
+        if not r.diagnosis.faults:
+            raise NotAvailableError("nothing to fit: the latest verdict is healthy (no "
+                                    "fault hypothesis)")
+        assert self._fitter is not None
+        fut = self._fitter.submit(self._job(r, max_hypotheses or DEFAULT_MAX_FITTED))
+        wait = 2.0 * float(self._p["fit_timeout_s"]) + 5.0 if wait_s is None else wait_s
+        try:
+            result = fut.result(timeout=wait)
+        except TimeoutError:
+            raise NotAvailableError(f"the fit did not finish within {wait:g} s") from None
+        self._fit_done(result)
+        if not result.ok:
+            notes = "; ".join(f"{f.type}: {f.note}" for f in result.faults if f.note)
+            raise NotAvailableError(result.note or notes or "nothing fitted")
+        return result
+
+    def report_faults(self, r: WindowResult) -> list[dict[str, Any]]:
+        """The fault dicts of ``r``'s report with the size fields of the current fit
+        (:meth:`FitState.annotate`; the reason there is none in ``size_note``)."""
+        return self.fits.annotate(r.diagnosis.as_dict()["faults"], r.end_ns,
+                                  self.no_fit_reason())
+
+    def no_fit_reason(self) -> str:
+        """Why no size is shown: no model, else what dropped the last fit (restart, parameter
+        change, a failed fit), else the live fit is off or has not run yet."""
+        return (self.fit_unavailable() or self.fits.reason
+                or ("live fit off (fit_every_windows = 0; ~/fit fits on demand)"
+                    if not self._p["fit_every_windows"] else "not fitted yet"))
+
+    def fit_values(self, st: Status) -> list[tuple[str, str]]:
+        """/diagnostics values of the fit of the top hypothesis of the current verdict:
+        ``estimated <parameter> (<unit>)``, ``fit misfit``, ``fit window`` and, for
+        unbalance, ``balance quality (ISO 21940-11)``; or ``fault size`` with the reason
+        there is none. Nothing without a current verdict with a fault."""
+        latest = self.live.latest
+        if st.level in (Level.STALE, Level.OK) or latest is None or not latest.diagnosis.faults \
+                or "previous verdict" in st.message:
+            return []
+        top = latest.diagnosis.faults[0].type.value
+        res = self.fits.result
+        fit = None if res is None else next((f for f in res.faults if f.type == top), None)
+        if res is None or fit is None or fit.size is None:
+            why = fit.note if fit is not None and fit.note else self.no_fit_reason()
+            return [("fault size", why)]
+        key, text = size_text(fit.size)
+        out = [(key, text), ("fit misfit", f"{fit.misfit:.2f}"),
+               ("fit window", window_note(res, latest.end_ns))]
+        if fit.balance:
+            b = fit.balance
+            out.append(("balance quality (ISO 21940-11)",
+                        f"{b['grade']} (e·Ω = {b['g_mm_s']:.3g} mm/s, e = "
+                        f"{b['eccentricity_m'] * 1e6:.3g} µm, from the {b['source']})"))
         return out
 
     def _status_loop(self, stop: threading.Event) -> None:
@@ -434,6 +627,8 @@ class AnalyzerRuntime:
         self._threads = []
 
     def close(self) -> None:
-        """Stop the threads and the baseline loader."""
+        """Stop the threads, the baseline loader and the fit worker."""
         self.stop()
         self.loader.close()
+        if self._fitter is not None:
+            self._fitter.close()

@@ -16,7 +16,7 @@ import pytest
 from fault_analyzer_node.node_params import SPECS
 from fault_analyzer_node.runtime import SKIP_LOG_EVERY_S, AnalyzerRuntime, Throttle
 from rotorcm.clock import ManualClock
-from rotorcm.errors import ParameterError
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.health import Level
 from rotorcm.messages import encode_block
 from rotorcm.paths import repo_root
@@ -213,3 +213,143 @@ def test_throttle_per_key():
     assert not th.allow("a", 5.0)
     clock.advance(0.1)
     assert th.allow("a", 5.0)
+
+
+# ---------------------------------------------------------------------- fault-size fits (h1)
+def _fake_model(fit, mode=None):
+    """A forward model in a thread: ``fit`` sizes the job; machine files named good.toml
+    load, any other is refused."""
+    from fault_analyzer_node.fit_worker import ForwardModel, WorkerMode
+
+    def load(path: str) -> object:
+        if not path.endswith("good.toml"):
+            raise ParameterError("machine file", path, "a readable TOML file (test)")
+        return {"machine": path}
+
+    return ForwardModel(fit=fit, load_machine=load, mode=mode or WorkerMode.THREAD)
+
+
+def _size_of_top(job):
+    from fault_analyzer_node.fit_worker import FitAnswer, FittedFault
+
+    assert job.machine == {"machine": "good.toml"} and job.blocks[0].n_samples > 0
+    top = job.diagnosis.faults[0]
+    return FitAnswer(faults=(FittedFault(
+        type=top.type.value, confidence=top.confidence, misfit=0.5,
+        size={"parameter": "eccentricity_m", "value": 3e-5, "low": 2.5e-5, "high": 3.5e-5,
+              "unit": "m", "identifiable": True},
+        balance={"eccentricity_m": 3e-5, "g_mm_s": 4.7, "grade": "G 6.3", "source": "fit"}),))
+
+
+FIT_PARAMS = PARAMS | {"machine_file": "good.toml", "fit_every_windows": 1}
+
+
+def _wait_fit(rt):
+    assert wait_for(lambda: not rt._fitter.busy, 10.0)
+
+
+def test_live_fit_reaches_later_reports_and_diagnostics(rig):
+    """fit_every_windows 1: the window's fit runs off the analysis thread; the next
+    window's report carries the size with the window it came from, /diagnostics the value
+    in µm, the misfit and the balance grade; a gap drops it."""
+    rt = AnalyzerRuntime(params=FIT_PARAMS, log=rig.log, publish_results=rig.results.append,
+                         publish_status=rig.statuses.append, clock=rig.clock,
+                         forward_model=_fake_model(_size_of_top))
+    try:
+        rig.feed(rt, range(25))
+        first = rt.analyse_once().result
+        top = first.diagnosis.faults[0].type.value
+        assert "size" not in rt.report_faults(first)[0]  # its own fit is still running
+        _wait_fit(rt)
+        rig.feed(rt, range(25, 30))
+        second = rt.analyse_once().result
+        fault = rt.report_faults(second)[0]
+        assert fault["type"] == top and fault["size"]["parameter"] == "eccentricity_m"
+        assert fault["size_note"] == (f"fit of the window ending at {first.end_ns * 1e-9:.3f}"
+                                      " s, 0.5 s earlier")
+        values = dict(rt.status().values)
+        assert values["estimated eccentricity (µm)"] == "30 [25, 35]"
+        assert values["fit misfit"] == "0.50"
+        assert values["balance quality (ISO 21940-11)"].startswith("G 6.3 (e·Ω = 4.7 mm/s")
+        _wait_fit(rt)
+        rt.on_chunk(_chunk(40))  # a sample-index gap restarts the window
+        assert rt.fits.result is None and "window restarted" in rt.fits.reason
+        rig.feed(rt, range(41, 66))
+        third = rt.analyse_once().result
+        assert "size" not in rt.report_faults(third)[0]  # the old fit is not shown
+    finally:
+        rt.close()
+
+
+def test_a_raising_fit_is_a_note_and_the_analysis_goes_on(rig):
+    def boom(job):
+        raise FloatingPointError("simulation diverged")
+
+    rt = AnalyzerRuntime(params=FIT_PARAMS, log=rig.log, publish_results=rig.results.append,
+                         publish_status=rig.statuses.append, clock=rig.clock,
+                         forward_model=_fake_model(boom))
+    try:
+        rig.feed(rt, range(25))
+        assert rt.analyse_once().result is not None
+        _wait_fit(rt)
+        note = "fit failed: FloatingPointError: simulation diverged"
+        assert rt.fits.reason == note and rig.log.count(note) == 1
+        rig.feed(rt, range(25, 30))
+        out = rt.analyse_once()
+        assert out.error == "" and out.result is not None
+        assert rt.report_faults(out.result)[0]["size_note"] == note
+        assert dict(rt.status().values)["fault size"] == note
+        with pytest.raises(RotorcmError, match="FloatingPointError: simulation diverged"):
+            rt.fit_now()
+    finally:
+        rt.close()
+
+
+def test_machine_file_is_checked_when_set(rig):
+    model = _fake_model(_size_of_top)
+    with pytest.raises(ParameterError, match=r"machine_file.*a readable TOML file"):
+        AnalyzerRuntime(params=FIT_PARAMS | {"machine_file": "bad.toml"}, log=rig.log,
+                        publish_results=rig.results.append,
+                        publish_status=rig.statuses.append, clock=rig.clock,
+                        forward_model=model)
+    rt = AnalyzerRuntime(params=FIT_PARAMS, log=rig.log, publish_results=rig.results.append,
+                         publish_status=rig.statuses.append, clock=rig.clock,
+                         forward_model=model)
+    try:
+        with pytest.raises(ParameterError, match="machine_file"):
+            rt.reconfigure({"machine_file": "other.toml", "window_s": 2.0})
+        assert rt.params["machine_file"] == "good.toml" and rt.params["window_s"] == 2.5
+        rt.reconfigure({"machine_file": ""})
+        assert rt.fit_unavailable().startswith("no machine model: machine_file is empty")
+        rig.feed(rt, range(25))
+        rt.analyse_once()
+        with pytest.raises(RotorcmError, match="no machine model"):
+            rt.fit_now()
+    finally:
+        rt.close()
+
+
+def test_without_a_forward_model_every_fit_is_skipped_with_the_reason(rig, rt):
+    from fault_analyzer_node.fit_worker import NO_FORWARD_MODEL
+
+    rig.feed(rt, range(25))
+    r = rt.analyse_once().result
+    assert rt.report_faults(r)[0]["size_note"] == NO_FORWARD_MODEL
+    with pytest.raises(RotorcmError, match="no forward model in this process"):
+        rt.fit_now()
+
+
+def test_fit_now_reasons_before_a_verdict(rig):
+    rt = AnalyzerRuntime(params=FIT_PARAMS, log=rig.log, publish_results=rig.results.append,
+                         publish_status=rig.statuses.append, clock=rig.clock,
+                         forward_model=_fake_model(_size_of_top))
+    try:
+        with pytest.raises(RotorcmError, match="no window analysed yet"):
+            rt.fit_now()
+        rig.feed(rt, range(25))
+        rt.analyse_once()
+        res = rt.fit_now(max_hypotheses=1)
+        assert res.ok and res.faults[0].size["value"] == 3e-5
+        assert rt.fits.result is res  # the on-demand fit is shown in the reports too
+    finally:
+        rt.close()
