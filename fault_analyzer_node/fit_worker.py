@@ -334,13 +334,16 @@ class FitWorker:
                              fit_s=time.perf_counter() - t0)
 
     def close(self, timeout_s: float = 5.0) -> None:
-        """Stop taking jobs, end the supervisor (queued jobs are answered first; a running
-        one is given ``timeout_s``) and the worker process."""
+        """Stop taking jobs and end the worker: a running fit in a process is killed (its job
+        answered with a note), one in a thread is given ``timeout_s``; queued jobs are
+        answered before the supervisor ends."""
         with self._lock:
             if self._closed:
                 return
             self._closed = True
         self._jobs.put(None)
+        if self.mode is WorkerMode.PROCESS:
+            self._discard_pool()  # a running fit ends now (its job is answered with a note)
         self._thread.join(timeout=timeout_s)
         self._discard_pool()
 

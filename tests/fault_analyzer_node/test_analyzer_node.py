@@ -392,3 +392,19 @@ def test_bearing_parameter_takes_a_catalogue_designation_or_a_toml_file(ros_grap
     f.write_text("[bearing]\nn_balls = 8\nball_diameter_m = 0.005969\npitch_diamter_m = 0.03\n")
     res = ana.set_parameters([Parameter("bearing", value=str(f))])[0]
     assert not res.successful and "pitch_diamter_m" in res.reason, res.reason
+
+
+def test_fit_service_without_a_forward_model_answers_with_the_reason(ros_graph):
+    """A node built directly (no forward model, as in these tests) refuses ~/fit with the
+    reason and keeps running (issue 16)."""
+    from rotorcm_msgs.srv import FitFaults
+
+    from fault_analyzer_node.fit_worker import NO_FORWARD_MODEL
+
+    ana = ros_graph.add(FaultAnalyzerNode(context=ros_graph.context, parameter_overrides=ANA))
+    client = ros_graph.node("client").create_client(FitFaults, "/fault_analyzer_node/fit")
+    assert client.wait_for_service(timeout_sec=10.0)
+    fut = client.call_async(FitFaults.Request())
+    assert wait_for(fut.done, 30.0)
+    assert not fut.result().success and fut.result().message == NO_FORWARD_MODEL
+    assert ana._runtime.running

@@ -1,0 +1,141 @@
+"""rotorcm.apps.analyzer_main: the analyzer executable with the simulator as the forward
+model. A simulated faulty stream with a machine file gets its fault size in the FaultReport,
+/diagnostics and ~/fit (in-process graph, short windows: the fit on 3.2 s of 5 kHz at the
+simulator's default 1000 rpm, 53 turns)."""
+
+from __future__ import annotations
+
+import math
+import threading
+import tomllib
+from pathlib import Path
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.parameter import Parameter
+from rotorcm_msgs.msg import FaultReport
+from rotorcm_msgs.srv import FitFaults
+
+from fault_analyzer_node.fit_worker import FitJob, WorkerMode
+from fault_analyzer_node.node import FaultAnalyzerNode
+from rotor_sim_node.node import RotorSimNode
+from rotor_sim_node.params import SimParams
+from rotorcm.apps.analyzer_main import SIMULATOR, fit_job, load_machine
+from rotorcm.apps.calibrate import Calibration, healthy_start, write_machine_file
+from rotorcm.errors import ParameterError
+from rotorcm.paths import repo_root
+from rotorcm.ros.testing import wait_for
+
+PMAX_M = 1e-6  # inner-race waviness of the simulated machine, order 9
+FAULT = {"eccentricity_m": 0.0, "inner_waviness_pmax_m": PMAX_M, "inner_waviness_order": 9}
+SIM = [Parameter("sample_rate_hz", value=5000.0), Parameter("chunk_samples", value=500),
+       Parameter("real_time_factor", value=4.0),
+       *[Parameter(k, value=v) for k, v in FAULT.items()]]
+
+
+def _machine_file(tmp_path: Path) -> Path:
+    """The simulated machine, healthy, as `rotorcm calibrate` writes it."""
+    path = tmp_path / "machine.toml"
+    write_machine_file(path, Calibration(params=healthy_start(SimParams.from_preset("jis6306")),
+                                         estimates=[], misfit=0.0), source="test")
+    return path
+
+
+def _analyzer(graph, **params):
+    base = {"window_s": 3.2, "hop_s": 1.0, "spectrum_segment_s": 3.2,
+            "stale_timeout_s": 5.0, "diagnostics_period_s": 0.25,
+            "allow_runtime_reconfigure": True, **params}
+    return graph.add(FaultAnalyzerNode(
+        context=graph.context, forward_model=SIMULATOR,
+        parameter_overrides=[Parameter(k, value=v) for k, v in base.items()]))
+
+
+def _call(graph, request=None):
+    client = graph.node("fit_client").create_client(FitFaults, "/fault_analyzer_node/fit")
+    assert client.wait_for_service(timeout_sec=10.0)
+    fut = client.call_async(request or FitFaults.Request())
+    assert wait_for(fut.done, 150.0)
+    return fut.result()
+
+
+def test_console_script_is_the_app_main():
+    """The executable users run can fit: pyproject's fault_analyzer_node script is this
+    module's main, which builds the node with the simulator in a worker process."""
+    doc = tomllib.loads((repo_root() / "pyproject.toml").read_text())
+    assert doc["project"]["scripts"]["fault_analyzer_node"] == "rotorcm.apps.analyzer_main:main"
+    assert SIMULATOR.mode is WorkerMode.PROCESS
+
+
+def test_live_stream_gets_its_fault_size(ros_graph, tmp_path):
+    """fit_every_windows 1 on a simulated inner-race waviness: a later FaultReport's top
+    hypothesis carries inner_waviness_pmax_m in m with the window it came from, /diagnostics
+    the estimate in µm, ~/fit answers with a fitted size; a bad machine file is refused at
+    run time and the node keeps running with the old one."""
+    ros_graph.add(RotorSimNode(context=ros_graph.context, parameter_overrides=SIM))
+    ana = _analyzer(ros_graph, machine_file=str(_machine_file(tmp_path)), fit_every_windows=1)
+    sized: list[FaultReport] = []
+    keys: dict[str, str] = {}
+    lock = threading.Lock()
+
+    def on_report(msg):
+        with lock:
+            if msg.hypotheses and msg.hypotheses[0].size_parameter:
+                sized.append(msg)
+
+    def on_diag(msg):
+        with lock:
+            for st in msg.status:
+                keys.update({kv.key: kv.value for kv in st.values})
+
+    watch = ros_graph.node("watch")
+    watch.create_subscription(FaultReport, "analysis/fault_report", on_report, 10)
+    watch.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 50)
+    assert wait_for(lambda: bool(sized), 150.0), "no FaultReport with a fitted size"
+    top = sized[0].hypotheses[0]
+    assert top.fault_type == "inner_race_waviness"
+    assert top.size_parameter == "inner_waviness_pmax_m" and top.size_unit == "m"
+    # live 3.2 s windows at 5 kHz: the estimate within a factor 1.5 of the truth (the offline
+    # fit of longer records recovers it within 20 %, tests/rotorcm/apps/test_fit.py)
+    assert PMAX_M / 1.5 < top.size_value < PMAX_M * 1.5, top.size_value
+    assert top.size_low <= top.size_value <= top.size_high and math.isfinite(top.misfit)
+    assert top.size_note.startswith("fit of the window ending at "), top.size_note
+    assert wait_for(lambda: "estimated inner_waviness_pmax (µm)" in keys, 30.0), keys
+    assert "fit misfit" in keys
+    # live fits off: the on-demand fit does not queue behind a periodic one
+    assert ana.set_parameters([Parameter("fit_every_windows", value=0)])[0].successful
+
+    answer = _call(ros_graph, FitFaults.Request(max_hypotheses=1))
+    assert answer.success, answer.message
+    assert answer.hypotheses[0].size_parameter == "inner_waviness_pmax_m"
+    assert PMAX_M / 1.5 < answer.hypotheses[0].size_value < PMAX_M * 1.5
+    assert answer.fit_s > 0 and answer.window_stamp.sec > 0
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text("version = 1\n[machine]\nradial_gap_m = -1.0\n")
+    res = ana.set_parameters([Parameter("machine_file", value=str(bad))])
+    assert not res[0].successful and "machine_file" in res[0].reason, res[0].reason
+    assert ana.get_parameter("machine_file").value.endswith("machine.toml")
+    with lock:
+        keys.clear()
+    assert wait_for(lambda: "fault size" in keys or "fit misfit" in keys, 30.0)  # alive
+
+
+def test_without_a_machine_file_fit_answers_with_the_reason(ros_graph):
+    _analyzer(ros_graph)
+    answer = _call(ros_graph)
+    assert not answer.success
+    assert answer.message.startswith("no machine model: machine_file is empty")
+
+
+def test_fit_job_refuses_a_job_without_a_machine_model():
+    job = FitJob(diagnosis=None, blocks=(), machine={"not": "a model"})  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="SimParams"):
+        fit_job(job)
+
+
+def test_load_machine_reads_calibrate_files(tmp_path):
+    machine = load_machine(str(_machine_file(tmp_path)))
+    assert isinstance(machine, SimParams)
+    assert machine.get_param("inner_waviness_pmax_m") == 0.0  # the healthy machine
+    with pytest.raises(ParameterError, match="machine file"):
+        load_machine(str(tmp_path / "missing.toml"))
