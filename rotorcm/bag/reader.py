@@ -31,7 +31,7 @@ from rotorcm.bag._mcapfile import ChunkRef, McapContents, RawMessage, open_mcap,
 from rotorcm.bag.members import bag_member
 from rotorcm.bag.metadata import METADATA_FILE, BagMetadata, read_metadata_file
 from rotorcm.bag.qos import QosProfile, parse_offers
-from rotorcm.bag.schemas import Schema, register_schema
+from rotorcm.bag.schemas import Schema, decoder_for
 from rotorcm.errors import BagError
 
 __all__ = ["BagMessage", "BagReader", "TopicInfo"]
@@ -307,28 +307,32 @@ class BagReader:
         """Like :meth:`messages` but deserialized: ``(topic, log_time_ns, message)``.
 
         Types come from the typestore or, failing that, from the bag's own schema
-        text. A topic whose type cannot be resolved, or whose payload does not decode,
-        is skipped with one warning (the rest of the bag is still read).
+        text; where the bag's text defines a type differently (recorded before a message
+        gained fields), from that text (:func:`~rotorcm.bag.schemas.decoder_for`, said in
+        one info line): such messages have the fields they were recorded with. A topic
+        whose type cannot be resolved, or whose payload does not decode, is skipped with
+        one warning (the rest of the bag is still read).
         """
-        from rotorcm.typestore import deserialize
-
         names = set(self.topics) if topics is None else set(topics)
-        usable = set()
+        decoders: dict[str, Callable[[bytes], Any]] = {}
         for name in sorted(names):
             info = self.topics.get(name)
             if info is None:
                 continue
-            if info.serialization_format != "cdr" or not register_schema(self.schema(name)):
-                _log.warning("%s: unknown message type %r; skipping this topic", name,
-                             info.msgtype)
+            decode, note = (decoder_for(self.schema(name)) if info.serialization_format == "cdr"
+                            else (None, f"unknown message type {info.msgtype!r}"))
+            if decode is None:
+                _log.warning("%s: %s; skipping this topic", name, note)
                 continue
-            usable.add(name)
+            if note:
+                _log.info("%s: %s", name, note)
+            decoders[name] = decode
         broken: set[str] = set()
-        for m in self.messages(usable, start_ns=start_ns):
+        for m in self.messages(set(decoders), start_ns=start_ns):
             if m.topic in broken:
                 continue
             try:
-                msg = deserialize(m.raw, self.topics[m.topic].msgtype)
+                msg = decoders[m.topic](m.raw)
             except Exception as exc:  # rosbags raises several types
                 _log.warning("%s: payload does not decode as %s (%s); skipping this topic",
                              m.topic, self.topics[m.topic].msgtype, exc)

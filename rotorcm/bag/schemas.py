@@ -15,21 +15,24 @@ References
 
 from __future__ import annotations
 
+import functools
 import json
 import logging
 import re
 import sys
 import threading
+from collections.abc import Callable
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
-from rosbags.typesys import get_types_from_msg
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.base import TypesysError
 
-from rotorcm.typestore import msgdef, type_hash, typestore
+from rotorcm.typestore import deserialize, msgdef, type_hash, typestore
 
 __all__ = [
     "Schema",
+    "decoder_for",
     "ensure_type",
     "installed_type_hash",
     "register_schema",
@@ -146,6 +149,17 @@ def ensure_type(msgtype: str) -> bool:
 _SEPARATOR = re.compile(r"\n={80}\nMSG: ([^\n]+)\n")
 
 
+def _sections(schema: Schema) -> dict[str, str]:
+    """``{full type name: ros2msg text}`` of a schema's root and dependency blocks."""
+    parts = _SEPARATOR.split(schema.data)
+    sections = {schema.name: parts[0]}
+    for name, text in zip(parts[1::2], parts[2::2], strict=True):
+        pkg, _, typ = name.rpartition("/")
+        full = f"{pkg.removesuffix('/msg')}/msg/{typ}" if "/" in name else name
+        sections.setdefault(full, text)
+    return sections
+
+
 def register_schema(schema: Schema) -> bool:
     """Make ``schema.name`` decodable from a bag's own ``ros2msg`` text, if not known yet.
 
@@ -156,12 +170,7 @@ def register_schema(schema: Schema) -> bool:
         return True
     if schema.encoding != "ros2msg" or not schema.data.strip() or "/msg/" not in schema.name:
         return False
-    parts = _SEPARATOR.split(schema.data)
-    sections = {schema.name: parts[0]}
-    for name, text in zip(parts[1::2], parts[2::2], strict=True):
-        pkg, _, typ = name.rpartition("/")
-        full = f"{pkg.removesuffix('/msg')}/msg/{typ}" if "/" in name else name
-        sections.setdefault(full, text)
+    sections = _sections(schema)
     store = typestore()
     with _lock:
         types = {}
@@ -191,3 +200,61 @@ def schema_for(msgtype: str) -> Schema:
         return Schema(msgtype, "ros2msg", msgdef(msgtype), digest)
     _log.warning("no message definition found for %s; writing an empty schema", msgtype)
     return Schema(msgtype, "", "", "")
+
+
+def _stored_types(schema: Schema) -> dict[str, Any] | None:
+    """Field definitions of every type in a schema's ``ros2msg`` text (None: unparsable)."""
+    types: dict[str, Any] = {}
+    try:
+        for name, text in _sections(schema).items():
+            types.update(get_types_from_msg(text, name))
+    except (TypesysError, ValueError):
+        return None
+    return types
+
+
+@functools.lru_cache(maxsize=32)
+def _private_store(name: str, data: str) -> Any:
+    """A Jazzy typestore with a bag's own definitions of ``name`` and its dependencies
+    (cached per schema text); raises TypesysError when they conflict with Jazzy's."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = _stored_types(Schema(name, "ros2msg", data, "")) or {}
+    store.register({k: v for k, v in types.items()
+                    if k not in store.fielddefs or store.fielddefs[k] != v})
+    return store
+
+
+def decoder_for(schema: Schema) -> tuple[Callable[[bytes], Any] | None, str]:
+    """How to decode a topic's CDR payloads: ``(decode, note)``.
+
+    The current typestore's type when the bag's own ``ros2msg`` text defines the same
+    fields (or the bag has no text, or the type is known only from that text,
+    :func:`register_schema`); when the text differs (a bag recorded before a message
+    gained fields, e.g. ``FaultHypothesis`` before issue 16), the bag's own definition in
+    a private typestore: the messages then have the fields they were recorded with, never
+    the current layout laid over older bytes. ``note`` says so ("" otherwise).
+
+    Returns
+    -------
+    decode, note : callable(bytes) -> message or None, str
+        None (and why) when the type cannot be resolved.
+    """
+    name = schema.name
+    stored = (_stored_types(schema) if schema.encoding == "ros2msg" and schema.data.strip()
+              else None)
+    if stored is None or not ensure_type(name):
+        if not register_schema(schema):
+            return None, f"unknown message type {name!r}"
+        return (lambda raw: deserialize(raw, name)), ""
+    current = typestore().fielddefs
+    differ = sorted(k for k, v in stored.items() if k in current and current[k] != v)
+    if not differ:
+        return (lambda raw: deserialize(raw, name)), ""
+    try:
+        store = _private_store(name, schema.data)
+    except TypesysError as exc:
+        return None, (f"the bag's definition of {', '.join(differ)} differs from the current "
+                      f"one and cannot be used ({str(exc).splitlines()[0]})")
+    return ((lambda raw: store.deserialize_cdr(bytes(raw), name)),
+            f"the bag's definition of {', '.join(differ)} differs from the current one "
+            "(recorded with another version); decoded with the bag's own definition")
