@@ -59,3 +59,17 @@ def test_a_bags_own_definition_makes_its_type_decodable():
     ("geometry_msgs/msg/Pose[] poses", {"geometry_msgs/msg/Pose"}), ("# only a comment", set())])
 def test_dependencies_of_a_msg_text(line, deps):
     assert schemas._dependencies(line, "geo") == deps
+
+
+def test_decoder_for_prefers_the_typestore_unless_the_bag_differs():
+    from rotorcm.bag.schemas import decoder_for
+    from rotorcm.messages import FAULT_REPORT_TYPE
+
+    decode, note = decoder_for(schema_for(FAULT_REPORT_TYPE))
+    assert decode is not None and note == ""
+    older = schema_for(FAULT_REPORT_TYPE)._replace(data=schema_for(FAULT_REPORT_TYPE).data
+                                                   .replace("string size_note\n", ""))
+    decode, note = decoder_for(older)
+    assert decode is not None and "rotorcm_msgs/msg/FaultHypothesis" in note
+    missing, why = decoder_for(Schema("nobody_msgs/msg/Nothing", "", "", ""))
+    assert missing is None and why == "unknown message type 'nobody_msgs/msg/Nothing'"
