@@ -216,11 +216,13 @@ def run_job(fit: Callable[[FitJob], FitAnswer], job: FitJob) -> FitResult:
     t0 = time.perf_counter()
     try:
         answer = fit(job)
-        if not isinstance(answer, FitAnswer):
-            msg = f"the forward model returned {type(answer).__name__}, not a FitAnswer"
-            raise TypeError(msg)
     except Exception as exc:  # a forward model's bug or divergence must not reach the node
         return FitResult(job.window_end_ns, job.generation, note=_error_note("fit failed", exc),
+                         fit_s=time.perf_counter() - t0)
+    if not isinstance(answer, FitAnswer):
+        return FitResult(job.window_end_ns, job.generation,
+                         note=f"fit failed: the forward model returned "
+                              f"{type(answer).__name__}, not a FitAnswer",
                          fit_s=time.perf_counter() - t0)
     faults = tuple(_finite_size(f) for f in answer.faults)
     note = "; ".join(answer.notes)

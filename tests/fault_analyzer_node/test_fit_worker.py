@@ -44,7 +44,7 @@ def test_run_job_turns_every_failure_into_a_note():
     failed = run_job(_boom, _job())
     assert not failed.ok and failed.note == "fit failed: ValueError: the forward model diverged"
     wrong = run_job(lambda job: {"size": 1.0}, _job())  # type: ignore[arg-type,return-value]
-    assert wrong.note == "fit failed: TypeError: the forward model returned dict, not a FitAnswer"
+    assert wrong.note == "fit failed: the forward model returned dict, not a FitAnswer"
     nan = FittedFault(type="unbalance", confidence=0.8, misfit=0.5,
                       size=dict(SIZE, parameter="eccentricity_m", value=math.nan))
     res = run_job(lambda job: FitAnswer(faults=(nan, FIT)), _job())
