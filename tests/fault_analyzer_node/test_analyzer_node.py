@@ -6,6 +6,7 @@ waits on wall-clock deadlines for the analyzer's fault report and ``/diagnostics
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 
@@ -407,4 +408,40 @@ def test_fit_service_without_a_forward_model_answers_with_the_reason(ros_graph):
     fut = client.call_async(FitFaults.Request())
     assert wait_for(fut.done, 30.0)
     assert not fut.result().success and fut.result().message == NO_FORWARD_MODEL
+    assert ana._runtime.running
+
+
+def test_a_raising_forward_model_is_a_note_and_the_node_goes_on(ros_graph):
+    """A forward model whose fit raises (in a thread here): /diagnostics says why there is
+    no size, the reports go on with the reason in size_note, the node stays alive."""
+    from fault_analyzer_node.fit_worker import ForwardModel, WorkerMode
+
+    def boom(job):
+        raise ArithmeticError("the forward model diverged")
+
+    model = ForwardModel(fit=boom, load_machine=lambda path: path, mode=WorkerMode.THREAD)
+    ros_graph.add(RotorSimNode(context=ros_graph.context, parameter_overrides=[
+        *SIM, Parameter("eccentricity_m", value=5e-5)]))
+    ana = ros_graph.add(FaultAnalyzerNode(
+        context=ros_graph.context, forward_model=model, parameter_overrides=[
+            Parameter("window_s", value=3.2), Parameter("hop_s", value=1.0),
+            Parameter("spectrum_segment_s", value=3.2), Parameter("diagnostics_period_s",
+                                                                   value=0.25),
+            Parameter("machine_file", value="machine.toml"),
+            Parameter("fit_every_windows", value=1)]))
+    w = Watch(ros_graph.node("watch"))
+    note = "fit failed: ArithmeticError: the forward model diverged"
+
+    def noted() -> bool:
+        st = w.last_status("jis6306")
+        return st is not None and any(kv.key == "fault size" and kv.value == note
+                                      for kv in st.values)
+
+    assert wait_for(noted, 60.0)
+    n = w.count()
+    assert wait_for(lambda: w.count() > n, 30.0)  # the reports go on
+    with w.lock:
+        last = w.reports[-1]
+    assert last.hypotheses and last.hypotheses[0].size_note == note
+    assert last.hypotheses[0].size_parameter == "" and math.isnan(last.hypotheses[0].size_value)
     assert ana._runtime.running
