@@ -160,12 +160,16 @@ class ForwardModel:
         Where the fits run.
     name : str
         What the model is (logs).
+    warm_up : callable() or None
+        Run once in a fresh worker (picklable with :attr:`WorkerMode.PROCESS`): loads what
+        the first fit would (imports, numba caches), while the first window collects.
     """
 
     fit: Callable[[FitJob], FitAnswer]
     load_machine: Callable[[str], object]
     mode: WorkerMode = WorkerMode.PROCESS
     name: str = "forward model"
+    warm_up: Callable[[], object] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,7 +220,7 @@ def run_job(fit: Callable[[FitJob], FitAnswer], job: FitJob) -> FitResult:
     t0 = time.perf_counter()
     try:
         answer = fit(job)
-    except Exception as exc:  # a forward model's bug or divergence must not reach the node
+    except BaseException as exc:  # a forward model's bug, divergence or sys.exit: a note
         return FitResult(job.window_end_ns, job.generation, note=_error_note("fit failed", exc),
                          fit_s=time.perf_counter() - t0)
     if not isinstance(answer, FitAnswer):
@@ -232,6 +236,9 @@ def run_job(fit: Callable[[FitJob], FitAnswer], job: FitJob) -> FitResult:
                      time.perf_counter() - t0)
 
 
+_PREPARE = "prepare"
+
+
 class FitWorker:
     """Runs fits one at a time off the caller's thread (see the module docstring).
 
@@ -244,14 +251,19 @@ class FitWorker:
     timeout_s : callable() -> float or float
         Longest wall time of one fit (s), read at each fit (a parameter may change it);
         includes the start of a fresh worker process.
+    warm_up : callable() or None
+        Run first in every fresh worker (:attr:`ForwardModel.warm_up`); its failure only
+        leaves the first fit to load what it needs.
     """
 
     def __init__(self, fit: Callable[[FitJob], FitAnswer], *,
                  mode: WorkerMode = WorkerMode.PROCESS,
-                 timeout_s: float | Callable[[], float] = 120.0) -> None:
-        self._fit, self.mode = fit, WorkerMode(mode)
+                 timeout_s: float | Callable[[], float] = 120.0,
+                 warm_up: Callable[[], object] | None = None) -> None:
+        self._fit, self.mode, self._warm_up = fit, WorkerMode(mode), warm_up
         self._timeout = timeout_s if callable(timeout_s) else (lambda: float(timeout_s))
-        self._jobs: queue.Queue[tuple[FitJob, cf.Future[FitResult]] | None] = queue.Queue()
+        self._jobs: queue.Queue[tuple[FitJob, cf.Future[FitResult]] | str | None] = \
+            queue.Queue()
         self._pool: cf.Executor | None = None
         self._busy = 0
         self._lock = threading.Lock()
@@ -278,11 +290,24 @@ class FitWorker:
         self._jobs.put((job, fut))
         return fut
 
+    def prepare(self) -> None:
+        """Start the worker (process) now and warm it up, so that the first fit does not
+        pay for it (no-op when it runs)."""
+        with self._lock:
+            if not self._closed:
+                self._jobs.put(_PREPARE)
+
     def _loop(self) -> None:
         while True:
             item = self._jobs.get()
             if item is None:
                 return
+            if isinstance(item, str):  # _PREPARE
+                try:
+                    self._executor()
+                except Exception:  # the first fit reports why the worker cannot start
+                    pass
+                continue
             job, fut = item
             try:
                 result = self._run(job)
@@ -300,6 +325,8 @@ class FitWorker:
                     max_workers=1, mp_context=multiprocessing.get_context("spawn"))
             else:
                 self._pool = cf.ThreadPoolExecutor(max_workers=1, thread_name_prefix="fit")
+            if self._warm_up is not None:
+                self._pool.submit(self._warm_up)  # ahead of the first job; result unused
         return self._pool
 
     def _discard_pool(self) -> None:

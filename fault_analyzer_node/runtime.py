@@ -188,7 +188,10 @@ class AnalyzerRuntime:
         self.fits = FitState()
         self._fitter = (None if forward_model is None else
                         FitWorker(forward_model.fit, mode=forward_model.mode,
-                                  timeout_s=lambda: float(self._p["fit_timeout_s"])))
+                                  timeout_s=lambda: float(self._p["fit_timeout_s"]),
+                                  warm_up=forward_model.warm_up))
+        if self._fitter is not None and self._machine is not None:
+            self._fitter.prepare()  # the worker starts while the first window collects
         self._fit_source: WindowResult | None = None  # newest window with a verdict
         self._since_fit = 0  # windows with a verdict since the last live fit
         self._loader = BaselineLoader(on_loaded=self._baseline_loaded,
@@ -243,6 +246,8 @@ class AnalyzerRuntime:
         if machine is not self._machine:
             self._machine = machine
             self._reset_fits("machine_file changed")
+            if machine is not None and self._fitter is not None:
+                self._fitter.prepare()
         elif self.live is not old_live:
             self._reset_fits("analysis parameters changed")
 
@@ -487,9 +492,9 @@ class AnalyzerRuntime:
         if self.fit_unavailable():
             return  # the reason is shown (:meth:`no_fit_reason`)
         assert self._fitter is not None
-        if self._fitter.busy:
-            return  # the previous fit still runs: the next window due is fitted
         self._since_fit = 0
+        if self._fitter.busy:
+            return  # the previous fit still runs: this slot is skipped, not queued
         fut = self._fitter.submit(self._job(r, DEFAULT_MAX_FITTED))
         fut.add_done_callback(lambda f: self._fit_done(f.result()))
 

@@ -25,12 +25,13 @@ from fault_analyzer_node.fit_worker import (
     ForwardModel,
     WorkerMode,
 )
+from rotor_sim_node.ball_rotor import simulate
 from rotor_sim_node.params import SimParams
 from rotorcm.apps.calibrate import read_machine_file
 from rotorcm.apps.fit import FitOutcome, balance_quality, fit_diagnosis, ranked
 from rotorcm.errors import ParameterError
 
-__all__ = ["SIMULATOR", "fit_job", "fitted_fault", "load_machine", "main"]
+__all__ = ["SIMULATOR", "fit_job", "fitted_fault", "load_machine", "main", "warm_up"]
 
 
 def load_machine(path: str) -> SimParams:
@@ -78,9 +79,15 @@ def fit_job(job: FitJob) -> FitAnswer:
                      notes=tuple(notes))
 
 
+def warm_up() -> None:
+    """Load the simulator's compiled kernels in a fresh worker process (a 0.1 s run of the
+    healthy JIS 6306 machine at 5 kHz), so the first live fit does not pay for it."""
+    simulate(SimParams.from_preset("jis6306"), 0.1, 5000.0, 0.0)
+
+
 #: the simulator as the analyzer's forward model (fits in a worker process)
 SIMULATOR = ForwardModel(fit=fit_job, load_machine=load_machine, mode=WorkerMode.PROCESS,
-                         name="rotor simulator (rotor_sim_node.ball_rotor)")
+                         name="rotor simulator (rotor_sim_node.ball_rotor)", warm_up=warm_up)
 
 
 def main(args: list[str] | None = None) -> int:

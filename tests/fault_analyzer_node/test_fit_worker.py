@@ -20,6 +20,7 @@ from fault_analyzer_node.fit_worker import (
     size_text,
     window_note,
 )
+from rotorcm.ros.testing import wait_for
 
 SIZE = {"parameter": "inner_waviness_pmax_m", "value": 1.4e-6, "low": 1.2e-6, "high": 1.6e-6,
         "unit": "m", "identifiable": True, "order": 9}
@@ -67,7 +68,10 @@ def test_thread_worker_survives_a_raising_fit_and_a_timeout():
             release.wait(10.0)
         return FitAnswer(faults=(FIT,))
 
-    worker = FitWorker(fit, mode=WorkerMode.THREAD, timeout_s=0.3)
+    worker = FitWorker(fit, mode=WorkerMode.THREAD, timeout_s=0.3,
+                       warm_up=lambda: calls.append("warm"))
+    worker.prepare()  # the worker starts (and warms up) before the first job
+    assert wait_for(lambda: calls == ["warm"], 5.0)
     try:
         assert worker.submit(_job(1)).result(5.0).note == "fit failed: SystemExit: 3"
         hung = worker.submit(_job(2)).result(5.0)
@@ -79,7 +83,7 @@ def test_thread_worker_survives_a_raising_fit_and_a_timeout():
         release.set()
         worker.close()
     assert worker.submit(_job(4)).result(1.0).note == "fit worker closed"
-    assert calls == [1, 2, 3]
+    assert calls == ["warm", 1, 2, "warm", 3]  # the abandoned thread's pool was replaced
 
 
 def test_process_worker_restarts_after_a_timeout():

@@ -67,12 +67,12 @@ def test_console_script_is_the_app_main():
 
 
 def test_live_stream_gets_its_fault_size(ros_graph, tmp_path):
-    """fit_every_windows 1 on a simulated inner-race waviness: a later FaultReport's top
+    """fit_every_windows 8 on a simulated inner-race waviness: a later FaultReport's top
     hypothesis carries inner_waviness_pmax_m in m with the window it came from, /diagnostics
     the estimate in µm, ~/fit answers with a fitted size; a bad machine file is refused at
     run time and the node keeps running with the old one."""
     ros_graph.add(RotorSimNode(context=ros_graph.context, parameter_overrides=SIM))
-    ana = _analyzer(ros_graph, machine_file=str(_machine_file(tmp_path)), fit_every_windows=1)
+    ana = _analyzer(ros_graph, machine_file=str(_machine_file(tmp_path)), fit_every_windows=8)
     sized: list[FaultReport] = []
     keys: dict[str, str] = {}
     lock = threading.Lock()
