@@ -358,8 +358,9 @@ class FitWorker:
                              fit_s=time.perf_counter() - t0)
         except BaseException as exc:  # BrokenProcessPool, pickling, SystemExit in the fit
             self._discard_pool()
-            return FitResult(job.window_end_ns, job.generation,
-                             note=_error_note("fit failed", exc),
+            note = ("fit ended: the fit worker was closed" if self._closed
+                    else _error_note("fit failed", exc))
+            return FitResult(job.window_end_ns, job.generation, note=note,
                              fit_s=time.perf_counter() - t0)
 
     def close(self, timeout_s: float = 5.0) -> None:

@@ -194,6 +194,7 @@ class AnalyzerRuntime:
             self._fitter.prepare()  # the worker starts while the first window collects
         self._fit_source: WindowResult | None = None  # newest window with a verdict
         self._since_fit = 0  # windows with a verdict since the last live fit
+        self._closing = False
         self._loader = BaselineLoader(on_loaded=self._baseline_loaded,
                                       on_failed=self._baseline_failed)
         self.excitation = ExcitationBuffer(
@@ -470,8 +471,9 @@ class AnalyzerRuntime:
                       generation=self.fits.generation)
 
     def _fit_done(self, result: FitResult) -> None:
-        """Worker callback: keep a current result, log a failure (throttled)."""
-        if not self.fits.accept(result):
+        """Worker callback: keep a current result, log a failure (throttled; not while
+        closing)."""
+        if not self.fits.accept(result) or self._closing:
             return
         if not result.ok and self._throttle.allow(f"fit: {result.note}", NOTE_LOG_EVERY_S):
             self._log.warning(f"fault-size fit of the window ending at "
@@ -633,6 +635,7 @@ class AnalyzerRuntime:
 
     def close(self) -> None:
         """Stop the threads, the baseline loader and the fit worker."""
+        self._closing = True
         self.stop()
         self.loader.close()
         if self._fitter is not None:
