@@ -394,8 +394,6 @@ def size_text(size: Mapping[str, Any]) -> tuple[str, str]:
         text = f"{v:.3g} [{lo:.3g}, {hi:.3g}]"
         if not size.get("identifiable", True):
             text += " (not identifiable)"
-    if size.get("order") is not None:
-        text += f", order {size['order']}"
     return f"estimated {name} ({unit})", text
 
 

@@ -577,6 +577,8 @@ class AnalyzerRuntime:
         key, text = size_text(fit.size)
         out = [(key, text), ("fit misfit", f"{fit.misfit:.2f}"),
                ("fit window", window_note(res, latest.end_ns))]
+        if fit.size.get("order") is not None:  # the fit may correct the order by one
+            out.append(("fitted waviness order (lobes)", str(fit.size["order"])))
         if fit.balance:
             b = fit.balance
             out.append(("balance quality (ISO 21940-11)",

@@ -133,7 +133,7 @@ def test_fit_state_drops_stale_and_vanished_fits():
 
 
 @pytest.mark.parametrize(("size", "key", "text"), [
-    (SIZE, "estimated inner_waviness_pmax (µm)", "1.4 [1.2, 1.6], order 9"),
+    (SIZE, "estimated inner_waviness_pmax (µm)", "1.4 [1.2, 1.6]"),
     ({"parameter": "outer_spall_depth_m", "value": 2e-5, "low": 2e-5, "high": 1e-4,
       "unit": "m", "identifiable": False}, "estimated outer_spall_depth (µm)",
      "≥ 20 (the response saturates)"),

@@ -100,7 +100,7 @@ def test_live_stream_gets_its_fault_size(ros_graph, tmp_path):
     assert top.size_low <= top.size_value <= top.size_high and math.isfinite(top.misfit)
     assert top.size_note.startswith("fit of the window ending at "), top.size_note
     assert wait_for(lambda: "estimated inner_waviness_pmax (µm)" in keys, 30.0), keys
-    assert "fit misfit" in keys
+    assert "fit misfit" in keys and keys["fitted waviness order (lobes)"] == "9"
     # live fits off: the on-demand fit does not queue behind a periodic one
     assert ana.set_parameters([Parameter("fit_every_windows", value=0)])[0].successful
 
