@@ -139,3 +139,27 @@ def test_load_machine_reads_calibrate_files(tmp_path):
     assert machine.get_param("inner_waviness_pmax_m") == 0.0  # the healthy machine
     with pytest.raises(ParameterError, match="machine file"):
         load_machine(str(tmp_path / "missing.toml"))
+
+
+def test_fitted_fault_carries_the_size_and_the_balance_grade():
+    """An unbalance fit becomes plain data with its ISO 21940-11 grade at the measured
+    speed: e = 30 µm at 25 Hz is e·Ω = 4.71 mm/s, G 6.3; an unfitted one keeps its reason."""
+    from types import SimpleNamespace
+
+    from fault_analyzer_node.classify import FaultType, Hypothesis
+    from fault_analyzer_node.model_fit import SizeEstimate
+    from rotorcm.apps.analyzer_main import fitted_fault
+    from rotorcm.apps.fit import FitOutcome
+
+    diag = SimpleNamespace(shaft_hz=25.0, unbalance=None)
+    size = SizeEstimate(parameter="eccentricity_m", value=30e-6, low=25e-6, high=35e-6,
+                        unit="m", misfit=0.5, residual_db=0.5, identifiable=True,
+                        evaluations=12)
+    f = fitted_fault(FitOutcome(Hypothesis(FaultType.UNBALANCE, 0.9, 0.5, "1X"), size), diag)
+    assert (f.type, f.size["parameter"], f.size["value"], f.misfit) == \
+        ("unbalance", "eccentricity_m", 30e-6, 0.5)
+    assert f.balance["grade"] == "G 6.3" and f.balance["g_mm_s"] == pytest.approx(4.712, 1e-3)
+    skipped = fitted_fault(FitOutcome(Hypothesis(FaultType.BALL_DEFECT, 0.7, 0.3, "BSF"), None,
+                                      "no record of a quantity this fit uses"), diag)
+    assert skipped.size is None and skipped.note == "no record of a quantity this fit uses"
+    assert skipped.fault_fields() == {"size_note": "no record of a quantity this fit uses"}
