@@ -59,3 +59,19 @@ def test_an_acceleration_window_adds_the_envelope_spectrum():
     env = deserialize(window_messages(r, "m1")[1][2], SPECTRUM_TYPE)
     assert env.kind == env.KIND_ENVELOPE and env.amplitude_unit == "(m/s^2)^2"
     assert list(env.channel_names) == [r.diagnosis.channel]
+
+
+def test_given_fault_dicts_carry_the_fitted_size_into_the_report():
+    """The node passes the window's faults with the live fit's size fields (issue 16)."""
+    r = _window()
+    faults = [{"type": "unbalance", "confidence": 0.9, "severity": 0.4, "evidence": "1X",
+               "size": {"parameter": "eccentricity_m", "value": 3e-5, "low": 2e-5,
+                        "high": 4e-5, "unit": "m"}, "misfit": 0.6,
+               "size_note": "fit of this window (1.0 s)"}]
+    rep = deserialize(window_messages(r, "m1", faults)[-1][2], FAULT_REPORT_TYPE)
+    (h,) = rep.hypotheses
+    assert (h.fault_type, h.size_parameter, h.size_unit, h.size_value, h.size_low,
+            h.size_high, h.misfit, h.size_note) == (
+        "unbalance", "eccentricity_m", "m", 3e-5, 2e-5, 4e-5, 0.6, "fit of this window (1.0 s)")
+    plain = deserialize(window_messages(r, "m1")[-1][2], FAULT_REPORT_TYPE)
+    assert all(p.size_parameter == "" and np.isnan(p.size_value) for p in plain.hypotheses)
