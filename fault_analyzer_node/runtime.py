@@ -575,6 +575,8 @@ class AnalyzerRuntime:
             why = fit.note if fit is not None and fit.note else self.no_fit_reason()
             return [("fault size", why)]
         key, text = size_text(fit.size)
+        if key in {k for k, _ in st.values}:  # e.g. the force balance's eccentricity
+            key = key.replace("estimated ", "fitted ", 1)
         out = [(key, text), ("fit misfit", f"{fit.misfit:.2f}"),
                ("fit window", window_note(res, latest.end_ns))]
         if fit.size.get("order") is not None:  # the fit may correct the order by one

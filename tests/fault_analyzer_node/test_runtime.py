@@ -17,7 +17,7 @@ from fault_analyzer_node.node_params import SPECS
 from fault_analyzer_node.runtime import SKIP_LOG_EVERY_S, AnalyzerRuntime, Throttle
 from rotorcm.clock import ManualClock
 from rotorcm.errors import ParameterError, RotorcmError
-from rotorcm.health import Level
+from rotorcm.health import Level, Status
 from rotorcm.messages import encode_block
 from rotorcm.paths import repo_root
 from rotorcm.ros.testing import wait_for
@@ -269,6 +269,11 @@ def test_live_fit_reaches_later_reports_and_diagnostics(rig):
                                       " s, 0.5 s earlier")
         values = dict(rt.status().values)
         assert values["estimated eccentricity (µm)"] == "30 [25, 35]"
+        # beside a rotor model's force-balance estimate (same key) the fit's is "fitted"
+        st = rt.live.status(rig.clock())
+        both = dict(rt.fit_values(Status(st.level, st.message, (
+            *st.values, ("estimated eccentricity (µm)", "29.00")))))
+        assert both["fitted eccentricity (µm)"] == "30 [25, 35]"
         assert values["fit misfit"] == "0.50"
         assert values["balance quality (ISO 21940-11)"].startswith("G 6.3 (e·Ω = 4.7 mm/s")
         _wait_fit(rt)
