@@ -41,7 +41,7 @@ from rotorcm.signals import VibrationBlock
 
 __all__ = ["DEFAULT_MAX_FITTED", "NO_FORWARD_MODEL", "FitAnswer", "FitJob", "FitResult",
            "FitState", "FitWorker", "FittedFault", "ForwardModel", "WorkerMode",
-           "size_text", "window_note"]
+           "fit_ranking", "size_text", "window_note"]
 
 #: reason of every skipped fit in a process built without a forward model
 NO_FORWARD_MODEL = "no forward model in this process (start the analyzer with the " \
@@ -201,6 +201,23 @@ class FitResult:
     def ok(self) -> bool:
         """True when at least one hypothesis got a size."""
         return any(f.size is not None for f in self.faults)
+
+
+def fit_ranking(confidences: Sequence[float], weights: Sequence[float]) -> list[int]:
+    """Indices of hypotheses ordered by ``confidence × fit weight``, highest first; equal
+    products keep the classifier's order (a stable sort). The one ordering of both
+    ``rotorcm analyze --fit`` (:func:`rotorcm.apps.fit.ranked`) and the live FaultReport
+    (:meth:`FitState.annotate`); the weight is the forward model's (:attr:`FittedFault.weight`,
+    1 for a hypothesis not fitted).
+
+    Raises
+    ------
+    ValueError
+        ``confidences`` and ``weights`` differ in length.
+    """
+    if len(confidences) != len(weights):
+        raise ValueError(f"{len(confidences)} confidences but {len(weights)} weights")
+    return sorted(range(len(confidences)), key=lambda i: -confidences[i] * weights[i])
 
 
 def _finite_size(f: FittedFault) -> FittedFault:
@@ -448,11 +465,18 @@ class FitState:
             return self._reason
 
     def annotate(self, faults: Sequence[dict[str, Any]], end_ns: int,
-                 reason: str = "not fitted") -> list[dict[str, Any]]:
+                 reason: str = "not fitted",
+                 confidences: Sequence[float] | None = None) -> list[dict[str, Any]]:
         """``faults`` (the window's fault dicts, ending at ``end_ns``) with the size fields
         of the fit where its fault type is still reported, ``size_note`` naming the window
         it came from; the others get ``reason`` (why there is no size) as ``size_note``.
-        The fit is forgotten when none of its fitted types is reported any more."""
+        The fit is forgotten when none of its fitted types is reported any more.
+
+        While a fit is shown the faults are ordered by ``confidence × fit weight``
+        (:func:`fit_ranking`, as ``rotorcm analyze --fit``): ``confidences`` are the
+        hypotheses' unrounded confidences (default: the dicts' ``confidence``), the weight
+        that of the fit of the same type (1 when not fitted). Without a fit the order is
+        the classifier's."""
         with self._lock:
             res = self._result
             if res is not None:
@@ -461,7 +485,7 @@ class FitState:
                     self._result, res = None, None
                     self._reason = reason = "the fitted hypothesis is no longer reported"
         by_type = {} if res is None else {f.type: f for f in res.faults}
-        out = []
+        out, weights = [], []
         for f in faults:
             fit = by_type.get(str(f["type"]))
             if fit is None:
@@ -470,7 +494,12 @@ class FitState:
                 assert res is not None
                 extra = fit.fault_fields(window_note(res, end_ns))
             out.append({**f, **extra})
-        return out
+            weights.append(1.0 if fit is None else float(fit.weight))
+        if res is None:
+            return out
+        conf = ([float(f["confidence"]) for f in faults] if confidences is None
+                else [float(c) for c in confidences])
+        return [out[i] for i in fit_ranking(conf, weights)]
 
 
 def window_note(res: FitResult, end_ns: int) -> str:

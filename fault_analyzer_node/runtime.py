@@ -548,9 +548,11 @@ class AnalyzerRuntime:
 
     def report_faults(self, r: WindowResult) -> list[dict[str, Any]]:
         """The fault dicts of ``r``'s report with the size fields of the current fit
-        (:meth:`FitState.annotate`; the reason there is none in ``size_note``)."""
+        (:meth:`FitState.annotate`; the reason there is none in ``size_note``), ordered by
+        confidence x fit weight while a fit is shown."""
         return self.fits.annotate(r.diagnosis.as_dict()["faults"], r.end_ns,
-                                  self.no_fit_reason())
+                                  self.no_fit_reason(),
+                                  [h.confidence for h in r.diagnosis.faults])
 
     def no_fit_reason(self) -> str:
         """Why no size is shown: no model, else what dropped the last fit (restart, parameter

@@ -23,6 +23,7 @@ import numpy as np
 from fault_analyzer_node.analysis import Diagnosis
 from fault_analyzer_node.classify import FaultType, Hypothesis
 from fault_analyzer_node.families import waviness_lines
+from fault_analyzer_node.fit_worker import fit_ranking
 from fault_analyzer_node.model_fit import (
     SizeEstimate,
     SizeParameter,
@@ -381,9 +382,12 @@ def balance_quality(outcome: FitOutcome | None, diagnosis: Diagnosis) -> dict[st
 
 
 def ranked(faults: Sequence[Hypothesis], outcomes: Sequence[FitOutcome]) -> list[Hypothesis]:
-    """Hypotheses ordered by ``confidence × fit_weight`` (unfitted ones weigh 1)."""
+    """Hypotheses ordered by ``confidence × fit_weight`` (unfitted ones weigh 1), by
+    :func:`fault_analyzer_node.fit_worker.fit_ranking` (the live FaultReport's order too)."""
     weight = {id(o.hypothesis): o.weight for o in outcomes}
-    return sorted(faults, key=lambda h: -h.confidence * weight.get(id(h), 1.0))
+    order = fit_ranking([h.confidence for h in faults],
+                        [weight.get(id(h), 1.0) for h in faults])
+    return [faults[i] for i in order]
 
 
 __all__ = ["RECIPES", "FitOutcome", "Recipe", "balance_quality", "fit_diagnosis", "fit_weight",

@@ -16,6 +16,7 @@ from fault_analyzer_node.fit_worker import (
     FittedFault,
     FitWorker,
     WorkerMode,
+    fit_ranking,
     run_job,
     size_text,
     window_note,
@@ -149,3 +150,30 @@ def test_window_note_names_the_window():
     assert window_note(res, 3_500_000_000) == "fit of this window (2.2 s)"
     assert window_note(res, 4_500_000_000) == \
         "fit of the window ending at 3.500 s, 1.0 s earlier"
+
+
+def test_reports_are_ordered_by_confidence_times_fit_weight_only_while_a_fit_is_shown():
+    """A badly fitted top hypothesis (weight 0.1) falls behind a well-fitted one; without a
+    current fit (after a reset) the classifier's order is kept."""
+    bad = FittedFault(type="inner_race_waviness", confidence=0.9, size=SIZE, misfit=2.5,
+                      weight=0.1)
+    good = FittedFault(type="inner_race_defect", confidence=0.6, size=SIZE, misfit=0.7)
+    state = FitState()
+    state.accept(FitResult(5, state.generation, (bad, good)))
+    faults = [{"type": "inner_race_waviness", "confidence": 0.9},
+              {"type": "unbalance", "confidence": 0.5},
+              {"type": "inner_race_defect", "confidence": 0.6}]
+    out = state.annotate(faults, 5)
+    # 0.9 x 0.1 = 0.09 < 0.5 x 1 (not fitted) < 0.6 x 1
+    assert [f["type"] for f in out] == ["inner_race_defect", "unbalance",
+                                       "inner_race_waviness"]
+    # the unrounded confidences decide a tie of the rounded ones
+    tie = [{"type": "unbalance", "confidence": 0.5}, {"type": "inner_race_defect",
+                                                       "confidence": 0.5}]
+    assert [f["type"] for f in state.annotate(tie, 5, confidences=[0.5001, 0.5004])] == \
+        ["inner_race_defect", "unbalance"]
+    state.reset("window restarted (gap)")
+    assert [f["type"] for f in state.annotate(faults, 6)] == [f["type"] for f in faults]
+    assert fit_ranking([0.5, 0.5], [1.0, 1.0]) == [0, 1]  # ties keep the order
+    with pytest.raises(ValueError, match="2 confidences but 1 weights"):
+        fit_ranking([0.5, 0.4], [1.0])

@@ -163,3 +163,35 @@ def test_fitted_fault_carries_the_size_and_the_balance_grade():
                                       "no record of a quantity this fit uses"), diag)
     assert skipped.size is None and skipped.note == "no record of a quantity this fit uses"
     assert skipped.fault_fields() == {"size_note": "no record of a quantity this fit uses"}
+
+
+def test_live_report_order_is_that_of_analyze_fit():
+    """The FaultReport order while a fit is shown is ``rotorcm analyze --fit``'s
+    (rotorcm.apps.fit.ranked): the more confident waviness fits badly (misfit 3, weight
+    0.011) and falls behind the well-fitted spall; a hypothesis not fitted weighs 1."""
+    from types import SimpleNamespace
+
+    from fault_analyzer_node.classify import FaultType, Hypothesis
+    from fault_analyzer_node.fit_worker import FitResult, FitState
+    from fault_analyzer_node.model_fit import SizeEstimate
+    from rotorcm.apps.analyzer_main import fitted_fault
+    from rotorcm.apps.fit import FitOutcome, ranked
+
+    def est(m):
+        return SizeEstimate("x_m", 1e-6, 1e-6, 1e-6, "m", m, m, True, 10)
+
+    wav = Hypothesis(FaultType.INNER_RACE_WAVINESS, 0.8004, 0.5, "a", 9)
+    spall = Hypothesis(FaultType.INNER_RACE_DEFECT, 0.7, 0.5, "b")
+    unb = Hypothesis(FaultType.UNBALANCE, 0.0101, 0.1, "c")
+    faults = [wav, spall, unb]
+    outcomes = [FitOutcome(wav, est(3.0)), FitOutcome(spall, est(0.8))]
+    offline = [h.type.value for h in ranked(faults, outcomes)]
+    assert offline == ["inner_race_defect", "inner_race_waviness", "unbalance"]
+    diag = SimpleNamespace(shaft_hz=25.0, unbalance=None)
+    state = FitState()
+    state.accept(FitResult(5, state.generation,
+                           tuple(fitted_fault(o, diag) for o in outcomes)))
+    dicts = [h.as_dict() for h in faults]
+    live = state.annotate(dicts, 5, "no fit", [h.confidence for h in faults])
+    assert [f["type"] for f in live] == offline
+    assert live[0]["misfit"] == 0.8 and "size" not in live[2]
