@@ -18,6 +18,7 @@ from __future__ import annotations
 import functools
 import json
 import logging
+import math
 import re
 import sys
 import threading
@@ -25,10 +26,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple
 
+import numpy as np
+from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.base import TypesysError
 
-from rotorcm.typestore import deserialize, msgdef, type_hash, typestore
+from rotorcm.typestore import deserialize, msgdef, serialize, type_hash, typestore
 
 __all__ = [
     "Schema",
@@ -38,6 +41,8 @@ __all__ = [
     "register_schema",
     "schema_for",
     "share_dirs",
+    "upgrade",
+    "upgrader_for",
 ]
 
 _log = logging.getLogger("rotorcm.bag")
@@ -258,3 +263,87 @@ def decoder_for(schema: Schema) -> tuple[Callable[[bytes], Any] | None, str]:
     return ((lambda raw: store.deserialize_cdr(bytes(raw), name)),
             f"the bag's definition of {', '.join(differ)} differs from the current one "
             "(recorded with another version); decoded with the bag's own definition")
+
+
+_NUMPY = {"bool": np.bool_, "byte": np.uint8, "char": np.uint8, "int8": np.int8,
+          "uint8": np.uint8, "int16": np.int16, "uint16": np.uint16, "int32": np.int32,
+          "uint32": np.uint32, "int64": np.int64, "uint64": np.uint64,
+          "float32": np.float32, "float64": np.float64}
+
+
+def _scalar_default(base: str) -> Any:
+    if base in ("float32", "float64"):
+        return math.nan
+    if base in ("string", "wstring"):
+        return ""
+    return False if base == "bool" else 0
+
+
+def _default(kind: Any) -> Any:
+    """The value of a field a recording did not have (current typestore layout ``kind``)."""
+    node, detail = kind
+    if node == Nodetype.BASE:
+        return _scalar_default(detail[0])
+    if node == Nodetype.NAME:
+        return upgrade(None, detail)
+    sub, n = detail
+    if node == Nodetype.SEQUENCE:
+        n = 0
+    if sub[0] == Nodetype.BASE and sub[1][0] in _NUMPY:
+        fill = math.nan if sub[1][0] in ("float32", "float64") else 0
+        return np.full(n, fill, dtype=_NUMPY[sub[1][0]])
+    return [_default(sub) for _ in range(n)]
+
+
+def _carried(value: Any, kind: Any) -> Any:
+    node, detail = kind
+    if node == Nodetype.NAME:
+        return upgrade(value, detail)
+    if node in (Nodetype.ARRAY, Nodetype.SEQUENCE) and detail[0][0] == Nodetype.NAME:
+        return [upgrade(v, detail[0][1]) for v in value]
+    return value
+
+
+def upgrade(msg: Any, msgtype: str) -> Any:
+    """``msg``, decoded with another definition of ``msgtype`` (an older bag's), as a
+    message of the current typestore: fields of the same name are carried over (nested
+    messages likewise), fields the recording did not have get NaN (floats), 0, ``""``,
+    False or empty sequences, and fields it has that the current definition dropped are
+    left out. ``msg`` None gives the message with every field at that default.
+
+    Raises
+    ------
+    KeyError
+        ``msgtype`` is not in the current typestore.
+    """
+    store = typestore()
+    _consts, fields = store.fielddefs[msgtype]
+    values = {name: (_carried(getattr(msg, name), kind)
+                     if msg is not None and hasattr(msg, name) else _default(kind))
+              for name, kind in fields}
+    return store.types[msgtype](**values)
+
+
+def upgrader_for(schema: Schema) -> tuple[Callable[[bytes], bytes] | None, str]:
+    """How to turn a topic's recorded CDR payloads into the current layout of its type (for
+    a player or a bridge that hands them on as the current type): ``(convert, note)``.
+
+    ``(None, "")`` when the payloads are already of the current layout (the bag's
+    definition is the current one, or it has none); ``(convert, note)`` when the bag defines
+    the type differently (:func:`decoder_for`): ``convert`` decodes a payload with the
+    bag's own definition and re-encodes it as the current type (:func:`upgrade`);
+    ``(None, reason)`` when the bag's definition cannot be used (the topic must be skipped,
+    never handed on as misparsed bytes).
+    """
+    decode, note = decoder_for(schema)
+    if decode is None:
+        return None, note
+    if not note:
+        return None, ""
+    name = schema.name
+
+    def convert(raw: bytes) -> bytes:
+        return serialize(upgrade(decode(raw), name), name)
+
+    return convert, (f"{note}; re-encoded as the current {name} (fields the recording "
+                     "lacks are NaN / empty)")

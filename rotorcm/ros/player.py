@@ -8,7 +8,11 @@ spacing is the recorded log-time spacing divided by ``rate`` (or none with
 ``as_fast_as_possible``); ``clock_hz > 0`` publishes ``/clock``
 (``rosgraph_msgs/Clock``, best effort) with the playback time, and a recorded
 ``/clock`` is never replayed. Types without an installed message class are skipped
-with a warning. :meth:`Player.play` runs in the caller's thread; the node itself needs
+with a warning. A topic the bag defines otherwise than the installed type (recorded before
+a message gained fields, e.g. a ``FaultReport`` from before issue 16) is decoded with the
+bag's own definition and re-encoded as the installed type
+(:func:`rotorcm.bag.schemas.upgrader_for`): subscribers never get the old layout under
+the new type. :meth:`Player.play` runs in the caller's thread; the node itself needs
 no spinning.
 """
 
@@ -17,7 +21,7 @@ from __future__ import annotations
 import os
 import threading
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,6 +29,7 @@ from rclpy.node import Node
 
 from rotorcm.bag.qos import adapt_offer_to_recorded_offers
 from rotorcm.bag.reader import BagReader
+from rotorcm.bag.schemas import upgrader_for
 from rotorcm.errors import BagError
 from rotorcm.ros.bagtools import message_class, to_rclpy
 from rotorcm.ros.qos import CLOCK_QOS
@@ -130,6 +135,8 @@ class Player(Node):
                 msg = f"topic(s) not in bag {self.reader.path}: {unknown}"
                 raise BagError(msg)
         self._pubs: dict[str, Any] = {}
+        #: recorded topic -> re-encoder of payloads recorded with another definition
+        self._upgrade: dict[str, Callable[[bytes], bytes]] = {}
         for name, info in self.reader.topics.items():
             if wanted is not None and name not in wanted:
                 continue
@@ -143,6 +150,13 @@ class Player(Node):
             if info.serialization_format != "cdr":
                 self._skip(name, f"serialization {info.serialization_format!r} is not cdr")
                 continue
+            convert, note = upgrader_for(self.reader.schema(name))
+            if convert is None and note:
+                self._skip(name, note)
+                continue
+            if convert is not None:
+                self._upgrade[name] = convert
+                self.get_logger().info(f"{name}: {note}")
             qos = to_rclpy(adapt_offer_to_recorded_offers(info.offered_qos))
             out = self.remap.get(name, name)
             self._pubs[name] = self.create_publisher(cls, out, qos)
@@ -231,7 +245,10 @@ class Player(Node):
                 elif self.clock_period_ns and m.log_time_ns - last_clock >= self.clock_period_ns:
                     self._publish_clock(m.log_time_ns)
                     last_clock = m.log_time_ns
-                self._pubs[m.topic].publish(m.raw)
+                raw = self._payload(m.topic, m.raw)
+                if raw is None:
+                    continue
+                self._pubs[m.topic].publish(raw)
                 out = self.remap.get(m.topic, m.topic)
                 self.stats.published[out] += 1
             self.stats.loops += 1
@@ -239,6 +256,20 @@ class Player(Node):
                 break
         self.stats.elapsed_s = time.monotonic() - t_start
         return self.stats
+
+    def _payload(self, topic: str, raw: bytes) -> bytes | None:
+        """``raw`` in the installed layout of its type: re-encoded when the bag defines the
+        type otherwise (recorded before a message gained fields); None (the topic skipped
+        from then on, with the reason) when such a payload does not decode."""
+        convert = self._upgrade.get(topic)
+        if convert is None:
+            return None if topic in self.stats.skipped_topics else raw
+        try:
+            return convert(raw)
+        except Exception as exc:  # rosbags raises several types
+            self._skip(topic, f"payload does not decode by the bag's definition ({exc})")
+            del self._upgrade[topic]
+            return None
 
     def stop(self) -> None:
         """Make :meth:`play` return soon (thread-safe)."""

@@ -2,7 +2,10 @@
 
 Every topic of the bag is served with the bag's own schema (``ros2msg`` text) and its CDR
 payloads unchanged, in log-time order, paced by ``rate`` (1 = as recorded, 2 = twice as
-fast, 0 = as fast as possible). A bag of raw sensor topics (no ``analysis/spectrum``)
+fast, 0 = as fast as possible); a topic recorded with another definition of its type than
+the current one (e.g. a ``FaultReport`` from before issue 16) is re-encoded as the current
+type and served with the current schema (:func:`rotorcm.bag.schemas.upgrader_for`), so
+that the bridge's own records decode it. A bag of raw sensor topics (no ``analysis/spectrum``)
 is analysed on the way by the analyzer's own streaming core
 (:class:`fault_analyzer_node.live.LiveAnalyzer` and
 :func:`fault_analyzer_node.outputs.window_messages`, the code of the live node), so its
@@ -18,11 +21,12 @@ import logging
 import os
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from rotorcm.apps.view.bridge import FoxgloveBridge
 from rotorcm.bag.reader import BagReader
-from rotorcm.bag.schemas import schema_for
+from rotorcm.bag.schemas import schema_for, upgrader_for
 from rotorcm.errors import PresetError, RotorcmError
 from rotorcm.health import Status
 from rotorcm.messages import (
@@ -126,9 +130,21 @@ class BagSource:
         self.bridge = bridge
         self.reader = BagReader(path)
         self.served: list[str] = []
+        #: topic -> re-encoder of payloads recorded with another definition of the type
+        self._upgrade: dict[str, Callable[[bytes], bytes]] = {}
+        self._unreadable: set[str] = set()
         for name, info in sorted(self.reader.topics.items()):
             schema = self.reader.schema(name)
             text = schema.data if schema.encoding == "ros2msg" else schema_for(info.msgtype).data
+            if info.serialization_format == "cdr":
+                convert, note = upgrader_for(schema)
+                if convert is None and note:
+                    _log.warning("not serving %s: %s", name, note)
+                    continue
+                if convert is not None:  # served as the current type (the bridge decodes it)
+                    _log.info("%s: %s", name, note)
+                    text = schema_for(info.msgtype).data
+                    self._upgrade[name] = convert
             if info.serialization_format == "cdr" and bridge.add_topic(name, info.msgtype, text):
                 self.served.append(name)
         self._vib_topic, self._shaft_topic, self._ns = self._analysed_topics()
@@ -197,7 +213,10 @@ class BagSource:
                     delay = due - time.monotonic()
                     if delay > 0 and stop.wait(delay):
                         break
-                self.bridge.publish(m.topic, m.raw, t)
+                raw = self._payload(m.topic, m.raw)
+                if raw is None:
+                    continue
+                self.bridge.publish(m.topic, raw, t)
                 self.bridge.broadcast_time(t)
                 stats.messages += 1
                 if self._live is not None and m.topic in (self._vib_topic, self._shaft_topic):
@@ -206,6 +225,23 @@ class BagSource:
             if not self.settings.loop:
                 break
         return stats
+
+    def _payload(self, topic: str, raw: bytes) -> bytes | None:
+        """``raw`` in the current layout of its type (re-encoded when the bag defines the type
+        otherwise); None for a topic whose payloads do not decode by the bag's definition
+        (one warning, then the topic is not served any more: never misparsed bytes)."""
+        if topic in self._unreadable:
+            return None
+        convert = self._upgrade.get(topic)
+        if convert is None:
+            return raw
+        try:
+            return convert(raw)
+        except Exception as exc:  # rosbags raises several types
+            _log.warning("%s: payload does not decode by the bag's definition (%s); not "
+                         "serving this topic any more", topic, exc)
+            self._unreadable.add(topic)
+            return None
 
     def _analyse(self, topic: str, raw: bytes, t_ns: int) -> int:
         """Feed one message to the analyzer; publish a finished window (returns 1) or not."""

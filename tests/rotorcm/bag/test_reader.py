@@ -6,7 +6,6 @@ import logging
 import os
 import shutil
 
-import numpy as np
 import pytest
 import yaml
 
@@ -263,54 +262,11 @@ def test_random_damage_never_escapes_as_anything_but_bag_error(compression, tmp_
         logging.disable(logging.NOTSET)
 
 
-# FaultHypothesis before issue 16 gave it the size fields (git show 126affc:msgs_schema/msg/
-# FaultHypothesis.msg, comments left out: they are not part of the definition)
-OLD_HYPOTHESIS = "string fault_type\nfloat32 confidence\nfloat32 severity\nstring evidence\n"
-
-
-def _old_report_bag(path):
-    """A FaultReport bag as the suite wrote it before the size fields: the old schema text
-    and payloads laid out by the old definition."""
-    import rosbags.typesys as ts
-
-    from rotorcm.bag.schemas import Schema
-    from rotorcm.messages import FAULT_REPORT_TYPE
-    from rotorcm.paths import msgs_dir
-
-    old = ts.get_typestore(ts.Stores.ROS2_JAZZY)
-    types = {}
-    for f in sorted((msgs_dir() / "msg").glob("*.msg")):
-        text = OLD_HYPOTHESIS if f.stem == "FaultHypothesis" else f.read_text("utf-8")
-        types.update(ts.get_types_from_msg(text, f"rotorcm_msgs/msg/{f.stem}"))
-    old.register(types)
-    hyp, peak = old.types["rotorcm_msgs/msg/FaultHypothesis"], \
-        old.types["rotorcm_msgs/msg/SpectralPeak"]
-    report = old.types[FAULT_REPORT_TYPE]
-    header = old.types["std_msgs/msg/Header"](
-        stamp=old.types["builtin_interfaces/msg/Time"](sec=5, nanosec=0), frame_id="disc")
-    defaults = {n: (np.zeros(0) if "channel_" in n else "" if t[1][0] == "string" else 0.0)
-                for n, t in old.fielddefs[FAULT_REPORT_TYPE][1]
-                if n not in ("header", "hypotheses", "peaks", "level_channels")}
-    msg = report(header=header, hypotheses=[
-        hyp(fault_type="inner_race_waviness", confidence=0.9, severity=0.5, evidence="BPFI"),
-        hyp(fault_type="unbalance", confidence=0.4, severity=0.2, evidence="1X")],
-        peaks=[peak(frequency_hz=98.5, amplitude=1e-6, label="BPFI", spectrum="amplitude",
-                    channel="disc_x")], level_channels=[], **defaults)
-    raw = bytes(old.serialize_cdr(msg, FAULT_REPORT_TYPE))
-    text, _ = old.generate_msgdef(FAULT_REPORT_TYPE, ros_version=2)
-    with BagWriter(path) as w:
-        w.add_topic("/analysis/fault_report", FAULT_REPORT_TYPE,
-                    schema=Schema(FAULT_REPORT_TYPE, "ros2msg", text, ""))
-        w.write("/analysis/fault_report", 1, raw)
-        w.write("/analysis/fault_report", 2, raw)
-
-
-def test_bag_recorded_with_an_older_definition_decodes_by_its_own(tmp_path, caplog):
+def test_bag_recorded_with_an_older_definition_decodes_by_its_own(old_report_bag, caplog):
     """FaultHypothesis gained fields (issue 16): a bag written before keeps its own schema
     text, and the reader decodes it with that text (not the current layout over the old
     bytes, which misreads every field after the first hypothesis' evidence)."""
-    _old_report_bag(tmp_path / "old")
-    with caplog.at_level(logging.INFO, logger="rotorcm.bag"), BagReader(tmp_path / "old") as r:
+    with caplog.at_level(logging.INFO, logger="rotorcm.bag"), BagReader(old_report_bag) as r:
         decoded = list(r.decoded())
     assert len(decoded) == 2
     msg = decoded[0][2]

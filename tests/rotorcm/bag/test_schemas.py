@@ -73,3 +73,32 @@ def test_decoder_for_prefers_the_typestore_unless_the_bag_differs():
     assert decode is not None and "rotorcm_msgs/msg/FaultHypothesis" in note
     missing, why = decoder_for(Schema("nobody_msgs/msg/Nothing", "", "", ""))
     assert missing is None and why == "unknown message type 'nobody_msgs/msg/Nothing'"
+
+
+def test_upgrader_re_encodes_an_older_layout_as_the_current_type(old_report_bag):
+    """The pre-issue-16 FaultReport payload becomes a current FaultReport: the recorded
+    fields kept, the size fields it lacks NaN / empty; a current bag needs no upgrade; an
+    unknown type has no upgrader and says why."""
+    import math
+
+    from rotorcm.bag.reader import BagReader
+    from rotorcm.bag.schemas import upgrade, upgrader_for
+    from rotorcm.messages import FAULT_REPORT_TYPE
+    from rotorcm.typestore import deserialize
+
+    with BagReader(old_report_bag) as r:
+        convert, note = upgrader_for(r.schema("/analysis/fault_report"))
+        raw = next(r.messages()).raw
+    assert convert is not None and "re-encoded as the current" in note
+    msg = deserialize(convert(raw), FAULT_REPORT_TYPE)
+    assert [(h.fault_type, round(h.confidence, 3), h.evidence, h.size_parameter)
+            for h in msg.hypotheses] == [("inner_race_waviness", 0.9, "BPFI", ""),
+                                         ("unbalance", 0.4, "1X", "")]
+    assert all(math.isnan(h.size_value) and math.isnan(h.misfit) for h in msg.hypotheses)
+    assert (msg.peaks[0].frequency_hz, msg.peaks[0].channel, msg.header.stamp.sec) == \
+        (98.5, "disc_x", 5)
+    assert upgrader_for(schema_for(FAULT_REPORT_TYPE)) == (None, "")
+    assert upgrader_for(Schema("nobody_msgs/msg/Nothing", "", "", "")) == \
+        (None, "unknown message type 'nobody_msgs/msg/Nothing'")
+    empty = upgrade(None, "rotorcm_msgs/msg/FaultHypothesis")
+    assert empty.fault_type == "" and math.isnan(empty.size_low)

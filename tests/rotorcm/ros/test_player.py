@@ -175,3 +175,25 @@ def test_player_option_errors(ros_graph, tmp_path, kwargs, match):
         Player(tmp_path / "b", context=ros_graph.context, **kwargs)
     with pytest.raises(BagError, match="OLD:=NEW"):
         parse_remaps(["nope"])
+
+
+def test_bag_of_an_older_definition_plays_as_the_installed_type(ros_graph, old_report_bag):
+    """A FaultReport bag recorded before FaultHypothesis gained the size fields (issue 16)
+    reaches a subscriber of the installed type with its recorded values (the old bytes
+    under the new type would not parse), the size fields NaN / empty."""
+    import math
+
+    from rotorcm_msgs.msg import FaultReport
+
+    got: list = []
+    ros_graph.node("report_sink").create_subscription(
+        FaultReport, "/analysis/fault_report", got.append, 10)
+    player = _player(ros_graph, old_report_bag, as_fast_as_possible=True)
+    assert player.wait_for_subscribers(10.0)
+    assert player.play().published == {"/analysis/fault_report": 2}
+    assert wait_for(lambda: len(got) == 2, 10.0)
+    h = got[0].hypotheses
+    assert [(x.fault_type, x.evidence) for x in h] == [("inner_race_waviness", "BPFI"),
+                                                       ("unbalance", "1X")]
+    assert h[0].size_parameter == "" and math.isnan(h[0].size_value)
+    assert got[0].peaks[0].channel == "disc_x" and got[0].header.stamp.sec == 5

@@ -245,3 +245,29 @@ def test_malformed_payload_forwarded_raw_and_derived_skipped(caplog):
     assert len(client.json_records(f"{topic}/samples")) == 200 // 40  # 4 kHz -> 500 Hz
     assert bridge.skipped == {topic: 1}
     assert caplog.text.count("cannot derive plot records") == 1
+
+
+def test_bag_of_an_older_definition_is_served_as_the_current_type(old_report_bag, caplog):
+    """A FaultReport bag recorded before the size fields (issue 16): served re-encoded as the
+    current type, so the bridge's own text record decodes it (no skipped message; the old
+    bytes under the current layout would not) and a client decoding with the served schema
+    reads the recorded hypotheses."""
+    import logging
+
+    from rotorcm.messages import FAULT_REPORT_TYPE
+
+    caplog.set_level(logging.INFO, logger="rotorcm.view")
+    sent: list[bytes] = []
+    with FoxgloveBridge(BridgeSettings(port=0)) as bridge:
+        publish = bridge.publish
+        bridge.publish = lambda t, raw, ns: (  # type: ignore[method-assign]
+            sent.append(raw), publish(t, raw, ns))
+        source = BagSource(old_report_bag, bridge, ReplaySettings(rate=0.0, analyze=False))
+        assert source.served == ["/analysis/fault_report"]
+        assert source.play().messages == 2
+        source.close()
+        assert bridge.skipped == {}
+    msg = deserialize(sent[0], FAULT_REPORT_TYPE)
+    assert [(h.fault_type, h.evidence) for h in msg.hypotheses] == \
+        [("inner_race_waviness", "BPFI"), ("unbalance", "1X")]
+    assert "re-encoded as the current" in caplog.text
