@@ -37,7 +37,6 @@ TESTED_ELSEWHERE: dict[str, tuple[str, str]] = {
     "rotorcm/apps/cli/analyze.py": ("tests/rotorcm/importers/test_cli_import_analyze.py",
                                     '"analyze"'),
     "rotorcm/apps/cli/bags.py": ("tests/rotorcm/apps/cli/test__output.py", '"bags"'),
-    "rotorcm/apps/cli/demo.py": ("tests/rotorcm/apps/cli/test__output.py", '"demo"'),
     "rotorcm/apps/cli/identify.py": ("tests/fault_analyzer_node/test_identification_bag.py",
                                      '"identify"'),
     "rotorcm/apps/cli/import_.py": ("tests/rotorcm/importers/test_cli_import_analyze.py",
@@ -64,7 +63,7 @@ TESTED_ELSEWHERE: dict[str, tuple[str, str]] = {
 }
 
 #: ceiling of the two lists together (today's length; lower it, never raise it)
-MAX_UNMIRRORED = 25
+MAX_UNMIRRORED = 24
 
 
 def mirrored_test(module: Path) -> Path:

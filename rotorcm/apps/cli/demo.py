@@ -5,12 +5,23 @@ fault analyzer and the recorder; shows the live diagnosis as it converges (one s
 line); changes the fault at run time once and shows the diagnosis follow; after about a
 minute writes the bag under ``bags/`` and prints the final diagnosis next to the injected
 truth and the ``rotorcm info`` summary of the bag.
+
+The analyzer has the simulator as the forward model of its fault-size fits
+(:data:`rotorcm.apps.analyzer_main.SIMULATOR`, as the ``fault_analyzer_node`` executable)
+and, as its machine model, the demo's own simulator parameters (healthy). Once a phase's
+diagnosis is confirmed (``/diagnostics`` says the injected fault is confirmed, the report's
+top hypothesis is that fault, and a whole window of the phase has been analysed), the demo
+asks ``~/fit`` for the size and prints it, e.g. ``estimated
+inner_waviness_pmax 1.02 [0.95, 1.1] µm, misfit 0.8 (injected 1 µm)``, and for unbalance
+the ISO 21940-11 balance grade at the shaft speed. A fit that fails or does not finish is
+a note; the demo goes on.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import threading
 import time
 from dataclasses import dataclass
@@ -35,6 +46,101 @@ PHASES = (
     Phase("the waviness is repaired, an unbalance of 50 µm appears", "unbalance",
           {"inner_waviness_pmax_m": 0.0, "eccentricity_m": 5e-5}),
 )
+
+
+#: a phase's first window of its own fault only: analyzer window + one hop + margin (s)
+SETTLE_S = 13.0
+#: longest wait for a phase's fit once the phase is over (s)
+FIT_WAIT_S = 20.0
+
+
+def machine_params(shaft_hz: float):
+    """The demo's simulator as it starts (JIS 6306 at ``shaft_hz``, the first phase's
+    parameters: a balanced rotor) without fault sizes or noise: the machine model of its
+    fits (:func:`rotorcm.apps.calibrate.healthy_start`)."""
+    from rotor_sim_node.params import SimParams
+    from rotorcm.apps.calibrate import healthy_start
+
+    return healthy_start(SimParams.from_preset("jis6306", shaft_speed_hz=shaft_hz,
+                                               **PHASES[0].params))
+
+
+def write_demo_machine(path: Path, shaft_hz: float) -> Path:
+    """:func:`machine_params` as a ``rotorcm calibrate`` machine file at ``path``."""
+    from rotorcm.apps.calibrate import Calibration, write_machine_file
+
+    write_machine_file(path, Calibration(params=machine_params(shaft_hz), estimates=[],
+                                         misfit=0.0), source="rotorcm demo (simulator)")
+    return path
+
+
+def fit_lines(response, phase: Phase, shaft_hz: float) -> list[str]:
+    """What the demo prints of a ``~/fit`` answer: per fitted hypothesis ``estimated <name>
+    <value> [<low>, <high>] <unit>, misfit m`` with the injected value beside it, and for
+    unbalance the ISO 21940-11 grade; a note when nothing was fitted."""
+    import math
+
+    from fault_analyzer_node.fit_worker import size_text
+    from fault_analyzer_node.model_fit import balance_grade
+
+    if not response.success:
+        return [f"note: fault size not estimated ({response.message})"]
+    out = []
+    for h in response.hypotheses:
+        if not h.size_parameter or not math.isfinite(h.size_value):
+            out.append(f"note: {h.fault_type} not sized ({h.size_note or 'no size'})")
+            continue
+        key, text = size_text({"parameter": h.size_parameter, "unit": h.size_unit,
+                               "value": h.size_value, "low": h.size_low,
+                               "high": h.size_high})
+        name, _, unit = key.removeprefix("estimated ").rpartition(" (")
+        unit = unit.rstrip(")")
+        scale = 1e6 if unit == "µm" else 1.0
+        truth = phase.params.get(h.size_parameter)
+        injected = f" (injected {truth * scale:.3g} {unit})" if truth is not None else ""
+        out.append(f"estimated {name} {text} {unit}, misfit {h.misfit:.2f}{injected}")
+        if h.size_parameter == "eccentricity_m" and h.size_value >= 0:
+            g, grade = balance_grade(min(h.size_value, 1.0), shaft_hz)
+            out.append(f"balance quality (ISO 21940-11) {grade} at {60 * shaft_hz:.0f} rpm "
+                       f"(e·Ω = {g:.3g} mm/s)")
+    return out or ["note: nothing fitted"]
+
+
+class _Fit:
+    """One phase's ``~/fit`` call: asked once the diagnosis is confirmed, printed once."""
+
+    def __init__(self, client) -> None:
+        self.client, self.future, self.asked_at, self.lines = client, None, 0.0, None
+
+    def ask(self) -> None:
+        from rotorcm_msgs.srv import FitFaults
+
+        self.asked_at = time.monotonic()
+        try:
+            if not self.client.service_is_ready():
+                self.lines = ["note: fault size not estimated (the analyzer's ~/fit service "
+                              "is not available)"]
+                return
+            self.future = self.client.call_async(FitFaults.Request(max_hypotheses=1))
+        except Exception as exc:  # never let the fit break the demo
+            self.lines = [f"note: fault size not estimated ({type(exc).__name__}: {exc})"]
+
+    def poll(self, phase: Phase, shaft_hz: float) -> list[str] | None:
+        """The lines to print, once (None until the answer is there)."""
+        if self.lines is not None or self.future is None or not self.future.done():
+            return None
+        try:
+            self.lines = fit_lines(self.future.result(), phase, shaft_hz)
+        except Exception as exc:  # a failed call or an odd answer: a note
+            self.lines = [f"note: fault size not estimated ({type(exc).__name__}: {exc})"]
+        return self.lines
+
+    def give_up(self) -> list[str]:
+        self.lines = [f"note: fault size not estimated (the fit asked "
+                      f"{time.monotonic() - self.asked_at:.0f} s ago has not answered)"
+                      if self.future is not None else
+                      "note: fault size not estimated (the diagnosis was not confirmed)"]
+        return self.lines
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -96,6 +202,13 @@ class _Watcher:
         return f"{level_of(st).name:5s} {st.message}"
 
 
+def _top(watcher: _Watcher) -> str:
+    """Fault type of the newest report's top hypothesis ("" without one)."""
+    with watcher.lock:
+        report = watcher.report
+    return report.hypotheses[0].fault_type if report is not None and report.hypotheses else ""
+
+
 def _hypotheses(report) -> str:
     if report is None:
         return "no report"
@@ -110,6 +223,7 @@ def run(args: argparse.Namespace) -> int:
 
     from fault_analyzer_node.node import FaultAnalyzerNode
     from rotor_sim_node.node import RotorSimNode
+    from rotorcm.apps.analyzer_main import SIMULATOR
     from rotorcm.apps.cli._output import remove_replaced
     from rotorcm.bag import BagReader, describe
     from rotorcm.bag.keys import DEMO_KEY
@@ -133,18 +247,31 @@ def run(args: argparse.Namespace) -> int:
                   Parameter("spectrum_segment_s", value=10.0),
                   Parameter("machine_id", value="demo_rotor"),
                   Parameter("rotor_model", value="jis6306")]
-    finals: list[tuple[Phase, object]] = []
+    finals: list[tuple[Phase, object, list[str]]] = []
     tty = sys.stdout.isatty()
-    with RosGraph() as graph:
+    with tempfile.TemporaryDirectory(prefix="rotorcm_demo_") as tmp, RosGraph() as graph:
+        try:
+            machine = str(write_demo_machine(Path(tmp) / "machine.toml", shaft_hz))
+            ana_params.append(Parameter("machine_file", value=machine))
+        except Exception as exc:  # no size then, the demo goes on
+            print(f"  note: no machine model for the fault size ({exc})")
         sim = graph.add(RotorSimNode(context=graph.context, parameter_overrides=sim_params))
-        graph.add(FaultAnalyzerNode(context=graph.context, parameter_overrides=ana_params))
+        analyzer = graph.add(FaultAnalyzerNode(context=graph.context,
+                                               parameter_overrides=ana_params,
+                                               forward_model=SIMULATOR))
         recorder = graph.add(Recorder(out, context=graph.context, topics=[
             "vibration/displacement", "vibration/velocity", "shaft/reference",
             "analysis/fault_report", "/diagnostics"],
             custom_data={DEMO_KEY: "live demo: " + " -> ".join(p.truth for p in PHASES)}))
-        watcher = _Watcher(graph.node("demo_watcher"))
+        watch_node = graph.node("demo_watcher")
+        watcher = _Watcher(watch_node)
+        from rotorcm_msgs.srv import FitFaults
+
+        fit_client = watch_node.create_client(
+            FitFaults, f"{analyzer.get_fully_qualified_name()}/fit")
         t0 = time.monotonic()
         half = args.duration_s / 2
+        t_end = t0
         for i, phase in enumerate(PHASES):
             if i:
                 res = sim.set_parameters([Parameter(k, value=v) for k, v in phase.params.items()])
@@ -153,9 +280,12 @@ def run(args: argparse.Namespace) -> int:
                     print(f"\nERROR: run-time parameter change rejected: {bad}", file=sys.stderr)
                     return 1
             print(f"\n[{time.monotonic() - t0:5.1f} s] injected: {phase.title}")
-            t_end = t0 + half * (i + 1)
+            t_start, t_end = time.monotonic(), t_end + half
             shown = ""
-            while time.monotonic() < t_end:
+            fit = _Fit(fit_client)
+            while time.monotonic() < t_end or (
+                    fit.lines is None and fit.future is not None
+                    and time.monotonic() < t_end + FIT_WAIT_S):
                 line = watcher.line()
                 stamp = f"  [{time.monotonic() - t0:5.1f} s] "
                 if tty:  # one status line, rewritten in place
@@ -163,20 +293,36 @@ def run(args: argparse.Namespace) -> int:
                 elif line != shown:  # a log or pipe: print changes only
                     sys.stdout.write(f"{stamp}{line}\n")
                 shown = line
+                if fit.future is None and fit.lines is None \
+                        and time.monotonic() - t_start >= SETTLE_S \
+                        and _top(watcher) == phase.truth \
+                        and f"{phase.truth} confirmed" in line:
+                    fit.ask()
+                new_lines = fit.poll(phase, shaft_hz)
+                if new_lines:
+                    sys.stdout.write(("\n" if tty else "") + "".join(
+                        f"{stamp}{text}\n" for text in new_lines))
+                    shown = ""
                 sys.stdout.flush()
                 time.sleep(0.5)
+            if fit.lines is None:
+                text = fit.give_up()[0]
+                print(("\n" if tty else "") + f"  [{time.monotonic() - t0:5.1f} s] {text}")
+            t_end = max(t_end, time.monotonic())
             with watcher.lock:
-                finals.append((phase, watcher.report))
+                finals.append((phase, watcher.report, fit.lines or []))
         counts = recorder.stop()
     print("\n\nfinal diagnosis per phase (analyzer) vs injected truth:")
     ok = True
-    for phase, report in finals:
+    for phase, report, sized in finals:
         top = report.hypotheses[0].fault_type if report is not None and report.hypotheses \
             else "healthy"
         hit = top == phase.truth
         ok &= hit
         print(f"  truth {phase.truth:22s} diagnosed {top:22s} {'OK' if hit else 'MISMATCH'}  "
               f"[{_hypotheses(report)}]")
+        for text in sized:
+            print(f"      {text}")
     print(f"\nrecorded {sum(counts.values())} messages to {out}\n")
     with BagReader(out) as reader:
         print(describe(reader))
