@@ -14,6 +14,7 @@ model is assumed.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -198,6 +199,45 @@ def fit_weight(misfit: float) -> float:
 
 
 @dataclass(frozen=True, slots=True)
+class FitSetting:
+    """How a fit ran its forward model: enough to re-run it at any size (picklable).
+
+    Attributes
+    ----------
+    model : SimParams
+        The machine at the measured speed, the wave order set; the fitted parameter is
+        overridden per evaluation.
+    parameter : str
+        Simulator key of the fitted parameter θ.
+    quantity : Quantity
+        Record compared (the measured one's).
+    channel_names : tuple of str
+        Channels compared, in the measured record's order.
+    sample_rate_hz : float
+        Sample rate (Hz).
+    nperseg : int
+        Flat-top Welch segment of the line levels (samples).
+    duration_s, discard_s : float
+        Simulated response kept and transient discarded before it (s).
+    lines_hz : tuple of float
+        Evidence lines (Hz); empty for a mean-position fit.
+    mean_position : bool
+        The fit compared mean positions and RMS (:func:`position_features`), not lines.
+    """
+
+    model: SimParams
+    parameter: str
+    quantity: Quantity
+    channel_names: tuple[str, ...]
+    sample_rate_hz: float
+    nperseg: int
+    duration_s: float
+    discard_s: float
+    lines_hz: tuple[float, ...]
+    mean_position: bool = False
+
+
+@dataclass(frozen=True, slots=True)
 class FitOutcome:
     """The fit of one hypothesis.
 
@@ -211,12 +251,16 @@ class FitOutcome:
         Why not fitted ("" when fitted).
     order : int or None
         Wave order of the best fit (waviness; may correct the hypothesis' order by one).
+    setting : FitSetting or None
+        How the fit ran its forward model (:func:`simulated_record` re-runs it at the
+        estimate: the report's overlay); None when not fitted.
     """
 
     hypothesis: Hypothesis
     size: SizeEstimate | None
     reason: str = ""
     order: int | None = None
+    setting: FitSetting | None = None
 
     @property
     def weight(self) -> float:
@@ -325,9 +369,14 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
         m_line, m_floor = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
         measured = floor_limited(m_line, m_floor)
     model = base if order is None else base.with_updates(**{recipe.order_key or "": order})
-    forward = _forward(model, recipe, block, shaft_hz, nperseg, freqs, m_floor)
+    setting = FitSetting(model, recipe.parameter.name, block.quantity,
+                         tuple(block.channel_names), rate, nperseg, SEGMENTS * nperseg / rate,
+                         max(0.5, DISCARD_TURNS / shaft_hz), tuple(freqs),
+                         recipe.mean_position)
+    forward = _forward(setting, m_floor)
     try:
-        return FitOutcome(h, fit_size(forward, measured, recipe.bounded(base)), order=order)
+        return FitOutcome(h, fit_size(forward, measured, recipe.bounded(base)), order=order,
+                          setting=setting)
     except RotorcmError as exc:
         return FitOutcome(h, None, f"forward model failed: {exc}")
 
@@ -341,29 +390,41 @@ def position_features(samples: np.ndarray) -> np.ndarray:
                            20.0 * np.log10(np.maximum(rms, np.finfo(np.float64).tiny))])
 
 
-def _forward(model: SimParams, recipe: Recipe, like: VibrationBlock, shaft_hz: float,
-             nperseg: int, freqs: list[float], floor_db: np.ndarray
-             ) -> Callable[[float], np.ndarray]:
-    """``θ -> features`` of the record ``like`` (same quantity, channels, rate, segment)."""
-    rate = float(like.sample_rate_hz)
-    duration = SEGMENTS * nperseg / rate
-    discard = max(0.5, DISCARD_TURNS / shaft_hz)
-    key, names = recipe.parameter.name, list(like.channel_names)
-    acc = like.quantity is Quantity.ACCELERATION
+def _forward(setting: FitSetting, floor_db: np.ndarray) -> Callable[[float], np.ndarray]:
+    """``θ -> features`` of the record ``setting`` describes (quantity, channels, segment)."""
 
     def run(theta: float) -> np.ndarray:
-        chunk = simulate(model.with_updates(**{key: float(theta)}), duration, rate, discard,
-                         with_acceleration=acc)
-        disp, vel, _ = chunk_to_records(chunk)
-        x = {Quantity.DISPLACEMENT: disp.samples, Quantity.VELOCITY: vel.samples,
-             Quantity.ACCELERATION: chunk.acceleration}[like.quantity]
-        rows = [list(disp.channel_names).index(c) for c in names]
-        if recipe.mean_position:
-            return position_features(np.asarray(x)[rows])
-        line, _ = line_levels_db(np.asarray(x)[rows], rate, freqs, nperseg=nperseg)
+        x = simulated_record(setting, theta).samples
+        if setting.mean_position:
+            return position_features(x)
+        line, _ = line_levels_db(x, setting.sample_rate_hz, setting.lines_hz,
+                                 nperseg=setting.nperseg)
         return floor_limited(line, floor_db)
 
     return run
+
+
+def simulated_record(setting: FitSetting, theta: float) -> VibrationBlock:
+    """The forward model's record at ``θ`` (SI): the quantity and channels the fit compared.
+
+    At a fit's estimate (``outcome.size.value``) it is the best-fit simulated record the
+    fit's misfit was computed from (the forward model is deterministic: no noise).
+
+    Raises
+    ------
+    RotorcmError
+        The simulation failed (e.g. a diverging integration).
+    """
+    chunk = simulate(setting.model.with_updates(**{setting.parameter: float(theta)}),
+                     setting.duration_s, setting.sample_rate_hz, setting.discard_s,
+                     with_acceleration=setting.quantity is Quantity.ACCELERATION)
+    disp, vel, _ = chunk_to_records(chunk)
+    x = {Quantity.DISPLACEMENT: disp.samples, Quantity.VELOCITY: vel.samples,
+         Quantity.ACCELERATION: chunk.acceleration}[setting.quantity]
+    rows = [list(disp.channel_names).index(c) for c in setting.channel_names]
+    return dataclasses.replace(disp, quantity=setting.quantity, unit=setting.quantity.si_unit,
+                               channel_names=setting.channel_names,
+                               samples=np.asarray(x)[rows])
 
 
 def balance_quality(outcome: FitOutcome | None, diagnosis: Diagnosis) -> dict[str, object] | None:
@@ -386,5 +447,5 @@ def ranked(faults: Sequence[Hypothesis], outcomes: Sequence[FitOutcome]) -> list
     return sorted(faults, key=lambda h: -h.confidence * weight.get(id(h), 1.0))
 
 
-__all__ = ["RECIPES", "FitOutcome", "Recipe", "balance_quality", "fit_diagnosis", "fit_weight",
-           "machine_from_custom_data", "ranked"]
+__all__ = ["RECIPES", "FitOutcome", "FitSetting", "Recipe", "balance_quality", "fit_diagnosis",
+           "fit_weight", "machine_from_custom_data", "ranked", "simulated_record"]
