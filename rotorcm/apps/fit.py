@@ -441,11 +441,29 @@ def balance_quality(outcome: FitOutcome | None, diagnosis: Diagnosis) -> dict[st
     return {"eccentricity_m": e, "g_mm_s": round(g, 3), "grade": grade, "source": source}
 
 
+def add_fit_fields(faults: list[dict[str, object]], diagnosis: Diagnosis,
+                   outcomes: Sequence[FitOutcome]) -> None:
+    """Add the fit fields to the JSON ``faults`` of ``diagnosis`` (same order, after
+    :func:`ranked`): :meth:`FitOutcome.as_dict` without ``type``, and ``balance_quality``
+    (:func:`balance_quality`) to an unbalance."""
+    by_id = {id(o.hypothesis): o for o in outcomes}
+    unbalance = next((o for o in outcomes if o.hypothesis.type is FaultType.UNBALANCE), None)
+    for h, item in zip(diagnosis.faults, faults, strict=True):
+        o = by_id.get(id(h))
+        if o is not None:
+            item.update({k: v for k, v in o.as_dict().items() if k != "type"})
+        if h.type is FaultType.UNBALANCE:
+            grade = balance_quality(unbalance, diagnosis)
+            if grade is not None:
+                item["balance_quality"] = grade
+
+
 def ranked(faults: Sequence[Hypothesis], outcomes: Sequence[FitOutcome]) -> list[Hypothesis]:
     """Hypotheses ordered by ``confidence × fit_weight`` (unfitted ones weigh 1)."""
     weight = {id(o.hypothesis): o.weight for o in outcomes}
     return sorted(faults, key=lambda h: -h.confidence * weight.get(id(h), 1.0))
 
 
-__all__ = ["RECIPES", "FitOutcome", "FitSetting", "Recipe", "balance_quality", "fit_diagnosis",
-           "fit_weight", "machine_from_custom_data", "ranked", "simulated_record"]
+__all__ = ["RECIPES", "FitOutcome", "FitSetting", "Recipe", "add_fit_fields", "balance_quality",
+           "fit_diagnosis", "fit_weight", "machine_from_custom_data", "ranked",
+           "simulated_record"]

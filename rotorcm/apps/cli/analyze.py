@@ -251,19 +251,11 @@ def _unbalance_fit(fits):
 
 def _add_fits(out: dict[str, object], d, fits) -> None:
     """Additive ``--fit`` fields of every fitted fault (matched by position after ranking)."""
-    from rotorcm.apps.fit import balance_quality
+    from rotorcm.apps.fit import add_fit_fields
 
     faults = out["faults"]
     assert isinstance(faults, list)
-    by_id = {id(o.hypothesis): o for o in fits}
-    for h, item in zip(d.faults, faults, strict=True):
-        o = by_id.get(id(h))
-        if o is not None:
-            item.update({k: v for k, v in o.as_dict().items() if k != "type"})
-        if h.type.value == "unbalance":
-            grade = balance_quality(_unbalance_fit(fits), d)
-            if grade is not None:
-                item["balance_quality"] = grade
+    add_fit_fields(faults, d, fits)
 
 
 def _print_grade(d, fits) -> None:

@@ -21,6 +21,15 @@ Given sweep data instead of a bag (a `rotorcm study run` results directory, or a
 .npz/.csv sweep file), it draws DIR/bifurcation.png: Poincaré samples against the
 first swept parameter, one panel per combination of the other swept parameters.
 
+With --fit, the two most confident hypotheses are sized by fitting the machine's simulator
+(as `rotorcm analyze --fit`, docs/classification.md "Fault size"), the faults are ordered by
+confidence x fit weight, the diagnosis table gives each size with its 68 % interval and
+misfit (unbalance also as its ISO 21940-11 balance quality grade), and DIR/fit_<type>.png
+shows the measured and the best-fit simulated spectra overlaid with the evidence lines
+marked. The machine model is the bag's own simulator parameters, or --machine FILE (a
+machine file of `rotorcm calibrate`; --machine-file FILE when --machine names the trend
+page's machine); a measured record without one gets no overlay, and the report says why.
+
 With --trend-db FILE --machine ID it also writes DIR/trend.html: velocity RMS against time
 over the ISO 20816 zones with the alarm limits, and the windows' table (BAG may then be left
 out; `rotorcm trend` fills the store).
@@ -29,6 +38,7 @@ examples:
   rotorcm report bags/healthy -o out/healthy
   rotorcm report --trend-db trend.sqlite --machine pump-7 -o out/pump-7
   rotorcm report cwru_105 -o out/ir --bearing skf6205 --rpm 1797
+  rotorcm report bags/inner_waviness -o out/iw --fit [--machine machine.toml]
 """
 
 
@@ -55,13 +65,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="shaft speed (rev/min) overriding the bag's keyphasor/speed")
     parser.add_argument("--embed", action="store_true",
                         help="embed the PNGs in the HTML file (one self-contained file)")
+    parser.add_argument("--fit", action="store_true",
+                        help="size the top hypotheses by fitting the machine's simulator and "
+                             "overlay the measured and best-fit simulated spectra (a few "
+                             "seconds per hypothesis)")
+    parser.add_argument("--machine-file", metavar="MACHINE_TOML", default=None,
+                        help="machine file of `rotorcm calibrate` for --fit (default: the "
+                             "bag's own simulator parameters; --machine FILE does the same "
+                             "when there is no --trend-db)")
     from rotorcm.apps.cli.trend import add_alarm_arguments
 
     trend = parser.add_argument_group("trend page (issue 19)")
     trend.add_argument("--trend-db", metavar="FILE", default=None,
                        help="trend store: add DIR/trend.html of --machine")
-    trend.add_argument("--machine", metavar="ID", default=None,
-                       help="machine of the trend page")
+    trend.add_argument("--machine", metavar="ID|FILE", default=None,
+                       help="machine of the trend page; with --fit and no --trend-db, the "
+                            "machine file of --fit (as `rotorcm analyze --fit --machine`)")
     add_alarm_arguments(trend)  # type: ignore[arg-type]  # an argument group adds alike
 
 
@@ -80,6 +99,30 @@ def validate(args: argparse.Namespace) -> str | None:
         return f"output {args.out} exists and is not a directory"
     if args.rpm is not None and not args.rpm > 0:
         return f"--rpm must be > 0 rev/min, got {args.rpm}"
+    return _validate_fit(args)
+
+
+def _validate_fit(args: argparse.Namespace) -> str | None:
+    """The machine file of --fit (``--machine-file``, or ``--machine`` without --trend-db)
+    must be readable; it is kept as ``args.fit_machine_file``."""
+    from rotorcm.apps.calibrate import read_machine_file
+    from rotorcm.errors import ParameterError
+
+    machine_file = args.machine_file
+    if args.fit and args.trend_db is None and args.machine is not None:
+        if machine_file is not None:
+            return "give the machine file of --fit once: --machine FILE or --machine-file FILE"
+        machine_file = args.machine
+    if machine_file is not None and not args.fit:
+        return "--machine-file is the machine model of --fit: give --fit too"
+    if args.fit and args.bag is None:
+        return "--fit needs a BAG"
+    if machine_file is not None:
+        try:
+            read_machine_file(machine_file)
+        except ParameterError as exc:
+            return str(exc)
+    args.fit_machine_file = machine_file
     return None
 
 
@@ -96,6 +139,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {_trend_page(args, None)}")
         return 0
     if is_sweep_data(args.bag):
+        if args.fit:
+            from rotorcm.errors import RotorcmError
+
+            msg = f"{args.bag} is sweep data, not a bag: --fit sizes the faults of a bag"
+            raise RotorcmError(msg)
         with output_dir(args.out, what="report directory"):
             html, data = bifurcation_report(args.bag, args.out)
         print(f"wrote {html} (bifurcation diagram: {data.n_points} points, "
@@ -103,7 +151,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     probe = None if args.probe is None else Probe(args.probe)
     opts = ReportOptions(probe=probe, channel=args.channel, bearing=args.bearing, rpm=args.rpm,
-                         embed=args.embed)
+                         embed=args.embed, fit=args.fit,
+                         machine_file=getattr(args, "fit_machine_file", None))
     with output_dir(args.out, what="report directory"), quiet_bag_warnings():
         report = make_report(args.bag, args.out, opts)
     drawn = [f for f in report.figures if f.file]
@@ -117,6 +166,9 @@ def run(args: argparse.Namespace) -> int:
         verdict = "healthy" if not faults else ", ".join(
             f"{h['type']} ({h['confidence']:.2f})" for h in faults)  # type: ignore[union-attr]
         print(f"  diagnosis: {verdict}; motion {d['motion']}")
+        for h in faults:  # type: ignore[union-attr]
+            if "size_text" in h:
+                print(f"  fit: {h['type']}: {h['size_text']}, misfit {h['misfit']:.2f}")
     for n in report.notes:
         print(f"  note: {n}")
     if args.trend_db is not None:

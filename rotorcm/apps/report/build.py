@@ -24,7 +24,7 @@ from fault_analyzer_node.families import Line, kinematic_lines, waviness_lines
 from fault_analyzer_node.offline import default_segment_s, rotor_from_custom_data
 from fault_analyzer_node.poincare import poincare_section
 from fault_analyzer_node.spectra import Spectrum, amplitude_spectrum, full_spectrum
-from rotorcm.apps.report import specfigs, timefigs
+from rotorcm.apps.report import fitfigs, specfigs, timefigs
 from rotorcm.apps.report._mpl import save_png
 from rotorcm.apps.report.data import BagData, Record, bearing_overrides, load_bag
 from rotorcm.apps.report.html import write_html
@@ -68,6 +68,12 @@ class ReportOptions:
         Embed the PNGs in the HTML (base64) instead of linking the files beside it.
     history_revs : int
         Shaft revolutions shown in the time history and the orbit.
+    fit : bool
+        Size the top hypotheses by fitting the simulator (:mod:`rotorcm.apps.fit`) and draw,
+        for each, the measured and the best-fit simulated spectra overlaid.
+    machine_file : str or None
+        Machine file of ``rotorcm calibrate`` for ``fit`` (default: the bag's own simulator
+        parameters).
     """
 
     probe: Probe | None = None
@@ -76,6 +82,8 @@ class ReportOptions:
     rpm: float | None = None
     embed: bool = False
     history_revs: int = 10
+    fit: bool = False
+    machine_file: str | None = None
 
     def __post_init__(self) -> None:
         if self.probe is not None and not isinstance(self.probe, Probe):
@@ -87,6 +95,8 @@ class ReportOptions:
         if self.rpm is not None:
             check_range("rpm", self.rpm, 0.0, 1e6, lo_open=True)
         check_int("history_revs", self.history_revs, 1, 10_000)
+        if self.machine_file is not None and not self.fit:
+            raise ParameterError("machine_file", self.machine_file, "only with fit=True")
 
 
 @dataclass(frozen=True, slots=True)
@@ -239,6 +249,12 @@ def _context(data: BagData, options: ReportOptions) -> _Context:
 
 
 # ------------------------------------------------------------------------- analysis
+def _blocks(ctx: _Context) -> list[VibrationBlock]:
+    """Every quantity of the bag, fused as ``rotorcm analyze`` does (the main record first)."""
+    return [ctx.block] + [r.block for q, r in sorted(ctx.data.records.items())
+                          if r is not ctx.record and q in SENSOR_QUANTITIES]
+
+
 def _diagnose(ctx: _Context) -> Diagnosis | None:
     # the Welch segment rule of ``rotorcm analyze`` (75 turns, >= 1 s, <= half the record),
     # so the report's diagnosis is the one ``rotorcm analyze --json`` prints
@@ -251,9 +267,7 @@ def _diagnose(ctx: _Context) -> Diagnosis | None:
         cfg = AnalyzerConfig(window_s=window, n_harmonics=_N_HARMONICS, rotor=rotor)
         shaft = ctx.record.shaft
         usable = shaft is not None and (shaft.keyphasor_ns.size >= 2 or shaft.shaft_speed_hz > 0)
-        # every quantity of the bag, fused as ``rotorcm analyze`` does (the main record first)
-        blocks = [ctx.block] + [r.block for q, r in sorted(ctx.data.records.items())
-                                if r is not ctx.record and q in SENSOR_QUANTITIES]
+        blocks = _blocks(ctx)
         diag = analyze(blocks if len(blocks) > 1 else ctx.block, bearing=ctx.bearing,
                        shaft=shaft,
                        shaft_hz=rpm_hz if usable else ctx.shaft_hz, config=cfg,
@@ -506,8 +520,9 @@ _CAPTIONS = {
 }
 
 
-def _draw(key: str, title: str, out: Path, fn: object) -> FigureEntry:
-    caption = _CAPTIONS[key]
+def _draw(key: str, title: str, out: Path, fn: object, caption: str | None = None
+          ) -> FigureEntry:
+    caption = _CAPTIONS[key] if caption is None else caption
     try:
         fig = fn()  # type: ignore[operator]
     except _NotDrawn as exc:
@@ -517,6 +532,74 @@ def _draw(key: str, title: str, out: Path, fn: object) -> FigureEntry:
     name = f"{key}.png"
     save_png(fig, out / name)
     return FigureEntry(key, title, caption, file=name)
+
+
+# ------------------------------------------------------------------------------ fit
+FIT_TITLE = "Measured and best-fit simulated spectra"
+FIT_CAPTION = ("Flat-top Welch amplitude spectra of the measured record (dark) and of the "
+               "simulator run at the fitted size (brown), with the quantity, channel, sample "
+               "rate and segment length the fit compared; dashed ticks and triangles: the "
+               "evidence lines whose levels the fit matched. The simulation has no sensor "
+               "noise: its floor below the measured one is not evidence.")
+
+
+def _fit(ctx: _Context, diag: Diagnosis | None) -> tuple[list[Any], str]:
+    """Size the top hypotheses of ``diag`` (:func:`rotorcm.apps.fit.fit_diagnosis`, then
+    reordered by fit weight as ``rotorcm analyze --fit`` does); returns the FitOutcomes and,
+    when nothing was fitted, why (no verdict, healthy, no machine model)."""
+    from rotorcm.apps.calibrate import read_machine_file
+    from rotorcm.apps.fit import fit_diagnosis, ranked
+
+    if diag is None:
+        return [], "the analyzer gives no fault verdict for this record (see Notes): nothing " \
+                   "to fit"
+    if not diag.faults:
+        return [], "no fault hypothesis to fit (healthy)"
+    machine = (None if ctx.options.machine_file is None
+               else read_machine_file(ctx.options.machine_file))
+    custom: dict[str, object] = {MODEL_KEY: ctx.data.custom_data.get(MODEL_KEY, "ball_bearing"),
+                                 SIM_PARAMS_KEY: ctx.data.sim_params}
+    fits, notes = fit_diagnosis(diag, _blocks(ctx), custom, machine=machine)
+    ctx.notes.extend(notes)
+    if not fits:
+        return [], "; ".join(notes) or "no hypothesis was fitted"
+    diag.faults[:] = ranked(diag.faults, fits)
+    return fits, ""
+
+
+def _fit_figures(ctx: _Context, diag: Diagnosis | None, fits: list[Any], why: str,
+                 diagnosis: dict[str, Any] | None, out: Path) -> list[FigureEntry]:
+    """One overlay per fitted hypothesis (the fit fields and ``size_text`` added to the
+    faults of ``diagnosis``), or one entry with the reason nothing was fitted."""
+    from rotorcm.apps.fit import add_fit_fields, balance_quality
+
+    if diag is None or diagnosis is None or not fits:
+        return [FigureEntry("fit", FIT_TITLE, FIT_CAPTION, reason=why)]
+    faults = diagnosis["faults"]
+    add_fit_fields(faults, diag, fits)
+    blocks = _blocks(ctx)
+    entries = []
+    for o in fits:
+        fault = o.hypothesis.type.value
+        key, title = f"fit_{fault}", f"Fit of {fault.replace('_', ' ')}: {FIT_TITLE.lower()}"
+        if o.size is None:
+            entries.append(FigureEntry(key, title, FIT_CAPTION,
+                                       reason=f"size not fitted: {o.reason}"))
+            continue
+        for h, item in zip(diag.faults, faults, strict=True):
+            if h is o.hypothesis:
+                item["size_text"] = o.size.text()
+        q = balance_quality(o, diag) if o.size.parameter == "eccentricity_m" else None
+        grade = None if q is None else (f"ISO 21940-11 at {60 * diag.shaft_hz:.0f} rpm: "
+                                        f"e·Ω = {q['g_mm_s']:.3g} mm/s, meets {q['grade']}")
+
+        def draw(o: Any = o, grade: str | None = grade) -> Figure:
+            ov = fitfigs.overlay_data(o, blocks, ctx.channel)
+            return fitfigs.fit_overlay_figure(ov, fmax_hz=_fmax(ctx), shaft_hz=ctx.shaft_hz,
+                                              grade=grade)
+
+        entries.append(_draw(key, title, out, draw, FIT_CAPTION))
+    return entries
 
 
 def make_report(
@@ -551,6 +634,7 @@ def make_report(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     diag = _diagnose(ctx)
+    fits, why = _fit(ctx, diag) if opts.fit else ([], "")
     fmax = _fmax(ctx)
     lines = _lines(ctx, diag, fmax)
     specs = [
@@ -566,6 +650,9 @@ def make_report(
         ("waterfall", "Waterfall", lambda: _fig_waterfall(ctx)),
     ]
     figures = [_draw(k, t, out, fn) for k, t, fn in specs]
+    diagnosis = None if diag is None else diag.as_json()
+    if opts.fit:
+        figures += _fit_figures(ctx, diag, fits, why, diagnosis, out)
     fr = ctx.bearing.frequencies(ctx.shaft_hz)
     summary: dict[str, object] = {
         "bag": str(data.path), "topic": ctx.record.topic,
@@ -585,7 +672,7 @@ def make_report(
         ctx.notes.append(f"no keyphasor: shaft speed {60 * ctx.shaft_hz:.1f} rev/min from "
                          f"the {ctx.shaft_hz_source}; sections and orbits cannot be formed")
     report = Report(html=out / "report.html", figures=figures, summary=summary,
-                    diagnosis=None if diag is None else diag.as_json(),
+                    diagnosis=diagnosis,
                     peaks=_peak_table(ctx, diag), notes=ctx.notes)
     write_html(report, data, embed=opts.embed)
     (out / "report.json").write_text(json.dumps(report.as_dict(), indent=2, default=str),

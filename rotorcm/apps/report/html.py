@@ -73,17 +73,42 @@ def _diagnosis(report: Report) -> str:
             f"<p class='fault'>{len(faults)} fault hypothesis(es), most likely first.</p>")
     if not faults:
         return head
+    fitted = any(k in h for h in faults for k in ("size", "fit_skipped",  # type: ignore[union-attr]
+                                                    "balance_quality"))
     rows = []
     for h in faults:  # type: ignore[union-attr]
         t = str(h["type"])
         extra = f" (wave order N = {h['wave_order']})" if "wave_order" in h else ""
+        size = f"<td>{escape(_fit_cell(h))}</td>" if fitted else ""
         rows.append(f"<tr><td><span class='swatch' style='background:{fault_colour(t)}'>"
                     f"</span>{escape(t.replace('_', ' '))}{escape(extra)}</td>"
                     f"<td class='num'>{float(h['confidence']):.2f}</td>"
-                    f"<td class='num'>{float(h['severity']):.2f}</td>"
+                    f"<td class='num'>{float(h['severity']):.2f}</td>{size}"
                     f"<td>{escape(str(h['evidence']))}</td></tr>")
+    size_head = "<th>size (model fit, 68 % interval)</th>" if fitted else ""
     return (head + "<table><tr><th>fault type</th><th>confidence (0–1)</th>"
-            "<th>severity (0–1)</th><th>evidence</th></tr>" + "".join(rows) + "</table>")
+            f"<th>severity (0–1)</th>{size_head}<th>evidence</th></tr>" + "".join(rows)
+            + "</table>")
+
+
+def _fit_cell(h: dict[str, object]) -> str:
+    """Size of a fitted fault (``size_text``, misfit), why it was not fitted, and the
+    ISO 21940-11 balance quality of an unbalance."""
+    parts = []
+    if "size_text" in h:
+        parts.append(f"{h['size_text']}, misfit {float(h['misfit']):.2f}")  # type: ignore[arg-type]
+    elif "size" in h:
+        size = h["size"]
+        assert isinstance(size, dict)
+        parts.append(f"{size['parameter']} = {float(size['value']):.3g} {size['unit']} "
+                     f"[{float(size['low']):.3g}, {float(size['high']):.3g}]")
+    elif "fit_skipped" in h:
+        parts.append(f"not fitted: {h['fit_skipped']}")
+    q = h.get("balance_quality")
+    if isinstance(q, dict):
+        parts.append(f"ISO 21940-11 balance quality: e·Ω = {float(q['g_mm_s']):.3g} mm/s, "
+                     f"meets {q['grade']} ({q['source']})")
+    return "; ".join(parts) or "—"
 
 
 def _peaks(report: Report) -> str:
