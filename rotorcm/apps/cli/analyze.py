@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 from typing import Any
+
+from rotorcm.apps.analyzework import is_bag_directory
 
 HELP = "diagnose a bag offline (spectra, peaks, envelope, Poincare, faults)"
 DESCRIPTION = """Diagnose the vibration record of a bag.
@@ -39,12 +42,27 @@ VC harmonics of every channel are compared with it.
 inner_waviness_pmax_m, outer_spall_depth_m, eccentricity_m) with a 68 % interval and the
 normalised misfit, from the machine model a simulated bag carries (docs/classification.md,
 "Fault size"); the faults are then ordered by confidence x fit_weight. A measured record has
-no machine model: the fit is skipped, with the reason in notes[]."""
+no machine model: the fit is skipped, with the reason in notes[].
+
+A directory of bags (DIR holding bags, not a bag itself): every bag is analysed (and, with
+--fit, fitted) with the same options on the study engine's Dask cluster, one bag per task:
+an embedded local cluster (--workers N, default one per core), an existing one (--scheduler
+tcp://host:8786) or this process (--serial). --json prints one JSON object per line and bag
+as they finish, {"bag": PATH, ...the keys above...} or {"bag": PATH, "error": "..."} for a
+bag that could not be analysed (the others are still done); without --json one summary line
+per bag. --out OUTDIR also writes OUTDIR/<bag name>.json per bag (an existing file only with
+--force). Exit status 1 only when every bag failed.
+
+examples:
+  rotorcm analyze bags/run_7 --fit --json
+  rotorcm analyze bags/ --fit --json --workers 2 > fits.jsonl
+  rotorcm analyze bags/ --fit --scheduler tcp://host:8786 --out fits/"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``rotorcm analyze``."""
-    parser.add_argument("bag", metavar="BAG", help="bag directory or .mcap file")
+    parser.add_argument("bag", metavar="BAG|DIR",
+                        help="bag directory or .mcap file, or a directory of bags")
     parser.add_argument("--json", action="store_true", help="print the JSON contract only")
     parser.add_argument("--bearing", default=None, metavar="NAME|FILE",
                         help="bearing: preset (e.g. skf6205), catalogue designation (e.g. 6205; "
@@ -74,6 +92,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "fitting the machine's simulator to the measured line levels "
                              "(simulated bags; a few seconds per hypothesis); adds size, "
                              "misfit and fit_weight to each fitted fault")
+    batch = parser.add_argument_group("a directory of bags (on the Dask engine)")
+    batch.add_argument("--serial", action="store_true",
+                       help="analyse the bags in this process (no Dask)")
+    batch.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="worker processes of the local Dask cluster (default: one per core)")
+    batch.add_argument("--scheduler", default=None, metavar="ADDR",
+                       help="existing Dask scheduler (tcp://host:8786)")
+    batch.add_argument("--out", default=None, metavar="OUTDIR",
+                       help="also write OUTDIR/<bag name>.json per bag")
+    batch.add_argument("--force", action="store_true",
+                       help="overwrite existing OUTDIR/<bag name>.json files")
+    batch.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def validate(args: argparse.Namespace) -> str | None:
@@ -101,11 +131,49 @@ def validate(args: argparse.Namespace) -> str | None:
         return f"--window-s must be > 0, got {args.window_s}"
     if args.peaks < 0:
         return f"--peaks must be >= 0, got {args.peaks}"
+    problem = _validate_directory(args)
+    if problem:
+        return problem
     if args.bearing is not None:
         try:
             resolve_bearing(args.bearing)
         except RotorcmError as exc:
             return str(exc)
+    return None
+
+
+def _validate_directory(args: argparse.Namespace) -> str | None:
+    """Options of a directory of bags: executor choice, outputs never overwritten without
+    --force; refused for a single bag."""
+    from pathlib import Path
+
+    from rotorcm.apps.analyzework import output_file
+    from rotorcm.apps.trendwork import bag_files
+
+    given = [o for o, v in (("--serial", args.serial), ("--workers", args.workers),
+                            ("--scheduler", args.scheduler), ("--out", args.out),
+                            ("--force", args.force)) if v]
+    if not is_bag_directory(args.bag):
+        return (f"{', '.join(given)} take(s) a directory of bags; {args.bag} is one bag"
+                if given else None)
+    if args.serial and (args.scheduler or args.workers):
+        return "--serial runs in this process: drop --scheduler / --workers"
+    if args.scheduler and args.workers:
+        return "--workers sizes the local cluster; an existing cluster (--scheduler) has its " \
+               "own workers"
+    if args.workers is not None and args.workers < 1:
+        return f"--workers must be >= 1, got {args.workers}"
+    bags = bag_files(args.bag)
+    if not bags:
+        return (f"no bags in {args.bag} (bag directories with metadata.yaml or an .mcap "
+                "file, or .mcap files, directly under it)")
+    if args.out is not None:
+        if Path(args.out).exists() and not Path(args.out).is_dir():
+            return f"output {args.out} exists and is not a directory"
+        there = [f for f in (output_file(args.out, b) for b in bags) if f.exists()]
+        if there and not args.force:
+            return (f"output {there[0]} already exists ({len(there)} of {len(bags)} "
+                    "files; give --force to overwrite them)")
     return None
 
 
@@ -152,8 +220,34 @@ def _baseline(args: argparse.Namespace, bearing, cfg, shaft_hz: float | None,
     return out
 
 
-def run(args: argparse.Namespace) -> int:
-    """Analyze and print (text or JSON)."""
+@dataclass
+class BagDiagnosis:
+    """What :func:`diagnose` found in one bag (the CLI prints it)."""
+
+    records: list[Any]
+    diagnosis: Any
+    notes: list[str]
+    fits: list[Any]
+    config: Any
+    bearing_name: str
+    bearing_source: str
+
+    def as_json(self, *, fit: bool) -> dict[str, object]:
+        """The ``--json`` contract (with the ``--fit`` fields when ``fit``)."""
+        out = self.diagnosis.as_json(self.notes)
+        if fit:
+            _add_fits(out, self.diagnosis, self.fits)
+        return out
+
+
+def diagnose(args: argparse.Namespace) -> BagDiagnosis:
+    """Read, analyse and (``--fit``) size the faults of the bag ``args.bag``.
+
+    Raises
+    ------
+    RotorcmError
+        Unreadable bag, no speed, bad baseline (one-line errors of the CLI).
+    """
     from fault_analyzer_node._input import channel_list
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.offline import (
@@ -195,13 +289,20 @@ def run(args: argparse.Namespace) -> int:
                                         machine=getattr(args, "machine_params", None))
         notes += fit_notes
         d.faults[:] = ranked(d.faults, fits)
+    return BagDiagnosis(records, d, notes, fits, cfg, name, source)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Analyze and print (text or JSON); a directory of bags on the study engine."""
+    if is_bag_directory(args.bag):
+        return _run_directory(args)
+    res = diagnose(args)
+    records, d, notes, fits, cfg = res.records, res.diagnosis, res.notes, res.fits, res.config
+    rec, name, source = records[0], res.bearing_name, res.bearing_source
     for note in notes:
         print(f"WARNING: {note}", file=sys.stderr)
     if args.json:
-        out = d.as_json(notes)
-        if args.fit:
-            _add_fits(out, d, fits)
-        print(json.dumps(out, indent=2))
+        print(json.dumps(res.as_json(fit=args.fit), indent=2))
         return 0
     b = rec.block
     print(f"bag {args.bag}: topic {', '.join(r.topic for r in records)}, channel {d.channel} "
@@ -243,6 +344,56 @@ def run(args: argparse.Namespace) -> int:
     for note in notes:
         print(f"note: {note}")
     return 0
+
+
+def _run_directory(args: argparse.Namespace) -> int:
+    """Every bag of ``args.bag`` on the study engine: one JSON line (``--json``) or summary
+    line per bag as it finishes, failures reported and the others still done."""
+    import math
+    from pathlib import Path
+
+    from rotorcm.apps.analyzework import AnalyzeJob, evaluate_job, output_file
+    from rotorcm.apps.cli._output import OutputError
+    from rotorcm.apps.study.engine import ExecutorOptions, make_progress, run_groups
+    from rotorcm.apps.trendwork import bag_files
+
+    bags = bag_files(args.bag)
+    options = {k: v for k, v in vars(args).items() if not k.startswith("_")}
+    jobs = [AnalyzeJob(bag=b, options=options) for b in bags]
+    if args.out is not None:
+        try:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            msg = f"cannot create output directory {args.out}: {exc.strerror or exc}"
+            raise OutputError(msg) from None
+    failed: list[str] = []
+    bar = make_progress(len(jobs), disable=args.no_progress, desc="bags")
+
+    def on_group(gid: int, results: list) -> None:
+        (res,) = results
+        bar.update(1)
+        line = json.dumps(res.as_json())
+        if args.out is not None:
+            output_file(args.out, res.bag).write_text(line + "\n", encoding="utf-8")
+        if res.error:
+            failed.append(res.bag)
+            print(f"WARNING: {res.bag} not analysed: {res.error}", file=sys.stderr)
+        print(line if args.json else f"{res.bag}: {res.summary or 'FAILED: ' + res.error}",
+              flush=True)
+
+    serial = args.serial or (len(jobs) == 1 and not args.scheduler and not args.workers)
+    opts = ExecutorOptions(serial=serial, scheduler=args.scheduler, workers=args.workers)
+    try:
+        stats = run_groups([[j] for j in jobs], evaluate_job, options=opts, on_group=on_group,
+                           key_prefix="rotorcm-analyze")
+    finally:
+        bar.close()
+    rate = 60.0 * len(jobs) / stats.elapsed_s if stats.elapsed_s > 0 else math.nan
+    out = f"; one file per bag in {args.out}" if args.out is not None else ""
+    print(f"analysed {len(jobs) - len(failed)} of {len(jobs)} bag(s) in {args.bag} "
+          f"({len(failed)} failed; {stats.executor}, {stats.workers} worker(s), "
+          f"{rate:.1f} bags/min{out})", file=sys.stderr)
+    return 1 if len(failed) == len(jobs) else 0
 
 
 def _unbalance_fit(fits):
