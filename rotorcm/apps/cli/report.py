@@ -129,7 +129,13 @@ def _validate_fit(args: argparse.Namespace) -> str | None:
 def run(args: argparse.Namespace) -> int:
     """Write the report; a corrupt bag, a missing speed or an output directory that cannot
     be created or written raises a RotorcmError (exit 1); a directory this run created is
-    removed again when it fails."""
+    removed again when it fails.
+
+    Raises
+    ------
+    RotorcmError
+        Unreadable bag or output, no speed, or --fit given sweep data.
+    """
     from rotorcm.apps.cli._output import output_dir
     from rotorcm.apps.report.bifurcation import bifurcation_report, is_sweep_data
     from rotorcm.apps.report.build import Probe, ReportOptions, make_report

@@ -147,3 +147,26 @@ def test_cli_fit_json_on_a_simulated_bag_and_skip_on_a_measured_one(tmp_path, ca
     assert all("size" not in f for f in out["faults"])
     if out["faults"]:  # a verdict to size: the reason is given, no model is assumed
         assert any("fit skipped: no machine model" in n for n in out["notes"])
+
+
+def test_the_best_fit_record_is_the_one_the_misfit_came_from():
+    """simulated_record(setting, θ̂) re-runs the fit's forward model at the estimate (the
+    report's overlay, issue 16 item 3): its line levels against the measured ones give the
+    fit's own residual (the model has no noise, so the run repeats exactly)."""
+    from fault_analyzer_node.model_fit import floor_limited, line_levels_db
+    from rotorcm.apps.fit import simulated_record
+
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=40.0, eccentricity_m=7e-5)
+    d, blocks, custom = _diagnose(p)
+    d = _as_hypothesis(d, FaultType.UNBALANCE)
+    (o,) = fit_diagnosis(d, blocks, custom)[0]
+    s = o.setting
+    assert s is not None and s.parameter == "eccentricity_m" and s.lines_hz == (40.0,)
+    assert s.channel_names == blocks[0].channel_names and s.quantity is blocks[0].quantity
+    rec = simulated_record(s, o.size.value)
+    assert rec.channel_names == blocks[0].channel_names and rec.unit == "m"
+    m_line, m_floor = line_levels_db(blocks[0].samples, FS, s.lines_hz, nperseg=s.nperseg)
+    sim, _ = line_levels_db(rec.samples, FS, s.lines_hz, nperseg=s.nperseg)
+    residual = np.sqrt(np.mean((floor_limited(sim, m_floor) - floor_limited(m_line, m_floor))
+                               ** 2))
+    assert residual == pytest.approx(o.size.residual_db, abs=1e-9)

@@ -116,3 +116,21 @@ def test_nan_samples_do_not_crash(tmp_path):
     spec = next(f for f in rep.figures if f.key == "spectrum")
     assert spec.file is None and "NaN" in str(spec.reason)
     assert (tmp_path / "o" / "report.html").is_file()
+
+
+def test_fit_machine_file_options(tmp_path, capsys):
+    """--machine is the machine file of --fit when there is no --trend-db (as in `rotorcm
+    analyze --fit --machine`), --machine-file otherwise; an unreadable one, or one without
+    --fit, is a one-line ERROR before any output is made."""
+    bag = _two_tone_bag(tmp_path / "b")
+    out = tmp_path / "o"
+    assert main(["report", str(bag), "-o", str(out), "--fit", "--machine",
+                 str(tmp_path / "none.toml")]) == 1
+    assert "machine file='" in capsys.readouterr().err
+    assert main(["report", str(bag), "-o", str(out), "--machine-file",
+                 str(tmp_path / "none.toml")]) == 1
+    assert "give --fit too" in capsys.readouterr().err
+    assert main(["report", str(bag), "-o", str(out), "--fit", "--machine", "m.toml",
+                 "--machine-file", "m.toml"]) == 1
+    assert "once" in capsys.readouterr().err
+    assert not out.exists()

@@ -171,3 +171,55 @@ def test_diagnosis_is_the_one_of_rotorcm_analyze(reports, capsys):
     capsys.readouterr()
     assert main(["analyze", rep.summary["bag"], "--json", "--channel", "disc_x"]) == 0
     assert json.loads(capsys.readouterr().out) == json.loads(json.dumps(rep.diagnosis))
+
+
+def _without_custom_data(bag: Path, out: Path) -> Path:
+    """The records of ``bag`` in a new bag with no custom_data (a "measured" copy: no
+    simulator parameters, so no machine model)."""
+    from rotorcm.apps.report.data import load_bag
+    from rotorcm.apps.report.samples import write_records_bag
+
+    data = load_bag(bag)
+    blocks = {r.topic: r.block for r in data.records.values()}
+    return write_records_bag(out, blocks, data.shaft, custom_data={})
+
+
+def test_fit_report_overlays_measured_and_best_fit_spectra(reports, tmp_path):
+    """--fit (issue 16 item 3): the inner-race waviness hypothesis is sized (Pmax 1 µm
+    simulated; 30 % allows the 2 kHz record's few lines), its overlay figure is drawn and
+    linked, the diagnosis table gives the size with its interval and misfit."""
+    bag = reports["inner_waviness"][1].summary["bag"]
+    rep = make_report(bag, tmp_path, ReportOptions(probe=Probe.DISC, fit=True))
+    keys = [f.key for f in rep.figures]
+    assert keys[:len(ALL_FIGURES)] == list(ALL_FIGURES)
+    fit = {f.key: f for f in rep.figures[len(ALL_FIGURES):]}
+    assert "fit_inner_race_waviness" in fit, fit
+    entry = fit["fit_inner_race_waviness"]
+    assert entry.file == "fit_inner_race_waviness.png", entry.reason
+    _check_png(tmp_path / entry.file)
+    item = next(h for h in rep.diagnosis["faults"] if h["type"] == "inner_race_waviness")
+    assert item["size"]["parameter"] == "inner_waviness_pmax_m"
+    assert item["size"]["value"] == pytest.approx(1e-6, rel=0.3)
+    assert item["size"]["low"] <= item["size"]["value"] <= item["size"]["high"]
+    html = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert "size (model fit, 68 % interval)" in html
+    assert item["size_text"] in html and f"src='{entry.file}'" in html
+    saved = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))
+    assert saved["diagnosis"] == json.loads(json.dumps(rep.diagnosis))
+
+
+def test_fit_report_without_machine_model_says_why(reports, tmp_path):
+    """The same records without simulator parameters: no overlay, the figure entry and the
+    notes give the reason (no model is assumed)."""
+    bag = _without_custom_data(Path(reports["inner_waviness"][1].summary["bag"]),
+                               tmp_path / "measured")
+    rep = make_report(bag, tmp_path / "out", ReportOptions(probe=Probe.DISC, fit=True))
+    assert rep.diagnosis is not None and rep.diagnosis["faults"]
+    (entry,) = rep.figures[len(ALL_FIGURES):]
+    assert entry.key == "fit" and entry.file is None
+    assert "no machine model" in str(entry.reason)
+    assert any("no machine model" in n for n in rep.notes)
+    assert all("size" not in h for h in rep.diagnosis["faults"])
+    assert not list((tmp_path / "out").glob("fit_*.png"))
+    html = (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+    assert "Not drawn: fit skipped: no machine model" in html
