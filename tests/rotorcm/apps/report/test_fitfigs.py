@@ -126,3 +126,23 @@ def test_an_unfitted_outcome_has_no_overlay():
     h = Hypothesis(FaultType.INNER_RACE_WAVINESS, 0.9, 0.5, "test", None)
     with pytest.raises(SignalError, match=r"not fitted.*wave order not identified"):
         overlay_data(FitOutcome(h, None, "wave order not identified"), [])
+
+
+def test_a_mean_position_fit_is_shown_without_evidence_lines(overlay):
+    """A clearance fit compares mean positions and RMS, no lines: the spectra are still
+    overlaid, no evidence line is marked, and the title says what was fitted."""
+    import dataclasses
+
+    _, _, outcome, blocks = overlay
+    setting = dataclasses.replace(outcome.setting, parameter="radial_gap_m", lines_hz=(),
+                                  mean_position=True)
+    size = SizeEstimate("radial_gap_m", 2.0e-5, 1.9e-5, 2.1e-5, "m", 0.5, 0.5, True, 20)
+    h = Hypothesis(FaultType.EXCESSIVE_CLEARANCE, 0.8, 0.5, "test", None)
+    ov = overlay_data(FitOutcome(h, size, setting=setting), blocks, "journal_l_y")
+    fig = fit_overlay_figure(ov, fmax_hz=500.0)
+    ax = fig.axes[0]
+    assert ov.channel == "journal_l_y" and ov.lines_hz == ()
+    assert not [ln for ln in ax.get_lines() if ln.get_gid() == EVIDENCE_GID]
+    assert "mean position and RMS" in ax.get_title()
+    assert "radial_gap (µm): 20 [19, 21]" in ax.get_title()
+    assert ax.get_xlim()[1] == pytest.approx(500.0)
