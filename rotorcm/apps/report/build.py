@@ -627,6 +627,8 @@ def make_report(
         Missing, corrupt or empty bag.
     SignalError
         No shaft speed available, or an unknown ``channel``.
+    ParameterError
+        ``options.machine_file`` unreadable or not a machine file.
     """
     opts = options or ReportOptions()
     data = load_bag(bag)
