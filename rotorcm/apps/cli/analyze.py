@@ -131,15 +131,12 @@ def validate(args: argparse.Namespace) -> str | None:
         return f"--window-s must be > 0, got {args.window_s}"
     if args.peaks < 0:
         return f"--peaks must be >= 0, got {args.peaks}"
-    problem = _validate_directory(args)
-    if problem:
-        return problem
     if args.bearing is not None:
         try:
             resolve_bearing(args.bearing)
         except RotorcmError as exc:
             return str(exc)
-    return None
+    return _validate_directory(args)
 
 
 def _validate_directory(args: argparse.Namespace) -> str | None:

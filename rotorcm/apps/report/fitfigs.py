@@ -204,7 +204,7 @@ def fit_overlay_figure(ov: FitOverlay, *, fmax_hz: float, shaft_hz: float | None
                  f"{ov.channel}, segment {ov.nperseg} samples "
                  f"(resolution {ov.resolution_hz:.3g} Hz)")
         if grade:
-            title += f"; {grade}"
+            title += f"\n{grade}"
         ax.set_title(title)
         ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
     return fig

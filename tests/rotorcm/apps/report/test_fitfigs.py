@@ -146,3 +146,10 @@ def test_a_mean_position_fit_is_shown_without_evidence_lines(overlay):
     assert "mean position and RMS" in ax.get_title()
     assert "radial_gap (µm): 20 [19, 21]" in ax.get_title()
     assert ax.get_xlim()[1] == pytest.approx(500.0)
+
+
+def test_the_balance_grade_gets_a_title_line_of_its_own(overlay):
+    ov, _, _, _ = overlay
+    grade = "ISO 21940-11 at 2400 rpm: e·Ω = 22.7 mm/s, meets G 40"
+    title = fit_overlay_figure(ov, fmax_hz=500.0, grade=grade).axes[0].get_title()
+    assert title.splitlines()[-1] == grade
