@@ -37,7 +37,7 @@ from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
 from rotorcm.bearings import BearingGeometry, load_preset
-from rotorcm.errors import RotorcmError
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.signals import Quantity, VibrationBlock
 
 #: fault parameters zeroed in the machine model (the healthy machine the fit starts from)
@@ -207,8 +207,8 @@ class FitSetting:
     model : SimParams
         The machine at the measured speed, the wave order set; the fitted parameter is
         overridden per evaluation.
-    parameter : str
-        Simulator key of the fitted parameter θ.
+    parameters : tuple of str
+        Simulator keys of θ, the size first (then any parameter fitted jointly with it).
     quantity : Quantity
         Record compared (the measured one's).
     channel_names : tuple of str
@@ -226,7 +226,7 @@ class FitSetting:
     """
 
     model: SimParams
-    parameter: str
+    parameters: tuple[str, ...]
     quantity: Quantity
     channel_names: tuple[str, ...]
     sample_rate_hz: float
@@ -261,6 +261,11 @@ class FitOutcome:
     reason: str = ""
     order: int | None = None
     setting: FitSetting | None = None
+
+    @property
+    def best_theta(self) -> tuple[float, ...]:
+        """The fitted values of ``setting.parameters`` (SI; the size first)."""
+        return () if self.size is None else (self.size.value,)
 
     @property
     def weight(self) -> float:
@@ -369,7 +374,7 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
         m_line, m_floor = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
         measured = floor_limited(m_line, m_floor)
     model = base if order is None else base.with_updates(**{recipe.order_key or "": order})
-    setting = FitSetting(model, recipe.parameter.name, block.quantity,
+    setting = FitSetting(model, (recipe.parameter.name,), block.quantity,
                          tuple(block.channel_names), rate, nperseg, SEGMENTS * nperseg / rate,
                          max(0.5, DISCARD_TURNS / shaft_hz), tuple(freqs),
                          recipe.mean_position)
@@ -390,10 +395,11 @@ def position_features(samples: np.ndarray) -> np.ndarray:
                            20.0 * np.log10(np.maximum(rms, np.finfo(np.float64).tiny))])
 
 
-def _forward(setting: FitSetting, floor_db: np.ndarray) -> Callable[[float], np.ndarray]:
+def _forward(setting: FitSetting, floor_db: np.ndarray
+             ) -> Callable[[float | Sequence[float]], np.ndarray]:
     """``θ -> features`` of the record ``setting`` describes (quantity, channels, segment)."""
 
-    def run(theta: float) -> np.ndarray:
+    def run(theta: float | Sequence[float]) -> np.ndarray:
         x = simulated_record(setting, theta).samples
         if setting.mean_position:
             return position_features(x)
@@ -404,19 +410,27 @@ def _forward(setting: FitSetting, floor_db: np.ndarray) -> Callable[[float], np.
     return run
 
 
-def simulated_record(setting: FitSetting, theta: float) -> VibrationBlock:
-    """The forward model's record at ``θ`` (SI): the quantity and channels the fit compared.
+def simulated_record(setting: FitSetting, theta: float | Sequence[float]) -> VibrationBlock:
+    """The forward model's record at ``θ`` (SI, one value per ``setting.parameters``): the
+    quantity and channels the fit compared.
 
-    At a fit's estimate (``outcome.size.value``) it is the best-fit simulated record the
+    At a fit's estimate (``outcome.best_theta``) it is the best-fit simulated record the
     fit's misfit was computed from (the forward model is deterministic: no noise).
 
     Raises
     ------
+    ParameterError
+        Not one value per parameter.
     RotorcmError
         The simulation failed (e.g. a diverging integration).
     """
-    chunk = simulate(setting.model.with_updates(**{setting.parameter: float(theta)}),
-                     setting.duration_s, setting.sample_rate_hz, setting.discard_s,
+    values = np.atleast_1d(np.asarray(theta, dtype=np.float64))
+    if values.shape != (len(setting.parameters),):
+        raise ParameterError("theta", values.tolist(),
+                             f"one value per parameter {', '.join(setting.parameters)}")
+    updates = {k: float(v) for k, v in zip(setting.parameters, values, strict=True)}
+    chunk = simulate(setting.model.with_updates(**updates), setting.duration_s,
+                     setting.sample_rate_hz, setting.discard_s,
                      with_acceleration=setting.quantity is Quantity.ACCELERATION)
     disp, vel, _ = chunk_to_records(chunk)
     x = {Quantity.DISPLACEMENT: disp.samples, Quantity.VELOCITY: vel.samples,

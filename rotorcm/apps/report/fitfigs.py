@@ -126,7 +126,7 @@ def overlay_data(outcome: FitOutcome, blocks: Sequence[VibrationBlock],
         msg = f"no measured {setting.quantity.name.lower()} record to compare with"
         raise SignalError(msg)
     name = channel if channel in setting.channel_names else setting.channel_names[0]
-    sim = simulated_record(setting, size.value)
+    sim = simulated_record(setting, outcome.best_theta)
     n = min(setting.nperseg, block.n_samples, sim.n_samples)
     fs = setting.sample_rate_hz
     spec_m = amplitude_spectrum(block.channel(name), fs, nperseg=n, window=Window.FLATTOP)

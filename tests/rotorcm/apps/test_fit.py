@@ -161,12 +161,17 @@ def test_the_best_fit_record_is_the_one_the_misfit_came_from():
     d = _as_hypothesis(d, FaultType.UNBALANCE)
     (o,) = fit_diagnosis(d, blocks, custom)[0]
     s = o.setting
-    assert s is not None and s.parameter == "eccentricity_m" and s.lines_hz == (40.0,)
+    assert s is not None and s.parameters == ("eccentricity_m",) and s.lines_hz == (40.0,)
     assert s.channel_names == blocks[0].channel_names and s.quantity is blocks[0].quantity
-    rec = simulated_record(s, o.size.value)
+    assert o.best_theta == (o.size.value,)
+    rec = simulated_record(s, o.best_theta)
     assert rec.channel_names == blocks[0].channel_names and rec.unit == "m"
     m_line, m_floor = line_levels_db(blocks[0].samples, FS, s.lines_hz, nperseg=s.nperseg)
     sim, _ = line_levels_db(rec.samples, FS, s.lines_hz, nperseg=s.nperseg)
     residual = np.sqrt(np.mean((floor_limited(sim, m_floor) - floor_limited(m_line, m_floor))
                                ** 2))
     assert residual == pytest.approx(o.size.residual_db, abs=1e-9)
+    from rotorcm.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="one value per parameter eccentricity_m"):
+        simulated_record(s, (1e-5, 2e-5))

@@ -42,7 +42,7 @@ def overlay():
     measured = machine.with_updates(inner_waviness_pmax_m=PMAX, noise_displacement_m=1e-9,
                                     noise_seed=7)
     disp, _, _ = chunk_to_records(simulate(measured, 3.0, FS, 0.5))
-    setting = FitSetting(machine, "inner_waviness_pmax_m", Quantity.DISPLACEMENT,
+    setting = FitSetting(machine, ("inner_waviness_pmax_m",), Quantity.DISPLACEMENT,
                          tuple(disp.channel_names), FS, NPERSEG, 2 * NPERSEG / FS, 0.5, lines)
     size = SizeEstimate("inner_waviness_pmax_m", PMAX, 0.9 * PMAX, 1.1 * PMAX, "m", 0.3, 0.3,
                         True, 20)
@@ -134,7 +134,7 @@ def test_a_mean_position_fit_is_shown_without_evidence_lines(overlay):
     import dataclasses
 
     _, _, outcome, blocks = overlay
-    setting = dataclasses.replace(outcome.setting, parameter="radial_gap_m", lines_hz=(),
+    setting = dataclasses.replace(outcome.setting, parameters=("radial_gap_m",), lines_hz=(),
                                   mean_position=True)
     size = SizeEstimate("radial_gap_m", 2.0e-5, 1.9e-5, 2.1e-5, "m", 0.5, 0.5, True, 20)
     h = Hypothesis(FaultType.EXCESSIVE_CLEARANCE, 0.8, 0.5, "test", None)
