@@ -63,6 +63,8 @@ ORDER_RETRY_MISFIT = 1.5
 #: probe's DC calibration error; a residual of 1 σ weighs as 1 dB of a line level
 POSITION_SIGMA_M = 1e-6
 _LOCALIZED = (Quantity.ACCELERATION, Quantity.VELOCITY, Quantity.DISPLACEMENT)
+#: values of a forward model's parameters (SI): one number, or one per parameter
+Theta = float | Sequence[float] | np.ndarray
 
 
 def _lines_unbalance(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
@@ -395,11 +397,10 @@ def position_features(samples: np.ndarray) -> np.ndarray:
                            20.0 * np.log10(np.maximum(rms, np.finfo(np.float64).tiny))])
 
 
-def _forward(setting: FitSetting, floor_db: np.ndarray
-             ) -> Callable[[float | Sequence[float]], np.ndarray]:
+def _forward(setting: FitSetting, floor_db: np.ndarray) -> Callable[[Theta], np.ndarray]:
     """``θ -> features`` of the record ``setting`` describes (quantity, channels, segment)."""
 
-    def run(theta: float | Sequence[float]) -> np.ndarray:
+    def run(theta: Theta) -> np.ndarray:
         x = simulated_record(setting, theta).samples
         if setting.mean_position:
             return position_features(x)
@@ -410,7 +411,7 @@ def _forward(setting: FitSetting, floor_db: np.ndarray
     return run
 
 
-def simulated_record(setting: FitSetting, theta: float | Sequence[float]) -> VibrationBlock:
+def simulated_record(setting: FitSetting, theta: Theta) -> VibrationBlock:
     """The forward model's record at ``θ`` (SI, one value per ``setting.parameters``): the
     quantity and channels the fit compared.
 
