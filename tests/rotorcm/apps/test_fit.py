@@ -170,7 +170,9 @@ def test_the_best_fit_record_is_the_one_the_misfit_came_from():
     sim, _ = line_levels_db(rec.samples, FS, s.lines_hz, nperseg=s.nperseg)
     residual = np.sqrt(np.mean((floor_limited(sim, m_floor) - floor_limited(m_line, m_floor))
                                ** 2))
-    assert residual == pytest.approx(o.size.residual_db, abs=1e-9)
+    # 1e-4 dB: a fitter may report an estimate a rounding away from its last evaluation
+    # (2e-7 dB seen); another transient (0.2 s less) or segment count moves it 3e-3–2e-2 dB
+    assert residual == pytest.approx(o.size.residual_db, abs=1e-4)
     from rotorcm.errors import ParameterError
 
     with pytest.raises(ParameterError, match="one value per parameter eccentricity_m"):
