@@ -14,6 +14,7 @@ model is assumed.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -36,7 +37,7 @@ from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
 from rotorcm.bearings import BearingGeometry, load_preset
-from rotorcm.errors import RotorcmError
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.signals import Quantity, VibrationBlock
 
 #: fault parameters zeroed in the machine model (the healthy machine the fit starts from)
@@ -62,6 +63,8 @@ ORDER_RETRY_MISFIT = 1.5
 #: probe's DC calibration error; a residual of 1 σ weighs as 1 dB of a line level
 POSITION_SIGMA_M = 1e-6
 _LOCALIZED = (Quantity.ACCELERATION, Quantity.VELOCITY, Quantity.DISPLACEMENT)
+#: values of a forward model's parameters (SI): one number, or one per parameter
+Theta = float | Sequence[float] | np.ndarray
 
 
 def _lines_unbalance(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
@@ -198,6 +201,45 @@ def fit_weight(misfit: float) -> float:
 
 
 @dataclass(frozen=True, slots=True)
+class FitSetting:
+    """How a fit ran its forward model: enough to re-run it at any size (picklable).
+
+    Attributes
+    ----------
+    model : SimParams
+        The machine at the measured speed, the wave order set; the fitted parameter is
+        overridden per evaluation.
+    parameters : tuple of str
+        Simulator keys of θ, the size first (then any parameter fitted jointly with it).
+    quantity : Quantity
+        Record compared (the measured one's).
+    channel_names : tuple of str
+        Channels compared, in the measured record's order.
+    sample_rate_hz : float
+        Sample rate (Hz).
+    nperseg : int
+        Flat-top Welch segment of the line levels (samples).
+    duration_s, discard_s : float
+        Simulated response kept and transient discarded before it (s).
+    lines_hz : tuple of float
+        Evidence lines (Hz); empty for a mean-position fit.
+    mean_position : bool
+        The fit compared mean positions and RMS (:func:`position_features`), not lines.
+    """
+
+    model: SimParams
+    parameters: tuple[str, ...]
+    quantity: Quantity
+    channel_names: tuple[str, ...]
+    sample_rate_hz: float
+    nperseg: int
+    duration_s: float
+    discard_s: float
+    lines_hz: tuple[float, ...]
+    mean_position: bool = False
+
+
+@dataclass(frozen=True, slots=True)
 class FitOutcome:
     """The fit of one hypothesis.
 
@@ -211,12 +253,21 @@ class FitOutcome:
         Why not fitted ("" when fitted).
     order : int or None
         Wave order of the best fit (waviness; may correct the hypothesis' order by one).
+    setting : FitSetting or None
+        How the fit ran its forward model (:func:`simulated_record` re-runs it at the
+        estimate: the report's overlay); None when not fitted.
     """
 
     hypothesis: Hypothesis
     size: SizeEstimate | None
     reason: str = ""
     order: int | None = None
+    setting: FitSetting | None = None
+
+    @property
+    def best_theta(self) -> tuple[float, ...]:
+        """The fitted values of ``setting.parameters`` (SI; the size first)."""
+        return () if self.size is None else (self.size.value,)
 
     @property
     def weight(self) -> float:
@@ -325,9 +376,14 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
         m_line, m_floor = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
         measured = floor_limited(m_line, m_floor)
     model = base if order is None else base.with_updates(**{recipe.order_key or "": order})
-    forward = _forward(model, recipe, block, shaft_hz, nperseg, freqs, m_floor)
+    setting = FitSetting(model, (recipe.parameter.name,), block.quantity,
+                         tuple(block.channel_names), rate, nperseg, SEGMENTS * nperseg / rate,
+                         max(0.5, DISCARD_TURNS / shaft_hz), tuple(freqs),
+                         recipe.mean_position)
+    forward = _forward(setting, m_floor)
     try:
-        return FitOutcome(h, fit_size(forward, measured, recipe.bounded(base)), order=order)
+        return FitOutcome(h, fit_size(forward, measured, recipe.bounded(base)), order=order,
+                          setting=setting)
     except RotorcmError as exc:
         return FitOutcome(h, None, f"forward model failed: {exc}")
 
@@ -341,29 +397,49 @@ def position_features(samples: np.ndarray) -> np.ndarray:
                            20.0 * np.log10(np.maximum(rms, np.finfo(np.float64).tiny))])
 
 
-def _forward(model: SimParams, recipe: Recipe, like: VibrationBlock, shaft_hz: float,
-             nperseg: int, freqs: list[float], floor_db: np.ndarray
-             ) -> Callable[[float], np.ndarray]:
-    """``θ -> features`` of the record ``like`` (same quantity, channels, rate, segment)."""
-    rate = float(like.sample_rate_hz)
-    duration = SEGMENTS * nperseg / rate
-    discard = max(0.5, DISCARD_TURNS / shaft_hz)
-    key, names = recipe.parameter.name, list(like.channel_names)
-    acc = like.quantity is Quantity.ACCELERATION
+def _forward(setting: FitSetting, floor_db: np.ndarray) -> Callable[[Theta], np.ndarray]:
+    """``θ -> features`` of the record ``setting`` describes (quantity, channels, segment)."""
 
-    def run(theta: float) -> np.ndarray:
-        chunk = simulate(model.with_updates(**{key: float(theta)}), duration, rate, discard,
-                         with_acceleration=acc)
-        disp, vel, _ = chunk_to_records(chunk)
-        x = {Quantity.DISPLACEMENT: disp.samples, Quantity.VELOCITY: vel.samples,
-             Quantity.ACCELERATION: chunk.acceleration}[like.quantity]
-        rows = [list(disp.channel_names).index(c) for c in names]
-        if recipe.mean_position:
-            return position_features(np.asarray(x)[rows])
-        line, _ = line_levels_db(np.asarray(x)[rows], rate, freqs, nperseg=nperseg)
+    def run(theta: Theta) -> np.ndarray:
+        x = simulated_record(setting, theta).samples
+        if setting.mean_position:
+            return position_features(x)
+        line, _ = line_levels_db(x, setting.sample_rate_hz, setting.lines_hz,
+                                 nperseg=setting.nperseg)
         return floor_limited(line, floor_db)
 
     return run
+
+
+def simulated_record(setting: FitSetting, theta: Theta) -> VibrationBlock:
+    """The forward model's record at ``θ`` (SI, one value per ``setting.parameters``): the
+    quantity and channels the fit compared.
+
+    At a fit's estimate (``outcome.best_theta``) it is the best-fit simulated record the
+    fit's misfit was computed from (the forward model is deterministic: no noise).
+
+    Raises
+    ------
+    ParameterError
+        Not one value per parameter.
+    RotorcmError
+        The simulation failed (e.g. a diverging integration).
+    """
+    values = np.atleast_1d(np.asarray(theta, dtype=np.float64))
+    if values.shape != (len(setting.parameters),):
+        raise ParameterError("theta", values.tolist(),
+                             f"one value per parameter {', '.join(setting.parameters)}")
+    updates = {k: float(v) for k, v in zip(setting.parameters, values, strict=True)}
+    chunk = simulate(setting.model.with_updates(**updates), setting.duration_s,
+                     setting.sample_rate_hz, setting.discard_s,
+                     with_acceleration=setting.quantity is Quantity.ACCELERATION)
+    disp, vel, _ = chunk_to_records(chunk)
+    x = {Quantity.DISPLACEMENT: disp.samples, Quantity.VELOCITY: vel.samples,
+         Quantity.ACCELERATION: chunk.acceleration}[setting.quantity]
+    rows = [list(disp.channel_names).index(c) for c in setting.channel_names]
+    return dataclasses.replace(disp, quantity=setting.quantity, unit=setting.quantity.si_unit,
+                               channel_names=setting.channel_names,
+                               samples=np.asarray(x)[rows])
 
 
 def balance_quality(outcome: FitOutcome | None, diagnosis: Diagnosis) -> dict[str, object] | None:
@@ -380,11 +456,29 @@ def balance_quality(outcome: FitOutcome | None, diagnosis: Diagnosis) -> dict[st
     return {"eccentricity_m": e, "g_mm_s": round(g, 3), "grade": grade, "source": source}
 
 
+def add_fit_fields(faults: list[dict[str, object]], diagnosis: Diagnosis,
+                   outcomes: Sequence[FitOutcome]) -> None:
+    """Add the fit fields to the JSON ``faults`` of ``diagnosis`` (same order, after
+    :func:`ranked`): :meth:`FitOutcome.as_dict` without ``type``, and ``balance_quality``
+    (:func:`balance_quality`) to an unbalance."""
+    by_id = {id(o.hypothesis): o for o in outcomes}
+    unbalance = next((o for o in outcomes if o.hypothesis.type is FaultType.UNBALANCE), None)
+    for h, item in zip(diagnosis.faults, faults, strict=True):
+        o = by_id.get(id(h))
+        if o is not None:
+            item.update({k: v for k, v in o.as_dict().items() if k != "type"})
+        if h.type is FaultType.UNBALANCE:
+            grade = balance_quality(unbalance, diagnosis)
+            if grade is not None:
+                item["balance_quality"] = grade
+
+
 def ranked(faults: Sequence[Hypothesis], outcomes: Sequence[FitOutcome]) -> list[Hypothesis]:
     """Hypotheses ordered by ``confidence × fit_weight`` (unfitted ones weigh 1)."""
     weight = {id(o.hypothesis): o.weight for o in outcomes}
     return sorted(faults, key=lambda h: -h.confidence * weight.get(id(h), 1.0))
 
 
-__all__ = ["RECIPES", "FitOutcome", "Recipe", "balance_quality", "fit_diagnosis", "fit_weight",
-           "machine_from_custom_data", "ranked"]
+__all__ = ["RECIPES", "FitOutcome", "FitSetting", "Recipe", "add_fit_fields", "balance_quality",
+           "fit_diagnosis", "fit_weight", "machine_from_custom_data", "ranked",
+           "simulated_record"]
