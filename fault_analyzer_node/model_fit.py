@@ -7,18 +7,20 @@ the lines that are the hypothesis' evidence (docs/classification.md, "Fault size
 compares evidence, not samples: phases, noise and the exact transient do not matter, the
 levels of the kinematic lines do.
 
-Cost, with ``m`` the measured and ``s(θ)`` the simulated line levels (dB) at ``n`` lines::
+Residuals, with ``m`` the measured and ``s(θ)`` the simulated line levels (dB) at ``n``
+lines and ``σ`` the line-level accuracy (dB, :data:`LINE_LEVEL_SIGMA_DB`)::
 
-    S(u) = (1/n) Σ (s_i(10^u) − m_i)²,   u = log10 θ
+    r_i(u) = (s_i(10^u) − m_i) / σ,   u = log10 θ,   S(u) = (1/n) Σ r_i²
 
-(a fault size spans decades, so the search runs in ``u``). A coarse grid over the bounds
-finds the basin, a bounded Brent search the minimum ``û``. With independent line-level
-errors of standard deviation ``σ`` (dB, :data:`LINE_LEVEL_SIGMA_DB`), the log-likelihood is
-``−n S / (2σ²)``, so the curvature ``S''`` at ``û`` gives ``var(u) = 2σ² / (n S'')`` and the
-68 % interval ``θ̂ · 10^(±√var)``, clipped to the profile-likelihood set
-``S ≤ S(û) + σ²/n`` of the evaluated points (which alone bounds θ when the response
-saturates and the curvature vanishes). The normalised misfit ``√S(û) / σ`` is ≈ 1 when the model
-reproduces the evidence to the line-level accuracy and grows when no size of this fault can.
+(a fault size spans decades, so the search runs in ``u``). A coarse grid of the size
+finds the basin, then a bounded Brent search (one parameter) or a bounded trust-region least
+squares (the size and its nuisance parameters, e.g. a spall's depth and width) the minimum
+``û`` (:func:`fit_sizes`). The interval is the Gauss–Newton one, ``Cov(u) = ŝ² (JᵀJ)⁻¹``
+with the residual variance ``ŝ²`` (floored at σ², and scaled for residuals that come in
+correlated groups: one line on several probes), reported at 90 %; where the response
+saturates and the curvature vanishes, the profile of the evaluated points bounds θ on one
+side only. The normalised misfit ``√S(û)`` is ≈ 1 when the model reproduces the evidence to
+the line-level accuracy and grows when no size of this fault can.
 """
 
 from __future__ import annotations
@@ -28,10 +30,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
+from scipy.optimize import least_squares, minimize_scalar
 
 from fault_analyzer_node.spectra import Window, amplitude_spectrum
-from rotorcm.errors import ParameterError
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.validation import check_int, check_range
 
 #: σ of a line level, measured against simulated (dB) [A]: Welch levels of steady lines
@@ -41,8 +43,14 @@ LINE_LEVEL_SIGMA_DB = 1.0
 #: coarse grid points over the bounds before the Brent search (a level curve in u has one
 #: basin per decade at most for the fault families of docs/model.md §1.4)
 GRID_POINTS = 7
-#: step of the curvature estimate (decades of θ)
+#: step of the curvature / Jacobian estimate (decades of θ)
 CURVATURE_STEP_DECADES = 0.05
+#: half-width of the reported interval in standard deviations: 1.645, the two-sided 90 %
+#: interval of a normal estimate
+INTERVAL_Z = 1.645
+#: a parameter whose interval half-width exceeds this (decades) is not identified by the
+#: evidence (a factor 10 either way)
+IDENTIFIABLE_DECADES = 1.0
 #: lines whose level sits this far below the local floor are floor-limited: compared at the
 #: floor (dB); the floor is the median amplitude within ±FLOOR_HALF_WIDTH_BINS
 FLOOR_HALF_WIDTH_BINS = 20
@@ -82,13 +90,13 @@ class SizeEstimate:
     parameter : str
         Simulator parameter name.
     value, low, high : float
-        Estimate and its 68 % interval (SI unit ``unit``).
+        Estimate and its 90 % interval (SI unit ``unit``).
     unit : str
         SI unit.
     misfit : float
-        ``√S(θ̂) / σ`` (1 = the evidence reproduced to the line-level accuracy).
+        ``√S(θ̂)`` in units of σ (1 = the evidence reproduced to the line-level accuracy).
     residual_db : float
-        ``√S(θ̂)``, the RMS line-level difference at the estimate (dB).
+        The RMS line-level difference at the estimate (dB).
     identifiable : bool
         False when the levels hardly change with θ over part of the range (a response that
         saturates, e.g. a spall deeper than the ball's deflection: the ball leaves the race
@@ -97,6 +105,9 @@ class SizeEstimate:
         bounds when the data set none.
     evaluations : int
         Forward-model runs.
+    infeasible : int
+        Of them, runs that failed (the integrator gave up at an extreme size): their points
+        are excluded.
     """
 
     parameter: str
@@ -108,6 +119,7 @@ class SizeEstimate:
     residual_db: float
     identifiable: bool
     evaluations: int
+    infeasible: int = 0
 
     def as_dict(self) -> dict[str, object]:
         """JSON form ``{parameter, value, low, high, unit}`` (SI)."""
@@ -186,10 +198,19 @@ def floor_limited(line_db: np.ndarray, floor_db: np.ndarray) -> np.ndarray:
     return np.maximum(np.asarray(line_db, dtype=np.float64), np.asarray(floor_db))
 
 
+class FitError(RotorcmError):
+    """A fit that cannot be done: the forward model failed at every trial point."""
+
+
 def fit_size(forward: Callable[[float], np.ndarray], measured_db: np.ndarray,
              parameter: SizeParameter, *, sigma_db: float = LINE_LEVEL_SIGMA_DB,
-             grid_points: int = GRID_POINTS, max_evaluations: int = 30) -> SizeEstimate:
-    """Fit ``θ`` so that ``forward(θ)`` (line levels, dB) matches ``measured_db``.
+             grid_points: int = GRID_POINTS, max_evaluations: int = 30,
+             groups: Sequence[int] | np.ndarray | None = None,
+             start: float | None = None) -> SizeEstimate:
+    """Fit one ``θ`` so that ``forward(θ)`` (line levels, dB) matches ``measured_db``.
+
+    The one-parameter case of :func:`fit_sizes` (see there for the method, ``groups`` and
+    the interval).
 
     Parameters
     ----------
@@ -200,11 +221,13 @@ def fit_size(forward: Callable[[float], np.ndarray], measured_db: np.ndarray,
     parameter : SizeParameter
         Name, unit and bounds of θ.
     sigma_db : float
-        Line-level standard deviation (dB), > 0.
+        Line-level standard deviation (dB), > 0: the floor of the residual scale.
     grid_points : int
-        Coarse grid before the Brent search, ≥ 3.
+        Coarse grid before the local search, ≥ 3.
     max_evaluations : int
-        Cap on Brent iterations.
+        Cap on the local search's forward runs.
+    groups, start
+        As in :func:`fit_sizes`.
 
     Returns
     -------
@@ -214,58 +237,215 @@ def fit_size(forward: Callable[[float], np.ndarray], measured_db: np.ndarray,
     ------
     ParameterError
         Bad ``sigma_db`` / ``grid_points``, or a forward result of another length than
-        ``measured_db`` or with non-finite levels.
+        ``measured_db``.
+    FitError
+        The forward model failed at every grid point.
+    """
+    est = fit_sizes(lambda theta: forward(float(theta[0])), measured_db, [parameter],
+                    sigma_db=sigma_db, grid_points=grid_points,
+                    max_evaluations=max_evaluations, groups=groups,
+                    start=None if start is None else [start])
+    return est[0]
+
+
+def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarray,
+              parameters: Sequence[SizeParameter], *, sigma_db: float = LINE_LEVEL_SIGMA_DB,
+              grid_points: int = GRID_POINTS, max_evaluations: int = 40,
+              groups: Sequence[int] | np.ndarray | None = None,
+              start: Sequence[float] | None = None) -> list[SizeEstimate]:
+    """Fit ``θ = (θ_1 … θ_p)`` so that ``forward(θ)`` (line levels, dB) matches ``measured_db``.
+
+    Bounded least squares in ``u = log10 θ`` on the residuals ``r_i = (s_i(θ) − m_i)/σ``:
+    a coarse grid of the first parameter (the others at ``start``) finds its basin, then
+    ``scipy.optimize.least_squares`` (trust-region reflective, bounds = the parameters'
+    ``[low, high]``) polishes all of them jointly. Forward runs that fail (an integrator
+    that gives up at an extreme size) count as infeasible points, not as an error, unless
+    every grid point fails.
+
+    Interval: Gauss–Newton, ``Cov(u) = ŝ² (JᵀJ)⁻¹`` with ``J`` the Jacobian of ``r`` at the
+    estimate and ``ŝ²`` the residual variance ``Σr² / (n − p)`` floored at 1 (σ) and
+    scaled by ``n / G`` when the ``n`` residuals form ``G`` correlated groups (the same line
+    seen by several probes carries one model error, not one per probe [1]_); the reported
+    interval is ``û ± z √Cov_kk`` with ``z`` = :data:`INTERVAL_Z` (90 %). When the data bound
+    the first parameter on one side only (a response that saturates: the curvature
+    vanishes), the profile of the grid gives that bound (``identifiable`` False).
+
+    Parameters
+    ----------
+    forward : callable
+        ``θ (SI, shape (p,)) -> levels (dB)``, the same lines and order as ``measured_db``.
+    measured_db : ndarray
+        Measured line levels (dB).
+    parameters : sequence of SizeParameter
+        Name, unit and bounds of each θ_k; the first is the size, the others nuisance
+        parameters fitted with it (a spall's width).
+    sigma_db : float
+        Line-level standard deviation (dB), > 0.
+    grid_points : int
+        Coarse grid of the first parameter, ≥ 3.
+    max_evaluations : int
+        Cap on the forward runs of the local search.
+    groups : sequence of int, optional
+        Group label of each residual (the line it belongs to); default: independent.
+    start : sequence of float, optional
+        Start of every parameter (SI; the first one's only sets the grid's tie-break);
+        default the geometric mean of the bounds.
+
+    Returns
+    -------
+    list of SizeEstimate
+        One per parameter, the same misfit on each.
+
+    Raises
+    ------
+    ParameterError
+        Bad options, or a forward result of another length than ``measured_db``.
+    FitError
+        The forward model failed at every grid point.
+
+    References
+    ----------
+    .. [1] A. C. Cameron, D. L. Miller, "A practitioner's guide to cluster-robust
+       inference", J. Human Resources 50 (2015) 317–372 (the effective sample size of
+       correlated residuals).
     """
     check_range("sigma_db", sigma_db, 0.0, 100.0, lo_open=True)
     check_int("grid_points", grid_points, 3, 100)
+    check_int("max_evaluations", max_evaluations, 1, 10_000)
+    params = list(parameters)
+    if not params:
+        raise ParameterError("parameters", params, "one or more SizeParameter")
+    p = len(params)
     m = np.asarray(measured_db, dtype=np.float64).ravel()
-    ulo, uhi = math.log10(parameter.low), math.log10(parameter.high)
-    cache: dict[float, float] = {}
-
-    def cost(u: float) -> float:
-        u = float(min(max(u, ulo), uhi))
-        if u not in cache:
-            s = np.asarray(forward(10.0 ** u), dtype=np.float64).ravel()
-            if s.shape != m.shape or not np.all(np.isfinite(s)):
-                raise ParameterError("forward", f"{s.shape}, finite={np.all(np.isfinite(s))}",
-                                     f"{m.shape} finite line levels (dB)")
-            cache[u] = float(np.mean((s - m) ** 2))
-        return cache[u]
-
-    grid = np.linspace(ulo, uhi, grid_points)
-    costs = [cost(u) for u in grid]
-    i = int(np.argmin(costs))
-    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid_points - 1)]
-    res = minimize_scalar(cost, bounds=(a, b), method="bounded",
-                          options={"xatol": 0.005, "maxiter": max_evaluations})
-    u_hat = float(res.x) if cost(float(res.x)) <= costs[i] else float(grid[i])
-    s_hat = cost(u_hat)
-    h = CURVATURE_STEP_DECADES
-    u_c = min(max(u_hat, ulo + h), uhi - h)  # centred difference inside the bounds
-    curv = (cost(u_c + h) - 2.0 * cost(u_c) + cost(u_c - h)) / (h * h)
-    # profile-likelihood limits from every evaluated point: S ≤ S_min + 2σ²/n·½ is the 68 %
-    # set of a one-parameter likelihood (Δ log L ≤ ½); outside the curvature's reach (a
-    # response that saturates) it bounds θ on one side only
-    limit = s_hat + sigma_db**2 / m.size
-    us = np.array(sorted(cache))
-    out = us[np.array([cache[u] for u in us]) > limit]
-    below, above = out[out < u_hat], out[out > u_hat]
-    p_low = float(below.max()) if below.size else ulo
-    p_high = float(above.min()) if above.size else uhi
-    if curv > 0.0:
-        sd_u = math.sqrt(2.0 * sigma_db**2 / (m.size * curv))
-        u_low, u_high = max(u_hat - sd_u, p_low), min(u_hat + sd_u, p_high)
+    n = m.size
+    g = np.arange(n) if groups is None else np.asarray(list(groups)).ravel()
+    if g.size != n:
+        raise ParameterError("groups", g.size, f"one label per residual ({n})")
+    n_groups = int(np.unique(g).size)
+    lo = np.log10([q.low for q in params])
+    hi = np.log10([q.high for q in params])
+    if start is None:
+        u0 = 0.5 * (lo + hi)
     else:
-        u_low, u_high = p_low, p_high
-    identifiable = curv > 0.0 and u_low > ulo and u_high < uhi
-    if not identifiable and below.size and not above.size:
-        u_hat = u_low = p_low  # the data set a lower bound only (``≥``)
-    elif not identifiable and above.size and not below.size:
-        u_hat = u_high = p_high  # an upper bound only (``≤``)
-    return SizeEstimate(parameter=parameter.name, value=10.0**u_hat, low=10.0**u_low,
-                        high=10.0**u_high, unit=parameter.unit,
-                        misfit=math.sqrt(s_hat) / sigma_db, residual_db=math.sqrt(s_hat),
-                        identifiable=identifiable, evaluations=len(cache))
+        u0 = np.clip(np.log10(np.maximum(np.asarray(list(start), dtype=np.float64),
+                                         np.finfo(np.float64).tiny)), lo, hi)
+    cache: dict[tuple[float, ...], np.ndarray | None] = {}
+    penalty = 1e3  # residual of an infeasible point (σ units): far worse than any fit
+
+    def resid(u: np.ndarray) -> np.ndarray | None:
+        key = tuple(float(round(v, 9)) for v in np.clip(u, lo, hi))
+        if key not in cache:
+            try:
+                s = np.asarray(forward(10.0 ** np.array(key)), dtype=np.float64).ravel()
+            except RotorcmError:
+                cache[key] = None
+                return None
+            if s.shape != m.shape:
+                raise ParameterError("forward", f"{s.shape}", f"{m.shape} line levels (dB)")
+            cache[key] = (s - m) / sigma_db if np.all(np.isfinite(s)) else None
+        return cache[key]
+
+    def cost(u: np.ndarray) -> float:
+        r = resid(u)
+        return math.inf if r is None else float(np.mean(r * r))
+
+    grid = np.linspace(lo[0], hi[0], grid_points)
+    pts = [np.concatenate([[v], u0[1:]]) for v in grid]
+    costs = np.array([cost(q) for q in pts])
+    if not np.any(np.isfinite(costs)):
+        raise FitError(f"the forward model failed at all {grid_points} grid points of "
+                       f"{params[0].name}")
+    i = int(np.argmin(costs))
+    x0 = pts[i]
+    if p == 1:  # 1-D: bounded Brent in the grid point's bracket, then the polish
+        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid_points - 1)]
+        br = minimize_scalar(lambda v: cost(np.array([v])), bounds=(a, b), method="bounded",
+                             options={"xatol": 0.005, "maxiter": max_evaluations})
+        if cost(np.array([br.x])) <= costs[i]:
+            x0 = np.array([float(br.x)])
+    h = CURVATURE_STEP_DECADES
+
+    def fun(u: np.ndarray) -> np.ndarray:
+        r = resid(u)
+        return np.full(n, penalty) if r is None else r
+
+    def jac(u: np.ndarray, *, central: bool = False) -> np.ndarray:
+        """Differences of step h inside the bounds: forward (toward the interior) during
+        the search, central for the covariance."""
+        f0 = None if central else fun(u)
+        cols = []
+        for k in range(p):
+            up, dn = u.copy(), u.copy()
+            if central:
+                up[k], dn[k] = min(u[k] + h, hi[k]), max(u[k] - h, lo[k])
+                cols.append((fun(up) - fun(dn)) / max(up[k] - dn[k], 1e-12))
+            else:
+                step = h if u[k] + h <= hi[k] else -h
+                up[k] = u[k] + step
+                cols.append((fun(up) - f0) / step)
+        return np.stack(cols, axis=1)
+
+    x_hat = x0
+    if p > 1:  # joint polish (1-D: the Brent minimum is the polish)
+        try:
+            ls = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale=0.1,
+                               max_nfev=max(1, max_evaluations // (p + 1)))
+            if cost(ls.x) <= cost(x0):
+                x_hat = np.asarray(ls.x, dtype=np.float64)
+        except (ValueError, np.linalg.LinAlgError):  # a degenerate Jacobian: keep x0
+            pass
+    r_hat = fun(x_hat)
+    s_hat = float(np.mean(r_hat * r_hat))
+    J = jac(x_hat, central=True)
+    s2 = max(float(np.sum(r_hat * r_hat)) / max(n - p, 1), 1.0) * n / n_groups
+    try:
+        cov = s2 * np.linalg.pinv(J.T @ J)
+        sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+        sd = np.where(np.diag(J.T @ J) > 0.0, sd, np.inf)
+    except np.linalg.LinAlgError:
+        sd = np.full(p, np.inf)
+    # profile of the first parameter over the evaluated points with the others at the
+    # estimate's: the set whose cost exceeds S_min by the z-level of one parameter bounds
+    # θ_1 where the curvature does not (a response that saturates)
+    limit = s_hat + INTERVAL_Z**2 * s2 / n
+
+    def profile() -> tuple[np.ndarray, np.ndarray]:
+        keys = [k for k, r in cache.items()
+                if r is not None and np.allclose(k[1:], x_hat[1:], rtol=0.0, atol=1e-9)]
+        us = np.array([k[0] for k in keys])
+        cs = np.array([float(np.mean(cache[k] ** 2)) for k in keys])  # type: ignore[operator]
+        out_u = us[cs > limit]
+        return out_u[out_u < x_hat[0]], out_u[out_u > x_hat[0]]
+
+    below, above = profile()
+    if p > 1 and not (below.size and above.size) \
+            and not (np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES):
+        for v in grid:  # the grid again with the nuisance at the estimate (saturation)
+            cost(np.concatenate([[v], x_hat[1:]]))
+        below, above = profile()
+    p_low = float(below.max()) if below.size else float(lo[0])
+    p_high = float(above.min()) if above.size else float(hi[0])
+    ests = []
+    for k, q in enumerate(params):
+        u_hat = float(x_hat[k])
+        half = INTERVAL_Z * float(sd[k])
+        u_low, u_high = max(u_hat - half, lo[k]), min(u_hat + half, hi[k])
+        if k == 0:
+            u_low, u_high = max(u_low, p_low), min(u_high, p_high)
+        identifiable = bool(np.isfinite(sd[k]) and half < IDENTIFIABLE_DECADES
+                            and u_low > lo[k] and u_high < hi[k])
+        if k == 0 and not identifiable:
+            u_low, u_high = p_low, p_high
+            if below.size and not above.size:
+                u_hat = u_low  # the data set a lower bound only (``≥``)
+            elif above.size and not below.size:
+                u_hat = u_high  # an upper bound only (``≤``)
+        ests.append(SizeEstimate(parameter=q.name, value=10.0**u_hat, low=10.0**u_low,
+                                 high=10.0**u_high, unit=q.unit,
+                                 misfit=math.sqrt(s_hat), residual_db=math.sqrt(s_hat) * sigma_db,
+                                 identifiable=identifiable, evaluations=len(cache),
+                                 infeasible=sum(r is None for r in cache.values())))
+    return ests
 
 
 #: ISO 21940-11 balance quality grades G (mm/s)

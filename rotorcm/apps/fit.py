@@ -14,6 +14,7 @@ model is assumed.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -27,16 +28,17 @@ from fault_analyzer_node.model_fit import (
     SizeEstimate,
     SizeParameter,
     balance_grade,
-    fit_size,
+    fit_sizes,
     floor_limited,
     line_levels_db,
 )
 from rotor_sim_node.ball_rotor import CHANNEL_NAMES, simulate
 from rotor_sim_node.chunk import chunk_to_records
+from rotor_sim_node.models import model_param_specs
 from rotor_sim_node.params import SimParams
 from rotorcm.bag.keys import MODEL_KEY, SIM_PARAMS_KEY
 from rotorcm.bearings import BearingGeometry, load_preset
-from rotorcm.errors import RotorcmError
+from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.signals import Quantity, VibrationBlock
 
 #: fault parameters zeroed in the machine model (the healthy machine the fit starts from)
@@ -48,10 +50,20 @@ NOISE_KEYS = ("noise_displacement_m", "noise_velocity_m_per_s", "noise_accelerat
 #: Welch segment of the fit: at least this many shaft turns (the analyzer's default
 #: resolution, 0.013 f_s, parts VC from 3X) and at least 1 s
 SEGMENT_TURNS = 75
-#: simulated response per evaluation: this many Welch segments (50 % overlap: 3 averages)
+#: simulated response per calibration evaluation (rotorcm/apps/calibrate.py): this many
+#: Welch segments (50 % overlap: 3 averages), after DISCARD_TURNS turns (at least 0.5 s)
 SEGMENTS = 2
-#: transient discarded before the simulated response: at least this many turns and 0.5 s
 DISCARD_TURNS = 50
+#: simulated response per fit evaluation: this many Welch segments. One: the forward model
+#: is noise-free, so averaging buys nothing; its levels are those of a deterministic response
+FORWARD_SEGMENTS = 1
+#: transient discarded before a fit's simulated response: at least this many turns and
+#: :data:`FORWARD_DISCARD_MIN_S`. The free transient from the static equilibrium decays with
+#: the disc mode's damping time 2 m_d / c_d = 31 ms (docs/model.md §3.2): 0.3 s is 10 of
+#: them (−87 dB); 10 turns let the cage and the faults' periodic forcing settle
+FORWARD_DISCARD_TURNS = 10
+#: shortest discarded transient of a fit evaluation (s)
+FORWARD_DISCARD_MIN_S = 0.3
 #: hypotheses fitted per diagnosis (most confident first)
 MAX_FITTED = 2
 #: a wave order whose best fit leaves more than this misfit is not the machine's: the
@@ -61,7 +73,48 @@ ORDER_RETRY_MISFIT = 1.5
 #: σ of a mean probe position, measured against simulated (m) [A]: 1 µm, the order of a
 #: probe's DC calibration error; a residual of 1 σ weighs as 1 dB of a line level
 POSITION_SIGMA_M = 1e-6
+#: a parameter whose simulator range starts at 0 is searched from this many decades below
+#: the top of its range up (a log search needs a positive bound; 10⁻⁴ of the largest size the
+#: simulator accepts is below any measurable response: 10 nm of waviness or spall depth)
+SPAN_DECADES = 4.0
+#: coarse grid points over a size's range: two per decade, so that a level curve's basin
+#: (one per decade at most for the fault families of docs/model.md §1.4) is sampled
+FIT_GRID_POINTS = int(2 * SPAN_DECADES) + 1
 _LOCALIZED = (Quantity.ACCELERATION, Quantity.VELOCITY, Quantity.DISPLACEMENT)
+
+
+@functools.cache
+def _specs() -> dict[str, tuple[float, float, str]]:
+    """``name -> (lo, hi, unit)`` of the simulator's ParamSpec ranges (ball-bearing model)."""
+    return {s.name: (float(s.lo if s.lo is not None else 0.0),
+                     float(s.hi if s.hi is not None else math.inf), s.unit)
+            for s in model_param_specs()}
+
+
+def spec_parameter(name: str, *, low: float | None = None,
+                   high: float | None = None) -> SizeParameter:
+    """Search bounds of simulator parameter ``name`` from its own ParamSpec range.
+
+    ``[lo, hi]`` of the simulator (rotor_sim_node/params.py), a lower bound of 0 replaced by
+    ``hi · 10^-SPAN_DECADES`` (:data:`SPAN_DECADES`); ``low`` / ``high`` narrow it (never
+    widen it beyond the simulator's range).
+
+    Raises
+    ------
+    ParameterError
+        Unknown parameter, or a narrowing that leaves no interval.
+    """
+    specs = _specs()
+    if name not in specs:
+        raise ParameterError("parameter", name, "a ball-bearing simulator parameter")
+    lo, hi, unit = specs[name]
+    if lo <= 0.0:
+        lo = hi * 10.0 ** (-SPAN_DECADES)
+    if low is not None:
+        lo = max(lo, low)
+    if high is not None:
+        hi = min(hi, high)
+    return SizeParameter(name, unit, lo, hi)
 
 
 def _lines_unbalance(fs: float, b: BearingGeometry, order: int | None) -> list[float]:
@@ -105,15 +158,17 @@ class Recipe:
 
     Attributes
     ----------
-    parameter : SizeParameter
-        Simulator parameter and search bounds (SI).
+    parameter : str
+        Simulator parameter of the size; its bounds are the simulator's ParamSpec range
+        (:func:`spec_parameter`).
     order_key : str or None
         Simulator key of the wave order, set from the hypothesis' ``wave_order``.
     lines : callable
         ``(shaft_hz, bearing, order) -> frequencies (Hz)`` of the evidence lines.
-    relative_to_nominal : bool
-        Bounds are multiples of the preset's nominal value of the parameter (the radial
-        gap: a clearance fault is a gap grown beyond the bearing's own).
+    relative_bounds : tuple of float or None
+        Bounds as multiples of the preset's nominal value of the parameter, within the
+        ParamSpec range (the radial gap: a clearance fault is a gap grown beyond the
+        bearing's own).
     quantities : tuple of Quantity
         Record fitted, first one present: acceleration first for the localized defects
         (a spall's impacts carry many harmonics there, docs/classification.md §1),
@@ -124,46 +179,52 @@ class Recipe:
         run (a positive Lyapunov exponent), while the journal's drop into the gap (a
         DC-coupled probe measured from the housing centre; units of
         :data:`POSITION_SIGMA_M`) and the attractor's RMS do.
+    nuisance : tuple of str
+        Further simulator parameters fitted jointly with the size and reported beside it
+        (a spall's angular width: the impulse's duration sets its harmonic content as much
+        as the depth sets its height).
     """
 
-    parameter: SizeParameter
+    parameter: str
     order_key: str | None
     lines: Callable[[float, BearingGeometry, int | None], list[float]]
-    relative_to_nominal: bool = False
+    relative_bounds: tuple[float, float] | None = None
     quantities: tuple[Quantity, ...] = (Quantity.DISPLACEMENT,)
     mean_position: bool = False
+    nuisance: tuple[str, ...] = ()
 
     def bounded(self, machine: SimParams) -> SizeParameter:
-        """The search parameter for a machine (relative bounds resolved)."""
-        if not self.relative_to_nominal:
-            return self.parameter
+        """The search parameter of the size for a machine (ParamSpec range, relative
+        bounds resolved)."""
+        if self.relative_bounds is None:
+            return spec_parameter(self.parameter)
         nominal = float(load_preset(machine.preset).radial_gap_m)
-        p = self.parameter
-        return SizeParameter(p.name, p.unit, p.low * nominal, p.high * nominal)
+        return spec_parameter(self.parameter, low=self.relative_bounds[0] * nominal,
+                              high=self.relative_bounds[1] * nominal)
+
+    def searched(self, machine: SimParams) -> list[SizeParameter]:
+        """The size and the nuisance parameters, with their bounds."""
+        return [self.bounded(machine), *(spec_parameter(k) for k in self.nuisance)]
 
 
-#: one recipe per fault type: bounds span the sizes of docs/model.md §1.4 and beyond
+#: one recipe per fault type
 RECIPES: dict[FaultType, Recipe] = {
-    FaultType.UNBALANCE: Recipe(SizeParameter("eccentricity_m", "m", 1e-6, 1e-3), None,
-                                _lines_unbalance),
-    FaultType.EXCESSIVE_CLEARANCE: Recipe(SizeParameter("radial_gap_m", "m", 0.5, 10.0), None,
-                                          _lines_none, relative_to_nominal=True,
+    FaultType.UNBALANCE: Recipe("eccentricity_m", None, _lines_unbalance),
+    FaultType.EXCESSIVE_CLEARANCE: Recipe("radial_gap_m", None, _lines_none,
                                           mean_position=True),
-    FaultType.INNER_RACE_WAVINESS: Recipe(
-        SizeParameter("inner_waviness_pmax_m", "m", 2e-8, 2e-5), "inner_waviness_order",
-        _lines_inner_waviness),
-    FaultType.OUTER_RACE_WAVINESS: Recipe(
-        SizeParameter("outer_waviness_pmax_m", "m", 2e-8, 2e-5), "outer_waviness_order",
-        _lines_vc),
-    FaultType.BALL_WAVINESS: Recipe(
-        SizeParameter("ball_waviness_pmax_m", "m", 2e-8, 2e-5), "ball_waviness_order",
-        _lines_ball),
-    FaultType.OUTER_RACE_DEFECT: Recipe(SizeParameter("outer_spall_depth_m", "m", 5e-7, 1e-4),
-                                        None, _lines_outer_defect, quantities=_LOCALIZED),
-    FaultType.INNER_RACE_DEFECT: Recipe(SizeParameter("inner_spall_depth_m", "m", 5e-7, 1e-4),
-                                        None, _lines_inner_defect, quantities=_LOCALIZED),
-    FaultType.BALL_DEFECT: Recipe(SizeParameter("ball_spall_depth_m", "m", 5e-7, 1e-4), None,
-                                  _lines_ball, quantities=_LOCALIZED),
+    FaultType.INNER_RACE_WAVINESS: Recipe("inner_waviness_pmax_m", "inner_waviness_order",
+                                          _lines_inner_waviness),
+    FaultType.OUTER_RACE_WAVINESS: Recipe("outer_waviness_pmax_m", "outer_waviness_order",
+                                          _lines_vc),
+    FaultType.BALL_WAVINESS: Recipe("ball_waviness_pmax_m", "ball_waviness_order", _lines_ball),
+    FaultType.OUTER_RACE_DEFECT: Recipe("outer_spall_depth_m", None, _lines_outer_defect,
+                                        quantities=_LOCALIZED,
+                                        nuisance=("outer_spall_width_rad",)),
+    FaultType.INNER_RACE_DEFECT: Recipe("inner_spall_depth_m", None, _lines_inner_defect,
+                                        quantities=_LOCALIZED,
+                                        nuisance=("inner_spall_width_rad",)),
+    FaultType.BALL_DEFECT: Recipe("ball_spall_depth_m", None, _lines_ball,
+                                  quantities=_LOCALIZED, nuisance=("ball_spall_width_rad",)),
 }
 
 
@@ -211,12 +272,15 @@ class FitOutcome:
         Why not fitted ("" when fitted).
     order : int or None
         Wave order of the best fit (waviness; may correct the hypothesis' order by one).
+    nuisance : tuple of SizeEstimate
+        Parameters fitted jointly with the size (a spall's width), same misfit.
     """
 
     hypothesis: Hypothesis
     size: SizeEstimate | None
     reason: str = ""
     order: int | None = None
+    nuisance: tuple[SizeEstimate, ...] = ()
 
     @property
     def weight(self) -> float:
@@ -233,6 +297,8 @@ class FitOutcome:
         size = self.size.as_dict()
         if self.order is not None:
             size["order"] = self.order
+        if self.nuisance:
+            size["with"] = [e.as_dict() for e in self.nuisance]
         d.update(size=size, misfit=round(self.size.misfit, 3), fit_weight=round(self.weight, 3))
         return d
 
@@ -325,11 +391,19 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
         m_line, m_floor = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
         measured = floor_limited(m_line, m_floor)
     model = base if order is None else base.with_updates(**{recipe.order_key or "": order})
-    forward = _forward(model, recipe, block, shaft_hz, nperseg, freqs, m_floor)
+    searched = recipe.searched(base)
+    forward = _forward(model, recipe, block, shaft_hz, nperseg, freqs, m_floor,
+                       [q.name for q in searched])
+    n_lines = max(len(freqs), 1)
+    groups = (None if recipe.mean_position
+              else np.tile(np.arange(n_lines), measured.size // n_lines))
+    start = [float(model.get_param(q.name)) for q in searched]  # type: ignore[arg-type]
     try:
-        return FitOutcome(h, fit_size(forward, measured, recipe.bounded(base)), order=order)
+        est = fit_sizes(forward, measured, searched, groups=groups, start=start,
+                        grid_points=FIT_GRID_POINTS)
     except RotorcmError as exc:
-        return FitOutcome(h, None, f"forward model failed: {exc}")
+        return FitOutcome(h, None, f"fit failed: {exc}", order=order)
+    return FitOutcome(h, est[0], order=order, nuisance=tuple(est[1:]))
 
 
 def position_features(samples: np.ndarray) -> np.ndarray:
@@ -342,17 +416,19 @@ def position_features(samples: np.ndarray) -> np.ndarray:
 
 
 def _forward(model: SimParams, recipe: Recipe, like: VibrationBlock, shaft_hz: float,
-             nperseg: int, freqs: list[float], floor_db: np.ndarray
-             ) -> Callable[[float], np.ndarray]:
-    """``θ -> features`` of the record ``like`` (same quantity, channels, rate, segment)."""
+             nperseg: int, freqs: list[float], floor_db: np.ndarray, keys: Sequence[str]
+             ) -> Callable[[np.ndarray], np.ndarray]:
+    """``θ (values of keys) -> features`` of the record ``like`` (same quantity, channels,
+    rate, segment)."""
     rate = float(like.sample_rate_hz)
-    duration = SEGMENTS * nperseg / rate
-    discard = max(0.5, DISCARD_TURNS / shaft_hz)
-    key, names = recipe.parameter.name, list(like.channel_names)
+    duration = FORWARD_SEGMENTS * nperseg / rate
+    discard = max(FORWARD_DISCARD_MIN_S, FORWARD_DISCARD_TURNS / shaft_hz)
+    names = list(like.channel_names)
     acc = like.quantity is Quantity.ACCELERATION
 
-    def run(theta: float) -> np.ndarray:
-        chunk = simulate(model.with_updates(**{key: float(theta)}), duration, rate, discard,
+    def run(theta: np.ndarray) -> np.ndarray:
+        updates = {k: float(v) for k, v in zip(keys, np.atleast_1d(theta), strict=True)}
+        chunk = simulate(model.with_updates(**updates), duration, rate, discard,
                          with_acceleration=acc)
         disp, vel, _ = chunk_to_records(chunk)
         x = {Quantity.DISPLACEMENT: disp.samples, Quantity.VELOCITY: vel.samples,
@@ -387,4 +463,4 @@ def ranked(faults: Sequence[Hypothesis], outcomes: Sequence[FitOutcome]) -> list
 
 
 __all__ = ["RECIPES", "FitOutcome", "Recipe", "balance_quality", "fit_diagnosis", "fit_weight",
-           "machine_from_custom_data", "ranked"]
+           "machine_from_custom_data", "ranked", "spec_parameter"]

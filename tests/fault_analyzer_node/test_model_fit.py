@@ -8,13 +8,16 @@ import numpy as np
 import pytest
 
 from fault_analyzer_node.model_fit import (
+    INTERVAL_Z,
+    FitError,
     SizeParameter,
     balance_grade,
     fit_size,
+    fit_sizes,
     floor_limited,
     line_levels_db,
 )
-from rotorcm.errors import ParameterError
+from rotorcm.errors import ParameterError, RotorcmError
 
 FS = 10_000.0
 
@@ -91,8 +94,76 @@ def test_a_model_that_cannot_reproduce_the_evidence_has_a_large_misfit():
 def test_fit_rejects_a_forward_model_of_the_wrong_shape():
     with pytest.raises(ParameterError, match="forward"):
         fit_size(lambda theta: np.zeros(2), np.zeros(3), P)
-    with pytest.raises(ParameterError, match="forward"):
+
+
+def test_a_forward_model_failing_everywhere_is_a_fit_error_naming_the_parameter():
+    with pytest.raises(FitError, match="pmax_m") as info:
         fit_size(lambda theta: np.array([np.nan, 0.0, 0.0]), np.zeros(3), P)
+    assert isinstance(info.value, RotorcmError)  # the application turns it into a note
+
+
+def test_infeasible_points_are_skipped_and_counted():
+    # the integrator "gives up" above 1e-5: those points are excluded, the fit goes on
+    def forward(theta):
+        if theta > 1e-5:
+            raise FitError("diverged")
+        return _power_law(theta)
+
+    est = fit_size(forward, _power_law(2e-7), P)
+    assert est.value == pytest.approx(2e-7, rel=0.05)
+    assert est.infeasible >= 1 and est.evaluations > est.infeasible
+
+
+Q = (SizeParameter("depth_m", "m", 1e-7, 1e-3), SizeParameter("width_rad", "rad", 1e-3, 1.0))
+
+
+def _spall_like(theta):
+    """Lines whose level grows with depth·width and whose roll-off steepens with width (the
+    harmonics of a Gaussian pulse of duration ∝ width): both are identifiable."""
+    d, w = theta
+    q = np.arange(1, 9)
+    return 20 * np.log10(d * w * 1e9) - 20 / math.log(10) * (3.0 * q * w) ** 2 / 2
+
+
+@pytest.mark.parametrize(("depth", "width"), [(3e-6, 0.04), (2e-5, 0.15)])
+def test_two_parameters_are_recovered_jointly_within_their_intervals(depth, width):
+    rng = np.random.default_rng(int(depth * 1e8))
+    measured = _spall_like((depth, width)) + rng.normal(0.0, 0.3, 8)
+    est = fit_sizes(_spall_like, measured, Q, start=[1e-5, 0.03])
+    d, w = est
+    assert d.parameter == "depth_m" and w.parameter == "width_rad"
+    assert d.value == pytest.approx(depth, rel=0.1) and w.value == pytest.approx(width, rel=0.1)
+    assert d.low <= depth <= d.high and w.low <= width <= w.high
+    assert d.identifiable and w.identifiable and d.misfit == w.misfit < 1.0
+
+
+def test_the_interval_widens_with_the_residual_scale_and_with_correlated_groups():
+    truth = 2.2e-6
+    rng = np.random.default_rng(7)
+    noise = rng.normal(0.0, 1.0, 3)
+    small = fit_size(_power_law, _power_law(truth) + 0.3 * noise, P)
+    large = fit_size(_power_law, _power_law(truth) + 12.0 * noise, P)
+    width = [math.log10(e.high / e.low) for e in (small, large)]
+    assert width[1] > 2.0 * width[0]  # Σr²/(n−p) scales the covariance (σ floors it)
+
+    def tripled(theta):  # the same three lines seen by three probes
+        return np.tile(_power_law(theta), 3)
+
+    m = tripled(truth) + 0.3 * np.tile(noise, 3)
+    alone = fit_size(tripled, m, P)
+    grouped = fit_size(tripled, m, P, groups=np.tile(np.arange(3), 3))
+    ratio = math.log10(grouped.high / grouped.low) / math.log10(alone.high / alone.low)
+    assert ratio == pytest.approx(math.sqrt(3.0), rel=0.05)  # n/G = 3 in the variance
+
+
+def test_the_interval_is_the_gauss_newton_one_at_90_percent():
+    # a linear model in u: level = 20 u + c, so J = 20/σ and sd(u) = σ/(20 √n) with s ≤ σ
+    def forward(theta):
+        return np.full(4, 20.0 * math.log10(theta))
+
+    est = fit_size(forward, forward(1e-6), P)
+    half = math.log10(est.high / est.value)
+    assert half == pytest.approx(INTERVAL_Z * 1.0 / (20.0 * 2.0), rel=0.02)
 
 
 def test_size_parameter_bounds_are_validated():

@@ -255,6 +255,8 @@ class Outcome:
     hidden : tuple of str
         Faults of a two-fault run that no method can see from its sensors (outer-race
         waviness without a baseline): not required by :func:`score`.
+    extra : object
+        What ``run_scenario(on_diagnosis=...)`` returned (None without it).
     """
 
     scenario: Scenario
@@ -266,6 +268,7 @@ class Outcome:
     wall_s: float = 0.0
     error: str = ""
     hidden: tuple[str, ...] = ()
+    extra: Any = None
 
     @property
     def top(self) -> tuple[str, float]:
@@ -356,13 +359,16 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
 
 
 def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
-                 calibrated: bool = False) -> Outcome:
+                 calibrated: bool = False, on_diagnosis: Any = None) -> Outcome:
     """Simulate, analyse and score one scenario (never raises: failures become ``error``).
 
     The analyzer's default reports the rules' scores (the input of
     ``bench/fit_confidence_calibration.py``); ``calibrated=True`` applies the shipped map
     (:func:`calibrated_outcome` does the same afterwards, exactly: the map is monotone and
-    ranking and reporting are decided on the scores)."""
+    ranking and reporting are decided on the scores).
+
+    ``on_diagnosis(scenario, diagnosis, blocks)``, when given, is called with the analysed
+    blocks and the diagnosis (bench/size_accuracy.py fits it); its result is ``extra``."""
     from fault_analyzer_node.analysis import AnalyzerConfig, analyze
     from fault_analyzer_node.unbalance import RotorModel
     from fault_analyzer_node.vc_baseline import VcBaseline
@@ -410,6 +416,8 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
         out.calls = [(h.type.value, float(h.confidence)) for h in d.faults]
         out.motion = d.motion.label
         out.type_right, out.location_right = score(sc, out.calls, out.declinable, out.hidden)
+        if on_diagnosis is not None:
+            out.extra = on_diagnosis(sc, d, blocks)
     except Exception as exc:  # a benchmark records every failure
         out.error = f"{type(exc).__name__}: {exc}"
     out.wall_s = time.perf_counter() - t0

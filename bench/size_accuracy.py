@@ -1,0 +1,229 @@
+"""Randomized fault-size benchmark: the model fit over the envelope of the diagnosis benchmark.
+
+Draws scenarios as ``bench/diagnosis_accuracy.py`` does (:func:`rotorcm.apps.study.accuracy.
+draw_scenarios`, the same machines, sizes, sensors and noise; healthy draws are skipped: they
+have no size), simulates and analyses each (:func:`~rotorcm.apps.study.accuracy.run_scenario`)
+and, where the analyzer named an injected fault among its two most confident hypotheses, fits
+them as ``rotorcm analyze --fit`` does (:func:`rotorcm.apps.fit.fit_diagnosis`, the bag's own
+simulator parameters as the machine model). Scored, per fitted hypothesis of a right type:
+
+- the estimate within 20 % of the injected size (``|θ̂/θ − 1| ≤ 0.2``);
+- the injected size inside the reported 68 % interval;
+- the fit's wall time per bag (both hypotheses, one process per core).
+
+For the confusions of issue #15 (a spall against waviness on the same race, unbalance against
+excessive clearance), where the analyzer lists both the truth and its partner, both are
+fitted and the misfit ranking (:func:`rotorcm.apps.fit.ranked`) is compared with the
+analyzer's own order: how many it fixed, how many it broke.
+
+The last line is ``size_within_20pct: X interval_coverage: Y fit_s_p95: Z`` (targets
+≥ 0.90, ≥ 0.80, ≤ 5 s).
+
+    .venv/bin/python bench/size_accuracy.py [--n 60] [--seed S] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import functools
+import os
+import secrets
+import sys
+import time
+from collections import defaultdict
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rotorcm.apps.fit import fit_diagnosis, ranked
+from rotorcm.apps.study.accuracy import Scenario, draw_scenarios, run_scenario, scenario_params
+
+#: the confusions of issue #15: a type and the one the line patterns mix it with
+PARTNER = {
+    "inner_race_defect": "inner_race_waviness", "inner_race_waviness": "inner_race_defect",
+    "outer_race_defect": "outer_race_waviness", "outer_race_waviness": "outer_race_defect",
+    "ball_defect": "ball_waviness", "ball_waviness": "ball_defect",
+    "unbalance": "excessive_clearance", "excessive_clearance": "unbalance",
+}
+#: relative error counted as recovered
+TOLERANCE = 0.2
+
+
+@dataclass
+class Scored:
+    """One fitted hypothesis of a right type (SI values)."""
+
+    fault: str
+    parameter: str
+    truth: float
+    value: float
+    low: float
+    high: float
+    misfit: float
+    identifiable: bool
+    extra: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def within(self) -> bool:
+        return abs(self.value / self.truth - 1.0) <= TOLERANCE
+
+    @property
+    def covered(self) -> bool:
+        return self.low <= self.truth <= self.high
+
+
+@dataclass
+class Result:
+    """What the worker sends back for one scenario."""
+
+    scored: list[Scored] = field(default_factory=list)
+    fit_s: float = float("nan")
+    missed: list[str] = field(default_factory=list)  # right type, no size: why
+    confusion: str = ""  # "fixed", "broke", "kept right", "kept wrong" or ""
+    confusion_pair: str = ""
+    error: str = ""
+
+
+def _truth(sc: Scenario, parameter: str) -> float | None:
+    if parameter in sc.overrides:
+        return float(sc.overrides[parameter])
+    return None
+
+
+def _fit(sc: Scenario, d, blocks) -> Result:
+    """Fit the top two hypotheses of the diagnosis ``d`` and score the right-typed ones."""
+    res = Result()
+    custom = {"rotorcm.sim_params": scenario_params(sc).as_flat_dict(),
+              "rotorcm.model": "ball_bearing"}
+    try:
+        t0 = time.process_time()
+        outcomes, notes = fit_diagnosis(d, blocks, custom)
+        res.fit_s = time.process_time() - t0
+        injected = set(sc.faults)
+        for o in outcomes:
+            t = o.hypothesis.type.value
+            if t not in injected:
+                continue
+            if o.size is None:
+                res.missed.append(f"{t}: {o.reason}")
+                continue
+            truth = _truth(sc, o.size.parameter)
+            if truth is None:
+                res.missed.append(f"{t}: no truth for {o.size.parameter}")
+                continue
+            res.scored.append(Scored(t, o.size.parameter, truth, o.size.value, o.size.low,
+                                     o.size.high, o.size.misfit, o.size.identifiable))
+        res.missed += [f"note: {n}" for n in notes]
+        if len(sc.faults) == 1 and sc.faults[0] in PARTNER:
+            res.confusion, res.confusion_pair = _confusion(sc, d, blocks, custom, outcomes)
+    except Exception as exc:  # a benchmark records every failure
+        res.error = f"{type(exc).__name__}: {exc}"
+    return res
+
+
+def _confusion(sc: Scenario, d, blocks, custom, outcomes) -> tuple[str, str]:
+    """Effect of the misfit ranking on a truth and its #15 partner, both listed."""
+    truth = sc.faults[0]
+    partner = PARTNER[truth]
+    types = [h.type.value for h in d.faults]
+    if truth not in types or partner not in types:
+        return "", ""
+    pair = [h for h in d.faults if h.type.value in (truth, partner)]
+    fitted = {o.hypothesis.type.value for o in outcomes}
+    if not {truth, partner} <= fitted:  # one of them is beyond the top two: fit the pair
+        outcomes, _ = fit_diagnosis(dataclasses.replace(d, faults=pair), blocks, custom)
+    before = pair[0].type.value == truth
+    after = ranked(pair, outcomes)[0].type.value == truth
+    verdict = {(False, True): "fixed", (True, False): "broke", (True, True): "kept right",
+               (False, False): "kept wrong"}[(before, after)]
+    return verdict, f"{truth}/{partner}"
+
+
+def _rate(xs: list[bool]) -> float:
+    return float(np.mean(xs)) if xs else float("nan")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark; returns the exit code."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=60, help="faulty scenarios (default 60)")
+    ap.add_argument("--seed", type=int, default=None, help="seed of the draw (default: new)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                    help="processes (default: all cores)")
+    ap.add_argument("--sample-rate", type=float, default=20000.0, help="sensor rate (Hz)")
+    args = ap.parse_args(argv)
+    seed = args.seed if args.seed is not None else secrets.randbelow(2**31)
+    print(f"seed: {seed}  (repeat with --seed {seed})", flush=True)
+    draw = draw_scenarios(seed, 4 * args.n + 20)
+    scenarios = [s for s in draw if s.faults][:args.n]
+    t0 = time.perf_counter()
+    run = functools.partial(run_scenario, sample_rate_hz=args.sample_rate, on_diagnosis=_fit)
+    outcomes = []
+    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
+        for i, o in enumerate(pool.map(run, scenarios, chunksize=1), 1):
+            outcomes.append(o)
+            if i % 10 == 0:
+                print(f"  {i}/{len(scenarios)} scenarios, {time.perf_counter() - t0:.0f} s",
+                      file=sys.stderr, flush=True)
+    scored: list[Scored] = []
+    fit_s: list[float] = []
+    per_type: dict[str, list[Scored]] = defaultdict(list)
+    time_type: dict[str, list[float]] = defaultdict(list)
+    conf: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    lines: list[str] = []
+    for o in outcomes:
+        r: Result | None = o.extra
+        if o.error or r is None:
+            lines.append(f"  failed: {o.scenario.describe()}: {o.error}")
+            continue
+        if r.error:
+            lines.append(f"  fit failed: {o.scenario.describe()}: {r.error}")
+            continue
+        if not (o.type_right and not o.declinable):
+            if r.confusion:
+                conf[r.confusion_pair][r.confusion] += 1
+            continue
+        if r.confusion:
+            conf[r.confusion_pair][r.confusion] += 1
+        fit_s.append(r.fit_s)
+        time_type[o.scenario.primary].append(r.fit_s)
+        for s in r.scored:
+            scored.append(s)
+            per_type[s.fault].append(s)
+            if not (s.within and s.covered):
+                lines.append(
+                    f"  {'' if s.within else 'off '}{'' if s.covered else 'uncovered '}"
+                    f"{s.fault} {s.parameter}: truth {s.truth:.3g}, fit {s.value:.3g} "
+                    f"[{s.low:.3g}, {s.high:.3g}] misfit {s.misfit:.2f}"
+                    f"{'' if s.identifiable else ' (bound)'}; {o.scenario.describe()}")
+        for m in r.missed:
+            lines.append(f"  not fitted: {m}; {o.scenario.describe()}")
+    right = [o for o in outcomes if o.type_right and not o.declinable and not o.error]
+    print(f"scenarios: {len(outcomes)} faulty, {len(right)} typed right (diagnosable), "
+          f"{len(scored)} sizes scored; wall {time.perf_counter() - t0:.0f} s on "
+          f"{args.workers} workers")
+    print("per fault type: n, within 20 %, interval coverage, fit s p95 (CPU, top two)")
+    for t in sorted(per_type):
+        rows = per_type[t]
+        ts = time_type.get(t, [])
+        p95 = float(np.percentile(ts, 95)) if ts else float("nan")
+        print(f"  {t:22s} {len(rows):3d}  {_rate([s.within for s in rows]):.2f}  "
+              f"{_rate([s.covered for s in rows]):.2f}  {p95:.2f}")
+    print("misfit ranking on the issue-15 confusions (truth and partner both listed):")
+    if not conf:
+        print("  none in this draw")
+    for pair, c in sorted(conf.items()):
+        print(f"  {pair}: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
+    print("cases off by > 20 % or outside their interval, and unfitted right types:")
+    print("\n".join(lines) if lines else "  none")
+    within = _rate([s.within for s in scored])
+    cover = _rate([s.covered for s in scored])
+    p95 = float(np.percentile(fit_s, 95)) if fit_s else float("nan")
+    print(f"size_within_20pct: {within:.3f} interval_coverage: {cover:.3f} fit_s_p95: {p95:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
