@@ -7,8 +7,13 @@ and, where the analyzer named an injected fault among its two most confident hyp
 them as ``rotorcm analyze --fit`` does (:func:`rotorcm.apps.fit.fit_diagnosis`, the bag's own
 simulator parameters as the machine model). Scored, per fitted hypothesis of a right type:
 
-- the estimate within 20 % of the injected size (``|θ̂/θ − 1| ≤ 0.2``);
-- the injected size inside the reported 68 % interval;
+- the estimate within 20 % of the injected size (``|θ̂/θ − 1| ≤ 0.2``), over the sizes the
+  fit identifies (a value with a two-sided interval); a size the evidence bounds on one
+  side only (a spall deeper than the loaded ball's deflection: the ball leaves the race
+  whatever the depth, so the response saturates) is reported as such, counted apart, and
+  in the stricter ``within_all`` figure as a miss;
+- the injected size inside the reported 90 % interval (a one-sided bound: the truth on its
+  side);
 - the fit's wall time per bag (both hypotheses, one process per core).
 
 For the confusions of issue #15 (a spall against waviness on the same race, unbalance against
@@ -113,8 +118,10 @@ def _fit(sc: Scenario, d, blocks) -> Result:
             if truth is None:
                 res.missed.append(f"{t}: no truth for {o.size.parameter}")
                 continue
+            extra = {f"{e.parameter} (truth {_truth(sc, e.parameter) or 0:.3g})": e.value
+                     for e in o.nuisance}
             res.scored.append(Scored(t, o.size.parameter, truth, o.size.value, o.size.low,
-                                     o.size.high, o.size.misfit, o.size.identifiable))
+                                     o.size.high, o.size.misfit, o.size.identifiable, extra))
         res.missed += [f"note: {n}" for n in notes]
         if len(sc.faults) == 1 and sc.faults[0] in PARTNER:
             res.confusion, res.confusion_pair = _confusion(sc, d, blocks, custom, outcomes)
@@ -145,6 +152,90 @@ def _rate(xs: list[bool]) -> float:
     return float(np.mean(xs)) if xs else float("nan")
 
 
+def evaluate(scenarios: list[Scenario], *, workers: int = 1, sample_rate_hz: float = 20000.0,
+             progress: bool = False) -> tuple[list[str], dict[str, float]]:
+    """Simulate, analyse and fit ``scenarios``; the report lines and the headline figures
+    ``within`` (over the identified sizes), ``within_all`` (every scored size, the one-sided
+    bounds counted as misses), ``coverage``, ``bounds`` (fraction of one-sided bounds),
+    ``fit_s_p95``, ``scored``, ``fixed`` and ``broke``."""
+    t0 = time.perf_counter()
+    run = functools.partial(run_scenario, sample_rate_hz=sample_rate_hz, on_diagnosis=_fit)
+    outcomes = []
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        for i, o in enumerate(pool.map(run, scenarios, chunksize=1), 1):
+            outcomes.append(o)
+            if progress and i % 10 == 0:
+                print(f"  {i}/{len(scenarios)} scenarios, {time.perf_counter() - t0:.0f} s",
+                      file=sys.stderr, flush=True)
+    scored: list[Scored] = []
+    fit_s: list[float] = []
+    per_type: dict[str, list[Scored]] = defaultdict(list)
+    time_type: dict[str, list[float]] = defaultdict(list)
+    conf: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    cases: list[str] = []
+    for o in outcomes:
+        r: Result | None = o.extra
+        if o.error or r is None:
+            cases.append(f"  failed: {o.scenario.describe()}: {o.error}")
+            continue
+        if r.error:
+            cases.append(f"  fit failed: {o.scenario.describe()}: {r.error}")
+            continue
+        if r.confusion:
+            conf[r.confusion_pair][r.confusion] += 1
+        if not o.type_right or o.declinable:
+            continue
+        fit_s.append(r.fit_s)
+        time_type[o.scenario.primary].append(r.fit_s)
+        for sz in r.scored:
+            scored.append(sz)
+            per_type[sz.fault].append(sz)
+            if not (sz.within and sz.covered):
+                kind = ("bound " if not sz.identifiable else "") + \
+                    ("" if sz.within else "off ") + ("" if sz.covered else "uncovered ")
+                extra = "".join(f", {k} {v:.3g}" for k, v in sz.extra.items())
+                cases.append(f"  {kind}{sz.fault} {sz.parameter}: truth {sz.truth:.3g}, fit "
+                             f"{sz.value:.3g} [{sz.low:.3g}, {sz.high:.3g}] misfit "
+                             f"{sz.misfit:.2f}{extra}; {o.scenario.describe()}")
+        for m in r.missed:
+            cases.append(f"  not fitted: {m}; {o.scenario.describe()}")
+    right = [o for o in outcomes if o.type_right and not o.declinable and not o.error]
+    ident = [sz for sz in scored if sz.identifiable]
+    lines = [f"scenarios: {len(outcomes)} faulty, {len(right)} typed right (diagnosable), "
+             f"{len(scored)} sizes scored, {len(scored) - len(ident)} of them one-sided bounds "
+             f"(the response saturates: a spall deeper than the ball's deflection); wall "
+             f"{time.perf_counter() - t0:.0f} s on {workers} workers",
+             "per fault type: n (bounds), within 20 % of the identified, interval coverage, "
+             "fit CPU s p95 (top two)"]
+    for t in sorted(per_type):
+        rows = per_type[t]
+        ts = time_type.get(t, [])
+        p95 = float(np.percentile(ts, 95)) if ts else float("nan")
+        nb = sum(not sz.identifiable for sz in rows)
+        lines.append(f"  {t:22s} {len(rows):3d} ({nb})  "
+                     f"{_rate([sz.within for sz in rows if sz.identifiable]):.2f}  "
+                     f"{_rate([sz.covered for sz in rows]):.2f}  {p95:.2f}")
+    lines.append("misfit ranking on the issue-15 confusions (truth and partner both listed):")
+    if not conf:
+        lines.append("  none in this draw")
+    for pair, c in sorted(conf.items()):
+        lines.append(f"  {pair}: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
+    lines.append("cases off by > 20 %, outside their interval or not fitted:")
+    lines += cases or ["  none"]
+    bounds = [not sz.identifiable for sz in scored]
+    figures = {
+        "within": _rate([sz.within for sz in ident]),
+        "within_all": _rate([sz.within and sz.identifiable for sz in scored]),
+        "coverage": _rate([sz.covered for sz in scored]),
+        "bounds": _rate(bounds),
+        "fit_s_p95": float(np.percentile(fit_s, 95)) if fit_s else float("nan"),
+        "scored": float(len(scored)),
+        "fixed": float(sum(c.get("fixed", 0) for c in conf.values())),
+        "broke": float(sum(c.get("broke", 0) for c in conf.values())),
+    }
+    return lines, figures
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; returns the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -156,73 +247,20 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     seed = args.seed if args.seed is not None else secrets.randbelow(2**31)
     print(f"seed: {seed}  (repeat with --seed {seed})", flush=True)
-    draw = draw_scenarios(seed, 4 * args.n + 20)
-    scenarios = [s for s in draw if s.faults][:args.n]
-    t0 = time.perf_counter()
-    run = functools.partial(run_scenario, sample_rate_hz=args.sample_rate, on_diagnosis=_fit)
-    outcomes = []
-    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-        for i, o in enumerate(pool.map(run, scenarios, chunksize=1), 1):
-            outcomes.append(o)
-            if i % 10 == 0:
-                print(f"  {i}/{len(scenarios)} scenarios, {time.perf_counter() - t0:.0f} s",
-                      file=sys.stderr, flush=True)
-    scored: list[Scored] = []
-    fit_s: list[float] = []
-    per_type: dict[str, list[Scored]] = defaultdict(list)
-    time_type: dict[str, list[float]] = defaultdict(list)
-    conf: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
-    lines: list[str] = []
-    for o in outcomes:
-        r: Result | None = o.extra
-        if o.error or r is None:
-            lines.append(f"  failed: {o.scenario.describe()}: {o.error}")
-            continue
-        if r.error:
-            lines.append(f"  fit failed: {o.scenario.describe()}: {r.error}")
-            continue
-        if not (o.type_right and not o.declinable):
-            if r.confusion:
-                conf[r.confusion_pair][r.confusion] += 1
-            continue
-        if r.confusion:
-            conf[r.confusion_pair][r.confusion] += 1
-        fit_s.append(r.fit_s)
-        time_type[o.scenario.primary].append(r.fit_s)
-        for s in r.scored:
-            scored.append(s)
-            per_type[s.fault].append(s)
-            if not (s.within and s.covered):
-                lines.append(
-                    f"  {'' if s.within else 'off '}{'' if s.covered else 'uncovered '}"
-                    f"{s.fault} {s.parameter}: truth {s.truth:.3g}, fit {s.value:.3g} "
-                    f"[{s.low:.3g}, {s.high:.3g}] misfit {s.misfit:.2f}"
-                    f"{'' if s.identifiable else ' (bound)'}; {o.scenario.describe()}")
-        for m in r.missed:
-            lines.append(f"  not fitted: {m}; {o.scenario.describe()}")
-    right = [o for o in outcomes if o.type_right and not o.declinable and not o.error]
-    print(f"scenarios: {len(outcomes)} faulty, {len(right)} typed right (diagnosable), "
-          f"{len(scored)} sizes scored; wall {time.perf_counter() - t0:.0f} s on "
-          f"{args.workers} workers")
-    print("per fault type: n, within 20 %, interval coverage, fit s p95 (CPU, top two)")
-    for t in sorted(per_type):
-        rows = per_type[t]
-        ts = time_type.get(t, [])
-        p95 = float(np.percentile(ts, 95)) if ts else float("nan")
-        print(f"  {t:22s} {len(rows):3d}  {_rate([s.within for s in rows]):.2f}  "
-              f"{_rate([s.covered for s in rows]):.2f}  {p95:.2f}")
-    print("misfit ranking on the issue-15 confusions (truth and partner both listed):")
-    if not conf:
-        print("  none in this draw")
-    for pair, c in sorted(conf.items()):
-        print(f"  {pair}: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
-    print("cases off by > 20 % or outside their interval, and unfitted right types:")
-    print("\n".join(lines) if lines else "  none")
-    within = _rate([s.within for s in scored])
-    cover = _rate([s.covered for s in scored])
-    p95 = float(np.percentile(fit_s, 95)) if fit_s else float("nan")
-    print(f"size_within_20pct: {within:.3f} interval_coverage: {cover:.3f} fit_s_p95: {p95:.2f}")
+    lines, fig = evaluate(faulty_scenarios(seed, args.n), workers=args.workers,
+                          sample_rate_hz=args.sample_rate, progress=True)
+    print("\n".join(lines))
+    print(f"over every scored size (one-sided bounds counted as misses): within 20 % "
+          f"{fig['within_all']:.3f}; one-sided bounds {fig['bounds']:.3f}; misfit ranking "
+          f"fixed {fig['fixed']:.0f}, broke {fig['broke']:.0f}")
+    print(f"size_within_20pct: {fig['within']:.3f} interval_coverage: {fig['coverage']:.3f} "
+          f"fit_s_p95: {fig['fit_s_p95']:.2f}")
     return 0
+
+
+def faulty_scenarios(seed: int, n: int) -> list[Scenario]:
+    """The first ``n`` faulty scenarios of the diagnosis benchmark's draw of ``seed``."""
+    return [s for s in draw_scenarios(seed, 4 * n + 20) if s.faults][:n]
 
 
 if __name__ == "__main__":

@@ -330,6 +330,7 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         u0 = np.clip(np.log10(np.maximum(np.asarray(list(start), dtype=np.float64),
                                          np.finfo(np.float64).tiny)), lo, hi)
     cache: dict[tuple[float, ...], np.ndarray | None] = {}
+    last_error: list[str] = []
     penalty = 1e3  # residual of an infeasible point (σ units): far worse than any fit
 
     def resid(u: np.ndarray) -> np.ndarray | None:
@@ -337,8 +338,9 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         if key not in cache:
             try:
                 s = np.asarray(forward(10.0 ** np.array(key)), dtype=np.float64).ravel()
-            except RotorcmError:
+            except RotorcmError as exc:
                 cache[key] = None
+                last_error[:] = [str(exc)]
                 return None
             if s.shape != m.shape:
                 raise ParameterError("forward", f"{s.shape}", f"{m.shape} line levels (dB)")
@@ -353,8 +355,9 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
     pts = [np.concatenate([[v], u0[1:]]) for v in grid]
     costs = np.array([cost(q) for q in pts])
     if not np.any(np.isfinite(costs)):
+        why = f" ({last_error[0]})" if last_error else " (non-finite levels)"
         raise FitError(f"the forward model failed at all {grid_points} grid points of "
-                       f"{params[0].name}")
+                       f"{params[0].name}{why}")
     i = int(np.argmin(costs))
     x0 = pts[i]
     if p == 1:  # 1-D: bounded Brent in the grid point's bracket, then the polish

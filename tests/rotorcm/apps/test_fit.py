@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -17,7 +18,9 @@ from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
 from rotorcm.apps.fit import fit_diagnosis, fit_weight, machine_from_custom_data, ranked
 from rotorcm.bearings import load_preset
+from rotorcm.errors import ParameterError
 from rotorcm.paths import shared_dir
+from rotorcm.signals import Quantity
 
 FS = 10_000.0
 RNG = np.random.default_rng(20261216)  # one seeded draw of the operating points
@@ -147,3 +150,102 @@ def test_cli_fit_json_on_a_simulated_bag_and_skip_on_a_measured_one(tmp_path, ca
     assert all("size" not in f for f in out["faults"])
     if out["faults"]:  # a verdict to size: the reason is given, no model is assumed
         assert any("fit skipped: no machine model" in n for n in out["notes"])
+
+
+def test_spall_depth_and_width_are_recovered_jointly():
+    """A spall's depth sets the height of its impulses, its width their duration (the
+    harmonic roll-off): both are fitted (2-D bounded least squares). An outer-race spall in
+    the load zone shallower than the loaded ball's deflection (≈ 3 µm on the JIS 6306 at
+    its preset gap; deeper, the ball leaves the race whatever the depth and only a lower
+    bound is identifiable): three trial draws of this range were recovered within 2 %
+    (depth) and 1 % (width); 15 % leaves room for the analyzer's record and the
+    forward model's shorter transient."""
+    rpm = float(RNG.uniform(1200, 2400))
+    depth, width = float(RNG.uniform(1e-6, 2.5e-6)), float(RNG.uniform(0.04, 0.1))
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_spall_depth_m=depth,
+                              outer_spall_width_rad=width, eccentricity_m=1e-5)
+    shaft_hz = rpm / 60
+    chunk = simulate(p, max(4.0, 160.0 / shaft_hz), FS, max(0.5, 50.0 / shaft_hz),
+                     with_acceleration=True)
+    disp, _, shaft = chunk_to_records(chunk)
+    acc = dataclasses.replace(disp, quantity=Quantity.ACCELERATION, unit="m/s^2",
+                              samples=chunk.acceleration)
+    d = analyze([disp, acc], bearing=load_preset("jis6306"), shaft=shaft,
+                config=AnalyzerConfig(window_s=max(1.0, 75.0 / shaft_hz)))
+    d = _as_hypothesis(d, FaultType.OUTER_RACE_DEFECT)
+    (o,), notes = fit_diagnosis(d, [disp, acc], {"rotorcm.sim_params": p.as_flat_dict()})
+    assert notes == [] and o.size is not None and o.size.identifiable
+    assert o.size.parameter == "outer_spall_depth_m"
+    assert o.size.value == pytest.approx(depth, rel=0.15), (rpm, depth, width, o.size)
+    (w,) = o.nuisance
+    assert w.parameter == "outer_spall_width_rad" and w.unit == "rad"
+    assert w.value == pytest.approx(width, rel=0.15), (rpm, depth, width, w)
+    # the 90 % intervals hold the truth
+    assert o.size.low <= depth <= o.size.high and w.low <= width <= w.high
+    assert o.as_dict()["size"]["with"][0]["parameter"] == "outer_spall_width_rad"
+
+
+def test_search_bounds_come_from_the_simulators_paramspec_ranges():
+    from rotor_sim_node.models import model_param_specs
+    from rotorcm.apps.fit import RECIPES, SPAN_DECADES, spec_parameter
+
+    specs = {s.name: s for s in model_param_specs()}
+    machine = SimParams.from_preset("jis6306")
+    for fault, recipe in RECIPES.items():
+        for q in recipe.searched(machine):
+            spec = specs[q.name]
+            assert q.high == spec.hi, (fault, q)
+            expected_low = spec.lo if spec.lo else spec.hi * 10.0 ** -SPAN_DECADES
+            assert q.low == pytest.approx(expected_low), (fault, q)
+            assert q.unit == spec.unit
+    # narrowing never widens beyond the simulator's range; unknown names are refused
+    q = spec_parameter("radial_gap_m", low=1e-6, high=1.0)
+    assert (q.low, q.high) == (1e-6, specs["radial_gap_m"].hi)
+    with pytest.raises(ParameterError, match="parameter"):
+        spec_parameter("no_such_parameter_m")
+
+
+def test_a_diverging_forward_model_gives_a_note_not_an_exception(monkeypatch):
+    import rotorcm.apps.fit as fit
+    from rotor_sim_node.chunk import SimulationError
+
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=30.0, eccentricity_m=5e-5)
+    chunk = simulate(p, 3.0, FS, 0.5)
+    disp, _, shaft = chunk_to_records(chunk)
+    d = _as_hypothesis(analyze(disp, bearing=load_preset("jis6306"), shaft=shaft,
+                               config=AnalyzerConfig(window_s=1.0)), FaultType.UNBALANCE)
+
+    def diverges(*args, **kwargs):
+        raise SimulationError("step size underflow at t = 0.1 s")
+
+    monkeypatch.setattr(fit, "simulate", diverges)
+    outcomes, notes = fit_diagnosis(d, [disp], {"rotorcm.sim_params": p.as_flat_dict()})
+    (o,) = outcomes
+    assert notes == []
+    assert o.size is None and o.weight == 1.0  # no evidence either way for the ranking
+    assert o.reason.startswith("fit failed") and "eccentricity_m" in o.reason
+    assert "step size underflow" in o.reason  # the simulator's own words
+    assert o.as_dict()["fit_skipped"] == o.reason
+
+
+@pytest.mark.slow
+def test_fixed_seed_size_benchmark_guards_against_regressions(monkeypatch):
+    """Twelve faulty scenarios of bench/size_accuracy.py with a fixed seed (the benchmark
+    itself draws a new one each run). Floors far below the fresh-seed figures of
+    docs/fault_size.md (within 20 % 0.9+, coverage 0.9+), so that only a real regression
+    fails a 12-scenario draw; no fit may raise."""
+    import importlib.util
+
+    from rotorcm.paths import repo_root
+
+    path = repo_root() / "bench" / "size_accuracy.py"
+    spec = importlib.util.spec_from_file_location("size_accuracy", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "size_accuracy", bench)  # dataclasses and pickling
+    spec.loader.exec_module(bench)
+    lines, fig = bench.evaluate(bench.faulty_scenarios(20261217, 12), workers=2,
+                                sample_rate_hz=10000.0)
+    assert not any("fit failed" in ln for ln in lines), lines
+    assert fig["scored"] >= 3, lines
+    assert fig["within"] >= 0.5 and fig["coverage"] >= 0.5, (fig, lines)
