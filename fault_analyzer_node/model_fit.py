@@ -391,7 +391,9 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
     x_hat = x0
     if p > 1:  # joint polish (1-D: the Brent minimum is the polish)
         try:
+            # tolerances: 10⁻³ relative in u is < 0.5 % of θ, far inside any interval
             ls = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale=0.1,
+                               xtol=1e-3, ftol=1e-4,
                                max_nfev=max(1, max_evaluations // (p + 1)))
             if cost(ls.x) <= cost(x0):
                 x_hat = np.asarray(ls.x, dtype=np.float64)
