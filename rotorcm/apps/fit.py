@@ -1,10 +1,11 @@
 """Fault sizes in physical units: the simulator as the forward model of a diagnosis.
 
 For each fitted hypothesis, the simulator of the machine (a simulated bag's own
-``rotorcm.sim_params``, every fault set to zero) is run at the measured speed with one fault
-parameter ``θ`` (:data:`RECIPES`), and :func:`fault_analyzer_node.model_fit.fit_size` finds
-the ``θ`` whose displacement line levels at the hypothesis' kinematic lines match the
-measurement (docs/classification.md, "Fault size"). The misfit then ranks the hypotheses
+``rotorcm.sim_params``, every fault set to zero) is run at the measured speed with the fault's
+parameters ``θ`` (:data:`RECIPES`: the size, and for a spall its width too), and
+:func:`fault_analyzer_node.model_fit.fit_sizes` finds the ``θ`` whose line levels at the
+hypothesis' kinematic lines match the measurement, within the simulator's own ParamSpec
+ranges (:func:`spec_parameter`; docs/fault_size.md). The misfit then ranks the hypotheses
 (:func:`fit_weight`). Lives in the application layer: it is the one place that uses both the
 analyzer (the diagnosis, the fit) and the simulator (the forward model).
 
