@@ -15,6 +15,7 @@ model is assumed.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable, Sequence
@@ -26,6 +27,7 @@ from fault_analyzer_node.analysis import Diagnosis
 from fault_analyzer_node.classify import FaultType, Hypothesis
 from fault_analyzer_node.families import waviness_lines
 from fault_analyzer_node.model_fit import (
+    LINE_LEVEL_SIGMA_DB,
     SizeEstimate,
     SizeParameter,
     balance_grade,
@@ -404,6 +406,20 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
                         grid_points=FIT_GRID_POINTS)
     except RotorcmError as exc:
         return FitOutcome(h, None, f"fit failed: {exc}", order=order)
+    # the misfit that ranks the hypothesis: one run of the settled forward model (the
+    # calibration's SEGMENTS after DISCARD_TURNS) at the estimate; the search's short runs
+    # leave a slowly attracting torus (waviness beside unbalance) up to ~1.4 misfit units
+    # above it at the same size
+    settled = _forward(model, recipe, block, shaft_hz, nperseg, freqs, m_floor,
+                       [q.name for q in searched], segments=SEGMENTS,
+                       discard_turns=DISCARD_TURNS, discard_min_s=0.5)
+    try:
+        r = (settled(np.array([e.value for e in est])) - measured) / LINE_LEVEL_SIGMA_DB
+        misfit = float(np.sqrt(np.mean(r * r)))
+        est = [dataclasses.replace(e, misfit=misfit, residual_db=misfit * LINE_LEVEL_SIGMA_DB)
+               for e in est]
+    except RotorcmError:  # keep the search's misfit
+        pass
     return FitOutcome(h, est[0], order=order, nuisance=tuple(est[1:]))
 
 
@@ -417,13 +433,15 @@ def position_features(samples: np.ndarray) -> np.ndarray:
 
 
 def _forward(model: SimParams, recipe: Recipe, like: VibrationBlock, shaft_hz: float,
-             nperseg: int, freqs: list[float], floor_db: np.ndarray, keys: Sequence[str]
+             nperseg: int, freqs: list[float], floor_db: np.ndarray, keys: Sequence[str], *,
+             segments: int = FORWARD_SEGMENTS, discard_turns: float = FORWARD_DISCARD_TURNS,
+             discard_min_s: float = FORWARD_DISCARD_MIN_S
              ) -> Callable[[np.ndarray], np.ndarray]:
     """``θ (values of keys) -> features`` of the record ``like`` (same quantity, channels,
     rate, segment)."""
     rate = float(like.sample_rate_hz)
-    duration = FORWARD_SEGMENTS * nperseg / rate
-    discard = max(FORWARD_DISCARD_MIN_S, FORWARD_DISCARD_TURNS / shaft_hz)
+    duration = segments * nperseg / rate
+    discard = max(discard_min_s, discard_turns / shaft_hz)
     names = list(like.channel_names)
     acc = like.quantity is Quantity.ACCELERATION
 
