@@ -10,7 +10,7 @@ string evidence          # human-readable: the peaks and indicators supporting i
 string size_parameter    # the simulator's own parameter, e.g. "inner_waviness_pmax_m"
 string size_unit         # SI unit of the three values below, e.g. "m"
 float64 size_value       # best estimate (size_unit)
-float64 size_low         # lower end of the 68 % interval (size_unit)
-float64 size_high        # upper end of the 68 % interval (size_unit)
+float64 size_low         # lower end of the 90 % interval (size_unit)
+float64 size_high        # upper end of the 90 % interval (size_unit)
 float64 misfit           # normalised misfit of the best fit (1 = within the line-level accuracy)
 string size_note         # why it was not fitted, or the stamp/age of the fit it comes from

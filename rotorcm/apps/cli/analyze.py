@@ -39,7 +39,7 @@ the same machine when healthy at the same speed (within 1 %), analysed the same 
 VC harmonics of every channel are compared with it.
 
 --fit: the size of the two most confident hypotheses in the simulator's own parameter (e.g.
-inner_waviness_pmax_m, outer_spall_depth_m, eccentricity_m) with a 68 % interval and the
+inner_waviness_pmax_m, outer_spall_depth_m, eccentricity_m) with a 90 % interval and the
 normalised misfit, from the machine model a simulated bag carries (docs/classification.md,
 "Fault size"); the faults are then ordered by confidence x fit_weight. A measured record has
 no machine model: the fit is skipped, with the reason in notes[].

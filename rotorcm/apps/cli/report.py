@@ -23,7 +23,7 @@ first swept parameter, one panel per combination of the other swept parameters.
 
 With --fit, the two most confident hypotheses are sized by fitting the machine's simulator
 (as `rotorcm analyze --fit`, docs/fault_size.md), the faults are ordered by
-confidence x fit weight, the diagnosis table gives each size with its 68 % interval and
+confidence x fit weight, the diagnosis table gives each size with its 90 % interval and
 misfit (unbalance also as its ISO 21940-11 balance quality grade), and DIR/fit_<type>.png
 shows the measured and the best-fit simulated spectra overlaid with the evidence lines
 marked. The machine model is the bag's own simulator parameters, or --machine FILE (a

@@ -5,7 +5,7 @@ again at the estimate (:func:`rotorcm.apps.fit.simulated_record`, the record the
 came from: the model has no noise, so the run repeats exactly) and both records are shown as
 the fit compared them: same quantity, same channel, flat-top Welch spectrum of the fit's
 segment length (flat top: a line between bins keeps its level, < 0.1 dB scalloping [1]).
-The evidence lines the fit matched are marked; the title holds the size with its 68 %
+The evidence lines the fit matched are marked; the title holds the size with its 90 %
 interval and the normalised misfit (docs/classification.md, "Fault size").
 
 References
@@ -65,7 +65,7 @@ class FitOverlay:
     sample_rate_hz : float
         Sample rate (Hz).
     size_text : str
-        Estimate and 68 % interval (``inner_waviness_pmax (µm): 1.4 [1.2, 1.6]``).
+        Estimate and 90 % interval (``inner_waviness_pmax (µm): 1.4 [1.2, 1.6]``).
     parameter : str
         The simulator parameter fitted.
     value : float

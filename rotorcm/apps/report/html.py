@@ -85,7 +85,7 @@ def _diagnosis(report: Report) -> str:
                     f"<td class='num'>{float(h['confidence']):.2f}</td>"
                     f"<td class='num'>{float(h['severity']):.2f}</td>{size}"
                     f"<td>{escape(str(h['evidence']))}</td></tr>")
-    size_head = "<th>size (model fit, 68 % interval)</th>" if fitted else ""
+    size_head = "<th>size (model fit, 90 % interval)</th>" if fitted else ""
     return (head + "<table><tr><th>fault type</th><th>confidence (0–1)</th>"
             f"<th>severity (0–1)</th>{size_head}<th>evidence</th></tr>" + "".join(rows)
             + "</table>")

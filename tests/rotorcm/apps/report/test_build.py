@@ -202,7 +202,7 @@ def test_fit_report_overlays_measured_and_best_fit_spectra(reports, tmp_path):
     assert item["size"]["value"] == pytest.approx(1e-6, rel=0.3)
     assert item["size"]["low"] <= item["size"]["value"] <= item["size"]["high"]
     html = (tmp_path / "report.html").read_text(encoding="utf-8")
-    assert "size (model fit, 68 % interval)" in html
+    assert "size (model fit, 90 % interval)" in html
     assert item["size_text"] in html and f"src='{entry.file}'" in html
     saved = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))
     assert saved["diagnosis"] == json.loads(json.dumps(rep.diagnosis))
