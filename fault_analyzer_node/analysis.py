@@ -66,6 +66,14 @@ from fault_analyzer_node.motion import (
 )
 from fault_analyzer_node.peaks import find_peaks
 from fault_analyzer_node.poincare import poincare_section
+from fault_analyzer_node.position import (
+    LOAD_AXIS_CHANNELS,
+    ChannelStatics,
+    StaticShift,
+    channel_statics,
+    shift_from_baseline,
+    shift_from_nominal,
+)
 from fault_analyzer_node.rules import (
     DistributedEvidence,
     arbitrate,
@@ -75,6 +83,7 @@ from fault_analyzer_node.rules import (
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
 from fault_analyzer_node.spectra import Spectrum, Window, amplitude_spectrum
 from fault_analyzer_node.stationarity import nonstationary_reason
+from fault_analyzer_node.synchronous import remove_synchronous
 from fault_analyzer_node.unbalance import RotorModel, UnbalanceEstimate, estimate_eccentricity
 from fault_analyzer_node.vc_baseline import (
     VcBaseline,
@@ -270,6 +279,10 @@ class Diagnosis:
     levels : OverallLevels or None
         Overall levels per channel and the ISO 20816 zone (``rotorcm analyze --json``:
         ``overall``, ``iso20816``); None for a record that failed the sensor checks.
+    statics : dict
+        ``{channel: ChannelStatics}`` mean and AC RMS of every channel of a displacement
+        record (:mod:`~fault_analyzer_node.position`; a healthy run's make the static
+        reference of a :class:`~fault_analyzer_node.vc_baseline.VcBaseline`; not in the JSON).
     """
 
     shaft_hz: float
@@ -292,6 +305,7 @@ class Diagnosis:
     evidence: tuple[CombEvidence, ...] = field(default=(), repr=False)
     baseline_deltas: tuple[BaselineDelta, ...] = field(default=(), repr=False)
     levels: OverallLevels | None = None
+    statics: dict[str, ChannelStatics] = field(default_factory=dict, repr=False)
 
     @property
     def has_verdict(self) -> bool:
@@ -470,6 +484,14 @@ def analyze(
                               gravity_m_per_s2=r.gravity_m_per_s2, shaft_hz=f_s,
                               eccentricity_m=unbalance.eccentricity_m if unbalance else 0.0)
         deflection = hertz_deflection_m(load, bearing.radial_gap_m, bearing)
+    # the journals' sink along the load, against the healthy baseline or the nominal
+    # machine: a measurement of the gap that serves every record of the run
+    static = None
+    if disp is not None and not cfg.fluid_film:
+        static = _static_shift(
+            channel_statics(disp.samples, disp.channel_names),
+            next((x for x in baselines if x.quantity is Quantity.DISPLACEMENT), None),
+            cfg, bearing, f_s)
     # localized defects from velocity when the run has no accelerometer: a spall's force
     # steps are impulsive in velocity too (fault_analyzer_node/impulsive.py)
     env_velocity = (cfg.envelope is None and not cfg.fluid_film
@@ -486,7 +508,7 @@ def analyze(
                                      keyphasor_s=kp, bearing=bearing,
                                      config=cfg_b, channel=channel, baseline=base,
                                      journal_excursion=excursion, unbalance=unbalance,
-                                     hertz_deflection=deflection))
+                                     hertz_deflection=deflection, static_shift=static))
     if len(diags) == 1:
         out = diags[0]
     else:
@@ -511,6 +533,34 @@ def analyze(
     except SignalError as exc:  # e.g. a unit without SI factor: levels skipped, said so
         out = replace(out, notes=[*out.notes, str(exc)])
     return out
+
+
+def _static_shift(statics: Mapping[str, ChannelStatics], baseline: VcBaseline | None,
+                  cfg: AnalyzerConfig, bearing: BearingGeometry, shaft_hz: float
+                  ) -> StaticShift | None:
+    """The journals' sink along the static load (:mod:`~fault_analyzer_node.position`):
+    against a displacement baseline of the same machine within the speed tolerance whose
+    journal probes read a position, else, with probes measured from the housing centre
+    (``cfg.journal_channels``), against the nominal machine's static equilibrium under its
+    weight share. Needs the rotor model (the load and its direction, −y); None otherwise."""
+    if cfg.rotor is None or cfg.fluid_film or not statics:
+        return None
+    chans = cfg.journal_channels[1::2] if cfg.journal_channels else LOAD_AXIS_CHANNELS
+    if (baseline is not None and baseline.statics
+            and baseline.serves(Quantity.DISPLACEMENT, shaft_hz, cfg.baseline_speed_tol)):
+        shift = shift_from_baseline(statics, baseline.statics,
+                                    nominal_gap_m=bearing.radial_gap_m,
+                                    dc_min_ratio=cfg.thresholds.dc_coupled_rms_ratio,
+                                    channels=chans)
+        if shift is not None:
+            return shift
+    if cfg.journal_channels:
+        r = cfg.rotor
+        load = bearing_load_n(disc_mass_kg=r.disc_mass_kg, journal_mass_kg=r.journal_mass_kg,
+                              gravity_m_per_s2=r.gravity_m_per_s2, shaft_hz=shaft_hz,
+                              eccentricity_m=0.0)
+        return shift_from_nominal(statics, bearing=bearing, load_n=load, channels=chans)
+    return None
 
 
 def _baseline_lines(baseline: VcBaseline | None, quantity: Quantity, channel: str,
@@ -705,7 +755,9 @@ def _envelope_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
 def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: Motion,
               cfg: AnalyzerConfig, *, baseline: VcBaseline | None,
               journal_excursion: float | None, unbalance: UnbalanceEstimate | None,
-              hertz_deflection: float | None) -> _Evidence:
+              hertz_deflection: float | None,
+              keyphasor_s: np.ndarray | None = None,
+              static_shift: StaticShift | None = None) -> _Evidence:
     """Stage 3: the measurements the rules judge: the peaks attributed to the kinematic
     families, the journal excursion, the healthy baseline's lines, every family on every
     channel, the VC harmonics against the baseline, the squared-envelope views and their
@@ -740,7 +792,7 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
             peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
             eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
             unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines,
-            unbalance_load_ratio=load_ratio)
+            unbalance_load_ratio=load_ratio, static=static_shift)
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_levels = vc_harmonic_levels(
@@ -762,6 +814,12 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
     base_env: Mapping[str, Mapping[str, float]] = {}
     if _envelope_applies(w, cfg):
         xe = w.x[w.ci, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
+        if keyphasor_s is not None:
+            # the unbalance response is phase-locked to the keyphasor, a bearing's defect
+            # rates are not shaft orders: the synchronous part is removed before the
+            # envelope and the impulsiveness, so a large 1X cannot hide a bearing fault
+            # (fault_analyzer_node/synchronous.py; Randall & Antoni 2011 §3.1)
+            xe = remove_synchronous(xe, w.fs, shaft_hz=w.shaft_hz, keyphasor_s=keyphasor_s)
         min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
         if min_bw < w.fs / 2:
             views, kg = envelope_views(xe, w.fs, max_level=cfg.kurtogram_level,
@@ -834,6 +892,7 @@ def analyze_samples(
     journal_excursion: float | None = None,
     unbalance: UnbalanceEstimate | None = None,
     hertz_deflection: float | None = None,
+    static_shift: StaticShift | None = None,
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
@@ -850,6 +909,8 @@ def analyze_samples(
     (:func:`~fault_analyzer_node.unbalance.estimate_eccentricity`; None = not measured);
     ``hertz_deflection`` (m) the journal's deflection under the known bearing load
     (:func:`~fault_analyzer_node.clearance.hertz_deflection_m`; None = load unknown).
+    ``static_shift`` is the journals' sink along the load measured on the run's displacement
+    record (:func:`_static_shift`); None = measure it here when the record is a displacement.
 
     Raises
     ------
@@ -862,9 +923,14 @@ def analyze_samples(
     s = _spectra(w, cfg)
     lpeaks = _peaks(w, s, cfg)
     motion = _motion(w, s, lpeaks, keyphasor_s, cfg)
+    statics = (channel_statics(w.x, w.channel_names) if quantity is Quantity.DISPLACEMENT
+               else {})
+    if static_shift is None:
+        static_shift = _static_shift(statics, baseline, cfg, bearing, shaft_hz)
     ev = _evidence(w, s, lpeaks, motion, cfg, baseline=baseline,
                    journal_excursion=journal_excursion, unbalance=unbalance,
-                   hertz_deflection=hertz_deflection)
+                   hertz_deflection=hertz_deflection, keyphasor_s=keyphasor_s,
+                   static_shift=static_shift)
     hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
     faults = _report([hyps], cfg)
     peaks_out: list[dict[str, object]] = [
@@ -881,4 +947,4 @@ def analyze_samples(
                      window_s=float(w.duration_s), spectra=spectra, all_hypotheses=hyps,
                      quantity=quantity, vc_levels=ev.vc_levels, notes=notes,
                      unbalance=unbalance, envelope_db=envelope_db, evidence=ev.combs,
-                     baseline_deltas=ev.deltas)
+                     baseline_deltas=ev.deltas, statics=statics)

@@ -254,6 +254,15 @@ class ClassifierThresholds:
     yield_to_amplifier: float = _c(
         0.5, "An unbalance inferred from lines yields half the score of a loose bearing or "
              "unstable film: those amplify the 1X response it is judged by.")
+    # ---- h5 (issue 15: clearance, unbalance, healthy false alarms, arbitration) ----
+    dc_coupled_rms_ratio: float = _c(
+        3.0, "A DC-coupled journal probe reads the static sink γ0 + δ (10–30 µm) beside a "
+             "vibration RMS of a few µm: a mean within 3 RMS of zero is an AC-coupled probe "
+             "and carries no position.")
+    static_lift_load_ratio: float = _c(
+        1.0, "The journal rests in the bottom of its clearance while the static load exceeds "
+             "the unbalance's rotating force; beyond it the journal lifts off and orbits, and "
+             "its mean position no longer measures the gap.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -287,6 +296,9 @@ class ClassifierThresholds:
         check_range("whirl_alarm_db", self.whirl_alarm_db, -200.0, 0.0)
         check_range("yield_to_amplifier", self.yield_to_amplifier, 0.0, 1.0)
         check_range("torus_standout_db", self.torus_standout_db, 0.0, 100.0)
+        check_range("dc_coupled_rms_ratio", self.dc_coupled_rms_ratio, 0.0, 1e3)
+        check_range("static_lift_load_ratio", self.static_lift_load_ratio, 0.0, 100.0,
+                    lo_open=True)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

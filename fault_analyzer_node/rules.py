@@ -43,7 +43,9 @@ from fault_analyzer_node.classify import (
     confidence,
 )
 from fault_analyzer_node.evidence import JournalEvidence, LineKind, PeakEvidence
+from fault_analyzer_node.families import Family
 from fault_analyzer_node.motion import Motion, MotionKind
+from fault_analyzer_node.position import StaticShift
 from rotorcm.bearings import BearingGeometry
 
 __all__ = [
@@ -77,6 +79,9 @@ class DistributedEvidence:
     unbalance_load_ratio : float or None
         The measured unbalance's rotating force per bearing over the static bearing load,
         ``(m_d e ω²/2) / ((m_d/2 + m_b) g)`` (–; None = rotor or eccentricity unknown).
+    static : StaticShift or None
+        The journals' sink along the static load against a healthy baseline or the nominal
+        machine (:mod:`~fault_analyzer_node.position`; None = not measured).
     """
 
     peaks: PeakEvidence
@@ -88,6 +93,16 @@ class DistributedEvidence:
     unbalance_alarm_m: float = 10e-6
     baseline_lines: tuple[tuple[float, float], ...] = ()
     unbalance_load_ratio: float | None = None
+    static: StaticShift | None = None
+
+    def static_gap(self, th: ClassifierThresholds) -> StaticShift | None:
+        """The static sink when it measures the gap (None otherwise): beyond
+        ``th.static_lift_load_ratio`` the rotating load lifts the journal off the bottom of
+        its clearance and its mean position no longer measures the gap."""
+        lr = self.unbalance_load_ratio
+        if self.static is None or (lr is not None and lr >= th.static_lift_load_ratio):
+            return None
+        return self.static
 
     @property
     def irregular(self) -> bool:
@@ -138,6 +153,17 @@ def _in_baseline(peaks: Sequence[LabelledPeak], lines: Sequence[tuple[float, flo
     return out
 
 
+def _subharmonic_hz(p: LabelledPeak, f_vc: float, f_vc_kinematic: float) -> float:
+    """Exact frequency of a peak's sub-harmonic line (Hz): a VC sub-harmonic scaled to the
+    measured VC frequency ``f_vc``, a shaft sub-harmonic as predicted (the speed is known)."""
+    line = p.line
+    if line is None:
+        return p.freq_hz
+    if line.carrier is Family.VC:
+        return line.freq_hz / f_vc_kinematic * f_vc
+    return line.freq_hz
+
+
 def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: BearingGeometry,
                   resolution_hz: float, slip: float, th: ClassifierThresholds,
                   baseline_lines: Sequence[tuple[float, float]] = ()) -> PeakEvidence:
@@ -166,12 +192,19 @@ def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: Be
         scale, tol, slip_tol = 1.0, th.kinematic_line_tol_bins * resolution_hz, slip
     f_vc = fr.vc_hz * scale
     torus = [p for p in strong if p.is_1x or p.kind is LineKind.TORUS]
-    subharmonics = [p for p in strong if p.kind is LineKind.SUBHARMONIC]
+    labelled_sub = [p for p in strong if p.kind is LineKind.SUBHARMONIC]
+    # a sub-harmonic is period doubling of the response it divides, so it lies exactly at
+    # f_vc/2, 3f_vc/2 of the measured VC line or at n·f_s/2, f_s/3: a peak labelled so
+    # within the slip band but off that frequency is another line (e.g. the torus line
+    # 4X − VC next to VC/2), no sign of looseness
+    subharmonics = [p for p in labelled_sub
+                    if abs(p.freq_hz - _subharmonic_hz(p, f_vc, fr.vc_hz))
+                    <= tol + slip_tol * p.freq_hz]
     # shaft and VC harmonics are the machine's own lines; a sub-harmonic (X/2, VC/2, 3VC/2,
     # ...) is period doubling of the nonlinear contact, a sign of looseness (docs/model.md
     # §4.3), which a race or ball pattern cannot produce
     explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc
-                 or p in subharmonics]
+                 or p in labelled_sub]
     kept = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
                         th.baseline_rise_db)
     explained += kept
@@ -248,6 +281,20 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
     sub = _fmt(pe.subharmonics) or "none"
     c_extra = _nonlinear_contrast_db(ev, th)
     j = ev.journal
+    s = ev.static_gap(th)
+    if s is not None:
+        # the gap measured as a length: the journals sink along the load by the extra gap;
+        # below the alarm the bearing is measured tight and a dominant 1X is unbalance
+        limit = th.clearance_gap_ratio
+        if s.gap_ratio < limit:
+            return None
+        conf = confidence(20 * math.log10(s.gap_ratio / limit) + 3.0,
+                          20 * math.log10(s.gap_ratio) + c_extra, th)
+        jt = f"; {_journal_text(j, th)[0]}" if j is not None and j.nominal_gap_m > 0 else ""
+        return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf,
+                          min(1.0, 20 * math.log10(s.gap_ratio) / 20.0),
+                          f"{s.text()} (alarm {limit:g} ×){jt}; {r.text}; motion "
+                          f"{ev.motion.label}; subharmonics: {sub}")
     if j is not None and j.nominal_gap_m > 0:
         text, limit = _journal_text(j, th)
         if j.ratio < limit:

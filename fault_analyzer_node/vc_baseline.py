@@ -28,6 +28,7 @@ import numpy as np
 
 from fault_analyzer_node.classify import ClassifierThresholds, FaultType, Hypothesis, confidence
 from fault_analyzer_node.peaks import floor_prefix_length, noise_floor, refine_peaks
+from fault_analyzer_node.position import ChannelStatics
 from fault_analyzer_node.spectra import Spectrum
 from rotorcm.errors import ParameterError
 from rotorcm.signals import Quantity
@@ -65,6 +66,10 @@ class VcBaseline:
         acceleration record of the healthy run: a localized defect must raise its family
         over the healthy machine's, whose ball passages through the load zone already put
         impulses at BPFO = f_vc.
+    statics : mapping
+        ``{channel: ChannelStatics}`` mean and AC RMS of the healthy run's displacement
+        channels (:mod:`~fault_analyzer_node.position`): the journals' static position, the
+        reference of their sink along the load (excessive clearance).
     """
 
     shaft_hz: float
@@ -74,6 +79,7 @@ class VcBaseline:
     lines: tuple[tuple[float, float], ...] = field(default=(), repr=False)
     channel: str = ""
     envelope_db: Mapping[str, Mapping[str, float]] = field(default_factory=dict, repr=False)
+    statics: Mapping[str, ChannelStatics] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         check_range("baseline shaft_hz", self.shaft_hz, 0.0, 1e5, lo_open=True)
@@ -116,7 +122,8 @@ class VcBaseline:
         return cls(shaft_hz=f_s, quantity=diagnosis.quantity,
                    levels={c: dict(v) for c, v in diagnosis.vc_levels.items()}, source=source,
                    lines=lines, channel=diagnosis.channel,
-                   envelope_db={v: dict(e) for v, e in diagnosis.envelope_db.items()})
+                   envelope_db={v: dict(e) for v, e in diagnosis.envelope_db.items()},
+                   statics=dict(getattr(diagnosis, "statics", {})))
 
 
 def vc_harmonic_levels(

@@ -194,3 +194,33 @@ def test_outer_waviness_yields_to_a_measured_unbalance_by_its_load_share():
     h = rule_unbalance(ev, TH)
     assert h is not None and h.measured and h.vc_share == pytest.approx(0.3)
     assert rule_unbalance(dataclasses.replace(ev, unbalance_load_ratio=2.5), TH).vc_share == 1.0
+
+
+def test_clearance_is_measured_by_the_journals_sink_along_the_load():
+    """h5: the journals sink along the load by the extra gap. Sunk by 1.1 γ0 against the
+    healthy baseline: excessive clearance (gap ≈ 2.1 γ0) even with no 1X line; at the
+    baseline's position the bearing is measured tight, so a dominant 1X with a subharmonic
+    (the spectral signature) is no clearance; a rotating load above the static load lifts
+    the journal off the bottom of its clearance, and the spectral rule judges again."""
+    from fault_analyzer_node.evidence import PeakEvidence
+    from fault_analyzer_node.position import StaticShift
+    from fault_analyzer_node.rules import DistributedEvidence, rule_excessive_clearance
+
+    jis, fr, lines = _lines_at(25.0)
+    one_x = LabelledPeak(25.0, 3.0, 1e3, "1X", lines["1X"])
+    half = LabelledPeak(12.5, 1.0, 1e3, "X/2", lines["X/2"])
+    pe = PeakEvidence(strong=(one_x, half), total=10.0, a1x=3.0, snr_1x=1e3, a_vc=0.0,
+                      f_vc=fr.vc_hz, subharmonics=(half,), torus=(one_x,))
+    ev = DistributedEvidence(peaks=pe, shaft_hz=25.0, bearing=jis,
+                             motion=Motion(MotionKind.PERIODIC, 2))
+    spectral = rule_excessive_clearance(ev, TH)
+    assert spectral is not None and spectral.confidence > 0.5
+    tight = StaticShift(26.2e-6, 26.0e-6, 20e-6, "healthy baseline", ("journal_l_y",))
+    assert rule_excessive_clearance(dataclasses.replace(ev, static=tight), TH) is None
+    loose = StaticShift(48e-6, 26e-6, 20e-6, "healthy baseline", ("journal_l_y",))
+    no_1x = dataclasses.replace(ev, peaks=PeakEvidence(strong=(half,), total=1.0,
+                                                       subharmonics=(half,)), static=loose)
+    h = rule_excessive_clearance(no_1x, TH)
+    assert h is not None and h.confidence > 0.8 and "2.10 ×" in h.evidence
+    lifted = dataclasses.replace(ev, static=tight, unbalance_load_ratio=1.5)
+    assert rule_excessive_clearance(lifted, TH) == spectral
