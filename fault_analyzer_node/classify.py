@@ -261,8 +261,9 @@ class ClassifierThresholds:
              "and carries no position.")
     static_lift_load_ratio: float = _c(
         1.0, "The journal rests in the bottom of its clearance while the static load exceeds "
-             "the unbalance's rotating force; beyond it the journal lifts off and orbits, and "
-             "its mean position no longer measures the gap.")
+             "the unbalance's rotating force; beyond it the journal lifts off and orbits under "
+             "the dynamic load, and neither its mean position nor its excursion measures the "
+             "gap.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)

@@ -95,14 +95,18 @@ class DistributedEvidence:
     unbalance_load_ratio: float | None = None
     static: StaticShift | None = None
 
-    def static_gap(self, th: ClassifierThresholds) -> StaticShift | None:
-        """The static sink when it measures the gap (None otherwise): beyond
-        ``th.static_lift_load_ratio`` the rotating load lifts the journal off the bottom of
-        its clearance and its mean position no longer measures the gap."""
+    def lifted(self, th: ClassifierThresholds) -> bool:
+        """The measured unbalance's rotating force reaches ``th.static_lift_load_ratio`` ×
+        the static load: the journal lifts off the bottom of its clearance and orbits under
+        the dynamic load (amplified by the rotor's resonances, so not known), and neither its
+        mean position nor its excursion measures the gap."""
         lr = self.unbalance_load_ratio
-        if self.static is None or (lr is not None and lr >= th.static_lift_load_ratio):
-            return None
-        return self.static
+        return lr is not None and lr >= th.static_lift_load_ratio
+
+    def static_gap(self, th: ClassifierThresholds) -> StaticShift | None:
+        """The static sink when it measures the gap (None when not measured or
+        :meth:`lifted`)."""
+        return None if self.static is None or self.lifted(th) else self.static
 
     @property
     def irregular(self) -> bool:
@@ -295,7 +299,7 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
                           min(1.0, 20 * math.log10(s.gap_ratio) / 20.0),
                           f"{s.text()} (alarm {limit:g} ×){jt}; {r.text}; motion "
                           f"{ev.motion.label}; subharmonics: {sub}")
-    if j is not None and j.nominal_gap_m > 0:
+    if j is not None and j.nominal_gap_m > 0 and not ev.lifted(th):
         text, limit = _journal_text(j, th)
         if j.ratio < limit:
             return None

@@ -224,3 +224,24 @@ def test_clearance_is_measured_by_the_journals_sink_along_the_load():
     assert h is not None and h.confidence > 0.8 and "2.10 ×" in h.evidence
     lifted = dataclasses.replace(ev, static=tight, unbalance_load_ratio=1.5)
     assert rule_excessive_clearance(lifted, TH) == spectral
+
+
+def test_a_lifted_journal_is_no_gauge_of_its_clearance():
+    """h5: an excursion of 3 γ0 is excessive clearance while the journal rests in its
+    clearance; when the measured unbalance's rotating force exceeds the static load the
+    journal orbits under a dynamic load the rotor's resonances amplify, so its excursion is no
+    gauge: without a nonlinear sign nothing is left of the clearance hypothesis."""
+    from fault_analyzer_node.evidence import JournalEvidence, PeakEvidence
+    from fault_analyzer_node.rules import DistributedEvidence, rule_excessive_clearance
+
+    jis, fr, lines = _lines_at(60.0)
+    one_x = LabelledPeak(60.0, 3.0, 1e3, "1X", lines["1X"])
+    pe = PeakEvidence(strong=(one_x,), total=9.0, a1x=3.0, snr_1x=1e3, f_vc=fr.vc_hz,
+                      torus=(one_x,))
+    ev = DistributedEvidence(peaks=pe, shaft_hz=60.0, bearing=jis,
+                             motion=Motion(MotionKind.QUASI_PERIODIC),
+                             journal=JournalEvidence(60e-6, 20e-6), unbalance_load_ratio=0.5)
+    resting = rule_excessive_clearance(ev, TH)
+    assert resting is not None and resting.confidence > 0.8
+    assert rule_excessive_clearance(dataclasses.replace(ev, unbalance_load_ratio=2.0),
+                                    TH) is None
