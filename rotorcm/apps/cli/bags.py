@@ -49,10 +49,12 @@ CATALOG = (
     Example("clearance", "radial gap γ0 = 40 µm with 50 µm unbalance", "excessive_clearance",
             {"eccentricity_m": 5e-5, "radial_gap_m": 40e-6},
             note="two faults: the 50 µm unbalance is measured from the disc's force balance "
-                 "(the bag carries its rotor model); the doubled gap needs the journal probes, "
-                 "`--journal-channels journal_l_x,journal_l_y,journal_r_x,journal_r_y` "
-                 "(then excessive_clearance 0.80 beside unbalance 0.99): from one spectrum "
-                 "a dominant 1X without subharmonics or irregular motion is unbalance"),
+                 "(the bag carries its rotor model); the doubled gap is measured as the "
+                 "journals' sink along the load against the `healthy` bag, `--baseline "
+                 "bags/healthy` (excessive_clearance beside the unbalance; the journal probes, "
+                 "`--journal-channels journal_l_x,journal_l_y,journal_r_x,journal_r_y`, "
+                 "measure it without a baseline): from one spectrum a dominant 1X without "
+                 "subharmonics or irregular motion is unbalance", baseline="healthy"),
     Example("inner_waviness", "inner-race waviness N = 9, Pmax 1 µm", "inner_race_waviness",
             {"eccentricity_m": 0.0, "inner_waviness_pmax_m": 1e-6, "inner_waviness_order": 9}),
     Example("outer_waviness", "outer-race waviness N = 7, Pmax 1 µm", "outer_race_waviness",
