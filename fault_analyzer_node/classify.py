@@ -114,8 +114,10 @@ class Hypothesis:
     wave_order : int or None
         Waviness order N where identified.
     measured : bool
-        The cause itself was measured (the disc's eccentricity from its force balance), not
-        inferred from lines: arbitration does not let it yield to an amplifying fault.
+        The cause itself was measured (the disc's eccentricity from its force balance, the gap
+        from the journals' position), not inferred from lines: arbitration does not let a
+        measured unbalance yield to an amplifying fault, and lets an outer-race defect yield
+        to a measured clearance.
     score : float or None
         The rule's score when ``confidence`` is its calibrated value
         (:mod:`~fault_analyzer_node.calibration`); None = ``confidence`` is the score.

@@ -17,11 +17,14 @@ decided in one place, :func:`arbitrate`:
    disc's force balance) is scaled by ``1 − yield_to_amplifier · c``;
 3. impacts tell localized from distributed: inner-race and ball waviness are scaled by
    ``1 − c_defect`` of the most confident localized defect;
-4. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
+4. an outer-race defect yields ``1 − c_clearance`` to a *measured* excessive clearance
+   (journal position or excursion): a loose bearing's balls strike the outer race as they
+   enter the load zone, at f_vc = BPFO;
+5. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
    explanation of last resort: scaled by ``1 − c_other·s_other`` of the other fault that
    explains most, ``s`` being the share of a VC change that fault can explain (1, except a
    measured unbalance: its rotating force over the static bearing load);
-5. scores below ``report_confidence`` are dropped, the rest ranked.
+6. scores below ``report_confidence`` are dropped, the rest ranked.
 
 The localized-defect rules (envelope families, impulsiveness) are
 :func:`~fault_analyzer_node.classify.classify_defects`; this module calls them unchanged.
@@ -298,7 +301,7 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
         return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf,
                           min(1.0, 20 * math.log10(s.gap_ratio) / 20.0),
                           f"{s.text()} (alarm {limit:g} ×){jt}; {r.text}; motion "
-                          f"{ev.motion.label}; subharmonics: {sub}")
+                          f"{ev.motion.label}; subharmonics: {sub}", measured=True)
     if j is not None and j.nominal_gap_m > 0 and not ev.lifted(th):
         text, limit = _journal_text(j, th)
         if j.ratio < limit:
@@ -309,7 +312,8 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
                                           20 * math.log10(j.ratio) + c_extra, th))
         return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf,
                           min(1.0, 20 * math.log10(j.ratio) / 20.0),
-                          f"{text}; {r.text}; motion {ev.motion.label}; subharmonics: {sub}")
+                          f"{text}; {r.text}; motion {ev.motion.label}; subharmonics: {sub}",
+                          measured=True)
     if pe.a1x <= 0 or not r.dominant(th) or r.ratio_db is None:
         return None
     conf = confidence(r.x1_db, c_extra, th)
@@ -587,6 +591,14 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
             if wavy in best:
                 best[wavy] = _yield_to(best[wavy], defect.confidence,
                                        f"impacts point to a localized {defect.type.value}")
+    clear = best.get(FaultType.EXCESSIVE_CLEARANCE)
+    spall = best.get(FaultType.OUTER_RACE_DEFECT)
+    if clear is not None and spall is not None and clear.measured:
+        # h5: the balls of a loose bearing strike the outer race as they enter the load zone,
+        # at f_vc = BPFO: an outer-race impact comb is what a measured clearance makes
+        best[FaultType.OUTER_RACE_DEFECT] = _yield_to(
+            spall, clear.confidence, "a measured excessive clearance makes load-zone impacts "
+                                     "at BPFO = f_vc")
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence * h.vc_share, default=None)

@@ -245,3 +245,18 @@ def test_a_lifted_journal_is_no_gauge_of_its_clearance():
     assert resting is not None and resting.confidence > 0.8
     assert rule_excessive_clearance(dataclasses.replace(ev, unbalance_load_ratio=2.0),
                                     TH) is None
+
+
+def test_outer_race_defect_yields_to_a_measured_clearance_only():
+    """h5: a loose bearing's balls strike the outer race entering the load zone at BPFO: an
+    outer-race impact comb yields to a measured clearance (1 − c), not to a clearance
+    inferred from the spectrum, and no other defect yields."""
+    ec, od, bd = (FaultType.EXCESSIVE_CLEARANCE, FaultType.OUTER_RACE_DEFECT,
+                  FaultType.BALL_DEFECT)
+    group = [[_h(ec, 0.9, measured=True), _h(od, 0.8), _h(bd, 0.7)]]
+    by = {h.type: h.confidence for h in arbitrate(group, TH)}
+    assert od not in by and by[bd] == pytest.approx(0.7)
+    kept = {h.type: h.confidence for h in arbitrate(group, TH, keep_all=True)}
+    assert kept[od] == pytest.approx(0.8 * (1 - 0.9))
+    inferred = {h.type: h.confidence for h in arbitrate([[_h(ec, 0.9), _h(od, 0.8)]], TH)}
+    assert inferred[od] == pytest.approx(0.8)
