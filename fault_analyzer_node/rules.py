@@ -17,11 +17,14 @@ decided in one place, :func:`arbitrate`:
    disc's force balance) is scaled by ``1 − yield_to_amplifier · c``;
 3. impacts tell localized from distributed: inner-race and ball waviness are scaled by
    ``1 − c_defect`` of the most confident localized defect;
-4. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
+4. an outer-race defect yields ``1 − c_clearance`` to a *measured* excessive clearance
+   (journal position or excursion): a loose bearing's balls strike the outer race as they
+   enter the load zone, at f_vc = BPFO;
+5. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
    explanation of last resort: scaled by ``1 − c_other·s_other`` of the other fault that
    explains most, ``s`` being the share of a VC change that fault can explain (1, except a
    measured unbalance: its rotating force over the static bearing load);
-5. scores below ``report_confidence`` are dropped, the rest ranked.
+6. scores below ``report_confidence`` are dropped, the rest ranked.
 
 The localized-defect rules (envelope families, impulsiveness) are
 :func:`~fault_analyzer_node.classify.classify_defects`; this module calls them unchanged.
@@ -43,7 +46,9 @@ from fault_analyzer_node.classify import (
     confidence,
 )
 from fault_analyzer_node.evidence import JournalEvidence, LineKind, PeakEvidence
+from fault_analyzer_node.families import Family
 from fault_analyzer_node.motion import Motion, MotionKind
+from fault_analyzer_node.position import StaticShift
 from rotorcm.bearings import BearingGeometry
 
 __all__ = [
@@ -77,6 +82,9 @@ class DistributedEvidence:
     unbalance_load_ratio : float or None
         The measured unbalance's rotating force per bearing over the static bearing load,
         ``(m_d e ω²/2) / ((m_d/2 + m_b) g)`` (–; None = rotor or eccentricity unknown).
+    static : StaticShift or None
+        The journals' sink along the static load against a healthy baseline or the nominal
+        machine (:mod:`~fault_analyzer_node.position`; None = not measured).
     """
 
     peaks: PeakEvidence
@@ -88,6 +96,20 @@ class DistributedEvidence:
     unbalance_alarm_m: float = 10e-6
     baseline_lines: tuple[tuple[float, float], ...] = ()
     unbalance_load_ratio: float | None = None
+    static: StaticShift | None = None
+
+    def lifted(self, th: ClassifierThresholds) -> bool:
+        """The measured unbalance's rotating force reaches ``th.static_lift_load_ratio`` ×
+        the static load: the journal lifts off the bottom of its clearance and orbits under
+        the dynamic load (amplified by the rotor's resonances, so not known), and neither its
+        mean position nor its excursion measures the gap."""
+        lr = self.unbalance_load_ratio
+        return lr is not None and lr >= th.static_lift_load_ratio
+
+    def static_gap(self, th: ClassifierThresholds) -> StaticShift | None:
+        """The static sink when it measures the gap (None when not measured or
+        :meth:`lifted`)."""
+        return None if self.static is None or self.lifted(th) else self.static
 
     @property
     def irregular(self) -> bool:
@@ -138,6 +160,17 @@ def _in_baseline(peaks: Sequence[LabelledPeak], lines: Sequence[tuple[float, flo
     return out
 
 
+def _subharmonic_hz(p: LabelledPeak, f_vc: float, f_vc_kinematic: float) -> float:
+    """Exact frequency of a peak's sub-harmonic line (Hz): a VC sub-harmonic scaled to the
+    measured VC frequency ``f_vc``, a shaft sub-harmonic as predicted (the speed is known)."""
+    line = p.line
+    if line is None:
+        return p.freq_hz
+    if line.carrier is Family.VC:
+        return line.freq_hz / f_vc_kinematic * f_vc
+    return line.freq_hz
+
+
 def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: BearingGeometry,
                   resolution_hz: float, slip: float, th: ClassifierThresholds,
                   baseline_lines: Sequence[tuple[float, float]] = ()) -> PeakEvidence:
@@ -166,12 +199,19 @@ def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: Be
         scale, tol, slip_tol = 1.0, th.kinematic_line_tol_bins * resolution_hz, slip
     f_vc = fr.vc_hz * scale
     torus = [p for p in strong if p.is_1x or p.kind is LineKind.TORUS]
-    subharmonics = [p for p in strong if p.kind is LineKind.SUBHARMONIC]
+    labelled_sub = [p for p in strong if p.kind is LineKind.SUBHARMONIC]
+    # a sub-harmonic is period doubling of the response it divides, so it lies exactly at
+    # f_vc/2, 3f_vc/2 of the measured VC line or at n·f_s/2, f_s/3: a peak labelled so
+    # within the slip band but off that frequency is another line (e.g. the torus line
+    # 4X − VC next to VC/2), no sign of looseness
+    subharmonics = [p for p in labelled_sub
+                    if abs(p.freq_hz - _subharmonic_hz(p, f_vc, fr.vc_hz))
+                    <= tol + slip_tol * p.freq_hz]
     # shaft and VC harmonics are the machine's own lines; a sub-harmonic (X/2, VC/2, 3VC/2,
     # ...) is period doubling of the nonlinear contact, a sign of looseness (docs/model.md
     # §4.3), which a race or ball pattern cannot produce
     explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc
-                 or p in subharmonics]
+                 or p in labelled_sub]
     kept = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
                         th.baseline_rise_db)
     explained += kept
@@ -248,7 +288,21 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
     sub = _fmt(pe.subharmonics) or "none"
     c_extra = _nonlinear_contrast_db(ev, th)
     j = ev.journal
-    if j is not None and j.nominal_gap_m > 0:
+    s = ev.static_gap(th)
+    if s is not None:
+        # the gap measured as a length: the journals sink along the load by the extra gap;
+        # below the alarm the bearing is measured tight and a dominant 1X is unbalance
+        limit = th.clearance_gap_ratio
+        if s.gap_ratio < limit:
+            return None
+        conf = confidence(20 * math.log10(s.gap_ratio / limit) + 3.0,
+                          20 * math.log10(s.gap_ratio) + c_extra, th)
+        jt = f"; {_journal_text(j, th)[0]}" if j is not None and j.nominal_gap_m > 0 else ""
+        return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf,
+                          min(1.0, 20 * math.log10(s.gap_ratio) / 20.0),
+                          f"{s.text()} (alarm {limit:g} ×){jt}; {r.text}; motion "
+                          f"{ev.motion.label}; subharmonics: {sub}", measured=True)
+    if j is not None and j.nominal_gap_m > 0 and not ev.lifted(th):
         text, limit = _journal_text(j, th)
         if j.ratio < limit:
             return None
@@ -258,7 +312,8 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
                                           20 * math.log10(j.ratio) + c_extra, th))
         return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf,
                           min(1.0, 20 * math.log10(j.ratio) / 20.0),
-                          f"{text}; {r.text}; motion {ev.motion.label}; subharmonics: {sub}")
+                          f"{text}; {r.text}; motion {ev.motion.label}; subharmonics: {sub}",
+                          measured=True)
     if pe.a1x <= 0 or not r.dominant(th) or r.ratio_db is None:
         return None
     conf = confidence(r.x1_db, c_extra, th)
@@ -536,6 +591,14 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
             if wavy in best:
                 best[wavy] = _yield_to(best[wavy], defect.confidence,
                                        f"impacts point to a localized {defect.type.value}")
+    clear = best.get(FaultType.EXCESSIVE_CLEARANCE)
+    spall = best.get(FaultType.OUTER_RACE_DEFECT)
+    if clear is not None and spall is not None and clear.measured:
+        # h5: the balls of a loose bearing strike the outer race as they enter the load zone,
+        # at f_vc = BPFO: an outer-race impact comb is what a measured clearance makes
+        best[FaultType.OUTER_RACE_DEFECT] = _yield_to(
+            spall, clear.confidence, "a measured excessive clearance makes load-zone impacts "
+                                     "at BPFO = f_vc")
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence * h.vc_share, default=None)

@@ -194,3 +194,69 @@ def test_outer_waviness_yields_to_a_measured_unbalance_by_its_load_share():
     h = rule_unbalance(ev, TH)
     assert h is not None and h.measured and h.vc_share == pytest.approx(0.3)
     assert rule_unbalance(dataclasses.replace(ev, unbalance_load_ratio=2.5), TH).vc_share == 1.0
+
+
+def test_clearance_is_measured_by_the_journals_sink_along_the_load():
+    """h5: the journals sink along the load by the extra gap. Sunk by 1.1 γ0 against the
+    healthy baseline: excessive clearance (gap ≈ 2.1 γ0) even with no 1X line; at the
+    baseline's position the bearing is measured tight, so a dominant 1X with a subharmonic
+    (the spectral signature) is no clearance; a rotating load above the static load lifts
+    the journal off the bottom of its clearance, and the spectral rule judges again."""
+    from fault_analyzer_node.evidence import PeakEvidence
+    from fault_analyzer_node.position import StaticShift
+    from fault_analyzer_node.rules import DistributedEvidence, rule_excessive_clearance
+
+    jis, fr, lines = _lines_at(25.0)
+    one_x = LabelledPeak(25.0, 3.0, 1e3, "1X", lines["1X"])
+    half = LabelledPeak(12.5, 1.0, 1e3, "X/2", lines["X/2"])
+    pe = PeakEvidence(strong=(one_x, half), total=10.0, a1x=3.0, snr_1x=1e3, a_vc=0.0,
+                      f_vc=fr.vc_hz, subharmonics=(half,), torus=(one_x,))
+    ev = DistributedEvidence(peaks=pe, shaft_hz=25.0, bearing=jis,
+                             motion=Motion(MotionKind.PERIODIC, 2))
+    spectral = rule_excessive_clearance(ev, TH)
+    assert spectral is not None and spectral.confidence > 0.5
+    tight = StaticShift(26.2e-6, 26.0e-6, 20e-6, "healthy baseline", ("journal_l_y",))
+    assert rule_excessive_clearance(dataclasses.replace(ev, static=tight), TH) is None
+    loose = StaticShift(48e-6, 26e-6, 20e-6, "healthy baseline", ("journal_l_y",))
+    no_1x = dataclasses.replace(ev, peaks=PeakEvidence(strong=(half,), total=1.0,
+                                                       subharmonics=(half,)), static=loose)
+    h = rule_excessive_clearance(no_1x, TH)
+    assert h is not None and h.confidence > 0.8 and "2.10 ×" in h.evidence
+    lifted = dataclasses.replace(ev, static=tight, unbalance_load_ratio=1.5)
+    assert rule_excessive_clearance(lifted, TH) == spectral
+
+
+def test_a_lifted_journal_is_no_gauge_of_its_clearance():
+    """h5: an excursion of 3 γ0 is excessive clearance while the journal rests in its
+    clearance; when the measured unbalance's rotating force exceeds the static load the
+    journal orbits under a dynamic load the rotor's resonances amplify, so its excursion is no
+    gauge: without a nonlinear sign nothing is left of the clearance hypothesis."""
+    from fault_analyzer_node.evidence import JournalEvidence, PeakEvidence
+    from fault_analyzer_node.rules import DistributedEvidence, rule_excessive_clearance
+
+    jis, fr, lines = _lines_at(60.0)
+    one_x = LabelledPeak(60.0, 3.0, 1e3, "1X", lines["1X"])
+    pe = PeakEvidence(strong=(one_x,), total=9.0, a1x=3.0, snr_1x=1e3, f_vc=fr.vc_hz,
+                      torus=(one_x,))
+    ev = DistributedEvidence(peaks=pe, shaft_hz=60.0, bearing=jis,
+                             motion=Motion(MotionKind.QUASI_PERIODIC),
+                             journal=JournalEvidence(60e-6, 20e-6), unbalance_load_ratio=0.5)
+    resting = rule_excessive_clearance(ev, TH)
+    assert resting is not None and resting.confidence > 0.8
+    assert rule_excessive_clearance(dataclasses.replace(ev, unbalance_load_ratio=2.0),
+                                    TH) is None
+
+
+def test_outer_race_defect_yields_to_a_measured_clearance_only():
+    """h5: a loose bearing's balls strike the outer race entering the load zone at BPFO: an
+    outer-race impact comb yields to a measured clearance (1 − c), not to a clearance
+    inferred from the spectrum, and no other defect yields."""
+    ec, od, bd = (FaultType.EXCESSIVE_CLEARANCE, FaultType.OUTER_RACE_DEFECT,
+                  FaultType.BALL_DEFECT)
+    group = [[_h(ec, 0.9, measured=True), _h(od, 0.8), _h(bd, 0.7)]]
+    by = {h.type: h.confidence for h in arbitrate(group, TH)}
+    assert od not in by and by[bd] == pytest.approx(0.7)
+    kept = {h.type: h.confidence for h in arbitrate(group, TH, keep_all=True)}
+    assert kept[od] == pytest.approx(0.8 * (1 - 0.9))
+    inferred = {h.type: h.confidence for h in arbitrate([[_h(ec, 0.9), _h(od, 0.8)]], TH)}
+    assert inferred[od] == pytest.approx(0.8)
