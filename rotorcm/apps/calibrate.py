@@ -20,10 +20,11 @@ misfit; ``rotorcm analyze --machine machine.toml --fit`` then sizes faults of th
 
 from __future__ import annotations
 
-import math
+import dataclasses
+import re
 import tomllib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,7 @@ from rotorcm.apps.fit import (
     DISCARD_TURNS,
     FAULT_SIZE_KEYS,
     NOISE_KEYS,
+    POSITION_SIGMA_M,
     SEGMENTS,
     position_features,
     segment_samples,
@@ -53,12 +55,22 @@ from rotorcm.signals import Quantity, VibrationBlock
 #: the calibrated parameters, in the order of a sweep, and what each is fitted to
 CALIBRATED = (("radial_gap_m", "position"), ("eccentricity_m", "lines"),
               ("journal_damping_n_s_per_m", "lines"), ("shaft_stiffness_n_per_m", "lines"))
-#: search range: 1/RANGE … RANGE times the starting value
-RANGE = 4.0
+#: search range: 1/RANGE … RANGE times the starting value, within the parameter's own range
+#: (its ParamSpec, :func:`rotor_sim_node.params.describe_params`)
+RANGE = 5.0
 #: VC harmonics used by the line features (q = 1 … VC_HARMONICS), with 1X
 VC_HARMONICS = 4
 #: format version of the machine file
 MACHINE_FILE_VERSION = 1
+#: a calibration whose misfit exceeds this is reported as not converged (the machine file
+#: says so; docs/fault_size.md "Calibration": sizing with it is not to be trusted)
+MISFIT_OK = 1.5
+#: damping values of the coarse global stage (log-spaced over the bounds)
+COARSE_DAMPING = 7
+#: local least-squares runs started from the best coarse points (the best result kept)
+LOCAL_STARTS = 3
+#: function evaluations of one local least-squares run
+LOCAL_NFEV = 30
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,14 +82,35 @@ class Calibration:
     params : SimParams
         The calibrated healthy machine (faults and noise zero).
     estimates : list of SizeEstimate
-        The last sweep's fit of each calibrated parameter.
+        Each calibrated parameter with its 68 % interval (from the Jacobian).
     misfit : float
-        Largest misfit of the last sweep (1 = reproduced to the line-level accuracy).
+        RMS residual of the features in units of σ (1 = reproduced to the line-level
+        accuracy, 1 dB and 1 µm).
+    evaluations : int
+        Simulator runs.
+    channels : dict
+        The channel map applied (bag name → simulator name); empty when none.
     """
 
     params: SimParams
     estimates: list[SizeEstimate]
     misfit: float
+    evaluations: int = 0
+    channels: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def converged(self) -> bool:
+        """The misfit is at most :data:`MISFIT_OK`."""
+        return self.misfit <= MISFIT_OK
+
+    def verdict(self) -> str:
+        """One line: the misfit and whether the machine model can be trusted."""
+        if self.converged:
+            return f"calibrated: misfit {self.misfit:.2f} (<= {MISFIT_OK})"
+        return (f"NOT CALIBRATED: misfit {self.misfit:.2f} > {MISFIT_OK}: the simulator does "
+                "not reproduce this record with any gap, unbalance, damping and stiffness in "
+                "range; do not size faults with this machine file (wrong preset, channel "
+                "map, speed or a faulty machine?)")
 
 
 def healthy_start(params: SimParams) -> SimParams:
@@ -85,25 +118,134 @@ def healthy_start(params: SimParams) -> SimParams:
     return params.with_updates(**{k: 0.0 for k in (*FAULT_SIZE_KEYS, *NOISE_KEYS)})
 
 
+def parameter_bounds(key: str, start: float, bearing: object = None) -> tuple[float, float]:
+    """Search bounds of ``key`` (SI): ``start / RANGE … start · RANGE`` within the
+    simulator's own range of the parameter (its ParamSpec, exclusive of 0)."""
+    from rotor_sim_node.params import describe_params
+
+    info = next(i for i in describe_params(bearing) if i.key == key)  # type: ignore[arg-type]
+    lo, hi = start / RANGE, start * RANGE
+    m = re.match(r"[\[(]\s*([-+0-9.e]+)\s*,\s*([-+0-9.e]+)\s*[\])]", info.allowed)
+    if m:
+        lo = max(lo, float(m.group(1)), 1e-12)
+        hi = min(hi, float(m.group(2)))
+    return lo, hi
+
+
+def apply_channel_map(block: VibrationBlock, mapping: dict[str, str] | None) -> VibrationBlock:
+    """``block`` with its channels renamed by ``mapping`` (bag name → simulator name);
+    channels not in the map keep their name.
+
+    Raises
+    ------
+    ParameterError
+        A target that is no simulator channel (the message lists
+        :data:`~rotor_sim_node.ball_rotor.CHANNEL_NAMES`), a source the record does not
+        have, or two channels mapped to one name.
+    """
+    if not mapping:
+        return block
+    bad = sorted(v for v in mapping.values() if v not in CHANNEL_NAMES)
+    if bad:
+        raise ParameterError("channel map target", bad,
+                             f"channels of the simulator: {', '.join(CHANNEL_NAMES)}")
+    absent = sorted(k for k in mapping if k not in block.channel_names)
+    if absent:
+        raise ParameterError("channel map source", absent,
+                             f"channels of the record: {', '.join(block.channel_names)}")
+    names = tuple(mapping.get(c, c) for c in block.channel_names)
+    if len(set(names)) != len(names):
+        raise ParameterError("channel map", dict(mapping), "one record channel per simulator "
+                             f"channel (the record would have {', '.join(names)})")
+    return dataclasses.replace(block, channel_names=names)
+
+
+def parse_channel_map(text: str) -> dict[str, str]:
+    """``"probe_x=disc_x,probe_y=disc_y"`` → ``{"probe_x": "disc_x", ...}``.
+
+    Raises
+    ------
+    ParameterError
+        An item without ``=`` or with an empty side, or a source given twice.
+    """
+    out: dict[str, str] = {}
+    for item in (i.strip() for i in text.split(",")):
+        if not item:
+            continue
+        src, sep, dst = (s.strip() for s in item.partition("="))
+        if not sep or not src or not dst:
+            raise ParameterError("--channel-map", item, "BAG_NAME=SIMULATOR_NAME, comma-"
+                                 f"separated; simulator channels: {', '.join(CHANNEL_NAMES)}")
+        if src in out:
+            raise ParameterError("--channel-map", item, f"{src} mapped once")
+        out[src] = dst
+    bad = sorted(v for v in out.values() if v not in CHANNEL_NAMES)
+    if bad:
+        raise ParameterError("channel map target", bad,
+                             f"channels of the simulator: {', '.join(CHANNEL_NAMES)}")
+    return out
+
+
+def _mean_y(x: np.ndarray, names: Sequence[str], prefix: str) -> float | None:
+    rows = [i for i, c in enumerate(names) if c.startswith(prefix) and c.endswith("_y")]
+    return float(np.mean(x[rows])) if rows else None
+
+
+def static_start(block: VibrationBlock, machine: SimParams) -> dict[str, float]:
+    """Physically informed start from the record's mean positions (docs/fault_size.md).
+
+    The disc hangs under the journals by its static shaft deflection ``m_d g / (2 k1)``
+    (two shaft halves in parallel), so with a disc and a journal ``_y`` channel
+    ``k1 = m_d g / (2 (ȳ_journal − ȳ_disc))``. The gap is then set by the secant steps of
+    :func:`calibrate_machine` on the mean ``y`` position. Returns the parameters it could
+    estimate (empty without the channels).
+    """
+    names = block.channel_names
+    disc, journal = _mean_y(block.samples, names, "disc"), _mean_y(block.samples, names,
+                                                                    "journal")
+    out: dict[str, float] = {}
+    if disc is not None and journal is not None and journal - disc > 1e-8:
+        m_d = float(machine.get_param("disc_mass_kg"))  # type: ignore[arg-type]
+        g = float(machine.get_param("gravity_m_per_s2"))  # type: ignore[arg-type]
+        out["shaft_stiffness_n_per_m"] = m_d * g / (2.0 * (journal - disc))
+    return out
+
+
 def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, *,
-                      progress: Callable[[str], None] | None = None) -> Calibration:
+                      progress: Callable[[str], None] | None = None,
+                      channel_map: dict[str, str] | None = None) -> Calibration:
     """Fit :data:`CALIBRATED` jointly so that the simulated healthy machine matches ``block``.
 
-    Bounded least squares (``scipy.optimize.least_squares``, trust-region reflective) in
-    ``log10`` of each parameter, over the features of :data:`CALIBRATED` (mean positions in
-    units of 1 µm, RMS and line levels in dB: a residual of 1 weighs as 1 dB); intervals from
-    the Jacobian, ``cov = σ² (JᵀJ)⁻¹`` with σ = 1 (dB, :data:`LINE_LEVEL_SIGMA_DB`).
+    Four stages, every parameter in ``log10`` within :func:`parameter_bounds`:
+
+    1. *statics*: the shaft stiffness from the disc's static deflection under the journals
+       (:func:`static_start`), the radial gap by two secant steps on the mean ``y``
+       position (the journal's drop into its gap);
+    2. *coarse global stage over damping*: :data:`COARSE_DAMPING` log-spaced journal
+       dampings, each with the eccentricity rescaled so that the 1X level matches (1X is
+       linear in the unbalance), scored by the full residual — the resonance amplification
+       of the VC and 1X lines sets the damping, and a local search from the wrong side of a
+       resonance stalls;
+    3. *local* bounded least squares (``scipy.optimize.least_squares``, trust-region
+       reflective) from the :data:`LOCAL_STARTS` best coarse points, the best kept;
+    4. intervals from the Jacobian, ``cov = σ² (JᵀJ)⁻¹`` with σ = 1 (dB, µm).
+
+    Features: mean position of every channel (units of 1 µm), AC RMS and the 1X and VC
+    harmonic levels (dB, read at the measured floor).
 
     Parameters
     ----------
     block : VibrationBlock
-        Healthy displacement record (m), DC-coupled, channels named as the simulator's.
+        Healthy displacement record (m), DC-coupled, channels named as the simulator's
+        (after ``channel_map``).
     shaft_hz : float
         Measured shaft speed (Hz).
     start : SimParams
         Starting machine (a preset, or the bag's simulator parameters).
     progress : callable, optional
-        Called with one line per fitted parameter at the end.
+        Called with one line per stage and per fitted parameter.
+    channel_map : dict, optional
+        Bag channel name → simulator channel name (:func:`apply_channel_map`).
 
     Returns
     -------
@@ -112,22 +254,27 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
     Raises
     ------
     ParameterError
-        Not a displacement record, or channels the simulator does not have.
+        Not a displacement record, a bad channel map, or channels the simulator does not
+        have.
     """
     if block.quantity is not Quantity.DISPLACEMENT:
         raise ParameterError("quantity", block.quantity.name.lower(), "displacement")
+    block = apply_channel_map(block, channel_map)
+    say = progress or (lambda _line: None)
     rate = float(block.sample_rate_hz)
     machine = healthy_start(start).with_updates(shaft_speed_hz=float(shaft_hz))
     missing = [c for c in block.channel_names if c not in CHANNEL_NAMES]
     if missing:
         raise ParameterError("channels", missing,
-                             f"channels of the simulator: {', '.join(CHANNEL_NAMES)}")
+                             f"channels of the simulator: {', '.join(CHANNEL_NAMES)} "
+                             "(map a measured machine's names with a channel map)")
     rows = [CHANNEL_NAMES.index(c) for c in block.channel_names]
     vc = machine.bearing.frequencies(shaft_hz).vc_hz
     freqs = [f for f in (shaft_hz, *(q * vc for q in range(1, VC_HARMONICS + 1)))
              if f < 0.45 * rate]
     nperseg = segment_samples(rate, shaft_hz, block.samples.shape[1])
     _, floor_db = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
+    n_ch = len(rows)
 
     def features(x: np.ndarray) -> np.ndarray:
         line, _ = line_levels_db(x, rate, freqs, nperseg=nperseg)
@@ -136,34 +283,83 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
     measured = features(block.samples)
     duration, discard = SEGMENTS * nperseg / rate, max(0.5, DISCARD_TURNS / shaft_hz)
     keys = [k for k, _ in CALIBRATED]
-    u0 = np.array([math.log10(max(float(machine.get_param(k)), 1e-6))  # type: ignore[arg-type]
-                   for k in keys])
-    lo, hi = u0 - math.log10(RANGE), u0 + math.log10(RANGE)
+    bounds = [parameter_bounds(k, float(machine.get_param(k)), machine.bearing)  # type: ignore[arg-type]
+              for k in keys]
+    lo = np.log10([b[0] for b in bounds])
+    hi = np.log10([b[1] for b in bounds])
     evaluations = 0
 
-    def residual(u: np.ndarray) -> np.ndarray:
+    def run(values: dict[str, float]) -> np.ndarray:
         nonlocal evaluations
         evaluations += 1
-        p = machine.with_updates(**{k: float(10.0**v) for k, v in zip(keys, u, strict=True)})
-        x = chunk_to_records(simulate(p, duration, rate, discard))[0].samples[rows]
-        return (features(x) - measured) / LINE_LEVEL_SIGMA_DB
+        p = machine.with_updates(**values)
+        return chunk_to_records(simulate(p, duration, rate, discard))[0].samples[rows]
 
-    # multi-start: the level surface has local minima (a resonance can be matched by
-    # damping or by stiffness); starts at the corners of the damping x stiffness range's
-    # inner half and at the start itself, the best polished result kept
+    def as_values(u: np.ndarray) -> dict[str, float]:
+        return {k: float(10.0**v) for k, v in zip(keys, u, strict=True)}
+
+    def residual(u: np.ndarray) -> np.ndarray:
+        return (features(run(as_values(u))) - measured) / LINE_LEVEL_SIGMA_DB
+
+    def clip(key: str, value: float) -> float:
+        i = keys.index(key)
+        return float(np.clip(value, 10.0 ** lo[i], 10.0 ** hi[i]))
+
+    # 1. statics: stiffness from the disc's sag, gap by secant steps on the mean y
+    values = {k: clip(k, float(machine.get_param(k))) for k in keys}  # type: ignore[arg-type]
+    for k, v in static_start(block, machine).items():
+        values[k] = clip(k, v)
+    y_rows = [i for i, c in enumerate(block.channel_names) if c.endswith("_y")]
+    if y_rows:
+        y_meas = float(np.mean(block.samples[y_rows]))
+        gap = values["radial_gap_m"]
+        y_prev: float | None = None
+        gap_prev = gap
+        for _ in range(3):
+            y = float(np.mean(run(values)[y_rows]))
+            if abs(y - y_meas) < 0.2 * POSITION_SIGMA_M:
+                break
+            slope = -1.0
+            if y_prev is not None and gap != gap_prev:
+                slope = (y - y_prev) / (gap - gap_prev)
+            slope = slope if slope < -0.2 else -1.0  # mean y falls with the gap (about 1:1)
+            gap_prev, y_prev = gap, y
+            gap = clip("radial_gap_m", gap + (y_meas - y) / slope)
+            values["radial_gap_m"] = gap
+    say("statics: " + ", ".join(f"{k} {values[k]:.4g}" for k in
+                                ("radial_gap_m", "shaft_stiffness_n_per_m")))
+
+    # 2. coarse global stage over damping, the unbalance rescaled to the 1X level
+    i_1x = 2 * n_ch  # first line feature: 1X of every channel (dB)
+    scored: list[tuple[float, np.ndarray]] = []
+    id_d = keys.index("journal_damping_n_s_per_m")
+    for d in np.logspace(lo[id_d], hi[id_d], COARSE_DAMPING):
+        trial = dict(values, journal_damping_n_s_per_m=float(d))
+        f = features(run(trial))
+        gain_db = float(np.mean(measured[i_1x:i_1x + n_ch] - f[i_1x:i_1x + n_ch]))
+        trial["eccentricity_m"] = clip("eccentricity_m",
+                                       trial["eccentricity_m"] * 10.0 ** (gain_db / 20.0))
+        uc = np.log10([trial[k] for k in keys])
+        scored.append((float(np.sqrt(np.mean(residual(uc) ** 2))), uc))
+    scored.sort(key=lambda s: s[0])
+    say(f"coarse stage: best misfit {scored[0][0]:.2f} at journal damping "
+        f"{10 ** scored[0][1][id_d]:.4g} N s/m")
+
+    # 3. local least squares from the best coarse points
     res = None
-    half = 0.5 * math.log10(RANGE)
-    starts = [u0] + [u0 + np.array([0.0, 0.0, a, b]) for a in (-half, half)
-                     for b in (-half, half)]
-    for u_start in starts:
-        r = least_squares(residual, np.clip(u_start, lo, hi), bounds=(lo, hi), diff_step=0.01,
-                          x_scale=0.1, max_nfev=40, method="trf")
+    for m0, u0 in scored[:LOCAL_STARTS]:
+        if res is not None and m0 > 3.0 * np.sqrt(np.mean(res.fun**2)) + 3.0:
+            break  # a start that far behind does not win
+        r = least_squares(residual, np.clip(u0, lo, hi), bounds=(lo, hi), diff_step=0.01,
+                          x_scale=0.1, max_nfev=LOCAL_NFEV, method="trf")
         if res is None or r.cost < res.cost:
             res = r
         if np.sqrt(np.mean(res.fun**2)) < 1.0:  # reproduced within σ: no need to go on
             break
     assert res is not None
     misfit = float(np.sqrt(np.mean(res.fun**2)))
+
+    # 4. intervals
     try:
         cov = np.linalg.inv(res.jac.T @ res.jac)
         sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
@@ -172,17 +368,17 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
     estimates = []
     for i, key in enumerate(keys):
         u, s = float(res.x[i]), float(sd[i])
-        ulo, uhi = max(u - s, lo[i]), min(u + s, hi[i])
+        ulo, uhi = max(u - s, float(lo[i])), min(u + s, float(hi[i]))
         estimates.append(SizeEstimate(parameter=key, value=10.0**u, low=10.0**ulo,
                                       high=10.0**uhi, unit=_unit(key), misfit=misfit,
                                       residual_db=misfit, identifiable=bool(
                                           np.isfinite(s) and ulo > lo[i] and uhi < hi[i]),
                                       evaluations=evaluations))
-        if progress is not None:
-            e = estimates[-1]
-            progress(f"{key}: {e.value:.4g} [{e.low:.4g}, {e.high:.4g}] {e.unit}")
+        e = estimates[-1]
+        say(f"{key}: {e.value:.4g} [{e.low:.4g}, {e.high:.4g}] {e.unit}")
     fitted = machine.with_updates(**{e.parameter: e.value for e in estimates})
-    return Calibration(params=fitted, estimates=estimates, misfit=misfit)
+    return Calibration(params=fitted, estimates=estimates, misfit=misfit,
+                       evaluations=evaluations, channels=dict(channel_map or {}))
 
 
 def _unit(key: str) -> str:
@@ -193,28 +389,28 @@ def _unit(key: str) -> str:
 
 
 def write_machine_file(path: Path, cal: Calibration, *, source: str) -> None:
-    """Write the machine file (TOML): ``version``, ``source``, ``[machine]`` (the flat
-    simulator parameters), ``[calibration.KEY]`` ``{value, low, high, unit, misfit}``."""
+    """Write the machine file (TOML): ``version``, ``source``, ``calibration_misfit``,
+    ``calibration_converged`` and ``calibration_verdict`` (:meth:`Calibration.verdict`),
+    ``[machine]`` (the flat simulator parameters), ``[channels]`` (the channel map, bag name
+    = simulator name, when one was used), ``[calibration.KEY]``
+    ``{value, low, high, unit, misfit, identifiable}``. Never replaces a file."""
     flat = {k: v for k, v in cal.params.as_flat_dict().items() if v is not None}
-    doc = {"version": MACHINE_FILE_VERSION, "source": source,
-           "machine": flat,
-           "calibration": {e.parameter: {"value": e.value, "low": e.low, "high": e.high,
-                                         "unit": e.unit, "misfit": e.misfit,
-                                         "identifiable": e.identifiable}
-                           for e in cal.estimates}}
+    doc: dict[str, object] = {
+        "version": MACHINE_FILE_VERSION, "source": source,
+        "calibration_misfit": round(float(cal.misfit), 4),
+        "calibration_converged": cal.converged, "calibration_verdict": cal.verdict(),
+        "machine": flat}
+    if cal.channels:
+        doc["channels"] = dict(cal.channels)
+    doc["calibration"] = {e.parameter: {"value": e.value, "low": e.low, "high": e.high,
+                                        "unit": e.unit, "misfit": e.misfit,
+                                        "identifiable": e.identifiable}
+                          for e in cal.estimates}
     with open(path, "xb") as f:  # never replaces a file
         tomli_w.dump(doc, f)
 
 
-def read_machine_file(path: str | Path) -> SimParams:
-    """The healthy machine of a machine file (faults and noise zero).
-
-    Raises
-    ------
-    ParameterError
-        Unreadable TOML, another format version, or invalid parameters (the message names
-        the key).
-    """
+def _read_doc(path: str | Path) -> dict[str, object]:
     try:
         doc = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
@@ -223,6 +419,20 @@ def read_machine_file(path: str | Path) -> SimParams:
     if doc.get("version") != MACHINE_FILE_VERSION:
         raise ParameterError("machine file version", doc.get("version"),
                              str(MACHINE_FILE_VERSION))
+    return doc
+
+
+def read_machine_file(path: str | Path) -> SimParams:
+    """The healthy machine of a machine file (faults and noise zero).
+
+    Raises
+    ------
+    ParameterError
+        Unreadable TOML, another format version, invalid parameters (the message names
+        the key) or an invalid ``[channels]`` table.
+    """
+    doc = _read_doc(path)
+    read_machine_channels(path)  # a bad [channels] table is an error of the file
     machine = doc.get("machine")
     if not isinstance(machine, dict):
         raise ParameterError("machine file [machine]", type(machine).__name__,
@@ -233,6 +443,34 @@ def read_machine_file(path: str | Path) -> SimParams:
         raise ParameterError("machine file [machine]", str(exc), "valid parameters") from None
 
 
+def read_machine_channels(path: str | Path) -> dict[str, str]:
+    """The ``[channels]`` table of a machine file (bag name → simulator name; empty when
+    the file has none).
+
+    Raises
+    ------
+    ParameterError
+        Not a table of strings, or a target that is no simulator channel (the message lists
+        :data:`~rotor_sim_node.ball_rotor.CHANNEL_NAMES`).
+    """
+    table = _read_doc(path).get("channels", {})
+    if not isinstance(table, dict) or not all(isinstance(v, str) for v in table.values()):
+        raise ParameterError("machine file [channels]", table,
+                             "a table BAG_NAME = \"SIMULATOR_NAME\"")
+    bad = sorted(v for v in table.values() if v not in CHANNEL_NAMES)
+    if bad:
+        raise ParameterError("machine file [channels] target", bad,
+                             f"channels of the simulator: {', '.join(CHANNEL_NAMES)}")
+    return {str(k): str(v) for k, v in table.items()}
+
+
+def machine_file_verdict(path: str | Path) -> tuple[bool, str]:
+    """``(converged, verdict)`` of a machine file (``True, ""`` for a file written before
+    the calibration recorded them, or by hand)."""
+    doc = _read_doc(path)
+    return bool(doc.get("calibration_converged", True)), str(doc.get("calibration_verdict", ""))
+
+
 def fit_quality(estimates: Sequence[SizeEstimate]) -> str:
     """One line: the worst misfit and whether every parameter was identifiable."""
     worst = max(estimates, key=lambda e: e.misfit)
@@ -241,5 +479,6 @@ def fit_quality(estimates: Sequence[SizeEstimate]) -> str:
     return f"misfit {worst.misfit:.2f} (worst: {worst.parameter}){tail}"
 
 
-__all__ = ["CALIBRATED", "Calibration", "calibrate_machine", "fit_quality",
-           "read_machine_file", "write_machine_file"]
+__all__ = ["CALIBRATED", "MISFIT_OK", "Calibration", "apply_channel_map", "calibrate_machine",
+           "fit_quality", "machine_file_verdict", "parameter_bounds", "parse_channel_map",
+           "read_machine_channels", "read_machine_file", "static_start", "write_machine_file"]
