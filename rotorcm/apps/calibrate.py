@@ -330,15 +330,19 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
                                 ("radial_gap_m", "shaft_stiffness_n_per_m")))
 
     # 2. coarse global stage over damping, the unbalance rescaled to the 1X level
-    i_1x = 2 * n_ch  # first line feature: 1X of every channel (dB)
+    def level_1x(feat: np.ndarray) -> np.ndarray:  # the 1X level of every channel (dB)
+        return feat[2 * n_ch:].reshape(n_ch, len(freqs))[:, 0]
+
     scored: list[tuple[float, np.ndarray]] = []
     id_d = keys.index("journal_damping_n_s_per_m")
     for d in np.logspace(lo[id_d], hi[id_d], COARSE_DAMPING):
         trial = dict(values, journal_damping_n_s_per_m=float(d))
-        f = features(run(trial))
-        gain_db = float(np.mean(measured[i_1x:i_1x + n_ch] - f[i_1x:i_1x + n_ch]))
-        trial["eccentricity_m"] = clip("eccentricity_m",
-                                       trial["eccentricity_m"] * 10.0 ** (gain_db / 20.0))
+        for _ in range(2):  # 1X is about linear in the unbalance: two rescaling steps
+            gain_db = float(np.mean(level_1x(measured) - level_1x(features(run(trial)))))
+            trial["eccentricity_m"] = clip("eccentricity_m",
+                                           trial["eccentricity_m"] * 10.0 ** (gain_db / 20.0))
+            if abs(gain_db) < 0.3:
+                break
         uc = np.log10([trial[k] for k in keys])
         scored.append((float(np.sqrt(np.mean(residual(uc) ** 2))), uc))
     scored.sort(key=lambda s: s[0])
