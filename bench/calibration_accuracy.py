@@ -12,6 +12,7 @@ of the truth; the calibration *converged* when its misfit is at most MISFIT_OK.
 A fresh seed is drawn and printed unless --seed repeats one. The last line is
 ``recovered_all_20pct: X converged: Y honest: Z wall_s_median: W`` (honest: the fraction of
 calibrations whose verdict is right, converged and recovered or not converged and not).
+Each line gives the errors, the width of each 68 % interval (high / low) and the misfit.
 """
 
 from __future__ import annotations
@@ -46,7 +47,8 @@ def main() -> None:
     preset = SimParams.from_preset("jis6306")
     keys = [k for k, _ in CALIBRATED]
     rec_all, conv, honest, walls = [], [], [], []
-    per = {k: [] for k in keys}
+    per: dict[str, list[bool]] = {k: [] for k in keys}
+    cover: dict[str, list[bool]] = {k: [] for k in keys}
     for i in range(args.n):
         f = {k: float(np.exp(rng.uniform(*np.log(FACTORS[k])))) for k in keys}
         rpm = float(rng.uniform(*RPM))
@@ -59,18 +61,25 @@ def main() -> None:
         err = {e.parameter: e.value / float(truth.get_param(e.parameter)) - 1.0
                for e in cal.estimates}
         ok = all(abs(v) <= TOLERANCE for v in err.values())
+        inside = {e.parameter: e.low <= float(truth.get_param(e.parameter)) <= e.high
+                  for e in cal.estimates}
+        width = {e.parameter: e.high / e.low for e in cal.estimates}
         for k in keys:
             per[k].append(abs(err[k]) <= TOLERANCE)
+            cover[k].append(inside[k] or abs(err[k]) <= TOLERANCE)
         rec_all.append(ok)
         conv.append(cal.converged)
         honest.append(ok == cal.converged)
         walls.append(wall)
         print(f"{i:2d} {rpm:5.0f} rpm  factors " + " ".join(f"{f[k]:.2f}" for k in keys)
               + "  errors " + " ".join(f"{100 * err[k]:+5.1f}%" for k in keys)
+              + "  interval x" + " ".join(f"{width[k]:.2f}" for k in keys)
               + f"  misfit {cal.misfit:5.2f} {'ok ' if cal.converged else 'NOT'}"
               f"  {cal.evaluations} runs {wall:5.1f} s", flush=True)
     print("per parameter within 20 %: " + ", ".join(
         f"{k} {np.mean(v):.2f}" for k, v in per.items()))
+    print("per parameter within 20 % or the truth inside the 68 % interval: " + ", ".join(
+        f"{k} {np.mean(v):.2f}" for k, v in cover.items()))
     print(f"recovered_all_20pct: {np.mean(rec_all):.2f} converged: {np.mean(conv):.2f} "
           f"honest: {np.mean(honest):.2f} wall_s_median: {np.median(walls):.1f}")
 

@@ -66,7 +66,9 @@ MACHINE_FILE_VERSION = 1
 #: says so; docs/fault_size.md "Calibration": sizing with it is not to be trusted)
 MISFIT_OK = 1.5
 #: damping values of the coarse global stage (log-spaced over the bounds)
-COARSE_DAMPING = 7
+COARSE_DAMPING = 9
+#: a local run ending under this misfit ends the multi-start (the record is reproduced)
+MISFIT_EXACT = 0.3
 #: local least-squares runs started from the best coarse points (the best result kept)
 LOCAL_STARTS = 3
 #: function evaluations of one local least-squares run
@@ -132,9 +134,11 @@ def parameter_bounds(key: str, start: float, bearing: object = None) -> tuple[fl
     return lo, hi
 
 
-def apply_channel_map(block: VibrationBlock, mapping: dict[str, str] | None) -> VibrationBlock:
+def apply_channel_map(block: VibrationBlock, mapping: dict[str, str] | None, *,
+                      strict: bool = True) -> VibrationBlock:
     """``block`` with its channels renamed by ``mapping`` (bag name → simulator name);
-    channels not in the map keep their name.
+    channels not in the map keep their name. ``strict=False`` ignores sources the record
+    does not have (a machine file's map applied to every record of a bag).
 
     Raises
     ------
@@ -150,7 +154,7 @@ def apply_channel_map(block: VibrationBlock, mapping: dict[str, str] | None) -> 
         raise ParameterError("channel map target", bad,
                              f"channels of the simulator: {', '.join(CHANNEL_NAMES)}")
     absent = sorted(k for k in mapping if k not in block.channel_names)
-    if absent:
+    if absent and strict:
         raise ParameterError("channel map source", absent,
                              f"channels of the record: {', '.join(block.channel_names)}")
     names = tuple(mapping.get(c, c) for c in block.channel_names)
@@ -228,7 +232,8 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
        resonance stalls;
     3. *local* bounded least squares (``scipy.optimize.least_squares``, trust-region
        reflective) from the :data:`LOCAL_STARTS` best coarse points, the best kept;
-    4. intervals from the Jacobian, ``cov = σ² (JᵀJ)⁻¹`` with σ = 1 (dB, µm).
+    4. intervals from the Jacobian, ``cov = σ² (JᵀJ)⁻¹`` with σ = 1 (dB, µm), widened to
+       span every local optimum whose misfit is within max(MISFIT_OK, 1.25 × best).
 
     Features: mean position of every channel (units of 1 µm), AC RMS and the 1X and VC
     harmonic levels (dB, read at the measured floor).
@@ -351,28 +356,33 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
 
     # 3. local least squares from the best coarse points
     res = None
+    optima: list[tuple[float, np.ndarray]] = []  # (misfit, u) of every local run
     for m0, u0 in scored[:LOCAL_STARTS]:
         if res is not None and m0 > 3.0 * np.sqrt(np.mean(res.fun**2)) + 3.0:
             break  # a start that far behind does not win
         r = least_squares(residual, np.clip(u0, lo, hi), bounds=(lo, hi), diff_step=0.01,
                           x_scale=0.1, max_nfev=LOCAL_NFEV, method="trf")
+        optima.append((float(np.sqrt(np.mean(r.fun**2))), r.x))
         if res is None or r.cost < res.cost:
             res = r
-        if np.sqrt(np.mean(res.fun**2)) < 1.0:  # reproduced within σ: no need to go on
+        if np.sqrt(np.mean(res.fun**2)) < MISFIT_EXACT:  # reproduced: no need to go on
             break
     assert res is not None
     misfit = float(np.sqrt(np.mean(res.fun**2)))
 
-    # 4. intervals
+    # 4. intervals: the Jacobian's, widened to every local optimum that fits about as well
+    #    (a resonance matched by damping or by stiffness leaves two near-equal minima)
     try:
         cov = np.linalg.inv(res.jac.T @ res.jac)
         sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     except np.linalg.LinAlgError:
         sd = np.full(len(keys), np.inf)
+    rivals = [u for m, u in optima if m <= max(MISFIT_OK, 1.25 * misfit)]
     estimates = []
     for i, key in enumerate(keys):
         u, s = float(res.x[i]), float(sd[i])
-        ulo, uhi = max(u - s, float(lo[i])), min(u + s, float(hi[i]))
+        ulo = max(min(u - s, *(float(v[i]) for v in rivals)), float(lo[i]))
+        uhi = min(max(u + s, *(float(v[i]) for v in rivals)), float(hi[i]))
         estimates.append(SizeEstimate(parameter=key, value=10.0**u, low=10.0**ulo,
                                       high=10.0**uhi, unit=_unit(key), misfit=misfit,
                                       residual_db=misfit, identifiable=bool(

@@ -123,6 +123,7 @@ def validate(args: argparse.Namespace) -> str | None:
             return "--machine is the machine model of --fit: give --fit too"
         try:
             args.machine_params = read_machine_file(args.machine)
+            args.machine_channels, args.machine_verdict = _machine_extras(args.machine)
         except ParameterError as exc:
             return str(exc)
     if args.rpm is not None and not args.rpm > 0:
@@ -172,6 +173,26 @@ def _validate_directory(args: argparse.Namespace) -> str | None:
             return (f"output {there[0]} already exists ({len(there)} of {len(bags)} "
                     "files; give --force to overwrite them)")
     return None
+
+
+def _machine_extras(path: str) -> tuple[dict[str, str], str]:
+    """The channel map of a machine file and, when its calibration did not converge, the
+    verdict to note (``""`` otherwise)."""
+    from rotorcm.apps.calibrate import machine_file_verdict, read_machine_channels
+
+    converged, verdict = machine_file_verdict(path)
+    return read_machine_channels(path), "" if converged else verdict
+
+
+def _fit_blocks(args: argparse.Namespace, blocks: list[Any]) -> list[Any]:
+    """The records as the fit sees them: channels renamed by the machine file's
+    ``[channels]`` map (issue 16: a measured machine's probe names → the simulator's)."""
+    mapping = getattr(args, "machine_channels", None)
+    if not mapping:
+        return blocks
+    from rotorcm.apps.calibrate import apply_channel_map
+
+    return [apply_channel_map(b, mapping, strict=False) for b in blocks]
 
 
 def _require_speed(args: argparse.Namespace, shaft) -> None:
@@ -282,9 +303,11 @@ def diagnose(args: argparse.Namespace) -> BagDiagnosis:
     if args.fit and d.has_verdict:
         from rotorcm.apps.fit import fit_diagnosis, ranked
 
-        fits, fit_notes = fit_diagnosis(d, blocks, rec.custom_data,
+        fits, fit_notes = fit_diagnosis(d, _fit_blocks(args, blocks), rec.custom_data,
                                         machine=getattr(args, "machine_params", None))
         notes += fit_notes
+        if getattr(args, "machine_verdict", ""):
+            notes.append(f"machine file {args.machine}: {args.machine_verdict}")
         d.faults[:] = ranked(d.faults, fits)
     return BagDiagnosis(records, d, notes, fits, cfg, name, source)
 

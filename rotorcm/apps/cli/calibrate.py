@@ -9,13 +9,18 @@ HELP = "fit a healthy machine's simulator parameters (gap, unbalance, damping, s
 DESCRIPTION = """Calibrate the machine model from a healthy record of the machine.
 
 Starts from --preset (default: the bag's own simulator parameters, else jis6306) and fits
-radial_gap_m (mean position and RMS), eccentricity_m (1X), journal_damping_n_s_per_m and
-shaft_stiffness_n_per_m (1X and VC harmonic levels) jointly by bounded least squares, each
-within 1/4 ... 4 times its start (docs/fault_size.md, "Calibration"). Writes the machine
-file (TOML: [machine] the flat simulator parameters, [calibration] each value with its 68 %
-interval and misfit) for `rotorcm analyze --machine FILE --fit`. The record must be
-displacement from DC-coupled probes with the simulator's channel names. Never replaces an
-existing file. Takes about a minute on one core."""
+radial_gap_m, eccentricity_m, journal_damping_n_s_per_m and shaft_stiffness_n_per_m to the
+mean positions, RMS, 1X and VC harmonic levels: the shaft stiffness from the disc's static
+sag, the gap from the journals' mean drop, a coarse stage over damping (the unbalance
+rescaled to 1X), then bounded least squares in log10 of each, within 1/5 ... 5 times the
+start and the simulator's own ranges (docs/fault_size.md, "Calibration"). Prints and writes
+the misfit; a misfit above 1.5 is reported as NOT CALIBRATED (calibration_converged = false
+in the file). Writes the machine file (TOML: [machine] the flat simulator parameters,
+[channels] the --channel-map, [calibration] each value with its 68 % interval) for
+`rotorcm analyze --machine FILE --fit`. The record must be displacement from DC-coupled
+probes, named as the simulator's channels (disc_x, disc_y, journal_l_x, journal_l_y,
+journal_r_x, journal_r_y) or mapped to them with --channel-map. Never replaces an existing
+file. Takes 5-30 s on one core."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -27,6 +32,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="starting preset (default: the bag's simulator parameters)")
     parser.add_argument("--rpm", type=float, default=None,
                         help="shaft speed (rev/min) when the bag has no keyphasor")
+    parser.add_argument("--channel-map", default=None, metavar="BAG=SIM,...",
+                        help="rename the bag's channels to the simulator's, e.g. "
+                             "probe_x=disc_x,probe_y=disc_y (kept in the machine file's "
+                             "[channels] table for analyze --fit --machine)")
 
 
 def validate(args: argparse.Namespace) -> str | None:
@@ -45,6 +54,14 @@ def validate(args: argparse.Namespace) -> str | None:
         return f"unknown preset {args.preset!r}: valid {', '.join(available_presets())}"
     if args.rpm is not None and not args.rpm > 0:
         return f"--rpm must be > 0, got {args.rpm}"
+    if args.channel_map is not None:
+        from rotorcm.apps.calibrate import parse_channel_map
+        from rotorcm.errors import ParameterError
+
+        try:
+            args.channels = parse_channel_map(args.channel_map)
+        except ParameterError as exc:
+            return str(exc)
     return None
 
 
@@ -75,9 +92,12 @@ def run(args: argparse.Namespace) -> int:
         print("ERROR: the bag has no shaft reference: give --rpm", file=sys.stderr)
         return 1
     cal = calibrate_machine(rec.block, shaft_hz, start, progress=lambda line: print(
-        f"  {line}", file=sys.stderr))
+        f"  {line}", file=sys.stderr), channel_map=getattr(args, "channels", None))
     with new_output(args.out) as out:
         write_machine_file(out, cal, source=f"rotorcm calibrate {args.bag} "
                                             f"at {60 * shaft_hz:.0f} rpm")
-    print(f"wrote {args.out}: {fit_quality(cal.estimates)}")
+    print(f"wrote {args.out}: {fit_quality(cal.estimates)}, {cal.evaluations} simulator runs")
+    print(cal.verdict())
+    if not cal.converged:
+        print(f"WARNING: {cal.verdict()}", file=sys.stderr)
     return 0
