@@ -377,7 +377,8 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
         sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     except np.linalg.LinAlgError:
         sd = np.full(len(keys), np.inf)
-    rivals = [u for m, u in optima if m <= max(MISFIT_OK, 1.25 * misfit)]
+    # (the coarse points count too: their misfit bounds the profile's from above)
+    rivals = [u for m, u in (*optima, *scored) if m <= max(MISFIT_OK, 1.25 * misfit)]
     estimates = []
     for i, key in enumerate(keys):
         u, s = float(res.x[i]), float(sd[i])

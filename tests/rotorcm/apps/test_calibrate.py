@@ -46,7 +46,7 @@ def test_calibration_from_the_preset_recovers_a_seeded_machine(tmp_path, seed):
     hz = float(rng.uniform(2000.0, 2700.0)) / 60.0
     truth = preset.with_updates(shaft_speed_hz=hz, **{
         k: f[k] * float(preset.get_param(k)) for k in KEYS})
-    disp = chunk_to_records(simulate(truth, 4.0, FS, 1.0))[0]
+    disp = chunk_to_records(simulate(truth, 2.5, FS, 1.0))[0]
     cal = calibrate_machine(disp, hz, preset)
     assert cal.misfit <= MISFIT_OK and cal.converged
     got = {e.parameter: e.value for e in cal.estimates}
@@ -175,7 +175,7 @@ def test_a_renamed_bag_calibrates_and_fits_as_the_original(tmp_path, capsys):
     def bag(name, params, names):
         import dataclasses
 
-        disp = chunk_to_records(simulate(params, 4.0, FS, 1.0))[0]
+        disp = chunk_to_records(simulate(params, 2.5, FS, 1.0))[0]
         disp = dataclasses.replace(disp, channel_names=names)
         return str(write_records_bag(tmp_path / name, {"vibration/displacement": disp}, None,
                                      custom_data={}))
