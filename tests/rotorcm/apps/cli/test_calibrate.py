@@ -45,3 +45,19 @@ def test_a_bag_without_displacement_is_one_error_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "calibrate needs a displacement record" in err
     assert not (tmp_path / "m.toml").exists()
+
+
+def test_a_channel_map_to_no_simulator_channel_is_refused_before_calibrating(tmp_path):
+    from rotor_sim_node.ball_rotor import CHANNEL_NAMES
+
+    write_synthetic_bag(tmp_path / "b", 2)
+    args = argparse.ArgumentParser()
+    calibrate.add_arguments(args)
+    ns = args.parse_args([str(tmp_path / "b"), "-o", str(tmp_path / "m.toml"),
+                          "--channel-map", "probe_x=disc_x,probe_y=rotor_y"])
+    msg = calibrate.validate(ns)
+    assert msg is not None and "rotor_y" in msg and ", ".join(CHANNEL_NAMES) in msg
+    ns = args.parse_args([str(tmp_path / "b"), "-o", str(tmp_path / "m.toml"),
+                          "--channel-map", "probe_x=disc_x,probe_y=disc_y"])
+    assert calibrate.validate(ns) is None
+    assert ns.channels == {"probe_x": "disc_x", "probe_y": "disc_y"}
