@@ -34,6 +34,10 @@ RPM = (1200.0, 3600.0)
 TOLERANCE = 0.2
 
 
+def _get(params: SimParams, key: str) -> float:
+    return float(params.get_param(key))  # type: ignore[arg-type]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, default=10, help="machines")
@@ -53,15 +57,15 @@ def main() -> None:
         f = {k: float(np.exp(rng.uniform(*np.log(FACTORS[k])))) for k in keys}
         rpm = float(rng.uniform(*RPM))
         truth = preset.with_updates(shaft_speed_hz=rpm / 60.0, **{
-            k: f[k] * float(preset.get_param(k)) for k in keys})
+            k: f[k] * _get(preset, k) for k in keys})
         rec = chunk_to_records(simulate(truth, args.duration, args.sample_rate, 1.0))[0]
         t0 = time.perf_counter()
         cal = calibrate_machine(rec, rpm / 60.0, preset)
         wall = time.perf_counter() - t0
-        err = {e.parameter: e.value / float(truth.get_param(e.parameter)) - 1.0
+        err = {e.parameter: e.value / _get(truth, e.parameter) - 1.0
                for e in cal.estimates}
         ok = all(abs(v) <= TOLERANCE for v in err.values())
-        inside = {e.parameter: e.low <= float(truth.get_param(e.parameter)) <= e.high
+        inside = {e.parameter: e.low <= _get(truth, e.parameter) <= e.high
                   for e in cal.estimates}
         width = {e.parameter: e.high / e.low for e in cal.estimates}
         for k in keys:
