@@ -559,12 +559,25 @@ def _fit(ctx: _Context, diag: Diagnosis | None) -> tuple[list[Any], str]:
                else read_machine_file(ctx.options.machine_file))
     custom: dict[str, object] = {MODEL_KEY: ctx.data.custom_data.get(MODEL_KEY, "ball_bearing"),
                                  SIM_PARAMS_KEY: ctx.data.sim_params}
-    fits, notes = fit_diagnosis(diag, _blocks(ctx), custom, machine=machine)
+    fits, notes = fit_diagnosis(diag, _fit_blocks(ctx)[0], custom, machine=machine)
     ctx.notes.extend(notes)
     if not fits:
         return [], "; ".join(notes) or "no hypothesis was fitted"
     diag.faults[:] = ranked(diag.faults, fits)
     return fits, ""
+
+
+def _fit_blocks(ctx: _Context) -> tuple[list[VibrationBlock], str]:
+    """The records and the report's channel as the fit sees them: renamed by the machine
+    file's ``[channels]`` map (a measured machine's names -> the simulator's)."""
+    from rotorcm.apps.calibrate import apply_channel_map, read_machine_channels
+
+    blocks = _blocks(ctx)
+    if ctx.options.machine_file is None:
+        return blocks, ctx.channel
+    mapping = read_machine_channels(ctx.options.machine_file)
+    return ([apply_channel_map(b, mapping, strict=False) for b in blocks],
+            mapping.get(ctx.channel, ctx.channel))
 
 
 def _fit_figures(ctx: _Context, diag: Diagnosis | None, fits: list[Any], why: str,
@@ -577,7 +590,7 @@ def _fit_figures(ctx: _Context, diag: Diagnosis | None, fits: list[Any], why: st
         return [FigureEntry("fit", FIT_TITLE, FIT_CAPTION, reason=why)]
     faults = diagnosis["faults"]
     add_fit_fields(faults, diag, fits)
-    blocks = _blocks(ctx)
+    blocks, channel = _fit_blocks(ctx)
     entries = []
     for o in fits:
         fault = o.hypothesis.type.value
@@ -594,7 +607,7 @@ def _fit_figures(ctx: _Context, diag: Diagnosis | None, fits: list[Any], why: st
                                         f"e·Ω = {q['g_mm_s']:.3g} mm/s, meets {q['grade']}")
 
         def draw(o: Any = o, grade: str | None = grade) -> Figure:
-            ov = fitfigs.overlay_data(o, blocks, ctx.channel)
+            ov = fitfigs.overlay_data(o, blocks, channel)
             return fitfigs.fit_overlay_figure(ov, fmax_hz=_fmax(ctx), shaft_hz=ctx.shaft_hz,
                                               grade=grade)
 
