@@ -232,9 +232,6 @@ class ClassifierThresholds:
     torus_max_m: int = _c(
         3, "Beside a 1X line the torus lines |q·f_vc ± m·f_s|, m ≤ 3, are unbalance lines: "
            "the nonlinear contact mixes 1X into every VC harmonic.")
-    waviness_max_q: int = _c(
-        4, "VC harmonics q ≤ 4 carry the waviness and torus lines, as the VC harmonics "
-           "compared against a baseline.")
     inner_min_order_with_1x: int = _c(
         4, "Beside a 1X line inner-race orders below 4 are left to the unbalance torus, whose "
            "orders m ≤ 3 it fills.")
@@ -243,8 +240,9 @@ class ClassifierThresholds:
              "shaft-synchronous mixing fills neighbouring orders alike, a race pattern only "
              "its own.")
     inner_orders_per_ball: int = _c(
-        4, "Inner-race orders up to 4·Nb + 2 are searched: orders N = q·Nb ± 1 (q ≤ 4) raise "
-           "the VC harmonics most.")
+        6, "Inner-race orders up to 6·Nb + 2 are searched: the strongest lines of order N, "
+           "q·f_vc − N·f_s with q ≈ N/Nb, lie near N·(f_s − f_c), inside the analysed band "
+           "6·BPFI = 6·Nb·(f_s − f_c) up to N ≈ 6·Nb.")
     whirl_band_x: tuple[float, float] = _c(
         (0.35, 0.55), "Fluid films whirl just under half the shaft speed (at 42 to 49 %); the "
                       "band leaves room for the speed dependence and the resolution.")
@@ -254,6 +252,12 @@ class ClassifierThresholds:
     yield_to_amplifier: float = _c(
         0.5, "An unbalance inferred from lines yields half the score of a loose bearing or "
              "unstable film: those amplify the 1X response it is judged by.")
+    # --- h6: inner-race and ball waviness (issue 15) ---
+    inner_waviness_harmonics: int = _c(
+        2, "Lines |q·f_vc − n·N·f_s| with n ≤ 2 belong to an inner-race order N: the Hertz "
+           "contact's δ^1.5 squares the waviness term (docs/model.md §4.2), so a single "
+           "Yhland line brings its second harmonic; the n = 1 lines must hold at least half "
+           "of the energy, a weak nonlinearity's harmonic being the smaller.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -277,7 +281,7 @@ class ClassifierThresholds:
         check_range("kinematic_line_tol_bins", self.kinematic_line_tol_bins, 0.0, 10.0,
                     lo_open=True)
         for name in ("min_comb_lines", "ball_max_order", "ball_comb_k", "ball_comb_harmonics",
-                     "torus_max_m", "waviness_max_q", "inner_min_order_with_1x",
+                     "torus_max_m", "inner_min_order_with_1x",
                      "inner_orders_per_ball"):
             check_int(name, getattr(self, name), 1, 1000)
         lo, hi = self.whirl_band_x
@@ -287,6 +291,7 @@ class ClassifierThresholds:
         check_range("whirl_alarm_db", self.whirl_alarm_db, -200.0, 0.0)
         check_range("yield_to_amplifier", self.yield_to_amplifier, 0.0, 1.0)
         check_range("torus_standout_db", self.torus_standout_db, 0.0, 100.0)
+        check_int("inner_waviness_harmonics", self.inner_waviness_harmonics, 1, 10)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -344,6 +344,11 @@ class PeakEvidence:
         unbalance torus ``|q f_vc ± m f_s|`` (m ≤ 3) explains: no bearing-fault evidence.
     baseline_kept : int
         How many of ``explained`` the healthy baseline already had.
+    vc_measured : bool
+        A VC line was found: ``f_vc`` is measured and the line sets are matched within
+        ``tol_hz`` (no slip band).
+    band_hz : float
+        Upper end of the analysed band (Hz): the families are predicted up to it.
     """
 
     strong: tuple = ()
@@ -361,3 +366,5 @@ class PeakEvidence:
     torus: tuple = ()
     explained: tuple = field(default=(), repr=False)
     baseline_kept: int = 0
+    vc_measured: bool = False
+    band_hz: float = 0.0

@@ -138,14 +138,25 @@ def _in_baseline(peaks: Sequence[LabelledPeak], lines: Sequence[tuple[float, flo
     return out
 
 
+def _near(p: LabelledPeak, freqs: np.ndarray, tol_hz: float) -> bool:
+    """The peak lies within ``tol_hz`` of one of ``freqs`` (Hz)."""
+    return freqs.size > 0 and float(np.min(np.abs(freqs - p.freq_hz))) <= tol_hz
+
+
 def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: BearingGeometry,
                   resolution_hz: float, slip: float, th: ClassifierThresholds,
-                  baseline_lines: Sequence[tuple[float, float]] = ()) -> PeakEvidence:
+                  baseline_lines: Sequence[tuple[float, float]] = (),
+                  band_hz: float | None = None) -> PeakEvidence:
     """Attribute the strong peaks of a record to the kinematic families (docs/model.md §4).
 
     The measured VC line fixes the cage speed: the ball and inner-race line sets are then
     built from it and matched within ``th.measured_line_tol_bins``; without a VC line the
     kinematic values, ``th.kinematic_line_tol_bins`` and the ``slip`` tolerance are used.
+    With a measured VC line a peak is a VC harmonic or an unbalance torus line only where it
+    lies within that tolerance of ``q·f_vc`` or ``|q·f_vc ± m·f_s|`` (the kinematic labels
+    match within the slip band, which at ``8·f_vc`` spans half a shaft order and took the
+    strongest line of an order-36 inner race for ``8VC+1X``). ``band_hz`` is the upper end
+    of the analysed band (Hz; None = the highest strong peak).
     """
     strong = [p for p in peaks if p.snr >= th.min_peak_snr]
     if not strong:
@@ -165,27 +176,33 @@ def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: Be
     else:
         scale, tol, slip_tol = 1.0, th.kinematic_line_tol_bins * resolution_hz, slip
     f_vc = fr.vc_hz * scale
+    f_top = max(p.freq_hz for p in strong)
+    band = max(f_top, band_hz or 0.0)
     torus = [p for p in strong if p.is_1x or p.kind is LineKind.TORUS]
     subharmonics = [p for p in strong if p.kind is LineKind.SUBHARMONIC]
+    # every VC harmonic and torus order of the band, not only the first four: the VC
+    # response and its unbalance mixing reach as far as the contact forces have harmonics
+    q_all = np.arange(0, int((f_top + th.torus_max_m * shaft_hz) / f_vc) + 2)
+    vc_own = ([p for p in vc if _near(p, q_all[1:] * f_vc, tol)] if vc1 else vc)
     # shaft and VC harmonics are the machine's own lines; a sub-harmonic (X/2, VC/2, 3VC/2,
     # ...) is period doubling of the nonlinear contact, a sign of looseness (docs/model.md
     # §4.3), which a race or ball pattern cannot produce
-    explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc
+    explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc_own
                  or p in subharmonics]
     kept = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
                         th.baseline_rise_db)
     explained += kept
     if a1 > 0:  # with unbalance, |q f_vc ± m f_s| are unbalance lines [docs/model.md §4.2]
-        qq, mm = np.meshgrid(np.arange(0, th.waviness_max_q + 1),
-                             np.arange(-th.torus_max_m, th.torus_max_m + 1))
+        qq, mm = np.meshgrid(q_all, np.arange(-th.torus_max_m, th.torus_max_m + 1))
         f_unb = np.abs(qq * f_vc + mm * shaft_hz).ravel()
-        explained += [p for p in strong if p in torus
-                      or np.min(np.abs(f_unb - p.freq_hz)) <= tol]
+        explained += [p for p in strong if p.is_1x or (p in torus and not vc1)
+                      or _near(p, f_unb, tol)]
     return PeakEvidence(
         strong=tuple(strong), total=_sum2(strong), a1x=a1, snr_1x=snr1, a_vc=avc, f_vc=f_vc,
         f_cage=fr.ftf_hz * scale, f_bsf=fr.bsf_hz * scale, tol_hz=tol, slip_tol=slip_tol,
         vc=tuple(vc), subharmonics=tuple(subharmonics),
-        torus=tuple(torus), explained=tuple(explained), baseline_kept=len(kept))
+        torus=tuple(torus), explained=tuple(explained), baseline_kept=len(kept),
+        vc_measured=bool(vc1), band_hz=band)
 
 
 # ------------------------------------------------------------------ the rules
@@ -316,6 +333,67 @@ def _comb_members(peaks: Sequence[LabelledPeak], base_hz: float, spacing_hz: flo
     return out
 
 
+def _inner_family(f_vc: float, shaft_hz: float, order: int, top_hz: float, harmonics: int = 1
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The lines of an inner-race waviness of order N up to ``top_hz``: ``|q·f_vc − n·N·f_s|``
+    and ``q·f_vc + n·N·f_s`` for every q ≥ 1 and n = 1…``harmonics`` (Hz, > 0), and the q of
+    each (docs/model.md §4.2).
+
+    The profile ``cos N(θ_j − ωt)`` of ball j, weighted by the load zone's Fourier orders l
+    and summed over the Nb equally spaced balls, survives where ``q·Nb = N ± l``: every q
+    has a line, the strongest near ``q = N/Nb`` (l small; l = ±1 the Yhland lines ``q·BPFI ±
+    f_s``), so an order N ≈ 5·Nb has its lines at q ≈ 5, not among the first four.
+    """
+    fs, qs = [], []
+    for n in range(1, harmonics + 1):
+        m = n * order * shaft_hz
+        q = np.arange(1, int((m + top_hz) / f_vc) + 2)
+        fs += [np.abs(q * f_vc - m), q * f_vc + m]
+        qs += [q, q]
+    f, qq = np.concatenate(fs), np.concatenate(qs)
+    keep = (f > 0) & (f <= top_hz)
+    return f[keep], qq[keep]
+
+
+def _hits_within(peaks: Sequence[LabelledPeak], freqs: np.ndarray, tol_hz: np.ndarray
+                 ) -> list[LabelledPeak]:
+    """The peaks within the per-line tolerance ``tol_hz`` of one of ``freqs`` (Hz)."""
+    if freqs.size == 0:
+        return []
+    return [p for p in peaks if float(np.min(np.abs(freqs - p.freq_hz) - tol_hz)) <= 0.0]
+
+
+@dataclass(frozen=True, slots=True)
+class _InnerLines:
+    """The inner-race families searched on a record: orders ``n_min…n_max``, their lines up
+    to the highest strong peak and the tolerance of each line (Hz)."""
+
+    n_min: int
+    n_max: int
+    top_hz: float
+    harmonics: int
+    every: np.ndarray  # the lines of all searched orders (Hz), for the nearest-family test
+
+    @classmethod
+    def of(cls, ev: DistributedEvidence, th: ClassifierThresholds) -> _InnerLines:
+        pe = ev.peaks
+        n_min = th.inner_min_order_with_1x if pe.a1x > 0 else 2
+        n_max = th.inner_max_order(ev.bearing.n_balls)
+        top = max((p.freq_hz for p in pe.strong), default=0.0) + pe.tol_hz
+        every = [_inner_family(pe.f_vc, ev.shaft_hz, n, top, th.inner_waviness_harmonics)[0]
+                 for n in range(n_min, n_max + 1)] if top > 0 else []
+        return cls(n_min, n_max, top, th.inner_waviness_harmonics,
+                   np.concatenate(every) if every else np.zeros(0))
+
+    def family(self, pe: PeakEvidence, shaft_hz: float, order: int,
+               harmonics: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Lines of ``order`` and their tolerances: ``tol_hz`` plus the slip band of the
+        ``q·f_vc`` part when no VC line fixed the cage speed (Hz)."""
+        f, q = _inner_family(pe.f_vc, shaft_hz, order, self.top_hz,
+                             self.harmonics if harmonics is None else harmonics)
+        return f, pe.tol_hz + pe.slip_tol * q * pe.f_vc
+
+
 @dataclass(frozen=True, slots=True)
 class _BallCombs:
     """The cage-modulated combs ``N·BSF + k·FTF`` (even N) among the unexplained peaks."""
@@ -325,15 +403,23 @@ class _BallCombs:
     orders: tuple[int, ...]
 
     @classmethod
-    def of(cls, pe: PeakEvidence, th: ClassifierThresholds) -> _BallCombs:
+    def of(cls, ev: DistributedEvidence, th: ClassifierThresholds) -> _BallCombs:
+        pe = ev.peaks
         ks = np.arange(-th.ball_comb_k, th.ball_comb_k + 1)
         best: tuple[float, int, tuple[LabelledPeak, ...], str] = (0.0, 0, (), "")
         any_hit: list[LabelledPeak] = []
         orders: list[int] = []
+        # nearest family wins, as for the inner race: a line nearer to a line of an
+        # inner-race order than to its comb member is no ball evidence (an order-16 inner
+        # race on 8 balls put its strongest line, 2·BPFI, half a bin from 4·BSF + 4·FTF)
+        inner = _InnerLines.of(ev, th).every
         for nw in range(2, th.ball_max_order + 1, 2):
             f = nw * pe.f_bsf + ks * pe.f_cage
+            f = f[f > 0]
             t = pe.tol_hz + pe.slip_tol * nw * pe.f_bsf
-            hit = [p for p in _hits(pe.strong, f[f > 0], t) if p not in pe.explained]
+            hit = [p for p in _hits(pe.strong, f, t) if p not in pe.explained
+                   and not (inner.size and np.min(np.abs(inner - p.freq_hz))
+                            < np.min(np.abs(f - p.freq_hz)))]
             any_hit += hit
             # cage modulation must show: the Yhland pair N·BSF ± FTF (docs/model.md §4.1), or
             # three comb members at consecutive k (spacing exactly f_c; VC, shaft and
@@ -357,7 +443,7 @@ def _kept_text(pe: PeakEvidence) -> str:
 def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothesis | None:
     """Ball waviness: a cage-modulated comb ``N·BSF + k·FTF`` of an even order N."""
     pe = ev.peaks
-    combs = _BallCombs.of(pe, th)
+    combs = _BallCombs.of(ev, th)
     energy, nw, hit, why = combs.best
     if not hit:
         return None
@@ -371,28 +457,24 @@ def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hyp
                       wave_order=nw)
 
 
-def _inner_family(f_vc: float, shaft_hz: float, order: int, max_q: int
-                  ) -> tuple[np.ndarray, list[str]]:
-    """``|q·f_vc − m·f_s|`` and ``q·f_vc + m·f_s`` for q = 1…max_q, m = ``order`` (Hz, > 0),
-    and their names (``4VC−9X``, ``9X−VC``, ``VC+9X``)."""
-    freqs: list[float] = []
-    names: list[str] = []
-    for q in range(1, max_q + 1):
-        vc = "VC" if q == 1 else f"{q}VC"
-        diff = q * f_vc - order * shaft_hz
-        for f, text in ((abs(diff), f"{vc}−{order}X" if diff > 0 else f"{order}X−{vc}"),
-                        (q * f_vc + order * shaft_hz, f"{vc}+{order}X")):
-            if f > 0:
-                freqs.append(f)
-                names.append(text)
-    return np.array(freqs), names
-
-
 def combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int,
-                     max_q: int = 4) -> str:
-    """The member of ``|q·f_vc ∓ N·f_s|`` (q = 1…max_q) nearest ``freq_hz``, e.g. ``4VC−9X``."""
-    f, names = _inner_family(f_vc, shaft_hz, order, max_q)
-    return names[int(np.argmin(np.abs(f - freq_hz)))]
+                     harmonics: int = 1) -> str:
+    """The member of ``|q·f_vc ∓ n·N·f_s|`` (q ≥ 1, n ≤ ``harmonics``) nearest ``freq_hz``,
+    e.g. ``4VC−9X`` (``3VC−18X`` for n = 2)."""
+    best = (math.inf, "")
+    for n in range(1, harmonics + 1):
+        m = n * order
+        q = np.arange(1, int((m * shaft_hz + freq_hz) / f_vc) + 2)
+        diff = q * f_vc - m * shaft_hz
+        f = np.concatenate([np.abs(diff), q * f_vc + m * shaft_hz])
+        i = int(np.argmin(np.abs(f - freq_hz)))
+        k = int(q[i % q.size])
+        vc = "VC" if k == 1 else f"{k}VC"
+        name = (f"{vc}+{m}X" if i >= q.size else
+                f"{vc}−{m}X" if diff[i] > 0 else f"{m}X−{vc}")
+        if abs(f[i] - freq_hz) < best[0]:
+            best = (abs(f[i] - freq_hz), name)
+    return best[1]
 
 
 def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
@@ -402,11 +484,14 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
     pe = ev.peaks
     if not pe.strong:
         return None
-    balls = _BallCombs.of(pe, th)
-    cand = [p for p in pe.strong if p not in pe.explained and p not in pe.torus
+    balls = _BallCombs.of(ev, th)
+    # with a measured VC line the torus lines are those within the tolerance of |q f_vc ±
+    # m f_s| (explained beside a 1X line); the slip-wide kinematic labels are not used
+    cand = [p for p in pe.strong if p not in pe.explained
+            and (pe.vc_measured or p not in pe.torus)
             and not (balls.best[2] and p in balls.any_hit)]
-    n_min = th.inner_min_order_with_1x if pe.a1x > 0 else 2
-    f_vc, f_s, f_c, max_q = pe.f_vc, ev.shaft_hz, pe.f_cage, th.waviness_max_q
+    inner = _InnerLines.of(ev, th)
+    f_s, f_c = ev.shaft_hz, pe.f_cage
     # the single-ball comb |m·2BSF + k·FTF|: one defective ball (a spall, or waviness of any
     # even order N) modulated by its orbit with the cage, and for m = 0 the cage harmonics
     # (k not a multiple of Nb: those are VC lines). A race pattern shared by all balls
@@ -417,28 +502,41 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
     f_ball = np.concatenate([k_c[k_c % ev.bearing.n_balls != 0] * f_c] + [
         np.abs(m * 2 * pe.f_bsf + k_all * f_c) for m in range(1, th.ball_comb_harmonics + 1)])
     d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
-    best: tuple[float, int, list[LabelledPeak]] = (0.0, 0, [])
-    t_inner = pe.tol_hz + pe.slip_tol * max_q * f_vc
+    best: tuple[float, int, list[LabelledPeak], list[LabelledPeak]] = (0.0, 0, [], [])
     orders: list[int] = []  # every order with ≥ 2 lines (breadth of the comb)
-    for order in range(n_min, th.inner_max_order(ev.bearing.n_balls) + 1):
-        f = _inner_family(f_vc, f_s, order, max_q)[0]
-        hit = [p for p in _hits(cand, f, t_inner) if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
-        if len(hit) >= th.min_comb_lines:
+    m_side = np.arange(1, th.torus_max_m + 1) if pe.a1x > 0 else np.zeros(0, dtype=int)
+    for order in range(inner.n_min, inner.n_max + 1):
+        f, t = inner.family(pe, f_s, order)
+        hit = [p for p in _hits_within(cand, f, t)
+               if np.min(np.abs(f - p.freq_hz)) < d_ball[id(p)]]
+        # the fundamental n = 1 carries most of the family's energy (the contact is only
+        # weakly nonlinear), else the lines are the fundamentals of order n·N
+        e1 = _sum2(_hits_within(hit, *inner.family(pe, f_s, order, harmonics=1)))
+        if not hit or 2 * e1 < _sum2(hit):
+            continue
+        # beside a 1X line the rotating load of the unbalance modulates every line of the
+        # order at f_s: its sidebands ±m·f_s are members of the comb (an order 36 = 4·Nb at
+        # 5771 rpm showed 4·BPFI ± 1X 30 dB over 4·BPFI itself)
+        f_side = np.abs(np.concatenate([[p.freq_hz + s * m * f_s for p in hit]
+                                        for m in m_side for s in (-1, 1)] or [[]]))
+        side = [p for p in cand if p not in hit and _near(p, f_side, pe.tol_hz)
+                and np.min(np.abs(f_side - p.freq_hz)) < d_ball[id(p)]]
+        if len(hit) + len(side) >= th.min_comb_lines:
             orders.append(order)
             if _sum2(hit) > best[0]:
-                best = (_sum2(hit), order, hit)
-    energy, order, hit = best
+                best = (_sum2(hit), order, hit, side)
+    energy, order, hit, side = best
     if not order:
         return None
     frac = energy / pe.total
-    n = len(hit)
+    n = len(hit) + len(side)
     c_lines = th.db_per_extra_line * (n - 1)
     # any shaft-synchronous mixing with the VC response (an unbalance, a loose bearing's
     # nonlinear contact) is a torus of bases f_s and f_vc whose combination lines
     # |q·f_vc ± m·f_s| fill every order m; a race pattern fixed to the shaft forces only
     # multiples of N·f_s, so order N must stand out of its neighbours N ± 1
-    e_nb = max(_sum2([p for p in _hits(pe.strong, _inner_family(f_vc, f_s, m, max_q)[0],
-                                       t_inner) if p not in hit])
+    e_nb = max(_sum2([p for p in _hits_within(pe.strong, *inner.family(pe, f_s, m))
+                      if p not in hit])
                for m in (order - 1, order + 1))
     contrast = 10 * math.log10(energy / e_nb) if e_nb > 0 else math.inf
     c_lines = min(c_lines, contrast - th.torus_standout_db)
@@ -451,7 +549,9 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
                    + th.db_per_extra_line * (n - 1), c_lines, th),
         min(1.0, 2 * frac),
         f"lines |q·f_vc − N·f_s| of wave order N = {order}: "
-        + _fmt(hit, name=lambda p: combination_name(p.freq_hz, f_vc, f_s, order, max_q))
+        + _fmt(hit, name=lambda p: combination_name(p.freq_hz, pe.f_vc, f_s, order,
+                                                       inner.harmonics))
+        + (f"; unbalance sidebands ±m·f_s: {_fmt(side)}" if side else "")
         + (f"; {order}X present" if nx else "") + standout
         + f"; orders with lines: {', '.join(map(str, orders))}" + _kept_text(pe),
         wave_order=order)
