@@ -258,6 +258,10 @@ class ClassifierThresholds:
            "contact's δ^1.5 squares the waviness term (docs/model.md §4.2), so a single "
            "Yhland line brings its second harmonic; the n = 1 lines must hold at least half "
            "of the energy, a weak nonlinearity's harmonic being the smaller.")
+    ball_cage_harmonics: int = _c(
+        3, "Three cage harmonics k·FTF (k not a multiple of Nb) show one ball unlike the "
+           "others: identical balls make the bearing periodic in f_vc = Nb·FTF, and one line "
+           "alone fits some member of every family.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -292,6 +296,7 @@ class ClassifierThresholds:
         check_range("yield_to_amplifier", self.yield_to_amplifier, 0.0, 1.0)
         check_range("torus_standout_db", self.torus_standout_db, 0.0, 100.0)
         check_int("inner_waviness_harmonics", self.inner_waviness_harmonics, 1, 10)
+        check_int("ball_cage_harmonics", self.ball_cage_harmonics, 1, 100)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -440,21 +440,71 @@ def _kept_text(pe: PeakEvidence) -> str:
             if pe.baseline_kept else "")
 
 
+def _one_ball_lines(ev: DistributedEvidence, th: ClassifierThresholds
+                    ) -> tuple[list[LabelledPeak], set[int]]:
+    """The lines of one ball unlike the others among the unexplained peaks: the cage
+    harmonics ``k·f_c`` with k not a multiple of Nb and, beside a 1X line, their unbalance
+    sidebands ``|k·f_c ± m·f_s|`` (m ≤ ``torus_max_m``); and the k of the cage harmonics.
+
+    Identical balls make the bearing periodic in ``f_vc = Nb·f_c`` (race patterns, spalls
+    and the unbalance torus add only combinations of f_vc and f_s); one ball that differs
+    (a wavy ball, whose Hertz contact δ^1.5 rectifies its profile into a mean offset that
+    orbits with the cage; a spalled ball; a cage fault) repeats with the cage, at k·f_c.
+    """
+    pe = ev.peaks
+    if pe.f_cage <= 0 or not pe.strong:
+        return [], set()
+    top = max(p.freq_hz for p in pe.strong) + pe.tol_hz
+    k = np.arange(1, int(top / pe.f_cage) + 2)
+    k = k[k % ev.bearing.n_balls != 0]
+    f0 = k * pe.f_cage
+    fams = [(f0, k, True)]
+    if pe.a1x > 0:
+        fams += [(np.abs(f0 + s * m * ev.shaft_hz), k, False)
+                 for m in range(1, th.torus_max_m + 1) for s in (-1, 1)]
+    inner = _InnerLines.of(ev, th).every
+    hits: list[LabelledPeak] = []
+    ks: set[int] = set()
+    for p in pe.strong:
+        if p in pe.explained:
+            continue
+        for f, kk, pure in fams:
+            d = np.abs(f - p.freq_hz) - (pe.tol_hz + pe.slip_tol * kk * pe.f_cage)
+            i = int(np.argmin(d))
+            near_inner = inner.size and np.min(np.abs(inner - p.freq_hz)) < abs(
+                f[i] - p.freq_hz)
+            if d[i] <= 0 and not near_inner:
+                hits.append(p)
+                if pure:
+                    ks.add(int(kk[i]))
+                break
+    return hits, ks
+
+
 def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothesis | None:
-    """Ball waviness: a cage-modulated comb ``N·BSF + k·FTF`` of an even order N."""
+    """Ball waviness: a cage-modulated comb ``N·BSF + k·FTF`` of an even order N, and the
+    cage harmonics of one ball unlike the others (:func:`_one_ball_lines`)."""
     pe = ev.peaks
     combs = _BallCombs.of(ev, th)
-    energy, nw, hit, why = combs.best
-    if not hit:
+    _, nw, hit, why = combs.best
+    cage, ks = _one_ball_lines(ev, th)
+    cage = cage if len(ks) >= th.ball_cage_harmonics else []
+    lines = list(hit) + [p for p in cage if p not in hit]
+    if not lines:
         return None
-    frac = energy / pe.total
-    n = len(hit)
+    frac = _sum2(lines) / pe.total
+    n = len(lines)
     conf = confidence(10 * math.log10(1 + th.waviness_fraction_gain * frac)
                       + th.db_per_extra_line * (n - 1), th.db_per_extra_line * (n - 1), th)
-    return Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac),
-                      f"lines N·BSF ± k·FTF of ball wave order N = {nw} ({why}): {_fmt(hit)}; "
-                      f"orders with a comb: {', '.join(map(str, combs.orders))}{_kept_text(pe)}",
-                      wave_order=nw)
+    text = (f"lines N·BSF ± k·FTF of ball wave order N = {nw} ({why}): {_fmt(hit)}; "
+            f"orders with a comb: {', '.join(map(str, combs.orders))}" if hit else
+            "no comb N·BSF ± k·FTF")
+    if cage:
+        text += (f"; one ball unlike the others: cage harmonics k·FTF at k = "
+                 f"{', '.join(map(str, sorted(ks)))} (not multiples of Nb = "
+                 f"{ev.bearing.n_balls}): {_fmt(cage, name=lambda p: 'k·FTF±mX')}")
+    return Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac), text + _kept_text(pe),
+                      wave_order=nw or None)
 
 
 def combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int,
