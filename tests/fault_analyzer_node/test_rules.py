@@ -194,3 +194,93 @@ def test_outer_waviness_yields_to_a_measured_unbalance_by_its_load_share():
     h = rule_unbalance(ev, TH)
     assert h is not None and h.measured and h.vc_share == pytest.approx(0.3)
     assert rule_unbalance(dataclasses.replace(ev, unbalance_load_ratio=2.5), TH).vc_share == 1.0
+
+
+# ------------------------------------------------------------------ h6: inner-race and ball
+# waviness line sets (issue 15)
+
+
+def _wavy(fs: float, res: float, spec, one_x: float = 0.0):
+    """classify_distributed of a VC line (+ 1X of amplitude ``one_x``) and ``spec`` =
+    [(shaft order, amplitude, label)] on the JIS 6306; labelled lines carry their
+    kinematic Line, as the analyzer's labeller gives them."""
+    jis, fr, lines = _lines_at(fs)
+    lines.update({ln.label: ln for ln in kinematic_lines(fs, jis, fmax_hz=60 * fs,
+                                                         n_harmonics=4)})
+    pk = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])]
+    if one_x:
+        pk.append(LabelledPeak(fs, one_x, 1e4, "1X", lines["1X"]))
+    pk += [LabelledPeak(o * fs, a, 300.0, lab, lines[lab] if lab else None)
+           for o, a, lab in spec]
+    return classify_distributed(pk, shaft_hz=fs, bearing=jis, resolution_hz=res, slip=0.02,
+                                motion=Motion(MotionKind.QUASI_PERIODIC), th=TH)
+
+
+def _of(hyps, t: FaultType):
+    return [h for h in hyps if h.type is t and h.confidence >= TH.report_confidence]
+
+
+def test_inner_race_order_above_four_per_ball_is_found_at_its_own_vc_harmonics():
+    """Order N = 38 on 8 balls: its lines |q·f_vc − 38·f_s| are strongest at q ≈ N/Nb = 5
+    (docs/model.md §4.2); the analyzer searched q ≤ 4 and N ≤ 34. The q = 6 line lies 0.016
+    f_s from 6VC+1X, inside the slip band the labeller matches with, but 6 bins from it: with
+    the VC line measured it is no torus line."""
+    fs, fr = 20.0, load_preset("jis6306").frequencies(20.0)
+    f5, f6 = (38 * fs - q * fr.vc_hz for q in (5, 6))
+    assert abs(f6 - (6 * fr.vc_hz + fs)) > 5 * 0.05  # the premise: 6 bins from 6VC+1X
+    w = _of(_wavy(fs, 0.05, [(f5 / fs, 0.5, ""), (f6 / fs, 0.3, "6VC+1X")]),
+            FaultType.INNER_RACE_WAVINESS)
+    assert w and w[0].wave_order == 38
+
+
+def test_inner_race_line_with_its_second_harmonic_is_one_order():
+    """The Hertz contact squares the waviness term: the Yhland line of order 9, 9X − VC, and
+    its second harmonic 18X − 2VC identify order 9 (alone each is one line of an order)."""
+    w = _of(_wavy(20.0, 0.05, [(5.9154, 1.0, "BPFI+1X"), (11.8308, 0.3, "")]),
+            FaultType.INNER_RACE_WAVINESS)
+    assert w and w[0].wave_order == 9
+    assert not _of(_wavy(20.0, 0.05, [(5.9154, 1.0, "BPFI+1X")]),
+                   FaultType.INNER_RACE_WAVINESS)
+
+
+def test_inner_race_line_with_unbalance_sidebands_is_a_comb():
+    """Beside a 1X line the rotating load modulates each line at f_s: 4·BPFI of order
+    32 = 4·Nb with its sidebands ±1X is an inner-race comb (simulated order 36 on 9 balls at
+    5771 rpm: 4·BPFI ± 1X were its only lines above the noise); a sideband pair without its
+    carrier standing out of its neighbours is not."""
+    bpfi4 = 32 - 4 * 3.0846154
+    w = _of(_wavy(20.0, 0.05, [(bpfi4, 1.0, ""), (bpfi4 - 1, 0.3, ""), (bpfi4 + 1, 0.3, "")],
+                  one_x=5.0), FaultType.INNER_RACE_WAVINESS)
+    assert w and w[0].wave_order == 32 and "sidebands" in w[0].evidence
+    flat = _wavy(20.0, 0.05, [(bpfi4, 1.0, ""), (bpfi4 - 1, 1.0, ""), (bpfi4 + 1, 1.0, "")],
+                 one_x=5.0)
+    assert not _of(flat, FaultType.INNER_RACE_WAVINESS)
+
+
+def test_lines_on_an_inner_race_order_are_no_ball_comb():
+    """Order 16 on 8 balls puts 2·BPFI and 16X − 3VC within half a bin of 4·BSF ± 4·FTF
+    (simulated at 1377 rpm: called ball waviness 0.98); exactly on the inner-race lines they
+    are its evidence, and a weak 4·BSF − FTF does not make them a ball comb."""
+    fs = 22.951
+    jis = load_preset("jis6306")
+    fr = jis.frequencies(fs)
+    inner = [16 * fs - q * fr.vc_hz for q in (2, 3)]
+    ball = [4 * fr.bsf_hz + k * fr.ftf_hz for k in (4, -4)]
+    assert all(abs(a - b) < 0.5 * 0.4 for a, b in zip(inner, ball, strict=True))  # premise
+    h = _wavy(fs, 0.4, [(inner[0] / fs, 1.0, ""), (inner[1] / fs, 0.1, ""),
+                        ((4 * fr.bsf_hz - fr.ftf_hz) / fs, 0.01, "")])
+    top = max(h, key=lambda x: x.confidence)
+    assert top.type is FaultType.INNER_RACE_WAVINESS and top.wave_order == 16
+    assert not _of(h, FaultType.BALL_WAVINESS)
+
+
+def test_cage_harmonics_of_one_ball_are_ball_waviness():
+    """Identical balls repeat with f_vc = Nb·FTF; three cage harmonics k·FTF (k not a
+    multiple of Nb) are one ball unlike the others (simulated wavy balls: 2·FTF, 3·FTF
+    30–48 dB over the healthy twin while N·BSF ± FTF lay under the noise); two are not."""
+    f_c = 0.38557692
+    three = _of(_wavy(25.0, 0.1, [(k * f_c, 0.2, "") for k in (1, 2, 3)]),
+                FaultType.BALL_WAVINESS)
+    assert three and "cage harmonics" in three[0].evidence and three[0].wave_order is None
+    assert not _of(_wavy(25.0, 0.1, [(k * f_c, 0.2, "") for k in (1, 2)]),
+                   FaultType.BALL_WAVINESS)
