@@ -259,9 +259,10 @@ class ClassifierThresholds:
            "Yhland line brings its second harmonic; the n = 1 lines must hold at least half "
            "of the energy, a weak nonlinearity's harmonic being the smaller.")
     ball_cage_harmonics: int = _c(
-        3, "Three cage harmonics k·FTF (k not a multiple of Nb) show one ball unlike the "
-           "others: identical balls make the bearing periodic in f_vc = Nb·FTF, and one line "
-           "alone fits some member of every family.")
+        3, "Three cage harmonics k·FTF (2k not a multiple of Nb) show one ball unlike the "
+           "others: identical balls make the bearing periodic in f_vc = Nb·FTF (and f_vc/2 "
+           "when the contact period-doubles), and one line alone fits some member of every "
+           "family.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)

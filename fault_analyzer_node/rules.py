@@ -443,7 +443,7 @@ def _kept_text(pe: PeakEvidence) -> str:
 def _one_ball_lines(ev: DistributedEvidence, th: ClassifierThresholds
                     ) -> tuple[list[LabelledPeak], set[int]]:
     """The lines of one ball unlike the others among the unexplained peaks: the cage
-    harmonics ``k·f_c`` with k not a multiple of Nb and, beside a 1X line, their unbalance
+    harmonics ``k·f_c`` with 2k not a multiple of Nb and, beside a 1X line, their unbalance
     sidebands ``|k·f_c ± m·f_s|`` (m ≤ ``torus_max_m``); and the k of the cage harmonics.
 
     Identical balls make the bearing periodic in ``f_vc = Nb·f_c`` (race patterns, spalls
@@ -456,7 +456,9 @@ def _one_ball_lines(ev: DistributedEvidence, th: ClassifierThresholds
         return [], set()
     top = max(p.freq_hz for p in pe.strong) + pe.tol_hz
     k = np.arange(1, int(top / pe.f_cage) + 2)
-    k = k[k % ev.bearing.n_balls != 0]
+    # multiples of f_vc/2 are the period-doubled VC response (VC/2, 3VC/2, ...: a
+    # loose contact's sub-harmonics, docs/model.md §4.3), not a ball
+    k = k[(2 * k) % ev.bearing.n_balls != 0]
     f0 = k * pe.f_cage
     fams = [(f0, k, True)]
     if pe.a1x > 0:
