@@ -380,8 +380,13 @@ class _InnerLines:
         n_min = th.inner_min_order_with_1x if pe.a1x > 0 else 2
         n_max = th.inner_max_order(ev.bearing.n_balls)
         top = max((p.freq_hz for p in pe.strong), default=0.0) + pe.tol_hz
-        every = [_inner_family(pe.f_vc, ev.shaft_hz, n, top, th.inner_waviness_harmonics)[0]
-                 for n in range(n_min, n_max + 1)] if top > 0 else []
+        every: list[np.ndarray] = []
+        if top > 0 and pe.f_vc > 0:  # _inner_family of every order at once
+            for n in range(1, th.inner_waviness_harmonics + 1):
+                m = n * np.arange(n_min, n_max + 1)[:, None] * ev.shaft_hz
+                q = np.arange(1, int((n * n_max * ev.shaft_hz + top) / pe.f_vc) + 2)[None, :]
+                f = np.concatenate([np.abs(q * pe.f_vc - m).ravel(), (q * pe.f_vc + m).ravel()])
+                every.append(f[(f > 0) & (f <= top)])
         return cls(n_min, n_max, top, th.inner_waviness_harmonics,
                    np.concatenate(every) if every else np.zeros(0))
 
