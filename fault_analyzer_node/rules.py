@@ -578,7 +578,9 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
                                         for m in m_side for s in (-1, 1)] or [[]]))
         side = [p for p in cand if p not in hit and _near(p, f_side, pe.tol_hz)
                 and np.min(np.abs(f_side - p.freq_hz)) < d_ball[id(p)]]
-        if len(hit) + len(side) >= th.min_comb_lines:
+        # the sidebands are the modulation of the order's own lines: one more observation
+        # of them, counted once (the neighbour orders they fall on stay a torus contrast)
+        if len(hit) + bool(side) >= th.min_comb_lines:
             orders.append(order)
             if _sum2(hit) > best[0]:
                 best = (_sum2(hit), order, hit, side)
@@ -586,7 +588,7 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
     if not order:
         return None
     frac = energy / pe.total
-    n = len(hit) + len(side)
+    n = len(hit) + bool(side)
     c_lines = th.db_per_extra_line * (n - 1)
     # any shaft-synchronous mixing with the VC response (an unbalance, a loose bearing's
     # nonlinear contact) is a torus of bases f_s and f_vc whose combination lines
