@@ -234,9 +234,6 @@ class ClassifierThresholds:
     torus_max_m: int = _c(
         3, "Beside a 1X line the torus lines |q·f_vc ± m·f_s|, m ≤ 3, are unbalance lines: "
            "the nonlinear contact mixes 1X into every VC harmonic.")
-    waviness_max_q: int = _c(
-        4, "VC harmonics q ≤ 4 carry the waviness and torus lines, as the VC harmonics "
-           "compared against a baseline.")
     inner_min_order_with_1x: int = _c(
         4, "Beside a 1X line inner-race orders below 4 are left to the unbalance torus, whose "
            "orders m ≤ 3 it fills.")
@@ -245,8 +242,9 @@ class ClassifierThresholds:
              "shaft-synchronous mixing fills neighbouring orders alike, a race pattern only "
              "its own.")
     inner_orders_per_ball: int = _c(
-        4, "Inner-race orders up to 4·Nb + 2 are searched: orders N = q·Nb ± 1 (q ≤ 4) raise "
-           "the VC harmonics most.")
+        6, "Inner-race orders up to 6·Nb + 2 are searched: the strongest lines of order N, "
+           "q·f_vc − N·f_s with q ≈ N/Nb, lie near N·(f_s − f_c), inside the analysed band "
+           "6·BPFI = 6·Nb·(f_s − f_c) up to N ≈ 6·Nb.")
     whirl_band_x: tuple[float, float] = _c(
         (0.35, 0.55), "Fluid films whirl just under half the shaft speed (at 42 to 49 %); the "
                       "band leaves room for the speed dependence and the resolution.")
@@ -266,6 +264,17 @@ class ClassifierThresholds:
              "the unbalance's rotating force; beyond it the journal lifts off and orbits under "
              "the dynamic load, and neither its mean position nor its excursion measures the "
              "gap.")
+    # --- h6: inner-race and ball waviness (issue 15) ---
+    inner_waviness_harmonics: int = _c(
+        2, "Lines |q·f_vc − n·N·f_s| with n ≤ 2 belong to an inner-race order N: the Hertz "
+           "contact's δ^1.5 squares the waviness term (docs/model.md §4.2), so a single "
+           "Yhland line brings its second harmonic; the n = 1 lines must hold at least half "
+           "of the energy, a weak nonlinearity's harmonic being the smaller.")
+    ball_cage_harmonics: int = _c(
+        3, "Three cage harmonics k·FTF (2k not a multiple of Nb) show one ball unlike the "
+           "others: identical balls make the bearing periodic in f_vc = Nb·FTF (and f_vc/2 "
+           "when the contact period-doubles), and one line alone fits some member of every "
+           "family.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -289,7 +298,7 @@ class ClassifierThresholds:
         check_range("kinematic_line_tol_bins", self.kinematic_line_tol_bins, 0.0, 10.0,
                     lo_open=True)
         for name in ("min_comb_lines", "ball_max_order", "ball_comb_k", "ball_comb_harmonics",
-                     "torus_max_m", "waviness_max_q", "inner_min_order_with_1x",
+                     "torus_max_m", "inner_min_order_with_1x",
                      "inner_orders_per_ball"):
             check_int(name, getattr(self, name), 1, 1000)
         lo, hi = self.whirl_band_x
@@ -302,6 +311,8 @@ class ClassifierThresholds:
         check_range("dc_coupled_rms_ratio", self.dc_coupled_rms_ratio, 0.0, 1e3)
         check_range("static_lift_load_ratio", self.static_lift_load_ratio, 0.0, 100.0,
                     lo_open=True)
+        check_int("inner_waviness_harmonics", self.inner_waviness_harmonics, 1, 10)
+        check_int("ball_cage_harmonics", self.ball_cage_harmonics, 1, 100)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""
