@@ -470,14 +470,13 @@ def analyze(
                               gravity_m_per_s2=r.gravity_m_per_s2, shaft_hz=f_s,
                               eccentricity_m=unbalance.eccentricity_m if unbalance else 0.0)
         deflection = hertz_deflection_m(load, bearing.radial_gap_m, bearing)
-    # localized defects from velocity when the run has no accelerometer: a spall's force
-    # steps are impulsive in velocity too (fault_analyzer_node/impulsive.py)
-    env_velocity = (cfg.envelope is None and not cfg.fluid_film
-                    and not any(b.quantity is Quantity.ACCELERATION for b in blocks))
+    # localized defects from the fastest quantity of the run when it has no accelerometer:
+    # a spall's force steps are impulsive in velocity, and in displacement too where the
+    # kurtogram finds a band above the sensor noise (fault_analyzer_node/impulsive.py)
+    env_quantity = _envelope_fallback(blocks, cfg)
     diags = []
     for b, kp in zip(blocks, kps, strict=True):
-        cfg_b = (replace(cfg, envelope=True)
-                 if env_velocity and b.quantity is Quantity.VELOCITY else cfg)
+        cfg_b = replace(cfg, envelope=True) if b.quantity is env_quantity else cfg
         # a baseline serves the records of its own quantity (VC levels are in its unit)
         base = next((x for x in baselines if x.quantity is b.quantity),
                     baselines[0] if len(blocks) == 1 and len(baselines) == 1 else None)
@@ -511,6 +510,22 @@ def analyze(
     except SignalError as exc:  # e.g. a unit without SI factor: levels skipped, said so
         out = replace(out, notes=[*out.notes, str(exc)])
     return out
+
+
+def _envelope_fallback(blocks: Sequence[VibrationBlock], cfg: AnalyzerConfig
+                       ) -> Quantity | None:
+    """The quantity whose record gets the envelope (localized-defect) analysis in a run
+    without an accelerometer: velocity, else displacement (None: an acceleration record is
+    there, the envelope is configured, or the bearing is a fluid film)."""
+    if cfg.envelope is not None or cfg.fluid_film:
+        return None
+    have = {b.quantity for b in blocks}
+    if Quantity.ACCELERATION in have:
+        return None
+    for q in (Quantity.VELOCITY, Quantity.DISPLACEMENT):
+        if q in have:
+            return q
+    return None
 
 
 def _baseline_lines(baseline: VcBaseline | None, quantity: Quantity, channel: str,
@@ -761,6 +776,16 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
     impulsive: Impulsiveness | None = None
     base_env: Mapping[str, Mapping[str, float]] = {}
     if _envelope_applies(w, cfg):
+        base_env = (baseline.envelope_db if baseline is not None
+                    and baseline.serves(w.quantity, w.shaft_hz, cfg.baseline_speed_tol)
+                    else {})
+        # a family's envelope level depends on the transfer path from the bearing to the
+        # sensor: the healthy levels serve only the baseline's own channel. A defect's
+        # impacts raise the channels near the bearing most, so a faulty run's analysis
+        # channel (largest RMS) can differ from the healthy run's; it is then scored without
+        # the baseline, as a run without one
+        if base_env and baseline is not None and baseline.channel not in ("", w.channel):
+            base_env = {}
         xe = w.x[w.ci, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
         min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
         if min_bw < w.fs / 2:
@@ -772,9 +797,6 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
                      "cpw": squared_envelope_spectrum(xe, w.fs, whiten=True)}
         scores = score_defects(views, shaft_hz=w.shaft_hz, bearing=w.bearing, slip=cfg.slip,
                                n_harmonics=cfg.n_harmonics)
-        base_env = (baseline.envelope_db if baseline is not None
-                    and baseline.serves(w.quantity, w.shaft_hz, cfg.baseline_speed_tol)
-                    else {})
     return _Evidence(motion=motion, distributed=distributed, combs=combs, deltas=deltas,
                      vc_levels=vc_levels, envelope_views=views, envelope_scores=scores,
                      envelope_impulsive=impulsive, envelope_baseline_db=base_env)

@@ -246,3 +246,26 @@ def test_fused_records_share_the_journal_excursion():
     disp = _block(xy, quantity=Quantity.DISPLACEMENT, fs=fs, names=names)
     fused = analyze([disp, vel], bearing=JIS, shaft=shaft, config=cfg)
     assert fused.faults[0].type.value == "unbalance" and "nominal gap" in fused.faults[0].evidence
+
+
+def test_envelope_baseline_serves_only_its_own_channel():
+    """A healthy run's envelope levels describe the sensor they were measured on: levels of
+    another channel do not hide a defect on the analysis channel (h4: a ball spall seen on
+    a journal accelerometer was hidden by the disc channel's healthy levels), while levels
+    of the same channel still do."""
+    from fault_analyzer_node.vc_baseline import VcBaseline
+
+    x = _outer_race_record(seed=3)
+    quiet = 0.2 * np.random.default_rng(5).standard_normal(x.size)
+    block = _block(np.vstack([x, quiet]), names=("DE", "FE"))
+    high = {v: {"outer_race_defect": 80.0, "inner_race_defect": 80.0, "ball_defect": 80.0}
+            for v in ("raw", "cpw", "kurtogram")}
+
+    def call(channel):
+        base = VcBaseline(shaft_hz=29.95, quantity=Quantity.ACCELERATION, levels={},
+                          channel=channel, envelope_db=high)
+        d = analyze(block, bearing=SKF, shaft_hz=29.95, baseline=base)
+        return [h.type.value for h in d.faults]
+
+    assert call("FE")[:1] == ["outer_race_defect"]
+    assert "outer_race_defect" not in call("DE")
