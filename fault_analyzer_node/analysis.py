@@ -35,6 +35,7 @@ from fault_analyzer_node.calibration import ConfidenceMaps
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
     DefectScore,
+    FaultType,
     Hypothesis,
     LabelledPeak,
     classify_defects,
@@ -470,13 +471,14 @@ def analyze(
                               gravity_m_per_s2=r.gravity_m_per_s2, shaft_hz=f_s,
                               eccentricity_m=unbalance.eccentricity_m if unbalance else 0.0)
         deflection = hertz_deflection_m(load, bearing.radial_gap_m, bearing)
-    # localized defects from the fastest quantity of the run when it has no accelerometer:
-    # a spall's force steps are impulsive in velocity, and in displacement too where the
-    # kurtogram finds a band above the sensor noise (fault_analyzer_node/impulsive.py)
-    env_quantity = _envelope_fallback(blocks, cfg)
+    # localized defects from velocity when the run has no accelerometer: a spall's force
+    # steps are impulsive in velocity too (fault_analyzer_node/impulsive.py)
+    env_velocity = (cfg.envelope is None and not cfg.fluid_film
+                    and not any(b.quantity is Quantity.ACCELERATION for b in blocks))
     diags = []
     for b, kp in zip(blocks, kps, strict=True):
-        cfg_b = replace(cfg, envelope=True) if b.quantity is env_quantity else cfg
+        cfg_b = (replace(cfg, envelope=True)
+                 if env_velocity and b.quantity is Quantity.VELOCITY else cfg)
         # a baseline serves the records of its own quantity (VC levels are in its unit)
         base = next((x for x in baselines if x.quantity is b.quantity),
                     baselines[0] if len(blocks) == 1 and len(baselines) == 1 else None)
@@ -510,22 +512,6 @@ def analyze(
     except SignalError as exc:  # e.g. a unit without SI factor: levels skipped, said so
         out = replace(out, notes=[*out.notes, str(exc)])
     return out
-
-
-def _envelope_fallback(blocks: Sequence[VibrationBlock], cfg: AnalyzerConfig
-                       ) -> Quantity | None:
-    """The quantity whose record gets the envelope (localized-defect) analysis in a run
-    without an accelerometer: velocity, else displacement (None: an acceleration record is
-    there, the envelope is configured, or the bearing is a fluid film)."""
-    if cfg.envelope is not None or cfg.fluid_film:
-        return None
-    have = {b.quantity for b in blocks}
-    if Quantity.ACCELERATION in have:
-        return None
-    for q in (Quantity.VELOCITY, Quantity.DISPLACEMENT):
-        if q in have:
-            return q
-    return None
 
 
 def _baseline_lines(baseline: VcBaseline | None, quantity: Quantity, channel: str,
@@ -610,6 +596,8 @@ class _Evidence:
     envelope_scores: list[DefectScore]
     envelope_impulsive: Impulsiveness | None
     envelope_baseline_db: Mapping[str, Mapping[str, float]]
+    envelope_exclude: tuple[FaultType, ...] = ()
+    envelope_on_baseline_channel: tuple[list[DefectScore], Impulsiveness | None] | None = None
 
 
 def _window(samples: np.ndarray, sample_rate_hz: float, *, channel_names: tuple[str, ...],
@@ -775,31 +763,50 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
     scores: list[DefectScore] = []
     impulsive: Impulsiveness | None = None
     base_env: Mapping[str, Mapping[str, float]] = {}
+    exclude: tuple[FaultType, ...] = ()
+    on_base: tuple[list[DefectScore], Impulsiveness | None] | None = None
     if _envelope_applies(w, cfg):
         base_env = (baseline.envelope_db if baseline is not None
                     and baseline.serves(w.quantity, w.shaft_hz, cfg.baseline_speed_tol)
                     else {})
+        views, scores, impulsive = _envelope(w, w.ci, cfg)
         # a family's envelope level depends on the transfer path from the bearing to the
         # sensor: the healthy levels serve only the baseline's own channel. A defect's
-        # impacts raise the channels near the bearing most, so a faulty run's analysis
-        # channel (largest RMS) can differ from the healthy run's; it is then scored without
-        # the baseline, as a run without one
+        # impacts raise the channels near the bearing most (and noise picks one of two
+        # symmetric channels), so a faulty run's analysis channel (largest RMS) can differ
+        # from the healthy run's: the baseline's channel is then judged against the baseline,
+        # and the analysis channel without it, for the families a healthy bearing does not
+        # make (BPFO = f_vc is every loaded bearing's: only a baseline tells a spall's)
         if base_env and baseline is not None and baseline.channel not in ("", w.channel):
+            if baseline.channel in w.channel_names:
+                _, b_scores, b_imp = _envelope(w, w.channel_names.index(baseline.channel),
+                                               cfg)
+                on_base = (b_scores, b_imp)
+                exclude = (FaultType.OUTER_RACE_DEFECT,)
             base_env = {}
-        xe = w.x[w.ci, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
-        min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
-        if min_bw < w.fs / 2:
-            views, kg = envelope_views(xe, w.fs, max_level=cfg.kurtogram_level,
-                                       min_bandwidth_hz=min_bw / 2)
-            impulsive = measure_impulsiveness(xe, w.fs, quantity=w.quantity, kurtogram=kg)
-        else:
-            views = {"raw": squared_envelope_spectrum(xe, w.fs),
-                     "cpw": squared_envelope_spectrum(xe, w.fs, whiten=True)}
-        scores = score_defects(views, shaft_hz=w.shaft_hz, bearing=w.bearing, slip=cfg.slip,
-                               n_harmonics=cfg.n_harmonics)
     return _Evidence(motion=motion, distributed=distributed, combs=combs, deltas=deltas,
                      vc_levels=vc_levels, envelope_views=views, envelope_scores=scores,
-                     envelope_impulsive=impulsive, envelope_baseline_db=base_env)
+                     envelope_impulsive=impulsive, envelope_baseline_db=base_env,
+                     envelope_exclude=exclude, envelope_on_baseline_channel=on_base)
+
+
+def _envelope(w: _Window, row: int, cfg: AnalyzerConfig
+              ) -> tuple[dict[str, Spectrum], list[DefectScore], Impulsiveness | None]:
+    """Squared-envelope views, defect-family scores and impulsiveness of one channel."""
+    fr = w.bearing.frequencies(w.shaft_hz)
+    impulsive = None
+    xe = w.x[row, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
+    min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
+    if min_bw < w.fs / 2:
+        views, kg = envelope_views(xe, w.fs, max_level=cfg.kurtogram_level,
+                                   min_bandwidth_hz=min_bw / 2)
+        impulsive = measure_impulsiveness(xe, w.fs, quantity=w.quantity, kurtogram=kg)
+    else:
+        views = {"raw": squared_envelope_spectrum(xe, w.fs),
+                 "cpw": squared_envelope_spectrum(xe, w.fs, whiten=True)}
+    scores = score_defects(views, shaft_hz=w.shaft_hz, bearing=w.bearing, slip=cfg.slip,
+                           n_harmonics=cfg.n_harmonics)
+    return views, scores, impulsive
 
 
 def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: AnalyzerConfig,
@@ -821,7 +828,15 @@ def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: Analy
             notes += [note] if note else []
     if ev.envelope_scores:
         hyps += classify_defects(ev.envelope_scores, th, impulsive=ev.envelope_impulsive,
-                                 baseline_db=ev.envelope_baseline_db)
+                                 baseline_db=ev.envelope_baseline_db,
+                                 n_balls=w.bearing.n_balls, exclude=ev.envelope_exclude)
+    if ev.envelope_on_baseline_channel is not None and baseline is not None:
+        b_scores, b_imp = ev.envelope_on_baseline_channel
+        hyps += [replace(h, evidence=f"{baseline.channel} against the healthy baseline: "
+                         + h.evidence)
+                 for h in classify_defects(b_scores, th, impulsive=b_imp,
+                                           baseline_db=baseline.envelope_db,
+                                           n_balls=w.bearing.n_balls)]
     return hyps, notes
 
 

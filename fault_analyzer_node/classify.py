@@ -67,9 +67,11 @@ __all__ = [
     "classify_fluid_film",
     "confidence",
     "family_energy_db",
+    "impact_certainty",
     "impulsiveness",
     "journal_excursion_m",
     "score_defects",
+    "smooth_modulation_sk",
     "thresholds_table",
 ]
 
@@ -122,6 +124,11 @@ class Hypothesis:
     vc_share : float
         The share (0–1) of a changed VC response this fault can explain (1 unless measured
         otherwise): the arbitration lets outer-race waviness yield to it in that proportion.
+    impacts : float
+        Certainty (0–1) that the record shows impacts, which no smooth (distributed) fault
+        can make: its spectral kurtosis over the smooth-modulation bound ``2·Nb − 2``
+        (:func:`impact_certainty`; localized defects only, 0 otherwise). The arbitration
+        lets inner-race and ball waviness yield to it.
     """
 
     type: FaultType
@@ -132,6 +139,7 @@ class Hypothesis:
     measured: bool = False
     score: float | None = None
     vc_share: float = 1.0
+    impacts: float = 0.0
 
     @property
     def rule_score(self) -> float:
@@ -254,6 +262,11 @@ class ClassifierThresholds:
     yield_to_amplifier: float = _c(
         0.5, "An unbalance inferred from lines yields half the score of a loose bearing or "
              "unstable film: those amplify the 1X response it is judged by.")
+    # --- h4 (localized vs distributed faults, issue 15) -------------------------------
+    impact_certainty_scale: float = _c(
+        1.0, "Impacts are certain to 63 % when the spectral kurtosis exceeds the bound "
+             "2·Nb − 2 of a smooth modulation (one ball's load lasting at least one ball "
+             "pitch of the cage orbit, duty 1/Nb: SK = 2/d − 2) by this many times the bound.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -287,6 +300,8 @@ class ClassifierThresholds:
         check_range("whirl_alarm_db", self.whirl_alarm_db, -200.0, 0.0)
         check_range("yield_to_amplifier", self.yield_to_amplifier, 0.0, 1.0)
         check_range("torus_standout_db", self.torus_standout_db, 0.0, 100.0)
+        check_range("impact_certainty_scale", self.impact_certainty_scale, 0.0, 1e3,
+                    lo_open=True)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""
@@ -527,10 +542,35 @@ def impulsiveness(kurtosis: float, th: ClassifierThresholds) -> float:
     return 1.0 - math.exp(-max(0.0, kurtosis) / th.kurtosis_scale)
 
 
+def smooth_modulation_sk(n_balls: int) -> float:
+    """Largest spectral kurtosis a smooth (impact-free) modulation of a rolling bearing
+    reaches, ``2·Nb − 2`` (–).
+
+    An on/off modulation of duty ``d`` has SK ``2/d − 2`` (Antoni 2006); the shortest smooth
+    event of a rolling bearing is one ball's load, which builds and falls over at least one
+    ball pitch ``2π/Nb`` of the cage orbit before the next ball takes it over: ``d ≥ 1/Nb``.
+    Waviness (whose contacts rectify near the load-zone edges), a healthy bearing's ball
+    passages and a loose bearing stay below it (simulated 6305/6306/6205, accelerometer and
+    velocity: at most 11 for 7–9 balls); a spall's force steps reach 17–200.
+    """
+    return 2.0 * n_balls - 2.0
+
+
+def impact_certainty(spectral_kurtosis: float, n_balls: int, th: ClassifierThresholds
+                     ) -> float:
+    """Certainty (0–1) that a record of band spectral kurtosis SK shows impacts:
+    ``1 − exp(−(SK − b)/(s·b))`` above the smooth bound ``b`` of :func:`smooth_modulation_sk`
+    (``s = th.impact_certainty_scale``), 0 at or below it."""
+    b = smooth_modulation_sk(n_balls)
+    return 1.0 - math.exp(-max(0.0, spectral_kurtosis - b) / (th.impact_certainty_scale * b))
+
+
 def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
                      kurtosis: float | None = None,
                      baseline_db: Mapping[str, Mapping[str, float]] | None = None,
                      impulsive: Impulsiveness | None = None,
+                     n_balls: int | None = None,
+                     exclude: Sequence[FaultType] = (),
                      ) -> list[Hypothesis]:
     """Hypotheses for localized defects from the SES family energies.
 
@@ -549,18 +589,27 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
     at BPFO = f_vc, so a family the healthy machine shows as strongly is no defect.
     ``impulsive`` (:class:`~fault_analyzer_node.impulsive.Impulsiveness` of the record)
     replaces ``kurtosis`` by its spectral kurtosis and adds its indicators to the evidence.
+    With ``n_balls`` each hypothesis carries the record's :func:`impact_certainty`
+    (``Hypothesis.impacts``): a spectral kurtosis beyond any smooth modulation's proves
+    impacts, which the arbitration lets the waviness rules yield to. Families in
+    ``exclude`` are not scored.
     """
     if not scores:
         return []
     if impulsive is not None:
         kurtosis = impulsive.spectral_kurtosis
-    families = list(scores[0].energy_db)
+    families = [f for f in scores[0].energy_db if f not in exclude]
     if (impulsive is not None and impulsive.quantity is not Quantity.ACCELERATION
             and not baseline_db):
         # a velocity or displacement record carries the VC lines k·f_vc = k·BPFO of every
         # loaded bearing, impulsive where the balls enter the load zone: there an outer-race
         # spall differs from the healthy response only against a healthy baseline
         families = [f for f in families if f is not FaultType.OUTER_RACE_DEFECT]
+    # impacts are proven only by a band a sensor resolves: within its dynamic range of the
+    # record's RMS (a noise-free simulation's numerical residue is impulsive too)
+    resolved = impulsive is None or impulsive.band_level_db >= -th.dynamic_range_db
+    p_imp = (impact_certainty(kurtosis, n_balls, th)
+             if kurtosis is not None and n_balls is not None and resolved else 0.0)
     hyps = []
     for ftype in families:
         confs, best = [], (-math.inf, 0.0, "", "")
@@ -586,16 +635,23 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
         if kurtosis is not None:
             g = impulsiveness(kurtosis, th)
             top = max((sc.comb_count.get(ftype, 0) for sc in scores), default=0)
-            shown = impacts_shown(kurtosis, top,
-                                  impulsive.kurtosis if impulsive is not None else None)
+            shown = resolved and impacts_shown(
+                kurtosis, top, impulsive.kurtosis if impulsive is not None else None)
             conf *= g if shown else 0.0
             evidence += (f"; {impulsive.text()} (impulsiveness {g:.2f})" if impulsive else
                          f"; spectral kurtosis {kurtosis:.2f} (impulsiveness {g:.2f})")
             evidence += (f"; envelope comb of {top} harmonics" if shown else
+                         f"; no impacts shown: the band lies {-impulsive.band_level_db:.0f} dB "
+                         "below the record, beyond a sensor's dynamic range"
+                         if not resolved and impulsive is not None else
                          f"; no impacts shown: SK ≤ 2 and an envelope comb of {top} "
                          "harmonics (a smooth modulation's squared envelope holds 1× and 2×) "
                          "or a band of discrete lines (kurtosis ≤ 0)")
-        hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence))
+        if p_imp > 0 and n_balls is not None:
+            evidence += (f"; impacts certain to {p_imp:.2f}: SK {kurtosis:.1f} over the "
+                         f"{smooth_modulation_sk(n_balls):.0f} a smooth modulation reaches")
+        hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence,
+                               impacts=p_imp))
     return sorted(hyps, key=lambda h: h.confidence, reverse=True)
 
 

@@ -101,6 +101,10 @@ class Impulsiveness:
         Peak / RMS of the band-passed signal (–).
     band_hz : (float, float)
         The kurtogram band (Hz).
+    band_level_db : float
+        RMS of the band-passed signal over the record's RMS (dB, ≤ 0): a band far below the
+        record (beyond a sensor's dynamic range) holds what no sensor resolves, e.g. the
+        numerical residue of a noise-free simulation, whose SK is not a measurement.
     """
 
     quantity: Quantity
@@ -108,6 +112,7 @@ class Impulsiveness:
     kurtosis: float
     crest_factor: float
     band_hz: tuple[float, float]
+    band_level_db: float = 0.0
 
     def factor(self, scale: float) -> float:
         """Impulsiveness factor ``1 − exp(−max(SK, 0)/scale)`` in [0, 1)."""
@@ -160,7 +165,11 @@ def measure_impulsiveness(x: np.ndarray, sample_rate_hz: float, *, quantity: Qua
     y = y - y.mean()
     var = float(np.mean(y * y))
     if var <= 0.0:
-        return Impulsiveness(quantity, float(kg.best_kurtosis), 0.0, 0.0, kg.band_hz)
+        return Impulsiveness(quantity, float(kg.best_kurtosis), 0.0, 0.0, kg.band_hz,
+                             -math.inf)
     kurt = float(np.mean(y**4) / var**2 - 3.0)
     crest = float(np.max(np.abs(y)) / math.sqrt(var))
-    return Impulsiveness(quantity, float(kg.best_kurtosis), kurt, crest, kg.band_hz)
+    total = float(np.var(xa))
+    level = 10.0 * math.log10(var / total) if total > 0 else 0.0
+    return Impulsiveness(quantity, float(kg.best_kurtosis), kurt, crest, kg.band_hz,
+                         min(0.0, level))

@@ -16,7 +16,9 @@ decided in one place, :func:`arbitrate`:
    unbalance response they amplify: an unbalance inferred from lines (not measured from the
    disc's force balance) is scaled by ``1 − yield_to_amplifier · c``;
 3. impacts tell localized from distributed: inner-race and ball waviness are scaled by
-   ``1 − c_defect`` of the most confident localized defect;
+   ``1 − max(c_defect, p_impacts)``: the most confident localized defect's score, or the
+   certainty that the record shows impacts at all (``Hypothesis.impacts``: a spectral
+   kurtosis beyond the ``2·Nb − 2`` of any smooth modulation);
 4. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
    explanation of last resort: scaled by ``1 − c_other·s_other`` of the other fault that
    explains most, ``s`` being the share of a VC change that fault can explain (1, except a
@@ -532,10 +534,17 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
     defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
                  default=None)
     if defect is not None:
+        # a waviness is a smooth profile: it yields to the most confident localized defect,
+        # and to the impacts themselves where the record's spectral kurtosis lies beyond any
+        # smooth modulation's (its lines are then the spall's)
+        impacts = max(best[t].impacts for t in _DEFECTS if t in best)
+        c = max(defect.confidence, impacts)
+        why = (f"impacts point to a localized {defect.type.value}" if c == defect.confidence
+               else f"the record shows impacts (certainty {impacts:.2f}), which no "
+                    "waviness makes")
         for wavy in _WAVINESS:
             if wavy in best:
-                best[wavy] = _yield_to(best[wavy], defect.confidence,
-                                       f"impacts point to a localized {defect.type.value}")
+                best[wavy] = _yield_to(best[wavy], c, why)
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence * h.vc_share, default=None)

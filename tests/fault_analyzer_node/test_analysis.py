@@ -252,10 +252,12 @@ def test_envelope_baseline_serves_only_its_own_channel():
     """A healthy run's envelope levels describe the sensor they were measured on: levels of
     another channel do not hide a defect on the analysis channel (h4: a ball spall seen on
     a journal accelerometer was hidden by the disc channel's healthy levels), while levels
-    of the same channel still do."""
+    of the same channel still do. (The analysis channel is then scored without the outer
+    family, which only a baseline can judge: BPFO = f_vc is every loaded bearing's.)"""
     from fault_analyzer_node.vc_baseline import VcBaseline
 
-    x = _outer_race_record(seed=3)
+    fr = SKF.frequencies(29.95)
+    x = _outer_race_record(seed=3, slip=fr.bpfi_hz / fr.bpfo_hz)  # impacts at BPFI
     quiet = 0.2 * np.random.default_rng(5).standard_normal(x.size)
     block = _block(np.vstack([x, quiet]), names=("DE", "FE"))
     high = {v: {"outer_race_defect": 80.0, "inner_race_defect": 80.0, "ball_defect": 80.0}
@@ -267,5 +269,5 @@ def test_envelope_baseline_serves_only_its_own_channel():
         d = analyze(block, bearing=SKF, shaft_hz=29.95, baseline=base)
         return [h.type.value for h in d.faults]
 
-    assert call("FE")[:1] == ["outer_race_defect"]
-    assert "outer_race_defect" not in call("DE")
+    assert call("FE")[:1] == ["inner_race_defect"]
+    assert "inner_race_defect" not in call("DE")

@@ -386,3 +386,24 @@ def test_lines_two_defect_families_predict_are_evidence_for_neither():
     full = scores([1, 2, 3, 4])
     assert full[i] > full[o] + 10.0
     assert full[o] == pytest.approx(NOISE_EXCESS_DB, abs=1.5)
+
+
+def test_defect_hypotheses_carry_the_impact_certainty_of_the_record():
+    """h4: with the ball count, each localized-defect hypothesis carries the certainty that
+    the record shows impacts (SK beyond the 2·Nb − 2 of a smooth modulation), and says so."""
+    from fault_analyzer_node.impulsive import Impulsiveness
+    from rotorcm.signals import Quantity
+
+    o, i, b = FaultType.OUTER_RACE_DEFECT, FaultType.INNER_RACE_DEFECT, FaultType.BALL_DEFECT
+    views = [DefectScore(v, {o: 3.0, i: 15.0, b: 8.0}, comb_count={o: 1, i: 4, b: 2})
+             for v in ("raw", "cpw", "kurtogram")]
+
+    def imp(sk):
+        return Impulsiveness(Quantity.ACCELERATION, sk, 2 * sk, 20.0, (1e3, 3e3))
+
+    hard = classify_defects(views, TH, impulsive=imp(118.0), n_balls=9)
+    assert hard and all(h.impacts > 0.99 for h in hard)
+    assert "impacts certain to" in hard[0].evidence
+    soft = classify_defects(views, TH, impulsive=imp(10.0), n_balls=9)
+    assert soft and all(h.impacts == 0.0 for h in soft)
+    assert all(h.impacts == 0.0 for h in classify_defects(views, TH, impulsive=imp(118.0)))

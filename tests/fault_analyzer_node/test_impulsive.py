@@ -134,3 +134,35 @@ def test_impacts_shown_by_kurtosis_or_by_a_broad_comb_in_a_peaked_band():
     assert not impacts_shown(1.0, 1, 2.0)  # one harmonic: a ball waviness' N·BSF
     assert not impacts_shown(1.0, 4, -1.0)  # beats of discrete lines, not impacts
     assert impacts_shown(1.0, 3, None)
+
+
+def test_band_level_tells_a_resolved_band_from_a_noise_free_residue():
+    """h4: the band's RMS against the record's (dB). Impacts in noise stand within a sensor's
+    dynamic range; the same impacts 10⁻⁵ of a strong line in a noise-free record are
+    impulsive in their band too, but 80 dB below the record (beyond the 60 dB a sensor
+    resolves), so the classifier does not take them as impacts."""
+    from fault_analyzer_node.classify import (
+        ClassifierThresholds,
+        DefectScore,
+        FaultType,
+        classify_defects,
+        impact_certainty,
+    )
+
+    x = spall_train()
+    loud = measure_impulsiveness(x, FS, quantity=Quantity.ACCELERATION)
+    assert -30.0 < loud.band_level_db <= 0.0 and loud.spectral_kurtosis > 2
+    t = np.arange(x.size) / FS
+    residue = np.sin(2 * np.pi * 30.0 * t) + 1e-5 * spall_train(noise=0.0)
+    quiet = measure_impulsiveness(residue, FS, quantity=Quantity.ACCELERATION)
+    assert quiet.spectral_kurtosis > 16 and quiet.band_level_db < -60.0
+    th = ClassifierThresholds()
+    assert impact_certainty(quiet.spectral_kurtosis, 9, th) > 0  # SK alone would say impacts
+    views = [DefectScore(v, {FaultType.OUTER_RACE_DEFECT: 15.0, FaultType.INNER_RACE_DEFECT: 2.0,
+                             FaultType.BALL_DEFECT: 2.0},
+                         comb_count={FaultType.OUTER_RACE_DEFECT: 4})
+             for v in ("raw", "cpw", "kurtogram")]
+    assert classify_defects(views, th, impulsive=loud, n_balls=9)[0].confidence > 0.5
+    gated = classify_defects(views, th, impulsive=quiet, n_balls=9)
+    assert all(h.confidence == 0.0 and h.impacts == 0.0 for h in gated)
+    assert "dynamic range" in gated[0].evidence

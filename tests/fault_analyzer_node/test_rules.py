@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 
 import pytest
@@ -194,3 +195,27 @@ def test_outer_waviness_yields_to_a_measured_unbalance_by_its_load_share():
     h = rule_unbalance(ev, TH)
     assert h is not None and h.measured and h.vc_share == pytest.approx(0.3)
     assert rule_unbalance(dataclasses.replace(ev, unbalance_load_ratio=2.5), TH).vc_share == 1.0
+
+
+def test_waviness_yields_to_proven_impacts_not_only_to_the_defect_score():
+    """h4: a spectral kurtosis beyond any smooth modulation's (2·Nb − 2) proves impacts,
+    which no waviness makes: ball and inner-race waviness yield to that certainty even when
+    the envelope views disagree on which family the impacts belong to (a simulated ball
+    spall read SK 118 with its ball family at 0.35 and was called ball waviness 0.65)."""
+    from fault_analyzer_node.classify import impact_certainty, smooth_modulation_sk
+
+    assert smooth_modulation_sk(9) == 16.0
+    assert impact_certainty(16.0, 9, TH) == 0.0 and impact_certainty(3.0, 9, TH) == 0.0
+    assert impact_certainty(32.0, 9, TH) == pytest.approx(1 - math.exp(-1.0))
+    assert impact_certainty(118.0, 9, TH) > 0.99
+    bw, bd = FaultType.BALL_WAVINESS, FaultType.BALL_DEFECT
+    defect = Hypothesis(bd, 0.35, 0.5, "x", impacts=impact_certainty(118.0, 9, TH))
+    out = arbitrate([[Hypothesis(bw, 1.0, 0.5, "y"), defect]], TH)
+    assert [h.type for h in out] == [bd]
+    # without proven impacts (SK at the smooth bound) the waviness yields the defect score
+    smooth = Hypothesis(bd, 0.35, 0.5, "x", impacts=impact_certainty(16.0, 9, TH))
+    by = {h.type: h.confidence for h in arbitrate([[Hypothesis(bw, 1.0, 0.5, "y"), smooth]],
+                                                   TH)}
+    assert by[bw] == pytest.approx(0.65) and by[bd] == pytest.approx(0.35)
+    with pytest.raises(ParameterError, match="impact_certainty_scale"):
+        ClassifierThresholds(impact_certainty_scale=0.0)
