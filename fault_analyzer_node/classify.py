@@ -267,6 +267,10 @@ class ClassifierThresholds:
         1.0, "Impacts are certain to 63 % when the spectral kurtosis exceeds the bound "
              "2·Nb − 2 of a smooth modulation (one ball's load lasting at least one ball "
              "pitch of the cage orbit, duty 1/Nb: SK = 2/d − 2) by this many times the bound.")
+    spall_comb_max_decay_db: float = _c(
+        6.0, "A ball spall's comb at 2·BSF and 4·BSF falls slowly (a short pulse's harmonics "
+             "are flat up to 2π/w orders); the 4·BSF line of a smooth N = 2 waviness is a "
+             "nonlinear product more than 6 dB (half the amplitude) below its 2·BSF.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -302,6 +306,7 @@ class ClassifierThresholds:
         check_range("torus_standout_db", self.torus_standout_db, 0.0, 100.0)
         check_range("impact_certainty_scale", self.impact_certainty_scale, 0.0, 1e3,
                     lo_open=True)
+        check_range("spall_comb_max_decay_db", self.spall_comb_max_decay_db, 0.0, 100.0)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

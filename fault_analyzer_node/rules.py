@@ -373,6 +373,53 @@ def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hyp
                       wave_order=nw)
 
 
+def _ball_order_energy(pe: PeakEvidence, nw: int, th: ClassifierThresholds) -> float:
+    """Σ A² of the unexplained peaks of the cage-modulated comb ``nw·BSF + k·FTF``."""
+    ks = np.arange(-th.ball_comb_k, th.ball_comb_k + 1)
+    f = nw * pe.f_bsf + ks * pe.f_cage
+    t = pe.tol_hz + pe.slip_tol * nw * pe.f_bsf
+    return _sum2([p for p in _hits(pe.strong, f[f > 0], t) if p not in pe.explained])
+
+
+def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
+                         ) -> Hypothesis | None:
+    """Ball spall from the line spectrum (h4): a broad cage-modulated comb at the
+    consecutive even orders 2·BSF, 4·BSF, ... whose level falls slowly.
+
+    A spalled ball meets either race once per spin, a loss of deflection over its width w
+    (docs/model.md §1.6): a pulse train at 2·BSF whose harmonics reach ~2π/w orders with
+    slowly falling levels, each carrying the cage sidebands of the ball's orbit. A waviness
+    of even order N puts its comb at N·BSF alone (N ≥ 4: 2·BSF stays empty) or, for N = 2,
+    at 2·BSF with nonlinear harmonics well below it. Read where the envelope cannot see
+    impacts (displacement and velocity spectra): the comb at orders 2 and 4 must both show
+    cage modulation and the second must lie within ``spall_comb_max_decay_db`` of the first.
+    """
+    pe = ev.peaks
+    combs = _BallCombs.of(pe, th)
+    if not {2, 4} <= set(combs.orders):
+        return None
+    breadth = 1
+    while 2 * (breadth + 1) in combs.orders:
+        breadth += 1
+    e2, e4 = _ball_order_energy(pe, 2, th), _ball_order_energy(pe, 4, th)
+    if e2 <= 0 or e4 <= 0:
+        return None
+    decay = 10 * math.log10(e2 / e4)
+    energy = sum(_ball_order_energy(pe, 2 * m, th) for m in range(1, breadth + 1))
+    frac = energy / pe.total
+    excess = (10 * math.log10(1 + th.waviness_fraction_gain * frac)
+              + th.db_per_extra_line * (breadth - 1))
+    conf = confidence(excess, th.spall_comb_max_decay_db - decay, th)
+    if conf <= 0:
+        return None
+    return Hypothesis(FaultType.BALL_DEFECT, conf, min(1.0, 2 * frac),
+                      f"line spectrum: cage-modulated ball comb at the consecutive even orders "
+                      f"2…{2 * breadth}·BSF ({breadth} orders), 4·BSF {-decay:+.1f} dB re "
+                      f"2·BSF (a spall's comb falls slowly; a waviness puts its lines at one "
+                      f"order N·BSF, or at 2·BSF with weaker nonlinear harmonics): "
+                      f"{_fmt(combs.any_hit)}{_kept_text(pe)}")
+
+
 def _inner_family(f_vc: float, shaft_hz: float, order: int, max_q: int
                   ) -> tuple[np.ndarray, list[str]]:
     """``|q·f_vc − m·f_s|`` and ``q·f_vc + m·f_s`` for q = 1…max_q, m = ``order`` (Hz, > 0),
@@ -476,6 +523,7 @@ RULES: tuple[Rule, ...] = (
     Rule(FaultType.UNBALANCE, rule_unbalance),
     Rule(FaultType.BALL_WAVINESS, rule_ball_waviness),
     Rule(FaultType.INNER_RACE_WAVINESS, rule_inner_race_waviness),
+    Rule(FaultType.BALL_DEFECT, rule_ball_spall_comb),  # h4: the comb's breadth, no envelope
 )
 
 

@@ -219,3 +219,31 @@ def test_waviness_yields_to_proven_impacts_not_only_to_the_defect_score():
     assert by[bw] == pytest.approx(0.65) and by[bd] == pytest.approx(0.35)
     with pytest.raises(ParameterError, match="impact_certainty_scale"):
         ClassifierThresholds(impact_certainty_scale=0.0)
+
+
+def test_ball_spall_comb_is_broad_and_slowly_falling_a_waviness_comb_is_not():
+    """h4: a ball spall meets either race once per spin, a pulse train at 2·BSF whose comb
+    reaches 4·BSF (and beyond) at a similar level, each with the cage sidebands; ball
+    waviness of order 4 puts its comb at 4·BSF alone, and an N = 2 waviness at 2·BSF with a
+    4·BSF product 12 dB below it: neither is a spall (simulated JIS 6306 at 1500 rpm, noise
+    free: spall 2/4/6·BSF at 56/38–42/50 dB over the floor, 1/3/5·BSF at the floor)."""
+    fs = 25.0
+    jis, fr, lines = _lines_at(fs)
+    kw = {"shaft_hz": fs, "bearing": jis, "resolution_hz": 0.05, "slip": 0.0,
+          "motion": Motion(MotionKind.QUASI_PERIODIC), "th": TH}
+    vc = LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])
+
+    def comb(order, amp):
+        return [LabelledPeak(order * fr.bsf_hz + k * fr.ftf_hz, amp, 300.0, "")
+                for k in (-2, -1, 0, 1, 2)]
+
+    def calls(peaks):
+        return {h.type: h.confidence for h in classify_distributed([vc, *peaks], **kw)}
+
+    spall = calls(comb(2, 0.1) + comb(4, 0.08) + comb(6, 0.07))
+    assert spall[FaultType.BALL_DEFECT] > 0.8
+    assert spall[FaultType.BALL_DEFECT] > spall[FaultType.BALL_WAVINESS]  # it yields
+    wavy4 = calls(comb(4, 0.1))
+    assert FaultType.BALL_DEFECT not in wavy4 and wavy4[FaultType.BALL_WAVINESS] > 0.5
+    wavy2 = calls(comb(2, 0.1) + comb(4, 0.025))
+    assert FaultType.BALL_DEFECT not in wavy2 and wavy2[FaultType.BALL_WAVINESS] > 0.5
