@@ -475,10 +475,13 @@ def analyze(
     # steps are impulsive in velocity too (fault_analyzer_node/impulsive.py)
     env_velocity = (cfg.envelope is None and not cfg.fluid_film
                     and not any(b.quantity is Quantity.ACCELERATION for b in blocks))
+    cfgs = [replace(cfg, envelope=True) if env_velocity and b.quantity is Quantity.VELOCITY
+            else cfg for b in blocks]
+    # the impacts of a spall are judged by the envelope wherever one runs; the line-spectrum
+    # ball-spall rule serves runs without it (displacement only)
+    env_any = any(_envelope_on(b.quantity, c) for b, c in zip(blocks, cfgs, strict=True))
     diags = []
-    for b, kp in zip(blocks, kps, strict=True):
-        cfg_b = (replace(cfg, envelope=True)
-                 if env_velocity and b.quantity is Quantity.VELOCITY else cfg)
+    for b, kp, cfg_b in zip(blocks, kps, cfgs, strict=True):
         # a baseline serves the records of its own quantity (VC levels are in its unit)
         base = next((x for x in baselines if x.quantity is b.quantity),
                     baselines[0] if len(blocks) == 1 and len(baselines) == 1 else None)
@@ -487,7 +490,8 @@ def analyze(
                                      keyphasor_s=kp, bearing=bearing,
                                      config=cfg_b, channel=channel, baseline=base,
                                      journal_excursion=excursion, unbalance=unbalance,
-                                     hertz_deflection=deflection))
+                                     hertz_deflection=deflection,
+                                     envelope_in_run=env_any))
     if len(diags) == 1:
         out = diags[0]
     else:
@@ -701,14 +705,20 @@ def _distributed_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
 
 def _envelope_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
     """The envelope (localized-defect) analysis runs on acceleration unless configured."""
-    use = cfg.envelope if cfg.envelope is not None else w.quantity is Quantity.ACCELERATION
-    return use and not cfg.fluid_film
+    return _envelope_on(w.quantity, cfg)
+
+
+def _envelope_on(quantity: Quantity, cfg: AnalyzerConfig) -> bool:
+    """Whether a record of ``quantity`` gets the envelope analysis under ``cfg``."""
+    use = cfg.envelope if cfg.envelope is not None else quantity is Quantity.ACCELERATION
+    return bool(use) and not cfg.fluid_film
 
 
 def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: Motion,
               cfg: AnalyzerConfig, *, baseline: VcBaseline | None,
               journal_excursion: float | None, unbalance: UnbalanceEstimate | None,
-              hertz_deflection: float | None) -> _Evidence:
+              hertz_deflection: float | None, envelope_in_run: bool | None = None
+              ) -> _Evidence:
     """Stage 3: the measurements the rules judge: the peaks attributed to the kinematic
     families, the journal excursion, the healthy baseline's lines, every family on every
     channel, the VC harmonics against the baseline, the squared-envelope views and their
@@ -743,7 +753,9 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
             peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
             eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
             unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines,
-            unbalance_load_ratio=load_ratio)
+            unbalance_load_ratio=load_ratio,
+            envelope_in_run=(envelope_in_run if envelope_in_run is not None
+                             else _envelope_applies(w, cfg)))
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_levels = vc_harmonic_levels(
@@ -871,6 +883,7 @@ def analyze_samples(
     journal_excursion: float | None = None,
     unbalance: UnbalanceEstimate | None = None,
     hertz_deflection: float | None = None,
+    envelope_in_run: bool | None = None,
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
@@ -887,6 +900,8 @@ def analyze_samples(
     (:func:`~fault_analyzer_node.unbalance.estimate_eccentricity`; None = not measured);
     ``hertz_deflection`` (m) the journal's deflection under the known bearing load
     (:func:`~fault_analyzer_node.clearance.hertz_deflection_m`; None = load unknown).
+    ``envelope_in_run``: some record of the run gets the envelope analysis (None = this
+    one does); the line-spectrum ball-spall rule serves only runs without one.
 
     Raises
     ------
@@ -901,7 +916,7 @@ def analyze_samples(
     motion = _motion(w, s, lpeaks, keyphasor_s, cfg)
     ev = _evidence(w, s, lpeaks, motion, cfg, baseline=baseline,
                    journal_excursion=journal_excursion, unbalance=unbalance,
-                   hertz_deflection=hertz_deflection)
+                   hertz_deflection=hertz_deflection, envelope_in_run=envelope_in_run)
     hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
     faults = _report([hyps], cfg)
     peaks_out: list[dict[str, object]] = [

@@ -79,6 +79,9 @@ class DistributedEvidence:
     unbalance_load_ratio : float or None
         The measured unbalance's rotating force per bearing over the static bearing load,
         ``(m_d e ω²/2) / ((m_d/2 + m_b) g)`` (–; None = rotor or eccentricity unknown).
+    envelope_in_run : bool
+        Some record of the run gets the envelope (impact) analysis: localized defects are
+        judged there, not from the line spectrum (:func:`rule_ball_spall_comb`).
     """
 
     peaks: PeakEvidence
@@ -90,6 +93,7 @@ class DistributedEvidence:
     unbalance_alarm_m: float = 10e-6
     baseline_lines: tuple[tuple[float, float], ...] = ()
     unbalance_load_ratio: float | None = None
+    envelope_in_run: bool = False
 
     @property
     def irregular(self) -> bool:
@@ -390,10 +394,15 @@ def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
     (docs/model.md §1.6): a pulse train at 2·BSF whose harmonics reach ~2π/w orders with
     slowly falling levels, each carrying the cage sidebands of the ball's orbit. A waviness
     of even order N puts its comb at N·BSF alone (N ≥ 4: 2·BSF stays empty) or, for N = 2,
-    at 2·BSF with nonlinear harmonics well below it. Read where the envelope cannot see
-    impacts (displacement and velocity spectra): the comb at orders 2 and 4 must both show
+    at 2·BSF with nonlinear harmonics well below it. Read only in runs without an envelope
+    analysis (displacement only; ``ev.envelope_in_run`` False): where the envelope runs, its
+    impacts judge the defect, and an inner spall's dense lines h·BPFI ± m·f_s can fill a
+    cage-modulated ball comb (an SKF 6205 inner spall with an accelerometer was called a ball
+    defect 0.91 from its displacement lines). The comb at orders 2 and 4 must both show
     cage modulation and the second must lie within ``spall_comb_max_decay_db`` of the first.
     """
+    if ev.envelope_in_run:  # impacts are judged by the envelope where it runs
+        return None
     pe = ev.peaks
     combs = _BallCombs.of(pe, th)
     if not {2, 4} <= set(combs.orders):

@@ -247,3 +247,22 @@ def test_ball_spall_comb_is_broad_and_slowly_falling_a_waviness_comb_is_not():
     assert FaultType.BALL_DEFECT not in wavy4 and wavy4[FaultType.BALL_WAVINESS] > 0.5
     wavy2 = calls(comb(2, 0.1) + comb(4, 0.025))
     assert FaultType.BALL_DEFECT not in wavy2 and wavy2[FaultType.BALL_WAVINESS] > 0.5
+
+
+def test_ball_spall_comb_serves_only_runs_without_an_envelope():
+    """Where an envelope analysis runs (velocity or accelerometer), its impacts judge the
+    localized defect: the line-spectrum comb rule stays silent (an inner spall's dense lines
+    can fill a ball comb)."""
+    from fault_analyzer_node.rules import DistributedEvidence, peak_evidence, rule_ball_spall_comb
+
+    fs = 25.0
+    jis, fr, lines = _lines_at(fs)
+    peaks = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])] + [
+        LabelledPeak(o * fr.bsf_hz + k * fr.ftf_hz, a, 300.0, "")
+        for o, a in ((2, 0.1), (4, 0.08)) for k in (-2, -1, 0, 1, 2)]
+    pe = peak_evidence(peaks, shaft_hz=fs, bearing=jis, resolution_hz=0.05, slip=0.0, th=TH)
+    ev = DistributedEvidence(peaks=pe, shaft_hz=fs, bearing=jis,
+                             motion=Motion(MotionKind.QUASI_PERIODIC))
+    h = rule_ball_spall_comb(ev, TH)
+    assert h is not None and h.type is FaultType.BALL_DEFECT
+    assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
