@@ -35,6 +35,7 @@ from fault_analyzer_node.calibration import ConfidenceMaps
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
     DefectScore,
+    FaultType,
     Hypothesis,
     LabelledPeak,
     classify_defects,
@@ -496,10 +497,13 @@ def analyze(
     # steps are impulsive in velocity too (fault_analyzer_node/impulsive.py)
     env_velocity = (cfg.envelope is None and not cfg.fluid_film
                     and not any(b.quantity is Quantity.ACCELERATION for b in blocks))
+    cfgs = [replace(cfg, envelope=True) if env_velocity and b.quantity is Quantity.VELOCITY
+            else cfg for b in blocks]
+    # the impacts of a spall are judged by the envelope wherever one runs; the line-spectrum
+    # ball-spall rule serves runs without it (displacement only)
+    env_any = any(_envelope_on(b.quantity, c) for b, c in zip(blocks, cfgs, strict=True))
     diags = []
-    for b, kp in zip(blocks, kps, strict=True):
-        cfg_b = (replace(cfg, envelope=True)
-                 if env_velocity and b.quantity is Quantity.VELOCITY else cfg)
+    for b, kp, cfg_b in zip(blocks, kps, cfgs, strict=True):
         # a baseline serves the records of its own quantity (VC levels are in its unit)
         base = next((x for x in baselines if x.quantity is b.quantity),
                     baselines[0] if len(blocks) == 1 and len(baselines) == 1 else None)
@@ -508,7 +512,8 @@ def analyze(
                                      keyphasor_s=kp, bearing=bearing,
                                      config=cfg_b, channel=channel, baseline=base,
                                      journal_excursion=excursion, unbalance=unbalance,
-                                     hertz_deflection=deflection, static_shift=static))
+                                     hertz_deflection=deflection, static_shift=static,
+                                     envelope_in_run=env_any))
     if len(diags) == 1:
         out = diags[0]
     else:
@@ -645,6 +650,8 @@ class _Evidence:
     envelope_scores: list[DefectScore]
     envelope_impulsive: Impulsiveness | None
     envelope_baseline_db: Mapping[str, Mapping[str, float]]
+    envelope_exclude: tuple[FaultType, ...] = ()
+    envelope_on_baseline_channel: tuple[list[DefectScore], Impulsiveness | None] | None = None
 
 
 def _window(samples: np.ndarray, sample_rate_hz: float, *, channel_names: tuple[str, ...],
@@ -748,8 +755,13 @@ def _distributed_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
 
 def _envelope_applies(w: _Window, cfg: AnalyzerConfig) -> bool:
     """The envelope (localized-defect) analysis runs on acceleration unless configured."""
-    use = cfg.envelope if cfg.envelope is not None else w.quantity is Quantity.ACCELERATION
-    return use and not cfg.fluid_film
+    return _envelope_on(w.quantity, cfg)
+
+
+def _envelope_on(quantity: Quantity, cfg: AnalyzerConfig) -> bool:
+    """Whether a record of ``quantity`` gets the envelope analysis under ``cfg``."""
+    use = cfg.envelope if cfg.envelope is not None else quantity is Quantity.ACCELERATION
+    return bool(use) and not cfg.fluid_film
 
 
 def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: Motion,
@@ -757,7 +769,8 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
               journal_excursion: float | None, unbalance: UnbalanceEstimate | None,
               hertz_deflection: float | None,
               keyphasor_s: np.ndarray | None = None,
-              static_shift: StaticShift | None = None) -> _Evidence:
+              static_shift: StaticShift | None = None,
+              envelope_in_run: bool | None = None) -> _Evidence:
     """Stage 3: the measurements the rules judge: the peaks attributed to the kinematic
     families, the journal excursion, the healthy baseline's lines, every family on every
     channel, the VC harmonics against the baseline, the squared-envelope views and their
@@ -792,7 +805,9 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
             peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
             eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
             unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines,
-            unbalance_load_ratio=load_ratio, static=static_shift)
+            unbalance_load_ratio=load_ratio, static=static_shift,
+            envelope_in_run=(envelope_in_run if envelope_in_run is not None
+                             else _envelope_applies(w, cfg)))
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_levels = vc_harmonic_levels(
@@ -812,30 +827,56 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
     scores: list[DefectScore] = []
     impulsive: Impulsiveness | None = None
     base_env: Mapping[str, Mapping[str, float]] = {}
+    exclude: tuple[FaultType, ...] = ()
+    on_base: tuple[list[DefectScore], Impulsiveness | None] | None = None
     if _envelope_applies(w, cfg):
-        xe = w.x[w.ci, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
-        if keyphasor_s is not None:
-            # the unbalance response is phase-locked to the keyphasor, a bearing's defect
-            # rates are not shaft orders: the synchronous part is removed before the
-            # envelope and the impulsiveness, so a large 1X cannot hide a bearing fault
-            # (fault_analyzer_node/synchronous.py; Randall & Antoni 2011 §3.1)
-            xe = remove_synchronous(xe, w.fs, shaft_hz=w.shaft_hz, keyphasor_s=keyphasor_s)
-        min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
-        if min_bw < w.fs / 2:
-            views, kg = envelope_views(xe, w.fs, max_level=cfg.kurtogram_level,
-                                       min_bandwidth_hz=min_bw / 2)
-            impulsive = measure_impulsiveness(xe, w.fs, quantity=w.quantity, kurtogram=kg)
-        else:
-            views = {"raw": squared_envelope_spectrum(xe, w.fs),
-                     "cpw": squared_envelope_spectrum(xe, w.fs, whiten=True)}
-        scores = score_defects(views, shaft_hz=w.shaft_hz, bearing=w.bearing, slip=cfg.slip,
-                               n_harmonics=cfg.n_harmonics)
         base_env = (baseline.envelope_db if baseline is not None
                     and baseline.serves(w.quantity, w.shaft_hz, cfg.baseline_speed_tol)
                     else {})
+        views, scores, impulsive = _envelope(w, w.ci, cfg, keyphasor_s)
+        # a family's envelope level depends on the transfer path from the bearing to the
+        # sensor: the healthy levels serve only the baseline's own channel. A defect's
+        # impacts raise the channels near the bearing most (and noise picks one of two
+        # symmetric channels), so a faulty run's analysis channel (largest RMS) can differ
+        # from the healthy run's: the baseline's channel is then judged against the baseline,
+        # and the analysis channel without it, for the families a healthy bearing does not
+        # make (BPFO = f_vc is every loaded bearing's: only a baseline tells a spall's)
+        if base_env and baseline is not None and baseline.channel not in ("", w.channel):
+            if baseline.channel in w.channel_names:
+                _, b_scores, b_imp = _envelope(w, w.channel_names.index(baseline.channel),
+                                               cfg, keyphasor_s)
+                on_base = (b_scores, b_imp)
+                exclude = (FaultType.OUTER_RACE_DEFECT,)
+            base_env = {}
     return _Evidence(motion=motion, distributed=distributed, combs=combs, deltas=deltas,
                      vc_levels=vc_levels, envelope_views=views, envelope_scores=scores,
-                     envelope_impulsive=impulsive, envelope_baseline_db=base_env)
+                     envelope_impulsive=impulsive, envelope_baseline_db=base_env,
+                     envelope_exclude=exclude, envelope_on_baseline_channel=on_base)
+
+
+def _envelope(w: _Window, row: int, cfg: AnalyzerConfig, keyphasor_s: np.ndarray | None
+              ) -> tuple[dict[str, Spectrum], list[DefectScore], Impulsiveness | None]:
+    """Squared-envelope views, defect-family scores and impulsiveness of one channel."""
+    fr = w.bearing.frequencies(w.shaft_hz)
+    impulsive = None
+    xe = w.x[row, : int(min(w.x.shape[1], cfg.envelope_max_s * w.fs))]
+    if keyphasor_s is not None:
+        # the unbalance response is phase-locked to the keyphasor, a bearing's defect
+        # rates are not shaft orders: the synchronous part is removed before the
+        # envelope and the impulsiveness, so a large 1X cannot hide a bearing fault
+        # (fault_analyzer_node/synchronous.py; Randall & Antoni 2011 §3.1)
+        xe = remove_synchronous(xe, w.fs, shaft_hz=w.shaft_hz, keyphasor_s=keyphasor_s)
+    min_bw = 2.0 * (cfg.n_harmonics + 0.5) * max(fr.bpfi_hz, 2 * fr.bsf_hz)
+    if min_bw < w.fs / 2:
+        views, kg = envelope_views(xe, w.fs, max_level=cfg.kurtogram_level,
+                                   min_bandwidth_hz=min_bw / 2)
+        impulsive = measure_impulsiveness(xe, w.fs, quantity=w.quantity, kurtogram=kg)
+    else:
+        views = {"raw": squared_envelope_spectrum(xe, w.fs),
+                 "cpw": squared_envelope_spectrum(xe, w.fs, whiten=True)}
+    scores = score_defects(views, shaft_hz=w.shaft_hz, bearing=w.bearing, slip=cfg.slip,
+                           n_harmonics=cfg.n_harmonics)
+    return views, scores, impulsive
 
 
 def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: AnalyzerConfig,
@@ -857,7 +898,15 @@ def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: Analy
             notes += [note] if note else []
     if ev.envelope_scores:
         hyps += classify_defects(ev.envelope_scores, th, impulsive=ev.envelope_impulsive,
-                                 baseline_db=ev.envelope_baseline_db)
+                                 baseline_db=ev.envelope_baseline_db,
+                                 n_balls=w.bearing.n_balls, exclude=ev.envelope_exclude)
+    if ev.envelope_on_baseline_channel is not None and baseline is not None:
+        b_scores, b_imp = ev.envelope_on_baseline_channel
+        hyps += [replace(h, evidence=f"{baseline.channel} against the healthy baseline: "
+                         + h.evidence)
+                 for h in classify_defects(b_scores, th, impulsive=b_imp,
+                                           baseline_db=baseline.envelope_db,
+                                           n_balls=w.bearing.n_balls)]
     return hyps, notes
 
 
@@ -893,6 +942,7 @@ def analyze_samples(
     unbalance: UnbalanceEstimate | None = None,
     hertz_deflection: float | None = None,
     static_shift: StaticShift | None = None,
+    envelope_in_run: bool | None = None,
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
@@ -911,6 +961,8 @@ def analyze_samples(
     (:func:`~fault_analyzer_node.clearance.hertz_deflection_m`; None = load unknown).
     ``static_shift`` is the journals' sink along the load measured on the run's displacement
     record (:func:`_static_shift`); None = measure it here when the record is a displacement.
+    ``envelope_in_run``: some record of the run gets the envelope analysis (None = this
+    one does); the line-spectrum ball-spall rule serves only runs without one.
 
     Raises
     ------
@@ -930,7 +982,7 @@ def analyze_samples(
     ev = _evidence(w, s, lpeaks, motion, cfg, baseline=baseline,
                    journal_excursion=journal_excursion, unbalance=unbalance,
                    hertz_deflection=hertz_deflection, keyphasor_s=keyphasor_s,
-                   static_shift=static_shift)
+                   static_shift=static_shift, envelope_in_run=envelope_in_run)
     hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
     faults = _report([hyps], cfg)
     peaks_out: list[dict[str, object]] = [

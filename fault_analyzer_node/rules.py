@@ -16,7 +16,9 @@ decided in one place, :func:`arbitrate`:
    unbalance response they amplify: an unbalance inferred from lines (not measured from the
    disc's force balance) is scaled by ``1 − yield_to_amplifier · c``;
 3. impacts tell localized from distributed: inner-race and ball waviness are scaled by
-   ``1 − c_defect`` of the most confident localized defect;
+   ``1 − max(c_defect, p_impacts)``: the most confident localized defect's score, or the
+   certainty that the record shows impacts at all (``Hypothesis.impacts``: a spectral
+   kurtosis beyond the ``2·Nb − 2`` of any smooth modulation);
 4. an outer-race defect yields ``1 − c_clearance`` to a *measured* excessive clearance
    (journal position or excursion): a loose bearing's balls strike the outer race as they
    enter the load zone, at f_vc = BPFO;
@@ -85,6 +87,9 @@ class DistributedEvidence:
     static : StaticShift or None
         The journals' sink along the static load against a healthy baseline or the nominal
         machine (:mod:`~fault_analyzer_node.position`; None = not measured).
+    envelope_in_run : bool
+        Some record of the run gets the envelope (impact) analysis: localized defects are
+        judged there, not from the line spectrum (:func:`rule_ball_spall_comb`).
     """
 
     peaks: PeakEvidence
@@ -97,6 +102,7 @@ class DistributedEvidence:
     baseline_lines: tuple[tuple[float, float], ...] = ()
     unbalance_load_ratio: float | None = None
     static: StaticShift | None = None
+    envelope_in_run: bool = False
 
     def lifted(self, th: ClassifierThresholds) -> bool:
         """The measured unbalance's rotating force reaches ``th.static_lift_load_ratio`` ×
@@ -569,6 +575,58 @@ def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hyp
                       wave_order=nw or None)
 
 
+def _ball_order_energy(pe: PeakEvidence, nw: int, th: ClassifierThresholds) -> float:
+    """Σ A² of the unexplained peaks of the cage-modulated comb ``nw·BSF + k·FTF``."""
+    ks = np.arange(-th.ball_comb_k, th.ball_comb_k + 1)
+    f = nw * pe.f_bsf + ks * pe.f_cage
+    t = pe.tol_hz + pe.slip_tol * nw * pe.f_bsf
+    return _sum2([p for p in _hits(pe.strong, f[f > 0], t) if p not in pe.explained])
+
+
+def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
+                         ) -> Hypothesis | None:
+    """Ball spall from the line spectrum (h4): a broad cage-modulated comb at the
+    consecutive even orders 2·BSF, 4·BSF, ... whose level falls slowly.
+
+    A spalled ball meets either race once per spin, a loss of deflection over its width w
+    (docs/model.md §1.6): a pulse train at 2·BSF whose harmonics reach ~2π/w orders with
+    slowly falling levels, each carrying the cage sidebands of the ball's orbit. A waviness
+    of even order N puts its comb at N·BSF alone (N ≥ 4: 2·BSF stays empty) or, for N = 2,
+    at 2·BSF with nonlinear harmonics well below it. Read only in runs without an envelope
+    analysis (displacement only; ``ev.envelope_in_run`` False): where the envelope runs, its
+    impacts judge the defect, and an inner spall's dense lines h·BPFI ± m·f_s can fill a
+    cage-modulated ball comb (an SKF 6205 inner spall with an accelerometer was called a ball
+    defect 0.91 from its displacement lines). The comb at orders 2 and 4 must both show
+    cage modulation and the second must lie within ``spall_comb_max_decay_db`` of the first.
+    """
+    if ev.envelope_in_run:  # impacts are judged by the envelope where it runs
+        return None
+    pe = ev.peaks
+    combs = _BallCombs.of(ev, th)
+    if not {2, 4} <= set(combs.orders):
+        return None
+    breadth = 1
+    while 2 * (breadth + 1) in combs.orders:
+        breadth += 1
+    e2, e4 = _ball_order_energy(pe, 2, th), _ball_order_energy(pe, 4, th)
+    if e2 <= 0 or e4 <= 0:
+        return None
+    decay = 10 * math.log10(e2 / e4)
+    energy = sum(_ball_order_energy(pe, 2 * m, th) for m in range(1, breadth + 1))
+    frac = energy / pe.total
+    excess = (10 * math.log10(1 + th.waviness_fraction_gain * frac)
+              + th.db_per_extra_line * (breadth - 1))
+    conf = confidence(excess, th.spall_comb_max_decay_db - decay, th)
+    if conf <= 0:
+        return None
+    return Hypothesis(FaultType.BALL_DEFECT, conf, min(1.0, 2 * frac),
+                      f"line spectrum: cage-modulated ball comb at the consecutive even orders "
+                      f"2…{2 * breadth}·BSF ({breadth} orders), 4·BSF {-decay:+.1f} dB re "
+                      f"2·BSF (a spall's comb falls slowly; a waviness puts its lines at one "
+                      f"order N·BSF, or at 2·BSF with weaker nonlinear harmonics): "
+                      f"{_fmt(combs.any_hit)}{_kept_text(pe)}")
+
+
 def combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int,
                      harmonics: int = 1) -> str:
     """The member of ``|q·f_vc ∓ n·N·f_s|`` (q ≥ 1, n ≤ ``harmonics``) nearest ``freq_hz``,
@@ -688,6 +746,7 @@ RULES: tuple[Rule, ...] = (
     Rule(FaultType.UNBALANCE, rule_unbalance),
     Rule(FaultType.BALL_WAVINESS, rule_ball_waviness),
     Rule(FaultType.INNER_RACE_WAVINESS, rule_inner_race_waviness),
+    Rule(FaultType.BALL_DEFECT, rule_ball_spall_comb),  # h4: the comb's breadth, no envelope
 )
 
 
@@ -746,10 +805,17 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
     defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
                  default=None)
     if defect is not None:
+        # a waviness is a smooth profile: it yields to the most confident localized defect,
+        # and to the impacts themselves where the record's spectral kurtosis lies beyond any
+        # smooth modulation's (its lines are then the spall's)
+        impacts = max(best[t].impacts for t in _DEFECTS if t in best)
+        c = max(defect.confidence, impacts)
+        why = (f"impacts point to a localized {defect.type.value}" if c == defect.confidence
+               else f"the record shows impacts (certainty {impacts:.2f}), which no "
+                    "waviness makes")
         for wavy in _WAVINESS:
             if wavy in best:
-                best[wavy] = _yield_to(best[wavy], defect.confidence,
-                                       f"impacts point to a localized {defect.type.value}")
+                best[wavy] = _yield_to(best[wavy], c, why)
     clear = best.get(FaultType.EXCESSIVE_CLEARANCE)
     spall = best.get(FaultType.OUTER_RACE_DEFECT)
     if clear is not None and spall is not None and clear.measured:

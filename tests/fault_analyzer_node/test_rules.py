@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 
 import pytest
@@ -350,3 +351,74 @@ def test_cage_harmonics_of_one_ball_are_ball_waviness():
     assert three and "cage harmonics" in three[0].evidence and three[0].wave_order is None
     assert not _of(_wavy(25.0, 0.1, [(k * f_c, 0.2, "") for k in (1, 2)]),
                    FaultType.BALL_WAVINESS)
+
+
+def test_waviness_yields_to_proven_impacts_not_only_to_the_defect_score():
+    """h4: a spectral kurtosis beyond any smooth modulation's (2·Nb − 2) proves impacts,
+    which no waviness makes: ball and inner-race waviness yield to that certainty even when
+    the envelope views disagree on which family the impacts belong to (a simulated ball
+    spall read SK 118 with its ball family at 0.35 and was called ball waviness 0.65)."""
+    from fault_analyzer_node.classify import impact_certainty, smooth_modulation_sk
+
+    assert smooth_modulation_sk(9) == 16.0
+    assert impact_certainty(16.0, 9, TH) == 0.0 and impact_certainty(3.0, 9, TH) == 0.0
+    assert impact_certainty(32.0, 9, TH) == pytest.approx(1 - math.exp(-1.0))
+    assert impact_certainty(118.0, 9, TH) > 0.99
+    bw, bd = FaultType.BALL_WAVINESS, FaultType.BALL_DEFECT
+    defect = Hypothesis(bd, 0.35, 0.5, "x", impacts=impact_certainty(118.0, 9, TH))
+    out = arbitrate([[Hypothesis(bw, 1.0, 0.5, "y"), defect]], TH)
+    assert [h.type for h in out] == [bd]
+    # without proven impacts (SK at the smooth bound) the waviness yields the defect score
+    smooth = Hypothesis(bd, 0.35, 0.5, "x", impacts=impact_certainty(16.0, 9, TH))
+    by = {h.type: h.confidence for h in arbitrate([[Hypothesis(bw, 1.0, 0.5, "y"), smooth]],
+                                                   TH)}
+    assert by[bw] == pytest.approx(0.65) and by[bd] == pytest.approx(0.35)
+    with pytest.raises(ParameterError, match="impact_certainty_scale"):
+        ClassifierThresholds(impact_certainty_scale=0.0)
+
+
+def test_ball_spall_comb_is_broad_and_slowly_falling_a_waviness_comb_is_not():
+    """h4: a ball spall meets either race once per spin, a pulse train at 2·BSF whose comb
+    reaches 4·BSF (and beyond) at a similar level, each with the cage sidebands; ball
+    waviness of order 4 puts its comb at 4·BSF alone, and an N = 2 waviness at 2·BSF with a
+    4·BSF product 12 dB below it: neither is a spall (simulated JIS 6306 at 1500 rpm, noise
+    free: spall 2/4/6·BSF at 56/38–42/50 dB over the floor, 1/3/5·BSF at the floor)."""
+    fs = 25.0
+    jis, fr, lines = _lines_at(fs)
+    kw = {"shaft_hz": fs, "bearing": jis, "resolution_hz": 0.05, "slip": 0.0,
+          "motion": Motion(MotionKind.QUASI_PERIODIC), "th": TH}
+    vc = LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])
+
+    def comb(order, amp):
+        return [LabelledPeak(order * fr.bsf_hz + k * fr.ftf_hz, amp, 300.0, "")
+                for k in (-2, -1, 0, 1, 2)]
+
+    def calls(peaks):
+        return {h.type: h.confidence for h in classify_distributed([vc, *peaks], **kw)}
+
+    spall = calls(comb(2, 0.1) + comb(4, 0.08) + comb(6, 0.07))
+    assert spall[FaultType.BALL_DEFECT] > 0.8
+    assert spall[FaultType.BALL_DEFECT] > spall[FaultType.BALL_WAVINESS]  # it yields
+    wavy4 = calls(comb(4, 0.1))
+    assert FaultType.BALL_DEFECT not in wavy4 and wavy4[FaultType.BALL_WAVINESS] > 0.5
+    wavy2 = calls(comb(2, 0.1) + comb(4, 0.025))
+    assert FaultType.BALL_DEFECT not in wavy2 and wavy2[FaultType.BALL_WAVINESS] > 0.5
+
+
+def test_ball_spall_comb_serves_only_runs_without_an_envelope():
+    """Where an envelope analysis runs (velocity or accelerometer), its impacts judge the
+    localized defect: the line-spectrum comb rule stays silent (an inner spall's dense lines
+    can fill a ball comb)."""
+    from fault_analyzer_node.rules import DistributedEvidence, peak_evidence, rule_ball_spall_comb
+
+    fs = 25.0
+    jis, fr, lines = _lines_at(fs)
+    peaks = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])] + [
+        LabelledPeak(o * fr.bsf_hz + k * fr.ftf_hz, a, 300.0, "")
+        for o, a in ((2, 0.1), (4, 0.08)) for k in (-2, -1, 0, 1, 2)]
+    pe = peak_evidence(peaks, shaft_hz=fs, bearing=jis, resolution_hz=0.05, slip=0.0, th=TH)
+    ev = DistributedEvidence(peaks=pe, shaft_hz=fs, bearing=jis,
+                             motion=Motion(MotionKind.QUASI_PERIODIC))
+    h = rule_ball_spall_comb(ev, TH)
+    assert h is not None and h.type is FaultType.BALL_DEFECT
+    assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
