@@ -31,7 +31,7 @@ from fault_analyzer_node.fit_worker import FitJob, FitWorker, WorkerMode
 from rotor_sim_node.ball_rotor import simulate
 from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
-from rotorcm.apps.analyzer_main import fit_job
+from rotorcm.apps.analyzer_main import MachineModel, fit_job
 from rotorcm.apps.calibrate import healthy_start
 from rotorcm.bearings import load_preset
 
@@ -45,8 +45,8 @@ def _window(window_s: float):
     disp, _, shaft = chunk_to_records(simulate(p, window_s, FS_HZ, 2.0))
     cfg = AnalyzerConfig(window_s=window_s)
     d = analyze(disp, bearing=load_preset("jis6306"), shaft=shaft, config=cfg)
-    job = FitJob(diagnosis=d, blocks=(disp,), machine=healthy_start(SimParams.from_preset(
-        "jis6306")), window_end_ns=1)
+    job = FitJob(diagnosis=d, blocks=(disp,), machine=MachineModel(healthy_start(
+        SimParams.from_preset("jis6306"))), window_end_ns=1)
     return disp, shaft, cfg, job
 
 

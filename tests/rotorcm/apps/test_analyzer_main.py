@@ -20,7 +20,7 @@ from fault_analyzer_node.fit_worker import FitJob, WorkerMode
 from fault_analyzer_node.node import FaultAnalyzerNode
 from rotor_sim_node.node import RotorSimNode
 from rotor_sim_node.params import SimParams
-from rotorcm.apps.analyzer_main import SIMULATOR, fit_job, load_machine
+from rotorcm.apps.analyzer_main import SIMULATOR, MachineModel, fit_job, load_machine
 from rotorcm.apps.calibrate import Calibration, healthy_start, write_machine_file
 from rotorcm.errors import ParameterError
 from rotorcm.paths import repo_root
@@ -33,11 +33,21 @@ SIM = [Parameter("sample_rate_hz", value=5000.0), Parameter("chunk_samples", val
        *[Parameter(k, value=v) for k, v in FAULT.items()]]
 
 
-def _machine_file(tmp_path: Path) -> Path:
-    """The simulated machine, healthy, as `rotorcm calibrate` writes it."""
-    path = tmp_path / "machine.toml"
+def _machine_file(tmp_path: Path, name: str = "machine.toml",
+                  channels: dict[str, str] | None = None) -> Path:
+    """The simulated machine, healthy, as `rotorcm calibrate` writes it (with a channel map
+    when given: `rotorcm calibrate --channel-map`)."""
+    path = tmp_path / name
     write_machine_file(path, Calibration(params=healthy_start(SimParams.from_preset("jis6306")),
-                                         estimates=[], misfit=0.0), source="test")
+                                         estimates=[], misfit=0.0,
+                                         channels=dict(channels or {})), source="test")
+    return path
+
+
+def _bad_channels_file(tmp_path: Path) -> Path:
+    """A machine file whose [channels] map names a channel the simulator does not have."""
+    path = _machine_file(tmp_path, "bad_channels.toml")
+    path.write_text(path.read_text() + '\n[channels]\nprobe_x = "disc_z"\n')
     return path
 
 
@@ -115,6 +125,11 @@ def test_live_stream_gets_its_fault_size(ros_graph, tmp_path):
     res = ana.set_parameters([Parameter("machine_file", value=str(bad))])
     assert not res[0].successful and "machine_file" in res[0].reason, res[0].reason
     assert ana.get_parameter("machine_file").value.endswith("machine.toml")
+    # a [channels] map onto no simulator channel: refused at set time with the reason
+    res = ana.set_parameters([Parameter("machine_file", value=str(_bad_channels_file(tmp_path)))])
+    assert not res[0].successful and "channels of the simulator: disc_x" in res[0].reason, \
+        res[0].reason
+    assert ana.get_parameter("machine_file").value.endswith("machine.toml")
     with lock:
         keys.clear()
     assert wait_for(lambda: "fault size" in keys or "fit misfit" in keys, 30.0)  # alive
@@ -129,16 +144,96 @@ def test_without_a_machine_file_fit_answers_with_the_reason(ros_graph):
 
 def test_fit_job_refuses_a_job_without_a_machine_model():
     job = FitJob(diagnosis=None, blocks=(), machine={"not": "a model"})  # type: ignore[arg-type]
-    with pytest.raises(ParameterError, match="SimParams"):
+    with pytest.raises(ParameterError, match="MachineModel"):
         fit_job(job)
+    bare = FitJob(diagnosis=None, blocks=(), machine=SimParams.from_preset("jis6306"))  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="MachineModel"):
+        fit_job(bare)
 
 
 def test_load_machine_reads_calibrate_files(tmp_path):
     machine = load_machine(str(_machine_file(tmp_path)))
-    assert isinstance(machine, SimParams)
-    assert machine.get_param("inner_waviness_pmax_m") == 0.0  # the healthy machine
+    assert isinstance(machine, MachineModel) and machine.channels == {}
+    assert machine.params.get_param("inner_waviness_pmax_m") == 0.0  # the healthy machine
+    mapped = load_machine(str(_machine_file(tmp_path, "mapped.toml", {"probe_x": "disc_x"})))
+    assert mapped.channels == {"probe_x": "disc_x"}
     with pytest.raises(ParameterError, match="machine file"):
         load_machine(str(tmp_path / "missing.toml"))
+    with pytest.raises(ParameterError, match=r"\[channels\] target.*disc_z.*simulator: disc_x"):
+        load_machine(str(_bad_channels_file(tmp_path)))
+
+
+def test_a_bad_channel_map_rejects_the_machine_file_at_set_time(tmp_path):
+    """Without ROS: the runtime with the simulator's loader refuses a machine file whose
+    [channels] targets are not simulator channels (nothing changes, the analysis goes on)
+    and takes a good mapped one."""
+    import dataclasses
+    import logging
+
+    from fault_analyzer_node.node_params import SPECS
+    from fault_analyzer_node.runtime import AnalyzerRuntime
+
+    model = dataclasses.replace(SIMULATOR, mode=WorkerMode.THREAD, warm_up=None)
+    rt = AnalyzerRuntime(params={s.name: s.default for s in SPECS},
+                         log=logging.getLogger("test_analyzer_main"),
+                         publish_results=lambda r: None, publish_status=lambda s: None,
+                         forward_model=model)
+    try:
+        with pytest.raises(ParameterError, match=r"machine_file.*channels of the simulator"):
+            rt.reconfigure({"machine_file": str(_bad_channels_file(tmp_path))})
+        assert rt.params["machine_file"] == ""
+        good = str(_machine_file(tmp_path, "mapped.toml", {"probe_x": "disc_x"}))
+        rt.reconfigure({"machine_file": good})
+        assert rt.params["machine_file"] == good and rt.fit_unavailable() == ""
+        assert rt._machine.channels == {"probe_x": "disc_x"}
+    finally:
+        rt.close()
+
+
+def _probe_window():
+    """1.6 s of the simulated inner-race waviness at 25 Hz, its diagnosis with the waviness
+    as the one hypothesis, and the record with the channels renamed probe_* (a measured
+    machine's names)."""
+    import dataclasses
+
+    from fault_analyzer_node.analysis import AnalyzerConfig, analyze
+    from fault_analyzer_node.classify import FaultType, Hypothesis
+    from rotor_sim_node.ball_rotor import simulate
+    from rotor_sim_node.chunk import chunk_to_records
+    from rotorcm.bearings import load_preset
+
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=25.0, **FAULT)
+    disp, _, shaft = chunk_to_records(simulate(p, 1.6, 5000.0, 2.0))
+    d = analyze(disp, bearing=load_preset("jis6306"), shaft=shaft,
+                config=AnalyzerConfig(window_s=1.6))
+    d = dataclasses.replace(d, faults=[Hypothesis(FaultType.INNER_RACE_WAVINESS, 0.9, 0.5,
+                                                  "test", 9)])
+    probes = dataclasses.replace(disp, channel_names=tuple(
+        c.replace("disc", "probe") for c in disp.channel_names))
+    return d, probes
+
+
+def test_fit_job_renames_the_window_by_the_channel_map():
+    """A live window whose channels carry a measured machine's names is fitted only through
+    the machine file's [channels] map (h2's apply_channel_map): without it the fit is
+    skipped (the channels are not the model's), with it the waviness is sized; a map that
+    would give the record one name twice is a note, not an exception."""
+    d, probes = _probe_window()
+    machine = MachineModel(healthy_start(SimParams.from_preset("jis6306")))
+    bare = fit_job(FitJob(diagnosis=d, blocks=(probes,), machine=machine, max_fitted=1))
+    assert not bare.faults and "channels are not the machine model's" in bare.notes[0]
+    mapping = {c: c.replace("probe", "disc") for c in probes.channel_names}
+    mapped = fit_job(FitJob(diagnosis=d, blocks=(probes,), max_fitted=1,
+                            machine=MachineModel(machine.params, mapping)))
+    assert mapped.notes == () and mapped.faults[0].size is not None
+    assert mapped.faults[0].size["parameter"] == "inner_waviness_pmax_m"
+    assert PMAX_M / 2 < mapped.faults[0].size["value"] < PMAX_M * 2
+    clash = MachineModel(machine.params, {probes.channel_names[0]: probes.channel_names[1]
+                                          .replace("probe", "disc"),
+                                          probes.channel_names[1]: "disc_y"})
+    answer = fit_job(FitJob(diagnosis=d, blocks=(probes,), machine=clash, max_fitted=1))
+    assert not answer.faults and answer.notes[0].startswith("fit skipped: machine file "
+                                                            "[channels]: "), answer.notes
 
 
 def test_fitted_fault_carries_the_size_and_the_balance_grade():

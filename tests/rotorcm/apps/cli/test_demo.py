@@ -95,4 +95,4 @@ def test_machine_model_is_the_demo_simulator_without_faults(tmp_path):
     assert m.get_param("inner_waviness_pmax_m") == 0.0  # the fault size is what is fitted
     assert m.get_param("eccentricity_m") == 0.0  # the demo's balanced rotor (preset: 50 µm)
     back = load_machine(str(write_demo_machine(tmp_path / "machine.toml", SHAFT_HZ)))
-    assert back.as_flat_dict() == m.as_flat_dict()
+    assert back.params.as_flat_dict() == m.as_flat_dict() and back.channels == {}
