@@ -485,7 +485,7 @@ class FitState:
                     self._result, res = None, None
                     self._reason = reason = "the fitted hypothesis is no longer reported"
         by_type = {} if res is None else {f.type: f for f in res.faults}
-        out, weights = [], []
+        out = []
         for f in faults:
             fit = by_type.get(str(f["type"]))
             if fit is None:
@@ -494,12 +494,36 @@ class FitState:
                 assert res is not None
                 extra = fit.fault_fields(window_note(res, end_ns))
             out.append({**f, **extra})
-            weights.append(1.0 if fit is None else float(fit.weight))
         if res is None:
             return out
         conf = ([float(f["confidence"]) for f in faults] if confidences is None
                 else [float(c) for c in confidences])
+        weights = _weights(res, [str(f["type"]) for f in faults])
         return [out[i] for i in fit_ranking(conf, weights)]
+
+    def top(self, types: Sequence[str],
+            confidences: Sequence[float]) -> tuple[int, FitResult | None]:
+        """``(index, fit)``: which of a window's hypotheses (fault ``types`` with their
+        unrounded ``confidences``, the classifier's order) :meth:`annotate` lists first, and
+        the fit it ranked with (None when no fit is shown: the classifier's first, index 0).
+        Unlike :meth:`annotate` it forgets nothing (/diagnostics reads it between reports).
+
+        Raises
+        ------
+        ValueError
+            ``types`` and ``confidences`` differ in length.
+        """
+        res = self.result
+        if res is None or not types or not (
+                {f.type for f in res.faults if f.size is not None} & set(types)):
+            return 0, None
+        return fit_ranking(confidences, _weights(res, types))[0], res
+
+
+def _weights(res: FitResult, types: Sequence[str]) -> list[float]:
+    """Fit weight of each hypothesis type in ``res`` (1 for a type it did not fit)."""
+    by_type = {f.type: float(f.weight) for f in res.faults}
+    return [by_type.get(t, 1.0) for t in types]
 
 
 def window_note(res: FitResult, end_ns: int) -> str:

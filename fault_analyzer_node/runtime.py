@@ -562,16 +562,19 @@ class AnalyzerRuntime:
                     if not self._p["fit_every_windows"] else "not fitted yet"))
 
     def fit_values(self, st: Status) -> list[tuple[str, str]]:
-        """/diagnostics values of the fit of the top hypothesis of the current verdict:
-        ``estimated <parameter> (<unit>)``, ``fit misfit``, ``fit window`` and, for
-        unbalance, ``balance quality (ISO 21940-11)``; or ``fault size`` with the reason
-        there is none. Nothing without a current verdict with a fault."""
+        """/diagnostics values of the fit of the current verdict's top hypothesis, the one
+        the FaultReport lists first (ranked by confidence x fit weight while a fit is shown,
+        :meth:`FitState.top`): ``fitted hypothesis``, ``estimated <parameter> (<unit>)``,
+        ``fit misfit``, ``fit window`` and, for unbalance, ``balance quality (ISO
+        21940-11)``; or ``fault size`` with the reason there is none. Nothing without a
+        current verdict with a fault."""
         latest = self.live.latest
         if st.level in (Level.STALE, Level.OK) or latest is None or not latest.diagnosis.faults \
                 or "previous verdict" in st.message:
             return []
-        top = latest.diagnosis.faults[0].type.value
-        res = self.fits.result
+        faults = latest.diagnosis.faults
+        i, res = self.fits.top([h.type.value for h in faults], [h.confidence for h in faults])
+        top = faults[i].type.value
         fit = None if res is None else next((f for f in res.faults if f.type == top), None)
         if res is None or fit is None or fit.size is None:
             why = fit.note if fit is not None and fit.note else self.no_fit_reason()
@@ -579,7 +582,7 @@ class AnalyzerRuntime:
         key, text = size_text(fit.size)
         if key in {k for k, _ in st.values}:  # e.g. the force balance's eccentricity
             key = key.replace("estimated ", "fitted ", 1)
-        out = [(key, text), ("fit misfit", f"{fit.misfit:.2f}"),
+        out = [("fitted hypothesis", top), (key, text), ("fit misfit", f"{fit.misfit:.2f}"),
                ("fit window", window_note(res, latest.end_ns))]
         if fit.size.get("order") is not None:  # the fit may correct the order by one
             out.append(("fitted waviness order (lobes)", str(fit.size["order"])))

@@ -358,3 +358,55 @@ def test_fit_now_reasons_before_a_verdict(rig):
         assert rt.fits.result is res  # the on-demand fit is shown in the reports too
     finally:
         rt.close()
+
+
+def test_diagnostics_size_is_that_of_the_reports_top_hypothesis(rig):
+    """While a fit is shown the FaultReport ranks by confidence x fit weight; /diagnostics
+    shows the size of the hypothesis the report lists first (here the well-fitted spall,
+    not the badly fitted, more confident unbalance the classifier ranks first), and the
+    classifier's first again once that fit is gone."""
+    import dataclasses
+
+    from fault_analyzer_node.classify import FaultType, Hypothesis
+    from fault_analyzer_node.fit_worker import FitResult, FittedFault
+
+    def size(parameter, value):
+        return {"parameter": parameter, "value": value, "low": value * 0.8,
+                "high": value * 1.2, "unit": "m", "identifiable": True}
+
+    rt = AnalyzerRuntime(params=FIT_PARAMS | {"fit_every_windows": 0}, log=rig.log,
+                         publish_results=rig.results.append,
+                         publish_status=rig.statuses.append, clock=rig.clock,
+                         forward_model=_fake_model(_size_of_top))
+    try:
+        rig.feed(rt, range(25))
+        r = rt.analyse_once().result
+        two = [Hypothesis(FaultType.UNBALANCE, 0.9, 0.5, "1X"),
+               Hypothesis(FaultType.INNER_RACE_DEFECT, 0.7, 0.5, "BPFI")]
+        r = dataclasses.replace(r, diagnosis=dataclasses.replace(r.diagnosis, faults=two))
+        rt.live.latest = r  # the window's verdict: unbalance first, then the spall
+        assert rt.fits.accept(FitResult(r.end_ns, rt.fits.generation, (
+            FittedFault("unbalance", 0.9, size("eccentricity_m", 3e-5), misfit=3.0,
+                        weight=0.011),
+            FittedFault("inner_race_defect", 0.7, size("inner_defect_depth_m", 2e-5),
+                        misfit=0.8, weight=0.9))))
+        report = rt.report_faults(r)
+        assert [f["type"] for f in report] == ["inner_race_defect", "unbalance"]
+        values = dict(rt.status().values)
+        assert values["fitted hypothesis"] == report[0]["type"] == "inner_race_defect"
+        assert values["estimated inner_defect_depth (µm)"] == "20 [16, 24]"
+        assert values["fit misfit"] == "0.80" and "estimated eccentricity (µm)" not in values
+        # the spall fitted well but weighs less than the unbalance's confidence lead: order kept
+        rt.fits.accept(FitResult(r.end_ns, rt.fits.generation, (
+            FittedFault("unbalance", 0.9, size("eccentricity_m", 3e-5), misfit=0.5,
+                        weight=1.0),
+            FittedFault("inner_race_defect", 0.7, size("inner_defect_depth_m", 2e-5),
+                        misfit=0.8, weight=0.9))))
+        assert rt.report_faults(r)[0]["type"] == "unbalance"
+        values = dict(rt.status().values)
+        assert values["fitted hypothesis"] == "unbalance"
+        assert values["estimated eccentricity (µm)"] == "30 [24, 36]"
+        rt.fits.reset("analysis parameters changed")
+        assert dict(rt.status().values)["fault size"] == "analysis parameters changed"
+    finally:
+        rt.close()
