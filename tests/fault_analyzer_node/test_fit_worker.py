@@ -177,3 +177,25 @@ def test_reports_are_ordered_by_confidence_times_fit_weight_only_while_a_fit_is_
     assert fit_ranking([0.5, 0.5], [1.0, 1.0]) == [0, 1]  # ties keep the order
     with pytest.raises(ValueError, match="2 confidences but 1 weights"):
         fit_ranking([0.5, 0.4], [1.0])
+
+
+def test_top_is_the_first_hypothesis_annotate_lists():
+    """FitState.top picks the hypothesis annotate puts first (confidence × fit weight while
+    a fit is shown; the classifier's first without one, or when no fitted type is
+    reported), and forgets nothing."""
+    def sized(kind, conf, weight):
+        return FittedFault(kind, conf, {"parameter": "x_m", "value": 1e-6, "low": 1e-6,
+                                        "high": 1e-6, "unit": "m"}, misfit=1.0, weight=weight)
+
+    state = FitState()
+    types, conf = ["unbalance", "outer_race_defect"], [0.9, 0.6]
+    assert state.top(types, conf) == (0, None)
+    res = FitResult(7, state.generation, (sized("unbalance", 0.9, 0.1),
+                                          sized("outer_race_defect", 0.6, 1.0)))
+    state.accept(res)
+    faults = [{"type": t, "confidence": c} for t, c in zip(types, conf, strict=True)]
+    first = state.annotate(faults, 7)[0]["type"]
+    assert state.top(types, conf) == (1, res) and types[1] == first
+    assert state.top(["ball_defect"], [0.8]) == (0, None) and state.result is res
+    with pytest.raises(ValueError):
+        state.top(types, [0.9])
