@@ -7,13 +7,16 @@ and, where the analyzer named an injected fault among its two most confident hyp
 them as ``rotorcm analyze --fit`` does (:func:`rotorcm.apps.fit.fit_diagnosis`, the bag's own
 simulator parameters as the machine model). Scored, per fitted hypothesis of a right type:
 
-- the estimate within 20 % of the injected size (``|θ̂/θ − 1| ≤ 0.2``), over the sizes the
-  fit identifies (a value with a two-sided interval); a size the evidence bounds on one
-  side only (a spall deeper than the loaded ball's deflection: the ball leaves the race
-  whatever the depth, so the response saturates) is reported as such, counted apart, and
-  in the stricter ``within_all`` figure as a miss;
+- the reported size within 20 % of the injected one (``|θ̂/θ − 1| ≤ 0.2``), over EVERY
+  scored size, none left out: for a spall the reported size is its angular width (the
+  ball drops into a spall deeper than its deflection and rides over the edges, so the
+  response stops depending on depth while the entry/exit events fix the width, Sawalhi &
+  Randall, MSSP 2008), so a deep spall no longer leaves the score;
 - the injected size inside the reported 90 % interval (a one-sided bound: the truth on its
   side);
+- printed apart, a spall's depth (the nuisance): how often the fit identifies it (a
+  two-sided interval), how often it is a one-sided bound (``depth ≥ x``, the response
+  saturates) and whether the truth is on the bound's side / inside the interval;
 - the fit's wall time per bag (both hypotheses, one process per core).
 
 For the confusions of issue #15 (a spall against waviness on the same race, unbalance against
@@ -69,6 +72,8 @@ class Scored:
     misfit: float
     identifiable: bool
     extra: dict[str, float] = field(default_factory=dict)
+    #: a spall's depth beside its width: (truth, value, low, high, identifiable, bounded_below)
+    depth: tuple[float, float, float, float, bool, bool] | None = None
 
     @property
     def within(self) -> bool:
@@ -92,9 +97,14 @@ class Result:
 
 
 def _truth(sc: Scenario, parameter: str) -> float | None:
+    """The injected value of ``parameter`` (the scenario's override, else the simulator's
+    value for the scenario, e.g. a default spall width)."""
     if parameter in sc.overrides:
         return float(sc.overrides[parameter])
-    return None
+    try:
+        return float(scenario_params(sc).get_param(parameter))  # type: ignore[arg-type]
+    except (KeyError, AttributeError, TypeError, ValueError):
+        return None
 
 
 def _fit(sc: Scenario, d, blocks) -> Result:
@@ -120,8 +130,16 @@ def _fit(sc: Scenario, d, blocks) -> Result:
                 continue
             extra = {f"{e.parameter} (truth {_truth(sc, e.parameter) or 0:.3g})": e.value
                      for e in o.nuisance}
+            dep = o.depth
+            depth = None
+            if dep is not None:
+                dt = _truth(sc, str(dep["parameter"]))
+                depth = (float(dt or 0.0), float(dep["value"]), float(dep["low"]),  # type: ignore[arg-type]
+                         float(dep["high"]), bool(dep["identifiable"]),  # type: ignore[arg-type]
+                         bool(dep["bounded_below"]))
             res.scored.append(Scored(t, o.size.parameter, truth, o.size.value, o.size.low,
-                                     o.size.high, o.size.misfit, o.size.identifiable, extra))
+                                     o.size.high, o.size.misfit, o.size.identifiable, extra,
+                                     depth))
         res.missed += [f"note: {n}" for n in notes]
         if len(sc.faults) == 1 and sc.faults[0] in PARTNER:
             res.confusion, res.confusion_pair = _confusion(sc, d, blocks, custom, outcomes)
@@ -155,8 +173,8 @@ def _rate(xs: list[bool]) -> float:
 def evaluate(scenarios: list[Scenario], *, workers: int = 1, sample_rate_hz: float = 20000.0,
              progress: bool = False) -> tuple[list[str], dict[str, float]]:
     """Simulate, analyse and fit ``scenarios``; the report lines and the headline figures
-    ``within`` (over the identified sizes), ``within_all`` (every scored size, the one-sided
-    bounds counted as misses), ``coverage``, ``bounds`` (fraction of one-sided bounds),
+    ``within`` (every scored size: a spall's is its width), ``within_all`` (the same, the
+    one-sided bounds counted as misses), ``coverage``, ``bounds`` (fraction of one-sided bounds),
     ``fit_s_p95``, ``scored``, ``fixed`` and ``broke``."""
     t0 = time.perf_counter()
     run = functools.partial(run_scenario, sample_rate_hz=sample_rate_hz, on_diagnosis=_fit)
@@ -167,6 +185,15 @@ def evaluate(scenarios: list[Scenario], *, workers: int = 1, sample_rate_hz: flo
             if progress and i % 10 == 0:
                 print(f"  {i}/{len(scenarios)} scenarios, {time.perf_counter() - t0:.0f} s",
                       file=sys.stderr, flush=True)
+    lines, figures = summarize(outcomes)
+    lines[0] += f"; wall {time.perf_counter() - t0:.0f} s on {workers} workers"
+    return lines, figures
+
+
+def summarize(outcomes: list) -> tuple[list[str], dict[str, float]]:
+    """The report lines and figures of :func:`evaluate` from the scenarios' outcomes
+    (``run_scenario`` results whose ``extra`` is this benchmark's :class:`Result`): every
+    scored size counts, a spall's width included whatever its depth."""
     scored: list[Scored] = []
     fit_s: list[float] = []
     per_type: dict[str, list[Scored]] = defaultdict(list)
@@ -203,9 +230,8 @@ def evaluate(scenarios: list[Scenario], *, workers: int = 1, sample_rate_hz: flo
     ident = [sz for sz in scored if sz.identifiable]
     lines = [f"scenarios: {len(outcomes)} faulty, {len(right)} typed right (diagnosable), "
              f"{len(scored)} sizes scored, {len(scored) - len(ident)} of them one-sided bounds "
-             f"(the response saturates: a spall deeper than the ball's deflection); wall "
-             f"{time.perf_counter() - t0:.0f} s on {workers} workers",
-             "per fault type: n (bounds), within 20 % of the identified, interval coverage, "
+             f"of the reported size",
+             "per fault type: n (bounds), within 20 %, interval coverage, "
              "fit CPU s p95 (top two)"]
     for t in sorted(per_type):
         rows = per_type[t]
@@ -213,7 +239,7 @@ def evaluate(scenarios: list[Scenario], *, workers: int = 1, sample_rate_hz: flo
         p95 = float(np.percentile(ts, 95)) if ts else float("nan")
         nb = sum(not sz.identifiable for sz in rows)
         lines.append(f"  {t:22s} {len(rows):3d} ({nb})  "
-                     f"{_rate([sz.within for sz in rows if sz.identifiable]):.2f}  "
+                     f"{_rate([sz.within for sz in rows]):.2f}  "
                      f"{_rate([sz.covered for sz in rows]):.2f}  {p95:.2f}")
     lines.append("misfit ranking on the issue-15 confusions (truth and partner both listed):")
     if not conf:
@@ -222,9 +248,18 @@ def evaluate(scenarios: list[Scenario], *, workers: int = 1, sample_rate_hz: flo
         lines.append(f"  {pair}: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
     lines.append("cases off by > 20 %, outside their interval or not fitted:")
     lines += cases or ["  none"]
+    deps = [sz.depth for sz in scored if sz.depth is not None]
+    d_ident = [d for d in deps if d[4]]
+    d_bound = [d for d in deps if d[5]]
+    lines.append(
+        f"spall depth (nuisance, not scored): {len(deps)} spalls, identified {len(d_ident)} "
+        f"(within 20 % {_rate([abs(d[1] / d[0] - 1.0) <= TOLERANCE for d in d_ident if d[0]]):.2f}"
+        f", truth inside {_rate([d[2] <= d[0] <= d[3] for d in d_ident]):.2f}), one-sided "
+        f"'depth ≥ x' {len(d_bound)} (truth ≥ x {_rate([d[0] >= d[1] for d in d_bound]):.2f}), "
+        f"other {len(deps) - len(d_ident) - len(d_bound)}")
     bounds = [not sz.identifiable for sz in scored]
     figures = {
-        "within": _rate([sz.within for sz in ident]),
+        "within": _rate([sz.within for sz in scored]),
         "within_all": _rate([sz.within and sz.identifiable for sz in scored]),
         "coverage": _rate([sz.covered for sz in scored]),
         "bounds": _rate(bounds),

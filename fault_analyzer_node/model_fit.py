@@ -127,10 +127,12 @@ class SizeEstimate:
                 "high": self.high, "unit": self.unit, "identifiable": self.identifiable}
 
     def text(self) -> str:
-        """``inner_waviness_pmax (µm): 1.4 [1.2, 1.6]`` (lengths in µm)."""
+        """``inner_waviness_pmax (µm): 1.4 [1.2, 1.6]`` (lengths in µm, angles in mrad)."""
         name, scale, unit = self.parameter, 1.0, self.unit
         if self.unit == "m" and name.endswith("_m"):
             name, scale, unit = name[:-2], 1e6, "µm"
+        elif self.unit == "rad" and name.endswith("_rad"):  # a spall's width
+            name, scale, unit = name[:-4], 1e3, "mrad"
         if not self.identifiable and self.value == self.low < self.high:
             return f"{name} ({unit}): ≥ {self.value * scale:.3g} (the response saturates)"
         if not self.identifiable and self.value == self.high > self.low:

@@ -53,9 +53,7 @@ def fitted_fault(o: FitOutcome, diagnosis) -> FittedFault:
     if o.size is None:
         return FittedFault(type=h.type.value, confidence=float(h.confidence), note=o.reason,
                            balance=balance)
-    size = o.size.as_dict()
-    if o.order is not None:
-        size["order"] = o.order
+    size = o.size_dict()  # a spall's width with its arc length and depth
     return FittedFault(type=h.type.value, confidence=float(h.confidence), size=size,
                        misfit=float(o.size.misfit), weight=float(o.weight), balance=balance)
 

@@ -189,6 +189,13 @@ class Recipe:
         Further simulator parameters fitted jointly with the size and reported beside it
         (a spall's angular width: the impulse's duration sets its harmonic content as much
         as the depth sets its height).
+    reported : str or None
+        The parameter reported as the size when it is not ``parameter`` (a spall's width:
+        the ball drops into a spall deeper than its deflection and rides over the edges, so
+        the response stops depending on depth while the entry/exit events fix the width,
+        Sawalhi & Randall, MSSP 22 (2008) 2174-2206); ``parameter`` is then reported beside
+        it (:attr:`FitOutcome.nuisance`), as a one-sided bound when the response saturates.
+        The search order is unchanged (grid and saturation profile on ``parameter``).
     """
 
     parameter: str
@@ -198,6 +205,7 @@ class Recipe:
     quantities: tuple[Quantity, ...] = (Quantity.DISPLACEMENT,)
     mean_position: bool = False
     nuisance: tuple[str, ...] = ()
+    reported: str | None = None
 
     def bounded(self, machine: SimParams) -> SizeParameter:
         """The search parameter of the size for a machine (ParamSpec range, relative
@@ -225,12 +233,15 @@ RECIPES: dict[FaultType, Recipe] = {
     FaultType.BALL_WAVINESS: Recipe("ball_waviness_pmax_m", "ball_waviness_order", _lines_ball),
     FaultType.OUTER_RACE_DEFECT: Recipe("outer_spall_depth_m", None, _lines_outer_defect,
                                         quantities=_LOCALIZED,
-                                        nuisance=("outer_spall_width_rad",)),
+                                        nuisance=("outer_spall_width_rad",),
+                                        reported="outer_spall_width_rad"),
     FaultType.INNER_RACE_DEFECT: Recipe("inner_spall_depth_m", None, _lines_inner_defect,
                                         quantities=_LOCALIZED,
-                                        nuisance=("inner_spall_width_rad",)),
+                                        nuisance=("inner_spall_width_rad",),
+                                        reported="inner_spall_width_rad"),
     FaultType.BALL_DEFECT: Recipe("ball_spall_depth_m", None, _lines_ball,
-                                  quantities=_LOCALIZED, nuisance=("ball_spall_width_rad",)),
+                                  quantities=_LOCALIZED, nuisance=("ball_spall_width_rad",),
+                                  reported="ball_spall_width_rad"),
 }
 
 
@@ -338,6 +349,72 @@ class FitOutcome:
         return () if self.size is None else (self.size.value, *(e.value for e in self.nuisance))
 
     @property
+    def arc_length_m(self) -> float | None:
+        """A spall width as an arc on its race (m): the width (rad) times the contact radius
+        of the race (outer, inner) or the ball's radius; None for other sizes."""
+        return None if self.size is None or self.setting is None else spall_arc_length_m(
+            self.size.parameter, self.size.value, self.setting.model.bearing)
+
+    @property
+    def depth(self) -> dict[str, object] | None:
+        """A spall's depth reported beside its width: ``{parameter, value, low, high, unit,
+        identifiable, bounded_below}`` (SI); ``bounded_below`` when the response saturates
+        (the ball leaves the race whatever the depth beyond its deflection: ``value`` is
+        then the lower bound the data set, "depth ≥ value"). None for other sizes."""
+        e = next((e for e in self.nuisance if e.parameter.endswith("_spall_depth_m")), None)
+        if e is None:
+            return None
+        d = e.as_dict()
+        d["bounded_below"] = bool(not e.identifiable and e.value == e.low < e.high)
+        return d
+
+    def size_dict(self) -> dict[str, object]:
+        """The JSON form of the size (:meth:`as_dict`'s ``size``); ``{}`` when not
+        fitted."""
+        if self.size is None:
+            return {}
+        size = self.size.as_dict()
+        if self.order is not None:
+            size["order"] = self.order
+        arc = self.arc_length_m
+        if arc is not None:
+            size["arc_length_m"] = arc
+            size["arc_length_low_m"] = spall_arc_length_m(
+                self.size.parameter, self.size.low, self.setting.model.bearing)  # type: ignore[union-attr]
+            size["arc_length_high_m"] = spall_arc_length_m(
+                self.size.parameter, self.size.high, self.setting.model.bearing)  # type: ignore[union-attr]
+        depth = self.depth
+        if depth is not None:
+            size["depth"] = depth
+        if self.nuisance:
+            size["with"] = [e.as_dict() for e in self.nuisance]
+        return size
+
+    def size_text(self) -> str:
+        """One line of the size: ``outer_spall_width (mrad): 52.1 [45.3, 60] = arc 2.1 mm
+        [1.8, 2.4]; depth ≥ 3.2 µm (the response saturates)``; the reason when not
+        fitted."""
+        if self.size is None:
+            return f"not fitted: {self.reason}"
+        text = self.size.text()
+        arc = self.arc_length_m
+        if arc is not None and self.setting is not None:
+            b = self.setting.model.bearing
+            lo = spall_arc_length_m(self.size.parameter, self.size.low, b) or 0.0
+            hi = spall_arc_length_m(self.size.parameter, self.size.high, b) or 0.0
+            text += f" = arc {arc * 1e3:.3g} mm [{lo * 1e3:.3g}, {hi * 1e3:.3g}]"
+        depth = self.depth
+        if depth is not None:
+            v, lo_d, hi_d = (float(depth[k]) * 1e6 for k in ("value", "low", "high"))  # type: ignore[arg-type]
+            if depth["bounded_below"]:
+                text += f"; depth ≥ {v:.3g} µm (the response saturates)"
+            elif depth["identifiable"]:
+                text += f"; depth {v:.3g} µm [{lo_d:.3g}, {hi_d:.3g}]"
+            else:
+                text += f"; depth {v:.3g} µm [{lo_d:.3g}, {hi_d:.3g}] (not identifiable)"
+        return text
+
+    @property
     def weight(self) -> float:
         """:func:`fit_weight` of the misfit (1 when not fitted: no evidence either way)."""
         return 1.0 if self.size is None else fit_weight(self.size.misfit)
@@ -349,13 +426,22 @@ class FitOutcome:
         if self.size is None:
             d["fit_skipped"] = self.reason
             return d
-        size = self.size.as_dict()
-        if self.order is not None:
-            size["order"] = self.order
-        if self.nuisance:
-            size["with"] = [e.as_dict() for e in self.nuisance]
+        size = self.size_dict()
         d.update(size=size, misfit=round(self.size.misfit, 3), fit_weight=round(self.weight, 3))
         return d
+
+
+def spall_arc_length_m(parameter: str, width_rad: float,
+                       bearing: BearingGeometry) -> float | None:
+    """The arc length (m) of a spall of angular width ``width_rad`` on its race: the outer or
+    inner race contact radius, or the ball's radius (half the difference of the race
+    contact diameters); None when ``parameter`` is not a ``*_spall_width_rad``."""
+    radius = {"outer_spall_width_rad": 0.5 * bearing.outer_race_contact_diameter_m,
+              "inner_spall_width_rad": 0.5 * bearing.inner_race_contact_diameter_m,
+              "ball_spall_width_rad": 0.25 * (bearing.outer_race_contact_diameter_m
+                                              - bearing.inner_race_contact_diameter_m),
+              }.get(parameter)
+    return None if radius is None else float(width_rad) * radius
 
 
 def segment_samples(rate_hz: float, shaft_hz: float, n: int) -> int:
@@ -470,6 +556,10 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
     # calibration's SEGMENTS after DISCARD_TURNS) at the estimate; the search's short runs
     # leave a slowly attracting torus (waviness beside unbalance) up to ~1.4 misfit units
     # above it at the same size
+    if recipe.reported is not None and recipe.reported in names:  # report the width first
+        k = names.index(recipe.reported)
+        est = [est[k], *est[:k], *est[k + 1:]]
+        names = (names[k], *names[:k], *names[k + 1:])
     settled_setting = setting_of(SEGMENTS, DISCARD_TURNS, 0.5)
     settled = _forward(settled_setting, m_floor)
     try:

@@ -136,8 +136,8 @@ def overlay_data(outcome: FitOutcome, blocks: Sequence[VibrationBlock],
                       measured=np.asarray(spec_m.amplitude, dtype=np.float64).ravel(),
                       simulated=np.asarray(spec_s.amplitude, dtype=np.float64).ravel(),
                       lines_hz=setting.lines_hz, nperseg=n, sample_rate_hz=fs,
-                      size_text=size.text(), parameter=size.parameter, value=size.value,
-                      misfit=size.misfit, mean_position=setting.mean_position)
+                      size_text=outcome.size_text(), parameter=size.parameter,
+                      value=size.value, misfit=size.misfit, mean_position=setting.mean_position)
 
 
 def fit_overlay_figure(ov: FitOverlay, *, fmax_hz: float, shaft_hz: float | None = None,

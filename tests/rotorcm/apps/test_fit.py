@@ -205,14 +205,56 @@ def test_spall_depth_and_width_are_recovered_jointly():
     d = _as_hypothesis(d, FaultType.OUTER_RACE_DEFECT)
     (o,), notes = fit_diagnosis(d, [disp, acc], {"rotorcm.sim_params": p.as_flat_dict()})
     assert notes == [] and o.size is not None and o.size.identifiable
-    assert o.size.parameter == "outer_spall_depth_m"
-    assert o.size.value == pytest.approx(depth, rel=0.15), (rpm, depth, width, o.size)
-    (w,) = o.nuisance
+    # the reported size is the width; the depth is the nuisance beside it
+    w = o.size
     assert w.parameter == "outer_spall_width_rad" and w.unit == "rad"
     assert w.value == pytest.approx(width, rel=0.15), (rpm, depth, width, w)
+    (dep,) = o.nuisance
+    assert dep.parameter == "outer_spall_depth_m" and dep.identifiable
+    assert dep.value == pytest.approx(depth, rel=0.15), (rpm, depth, width, dep)
     # the 90 % intervals hold the truth
-    assert o.size.low <= depth <= o.size.high and w.low <= width <= w.high
-    assert o.as_dict()["size"]["with"][0]["parameter"] == "outer_spall_width_rad"
+    assert dep.low <= depth <= dep.high and w.low <= width <= w.high
+    size = o.as_dict()["size"]
+    assert size["parameter"] == "outer_spall_width_rad"
+    assert size["depth"]["bounded_below"] is False
+    assert size["depth"]["value"] == pytest.approx(depth, rel=0.15)
+    assert o.best_theta == (w.value, dep.value)
+    assert o.setting is not None and o.setting.parameters == ("outer_spall_width_rad",
+                                                             "outer_spall_depth_m")
+
+
+def test_a_deep_spall_reports_its_width_and_a_lower_bound_on_its_depth():
+    """A spall far deeper than the loaded ball's deflection (20 µm against ≈ 3 µm on the
+    JIS 6306): the ball drops in and rides over the edges whatever the depth, so the
+    response saturates in depth while the entry/exit events fix the width (Sawalhi &
+    Randall 2008). The width is the reported size, recovered within 20 % (the benchmark's
+    tolerance); the depth is a one-sided bound ``≥ x`` below the truth."""
+    rpm, depth, width = 1800.0, 20e-6, float(RNG.uniform(0.05, 0.12))
+    shaft_hz = rpm / 60
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=shaft_hz, outer_spall_depth_m=depth,
+                              outer_spall_width_rad=width, eccentricity_m=1e-5)
+    chunk = simulate(p, max(4.0, 160.0 / shaft_hz), FS, max(0.5, 50.0 / shaft_hz),
+                     with_acceleration=True)
+    disp, _, shaft = chunk_to_records(chunk)
+    acc = dataclasses.replace(disp, quantity=Quantity.ACCELERATION, unit="m/s^2",
+                              samples=chunk.acceleration)
+    d = analyze([disp, acc], bearing=load_preset("jis6306"), shaft=shaft,
+                config=AnalyzerConfig(window_s=max(1.0, 75.0 / shaft_hz)))
+    d = _as_hypothesis(d, FaultType.OUTER_RACE_DEFECT)
+    (o,), notes = fit_diagnosis(d, [disp, acc], {"rotorcm.sim_params": p.as_flat_dict()})
+    assert notes == [] and o.size is not None
+    assert o.size.parameter == "outer_spall_width_rad"
+    assert o.size.value == pytest.approx(width, rel=0.2), (width, o.size)
+    assert o.size.low <= width <= o.size.high, (width, o.size)
+    dep = o.depth
+    assert dep is not None and dep["bounded_below"] is True, dep
+    assert dep["value"] <= depth and dep["value"] == dep["low"]
+    # arc length on the outer race: width x the race's contact radius
+    b = load_preset("jis6306")
+    arc = o.as_dict()["size"]["arc_length_m"]
+    assert arc == pytest.approx(o.size.value * 0.5 * b.outer_race_contact_diameter_m)
+    text = o.size_text()
+    assert "outer_spall_width (mrad)" in text and "mm" in text and "depth ≥" in text, text
 
 
 def test_search_bounds_come_from_the_simulators_paramspec_ranges():
@@ -279,3 +321,34 @@ def test_fixed_seed_size_benchmark_guards_against_regressions(monkeypatch):
     assert not any("fit failed" in ln for ln in lines), lines
     assert fig["scored"] >= 3, lines
     assert fig["within"] >= 0.5 and fig["coverage"] >= 0.5, (fig, lines)
+
+
+def test_size_benchmark_scores_every_scenario_a_deep_spall_by_its_width(monkeypatch):
+    """bench/size_accuracy.py's figures count every scored size: a deep spall (its depth a
+    one-sided bound) is scored by its width, not left out; its depth is printed apart."""
+    import importlib.util
+    from types import SimpleNamespace
+
+    from rotorcm.paths import repo_root
+
+    path = repo_root() / "bench" / "size_accuracy.py"
+    spec = importlib.util.spec_from_file_location("size_accuracy", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "size_accuracy", bench)
+    spec.loader.exec_module(bench)
+    sc = SimpleNamespace(describe=lambda: "scenario", primary="outer_race_defect")
+
+    def outcome(scored):
+        r = bench.Result(scored=scored, fit_s=1.0)
+        return SimpleNamespace(extra=r, error="", type_right=True, declinable=False, scenario=sc)
+
+    deep = bench.Scored("outer_race_defect", "outer_spall_width_rad", 0.05, 0.052, 0.045,
+                        0.06, 1.1, True, {}, (2e-5, 3e-6, 3e-6, 1e-3, False, True))
+    off = bench.Scored("outer_race_defect", "outer_spall_width_rad", 0.05, 0.08, 0.07,
+                       0.09, 1.1, False, {}, (2e-6, 2e-6, 1.8e-6, 2.2e-6, True, False))
+    lines, fig = bench.summarize([outcome([deep]), outcome([off])])
+    assert fig["scored"] == 2.0
+    assert fig["within"] == 0.5 and fig["coverage"] == 0.5  # both counted, none excluded
+    depth_line = next(ln for ln in lines if ln.startswith("spall depth"))
+    assert "identified 1" in depth_line and "'depth ≥ x' 1" in depth_line
