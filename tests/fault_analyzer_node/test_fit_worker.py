@@ -140,6 +140,12 @@ def test_fit_state_drops_stale_and_vanished_fits():
      "≥ 20 (the response saturates)"),
     ({"parameter": "journal_damping_n_s_per_m", "value": 150.0, "low": 120.0, "high": 180.0,
       "unit": "N s/m"}, "estimated journal_damping_n_s_per_m (N s/m)", "150 [120, 180]"),
+    # a spall: its width in mrad with the arc on the race (mm), the depth beside it
+    ({"parameter": "outer_spall_width_rad", "value": 0.052, "low": 0.045, "high": 0.06,
+      "unit": "rad", "identifiable": True, "arc_length_m": 1.86e-3,
+      "depth": {"value": 3.2e-6, "low": 3.2e-6, "high": 1e-3, "bounded_below": True}},
+     "estimated outer_spall_width (mrad)",
+     "52 [45, 60] = arc 1.86 mm; depth ≥ 3.2 µm (the response saturates)"),
 ])
 def test_size_text_shows_lengths_in_micrometres(size, key, text):
     assert size_text(size) == (key, text)
