@@ -74,6 +74,9 @@ MAX_FITTED = 2
 #: neighbouring orders N ± 1 are fitted too and the best kept (a peak labelled one order
 #: off moves every waviness line by f_s, which the forward model separates)
 ORDER_RETRY_MISFIT = 1.5
+#: multiples q of the ball count whose wave orders ``q·Nb`` and ``q·Nb ± 1`` are tried for
+#: an outer-race waviness the analyzer gives no order for
+ORDER_CANDIDATE_Q = (1, 2)
 #: σ of a mean probe position, measured against simulated (m) [A]: 1 µm, the order of a
 #: probe's DC calibration error; a residual of 1 σ weighs as 1 dB of a line level
 POSITION_SIGMA_M = 1e-6
@@ -501,7 +504,9 @@ def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
     if recipe is None:
         return FitOutcome(h, None, f"no forward-model recipe for {h.type.value}")
     if recipe.order_key is not None and h.wave_order is None:
-        return FitOutcome(h, None, "wave order not identified")
+        if h.type is not FaultType.OUTER_RACE_WAVINESS:
+            return FitOutcome(h, None, "wave order not identified")
+        return _fit_candidate_orders(h, recipe, base, blocks, shaft_hz)
     block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
     if block is None:
         return FitOutcome(h, None, "no record of a quantity this fit uses")
@@ -515,6 +520,42 @@ def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
                 o = _fit_order(h, recipe, base, block, shaft_hz, other)
                 if o.size is not None and o.size.misfit < best.size.misfit:
                     best = o
+    return best
+
+
+def outer_waviness_orders(n_balls: int) -> list[int]:
+    """Candidate outer-race wave orders when the analyzer names none: those that excite the
+    outer race's lines ``q·Nb·f_c`` (``N = q·Nb`` axially, ``q·Nb ± 1`` radially, Harris &
+    Kotzalas, "Rolling bearing analysis" §23; Wardle 1988), ``q`` = 1, 2; the radial
+    ones first (the probes are radial)."""
+    out: list[int] = []
+    for q in ORDER_CANDIDATE_Q:
+        for n in (q * n_balls + 1, q * n_balls - 1, q * n_balls):
+            if n >= 2 and n not in out:
+                out.append(n)
+    return out
+
+
+def _fit_candidate_orders(h: Hypothesis, recipe: Recipe, base: SimParams,
+                          blocks: Sequence[VibrationBlock], shaft_hz: float) -> FitOutcome:
+    """Outer-race waviness without a wave order: fit the candidate orders
+    (:func:`outer_waviness_orders`) in turn, stop at the first whose misfit is within
+    :data:`ORDER_RETRY_MISFIT`, else keep the least misfit."""
+    block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
+    if block is None:
+        return FitOutcome(h, None, "no record of a quantity this fit uses")
+    best: FitOutcome | None = None
+    for n in outer_waviness_orders(int(base.bearing.n_balls)):
+        o = _fit_order(h, recipe, base, block, shaft_hz, n)
+        if o.size is not None and (best is None or best.size is None
+                                   or o.size.misfit < best.size.misfit):
+            best = o
+        elif best is None:
+            best = o
+        if best.size is not None and best.size.misfit <= ORDER_RETRY_MISFIT:
+            break
+    if best is None:
+        return FitOutcome(h, None, "wave order not identified")
     return best
 
 

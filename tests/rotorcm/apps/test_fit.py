@@ -352,3 +352,25 @@ def test_size_benchmark_scores_every_scenario_a_deep_spall_by_its_width(monkeypa
     assert fig["within"] == 0.5 and fig["coverage"] == 0.5  # both counted, none excluded
     depth_line = next(ln for ln in lines if ln.startswith("spall depth"))
     assert "identified 1" in depth_line and "'depth ≥ x' 1" in depth_line
+
+
+def test_outer_waviness_without_an_order_searches_the_orders_that_excite_its_lines():
+    """No wave order from the analyzer: the orders q·Nb ± 1 and q·Nb (q = 1, 2) are fitted
+    in turn instead of skipping. A JIS 6306 (8 balls) with outer-race waviness of order 9
+    (= Nb + 1, the first candidate): the amplitude within 20 % and the order found."""
+    from rotorcm.apps.fit import outer_waviness_orders
+
+    assert outer_waviness_orders(8) == [9, 7, 8, 17, 15, 16]
+    rpm, pmax = float(RNG.uniform(1500, 3000)), float(RNG.uniform(1e-6, 3e-6))
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_waviness_pmax_m=pmax,
+                              outer_waviness_order=9, eccentricity_m=1e-5)
+    d, blocks, custom = _diagnose(p)
+    d = _as_hypothesis(d, FaultType.OUTER_RACE_WAVINESS, None)
+    (o,), notes = fit_diagnosis(d, blocks, custom)
+    assert notes == [] and o.size is not None, o.reason
+    assert o.order == 9, (o.order, o.size)
+    assert o.size.value == pytest.approx(pmax, rel=0.2), (rpm, pmax, o.size)
+    # the other waviness types still need the analyzer's order
+    d2 = _as_hypothesis(d, FaultType.INNER_RACE_WAVINESS, None)
+    (o2,), _ = fit_diagnosis(d2, blocks, custom)
+    assert o2.size is None and o2.reason == "wave order not identified"
