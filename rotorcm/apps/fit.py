@@ -2,7 +2,8 @@
 
 For each fitted hypothesis, the simulator of the machine (a simulated bag's own
 ``rotorcm.sim_params``, every fault set to zero) is run at the measured speed with the fault's
-parameters ``θ`` (:data:`RECIPES`: the size, and for a spall its width too), and
+parameters ``θ`` (:data:`RECIPES`: the size; a spall's depth and width, its width the
+reported size and the depth beside it, a one-sided bound when the response saturates), and
 :func:`fault_analyzer_node.model_fit.fit_sizes` finds the ``θ`` whose line levels at the
 hypothesis' kinematic lines match the measurement, within the simulator's own ParamSpec
 ranges (:func:`spec_parameter`; docs/fault_size.md). The misfit then ranks the hypotheses
