@@ -495,18 +495,24 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
     base = machine.with_updates(shaft_speed_hz=shaft_hz)
     if diagnosis.unbalance is not None:  # the machine's measured residual unbalance
         base = base.with_updates(eccentricity_m=min(diagnosis.unbalance.eccentricity_m, 1e-3))
-    outcomes = [_fit_one(h, base, blocks, shaft_hz) for h in diagnosis.faults[:max_fitted]]
+    # the wave-order search (up to six fits) only for the most confident hypothesis: a
+    # secondary outer-race waviness without an order would double the fit's time
+    outcomes = [_fit_one(h, base, blocks, shaft_hz, order_search=(i == 0))
+                for i, h in enumerate(diagnosis.faults[:max_fitted])]
     return outcomes, []
 
 
 def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
-             shaft_hz: float) -> FitOutcome:
+             shaft_hz: float, *, order_search: bool = True) -> FitOutcome:
     recipe = RECIPES.get(h.type)
     if recipe is None:
         return FitOutcome(h, None, f"no forward-model recipe for {h.type.value}")
     if recipe.order_key is not None and h.wave_order is None:
         if h.type is not FaultType.OUTER_RACE_WAVINESS:
             return FitOutcome(h, None, "wave order not identified")
+        if not order_search:
+            return FitOutcome(h, None, "wave order not identified (the candidate orders are "
+                                       "searched for the most confident hypothesis only)")
         return _fit_candidate_orders(h, recipe, base, blocks, shaft_hz)
     block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
     if block is None:

@@ -374,3 +374,9 @@ def test_outer_waviness_without_an_order_searches_the_orders_that_excite_its_lin
     d2 = _as_hypothesis(d, FaultType.INNER_RACE_WAVINESS, None)
     (o2,), _ = fit_diagnosis(d2, blocks, custom)
     assert o2.size is None and o2.reason == "wave order not identified"
+    # a secondary outer-race waviness without an order is not searched (the fit's time)
+    d3 = dataclasses.replace(d, faults=[Hypothesis(FaultType.FLUID_FILM_WHIRL, 0.9, 0.5, "t"),
+                                        Hypothesis(FaultType.OUTER_RACE_WAVINESS, 0.8, 0.5,
+                                                   "t", None)])
+    (_, o3), _ = fit_diagnosis(d3, blocks, custom)
+    assert o3.size is None and "most confident hypothesis only" in o3.reason
