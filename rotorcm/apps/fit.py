@@ -2,7 +2,8 @@
 
 For each fitted hypothesis, the simulator of the machine (a simulated bag's own
 ``rotorcm.sim_params``, every fault set to zero) is run at the measured speed with the fault's
-parameters ``θ`` (:data:`RECIPES`: the size, and for a spall its width too), and
+parameters ``θ`` (:data:`RECIPES`: the size; a spall's depth and width, its width the
+reported size and the depth beside it, a one-sided bound when the response saturates), and
 :func:`fault_analyzer_node.model_fit.fit_sizes` finds the ``θ`` whose line levels at the
 hypothesis' kinematic lines match the measurement, within the simulator's own ParamSpec
 ranges (:func:`spec_parameter`; docs/fault_size.md). The misfit then ranks the hypotheses
@@ -74,6 +75,9 @@ MAX_FITTED = 2
 #: neighbouring orders N ± 1 are fitted too and the best kept (a peak labelled one order
 #: off moves every waviness line by f_s, which the forward model separates)
 ORDER_RETRY_MISFIT = 1.5
+#: multiples q of the ball count whose wave orders ``q·Nb`` and ``q·Nb ± 1`` are tried for
+#: an outer-race waviness the analyzer gives no order for
+ORDER_CANDIDATE_Q = (1, 2)
 #: σ of a mean probe position, measured against simulated (m) [A]: 1 µm, the order of a
 #: probe's DC calibration error; a residual of 1 σ weighs as 1 dB of a line level
 POSITION_SIGMA_M = 1e-6
@@ -189,6 +193,13 @@ class Recipe:
         Further simulator parameters fitted jointly with the size and reported beside it
         (a spall's angular width: the impulse's duration sets its harmonic content as much
         as the depth sets its height).
+    reported : str or None
+        The parameter reported as the size when it is not ``parameter`` (a spall's width:
+        the ball drops into a spall deeper than its deflection and rides over the edges, so
+        the response stops depending on depth while the entry/exit events fix the width,
+        Sawalhi & Randall, MSSP 22 (2008) 2174-2206); ``parameter`` is then reported beside
+        it (:attr:`FitOutcome.nuisance`), as a one-sided bound when the response saturates.
+        The search order is unchanged (grid and saturation profile on ``parameter``).
     """
 
     parameter: str
@@ -198,6 +209,7 @@ class Recipe:
     quantities: tuple[Quantity, ...] = (Quantity.DISPLACEMENT,)
     mean_position: bool = False
     nuisance: tuple[str, ...] = ()
+    reported: str | None = None
 
     def bounded(self, machine: SimParams) -> SizeParameter:
         """The search parameter of the size for a machine (ParamSpec range, relative
@@ -225,12 +237,15 @@ RECIPES: dict[FaultType, Recipe] = {
     FaultType.BALL_WAVINESS: Recipe("ball_waviness_pmax_m", "ball_waviness_order", _lines_ball),
     FaultType.OUTER_RACE_DEFECT: Recipe("outer_spall_depth_m", None, _lines_outer_defect,
                                         quantities=_LOCALIZED,
-                                        nuisance=("outer_spall_width_rad",)),
+                                        nuisance=("outer_spall_width_rad",),
+                                        reported="outer_spall_width_rad"),
     FaultType.INNER_RACE_DEFECT: Recipe("inner_spall_depth_m", None, _lines_inner_defect,
                                         quantities=_LOCALIZED,
-                                        nuisance=("inner_spall_width_rad",)),
+                                        nuisance=("inner_spall_width_rad",),
+                                        reported="inner_spall_width_rad"),
     FaultType.BALL_DEFECT: Recipe("ball_spall_depth_m", None, _lines_ball,
-                                  quantities=_LOCALIZED, nuisance=("ball_spall_width_rad",)),
+                                  quantities=_LOCALIZED, nuisance=("ball_spall_width_rad",),
+                                  reported="ball_spall_width_rad"),
 }
 
 
@@ -338,6 +353,72 @@ class FitOutcome:
         return () if self.size is None else (self.size.value, *(e.value for e in self.nuisance))
 
     @property
+    def arc_length_m(self) -> float | None:
+        """A spall width as an arc on its race (m): the width (rad) times the contact radius
+        of the race (outer, inner) or the ball's radius; None for other sizes."""
+        return None if self.size is None or self.setting is None else spall_arc_length_m(
+            self.size.parameter, self.size.value, self.setting.model.bearing)
+
+    @property
+    def depth(self) -> dict[str, object] | None:
+        """A spall's depth reported beside its width: ``{parameter, value, low, high, unit,
+        identifiable, bounded_below}`` (SI); ``bounded_below`` when the response saturates
+        (the ball leaves the race whatever the depth beyond its deflection: ``value`` is
+        then the lower bound the data set, "depth ≥ value"). None for other sizes."""
+        e = next((e for e in self.nuisance if e.parameter.endswith("_spall_depth_m")), None)
+        if e is None:
+            return None
+        d = e.as_dict()
+        d["bounded_below"] = bool(not e.identifiable and e.value == e.low < e.high)
+        return d
+
+    def size_dict(self) -> dict[str, object]:
+        """The JSON form of the size (:meth:`as_dict`'s ``size``); ``{}`` when not
+        fitted."""
+        if self.size is None:
+            return {}
+        size = self.size.as_dict()
+        if self.order is not None:
+            size["order"] = self.order
+        arc = self.arc_length_m
+        if arc is not None:
+            size["arc_length_m"] = arc
+            size["arc_length_low_m"] = spall_arc_length_m(
+                self.size.parameter, self.size.low, self.setting.model.bearing)  # type: ignore[union-attr]
+            size["arc_length_high_m"] = spall_arc_length_m(
+                self.size.parameter, self.size.high, self.setting.model.bearing)  # type: ignore[union-attr]
+        depth = self.depth
+        if depth is not None:
+            size["depth"] = depth
+        if self.nuisance:
+            size["with"] = [e.as_dict() for e in self.nuisance]
+        return size
+
+    def size_text(self) -> str:
+        """One line of the size: ``outer_spall_width (mrad): 52.1 [45.3, 60] = arc 2.1 mm
+        [1.8, 2.4]; depth ≥ 3.2 µm (the response saturates)``; the reason when not
+        fitted."""
+        if self.size is None:
+            return f"not fitted: {self.reason}"
+        text = self.size.text()
+        arc = self.arc_length_m
+        if arc is not None and self.setting is not None:
+            b = self.setting.model.bearing
+            lo = spall_arc_length_m(self.size.parameter, self.size.low, b) or 0.0
+            hi = spall_arc_length_m(self.size.parameter, self.size.high, b) or 0.0
+            text += f" = arc {arc * 1e3:.3g} mm [{lo * 1e3:.3g}, {hi * 1e3:.3g}]"
+        depth = self.depth
+        if depth is not None:
+            v, lo_d, hi_d = (float(depth[k]) * 1e6 for k in ("value", "low", "high"))  # type: ignore[arg-type]
+            if depth["bounded_below"]:
+                text += f"; depth ≥ {v:.3g} µm (the response saturates)"
+            elif depth["identifiable"]:
+                text += f"; depth {v:.3g} µm [{lo_d:.3g}, {hi_d:.3g}]"
+            else:
+                text += f"; depth {v:.3g} µm [{lo_d:.3g}, {hi_d:.3g}] (not identifiable)"
+        return text
+
+    @property
     def weight(self) -> float:
         """:func:`fit_weight` of the misfit (1 when not fitted: no evidence either way)."""
         return 1.0 if self.size is None else fit_weight(self.size.misfit)
@@ -349,13 +430,22 @@ class FitOutcome:
         if self.size is None:
             d["fit_skipped"] = self.reason
             return d
-        size = self.size.as_dict()
-        if self.order is not None:
-            size["order"] = self.order
-        if self.nuisance:
-            size["with"] = [e.as_dict() for e in self.nuisance]
+        size = self.size_dict()
         d.update(size=size, misfit=round(self.size.misfit, 3), fit_weight=round(self.weight, 3))
         return d
+
+
+def spall_arc_length_m(parameter: str, width_rad: float,
+                       bearing: BearingGeometry) -> float | None:
+    """The arc length (m) of a spall of angular width ``width_rad`` on its race: the outer or
+    inner race contact radius, or the ball's radius (half the difference of the race
+    contact diameters); None when ``parameter`` is not a ``*_spall_width_rad``."""
+    radius = {"outer_spall_width_rad": 0.5 * bearing.outer_race_contact_diameter_m,
+              "inner_spall_width_rad": 0.5 * bearing.inner_race_contact_diameter_m,
+              "ball_spall_width_rad": 0.25 * (bearing.outer_race_contact_diameter_m
+                                              - bearing.inner_race_contact_diameter_m),
+              }.get(parameter)
+    return None if radius is None else float(width_rad) * radius
 
 
 def segment_samples(rate_hz: float, shaft_hz: float, n: int) -> int:
@@ -405,17 +495,25 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
     base = machine.with_updates(shaft_speed_hz=shaft_hz)
     if diagnosis.unbalance is not None:  # the machine's measured residual unbalance
         base = base.with_updates(eccentricity_m=min(diagnosis.unbalance.eccentricity_m, 1e-3))
-    outcomes = [_fit_one(h, base, blocks, shaft_hz) for h in diagnosis.faults[:max_fitted]]
+    # the wave-order search (up to six fits) only for the most confident hypothesis: a
+    # secondary outer-race waviness without an order would double the fit's time
+    outcomes = [_fit_one(h, base, blocks, shaft_hz, order_search=(i == 0))
+                for i, h in enumerate(diagnosis.faults[:max_fitted])]
     return outcomes, []
 
 
 def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
-             shaft_hz: float) -> FitOutcome:
+             shaft_hz: float, *, order_search: bool = True) -> FitOutcome:
     recipe = RECIPES.get(h.type)
     if recipe is None:
         return FitOutcome(h, None, f"no forward-model recipe for {h.type.value}")
     if recipe.order_key is not None and h.wave_order is None:
-        return FitOutcome(h, None, "wave order not identified")
+        if h.type is not FaultType.OUTER_RACE_WAVINESS:
+            return FitOutcome(h, None, "wave order not identified")
+        if not order_search:
+            return FitOutcome(h, None, "wave order not identified (the candidate orders are "
+                                       "searched for the most confident hypothesis only)")
+        return _fit_candidate_orders(h, recipe, base, blocks, shaft_hz)
     block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
     if block is None:
         return FitOutcome(h, None, "no record of a quantity this fit uses")
@@ -429,6 +527,42 @@ def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
                 o = _fit_order(h, recipe, base, block, shaft_hz, other)
                 if o.size is not None and o.size.misfit < best.size.misfit:
                     best = o
+    return best
+
+
+def outer_waviness_orders(n_balls: int) -> list[int]:
+    """Candidate outer-race wave orders when the analyzer names none: those that excite the
+    outer race's lines ``q·Nb·f_c`` (``N = q·Nb`` axially, ``q·Nb ± 1`` radially, Harris &
+    Kotzalas, "Rolling bearing analysis" §23; Wardle 1988), ``q`` = 1, 2; the radial
+    ones first (the probes are radial)."""
+    out: list[int] = []
+    for q in ORDER_CANDIDATE_Q:
+        for n in (q * n_balls + 1, q * n_balls - 1, q * n_balls):
+            if n >= 2 and n not in out:
+                out.append(n)
+    return out
+
+
+def _fit_candidate_orders(h: Hypothesis, recipe: Recipe, base: SimParams,
+                          blocks: Sequence[VibrationBlock], shaft_hz: float) -> FitOutcome:
+    """Outer-race waviness without a wave order: fit the candidate orders
+    (:func:`outer_waviness_orders`) in turn, stop at the first whose misfit is within
+    :data:`ORDER_RETRY_MISFIT`, else keep the least misfit."""
+    block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
+    if block is None:
+        return FitOutcome(h, None, "no record of a quantity this fit uses")
+    best: FitOutcome | None = None
+    for n in outer_waviness_orders(int(base.bearing.n_balls)):
+        o = _fit_order(h, recipe, base, block, shaft_hz, n)
+        if o.size is not None and (best is None or best.size is None
+                                   or o.size.misfit < best.size.misfit):
+            best = o
+        elif best is None:
+            best = o
+        if best.size is not None and best.size.misfit <= ORDER_RETRY_MISFIT:
+            break
+    if best is None:
+        return FitOutcome(h, None, "wave order not identified")
     return best
 
 
@@ -470,6 +604,10 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
     # calibration's SEGMENTS after DISCARD_TURNS) at the estimate; the search's short runs
     # leave a slowly attracting torus (waviness beside unbalance) up to ~1.4 misfit units
     # above it at the same size
+    if recipe.reported is not None and recipe.reported in names:  # report the width first
+        k = names.index(recipe.reported)
+        est = [est[k], *est[:k], *est[k + 1:]]
+        names = (names[k], *names[:k], *names[k + 1:])
     settled_setting = setting_of(SEGMENTS, DISCARD_TURNS, 0.5)
     settled = _forward(settled_setting, m_floor)
     try:
