@@ -5,7 +5,7 @@ the machine, a speed change — mixes two responses: its spectrum holds both lin
 Poincaré section two attractors, which reads as a new fault or as chaos. Such a window is
 reported as *nonstationary* and gets no fault verdict.
 
-Two checks, each between the first and the second half of the window:
+Three checks, each between the first and the second half of the window:
 
 - **speed**: the mean shaft speed from the keyphasor intervals differs by more than
   :data:`SPEED_TOL` (1 %, the tolerance within which a healthy baseline still describes the
@@ -21,14 +21,21 @@ Two checks, each between the first and the second half of the window:
   in either half, changes by more than :data:`LINE_RISE_DB`
   = 6 dB (a doubling, the analyzer's baseline alarm). A line that far above the floor is
   measured to within about 1/SNR (≤ 1.4 dB at the rules' SNR of 6), so a doubling is a new
-  or vanished line, e.g. an unbalance that appears beside the VC response.
+  or vanished line, e.g. an unbalance that appears beside the VC response. Each half's
+  line is counted no lower than :data:`LINE_FLOOR_DB` = 6 dB over the larger of the two
+  halves' local floors (the median of the bins 3-40 away, :data:`FLOOR_BINS`), because a
+  line within a few dB of the floor is moved by the noise and by a chaotic response's
+  broadband, whose level a stationary chaotic window need not repeat between halves, not by
+  a change of operating state; a line that appears or vanishes well above the floor (the
+  demo's added unbalance) or a speed step still flags the window.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["LEVEL_RATIO", "LINE_RANGE_DB", "LINE_RISE_DB", "SPEED_TOL", "nonstationary_reason"]
+__all__ = ["FLOOR_BINS", "LEVEL_RATIO", "LINE_FLOOR_DB", "LINE_RANGE_DB", "LINE_RISE_DB",
+           "SPEED_TOL", "nonstationary_reason"]
 
 #: largest ratio of the halves' AC RMS of one operating state (–)
 LEVEL_RATIO = 1.5
@@ -38,13 +45,30 @@ SPEED_TOL = 0.01
 LINE_RANGE_DB = 20.0
 #: largest change of a compared line between the halves of one operating state (dB)
 LINE_RISE_DB = 6.0
+#: a compared line counts no lower than this over the larger of the halves' local floors (dB)
+LINE_FLOOR_DB = 6.0
+#: the local floor of a line: the median of the bins this far from it on either side (bins)
+FLOOR_BINS = (3, 40)
+
+
+def _local_floor(spec: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Local floor of an amplitude spectrum at bins ``k``: the median of the bins
+    FLOOR_BINS[0]..FLOOR_BINS[1] away on either side (clear of the line's Hann main lobe;
+    the median ignores the few other lines among them)."""
+    lo, hi = FLOOR_BINS
+    offs = np.concatenate([np.arange(-hi, -lo + 1), np.arange(lo, hi + 1)])
+    idx = np.clip(k[:, None] + offs[None, :], 1, spec.size - 1)
+    return np.median(spec[idx], axis=1)
 
 
 def _line_change_db(x: np.ndarray, sample_rate_hz: float, lines_hz: np.ndarray
                     ) -> tuple[float, float]:
     """Largest change (dB) between the halves of ``x`` (1-D) of a strong forced line, and its
     frequency (Hz): Hann amplitude spectra of the halves, the maximum over ±1 bin at each of
-    ``lines_hz``, compared where either half is within LINE_RANGE_DB of its strongest bin."""
+    ``lines_hz``, compared where either half is within LINE_RANGE_DB of its strongest bin,
+    each half's amplitude counted no lower than LINE_FLOOR_DB over the larger of the two
+    halves' local floors (a line within a few dB of the floor is moved by the noise and by a
+    chaotic response's broadband, not by a change of operating state)."""
     half = x.size // 2
     w = np.hanning(half)
     spec = [np.abs(np.fft.rfft((seg - seg.mean()) * w)) for seg in (x[:half], x[half:2 * half])]
@@ -56,11 +80,14 @@ def _line_change_db(x: np.ndarray, sample_rate_hz: float, lines_hz: np.ndarray
     a1, a2 = (a[near].max(axis=0) for a in spec)
     tops = [float(a[1:].max()) for a in spec]
     limit = [t * 10 ** (-LINE_RANGE_DB / 20) for t in tops]
-    strong = (a1 >= limit[0]) | (a2 >= limit[1])
+    floor = np.maximum(_local_floor(spec[0], k), _local_floor(spec[1], k))
+    clip = floor * 10 ** (LINE_FLOOR_DB / 20)
+    strong = ((a1 >= limit[0]) | (a2 >= limit[1])) & ((a1 > clip) | (a2 > clip))
     if not strong.any():
         return 0.0, 0.0
     tiny = max(tops) * 1e-9 + 1e-300
-    change = np.where(strong, np.abs(20 * np.log10((a1 + tiny) / (a2 + tiny))), 0.0)
+    b1, b2 = np.maximum(a1, clip) + tiny, np.maximum(a2, clip) + tiny
+    change = np.where(strong, np.abs(20 * np.log10(b1 / b2)), 0.0)
     i = int(np.argmax(change))
     return float(change[i]), float(k[i] * sample_rate_hz / half)
 

@@ -60,3 +60,29 @@ def test_speed_change_between_halves_is_nonstationary():
     why = nonstationary_reason(x, 1000.0, kp)
     assert "shaft speed 20 Hz" in why and "21 Hz" in why
     assert nonstationary_reason(np.zeros((1, 3)), 1000.0) == ""
+
+
+def _broadband_window(seed: int, step_hz: float = 0.0):
+    """2 s at 2 kHz: a VC line (80 Hz, amplitude 1), a 1X line (25 Hz) just above the floor
+    and white broadband whose level rises by 3 dB in the second half (a chaotic response's
+    broadband need not repeat between halves); keyphasor at 25 Hz, or 25 + ``step_hz`` in
+    the second half."""
+    fs, half = 2000.0, 2000
+    rng = np.random.default_rng(seed)
+    t = np.arange(2 * half) / fs
+    sigma = np.where(t < 1.0, 1.0, 10 ** (3 / 20))
+    x = np.sin(2 * np.pi * 80 * t) + 0.08 * np.sin(2 * np.pi * 25 * t)
+    x = x + sigma * rng.standard_normal(t.size)
+    kp = np.concatenate([np.arange(0.0, 1.0, 1 / 25.0), np.arange(1.0, 2.0, 1 / (25 + step_hz))])
+    return x[None, :], fs, kp, np.array([25.0, 80.0])
+
+
+def test_a_line_near_the_floor_under_changing_broadband_is_stationary():
+    """A 1X within a few dB of the local floor moves by the noise (here by up to ~10 dB
+    between halves); under broadband whose level differs between halves it is no change of
+    operating state. A speed step of the same window still is."""
+    for seed in range(8):
+        x, fs, kp, lines = _broadband_window(seed)
+        assert nonstationary_reason(x, fs, kp, lines_hz=lines) == "", seed
+    x, fs, kp, lines = _broadband_window(0, step_hz=1.0)
+    assert "shaft speed 25 Hz" in nonstationary_reason(x, fs, kp, lines_hz=lines)
