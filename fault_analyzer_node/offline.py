@@ -226,7 +226,9 @@ def baseline_from_bag(path: str | os.PathLike[str], *, bearing, config, topic: s
         As :func:`read_bag_record`, and when the run cannot be analysed or gets no verdict
         (sensor fault, too short).
     ParameterError
-        The run shows no VC harmonic.
+        The run was analysed without VC harmonics (fluid film); a rolling-bearing run
+        whose VC line lies below the noise makes a baseline without levels
+        (:attr:`~fault_analyzer_node.vc_baseline.VcBaseline.has_vc_lines`).
     """
     from fault_analyzer_node.analysis import analyze
     from fault_analyzer_node.vc_baseline import VcBaseline

@@ -91,11 +91,18 @@ class VcBaseline:
                 if not (isinstance(q, int) and q >= 1 and math.isfinite(a) and a > 0):
                     raise ParameterError(f"baseline level {ch}[{q}]", a,
                                          "harmonic q ≥ 1 with a finite amplitude > 0")
-        if not any(self.levels.values()) and not self.envelope_db:
+        if not self.levels and not self.envelope_db:
             raise ParameterError("baseline levels", dict(self.levels),
-                                 "at least one VC harmonic on one channel (a healthy run "
-                                 "of a rolling bearing shows the VC line) or envelope "
-                                 "family energies")
+                                 "the VC harmonics of at least one channel (a rolling "
+                                 "bearing's run; a channel may show no VC line) or "
+                                 "envelope family energies")
+
+    @property
+    def has_vc_lines(self) -> bool:
+        """True when some channel of the baseline shows a VC harmonic. A healthy run whose
+        VC lines lie below the sensor noise has none: its levels cannot be compared (the
+        record is analysed without them, with a note), its other references still serve."""
+        return any(self.levels.values())
 
     def speed_deviation(self, shaft_hz: float) -> float:
         """Relative difference of ``shaft_hz`` (Hz) from the baseline's speed (–)."""
@@ -110,10 +117,14 @@ class VcBaseline:
     def from_diagnosis(cls, diagnosis, *, source: str = "") -> VcBaseline:
         """Baseline from the :class:`~fault_analyzer_node.analysis.Diagnosis` of a healthy run.
 
+        A rolling-bearing run whose channels show no VC line (below the sensor noise) still
+        makes a baseline, without levels (:attr:`has_vc_lines` False): the analysis then
+        compares no VC level and says so in a note.
+
         Raises
         ------
         ParameterError
-            The diagnosis holds no VC harmonic (e.g. a fluid-film bearing).
+            The diagnosis measured no VC harmonic on any channel (a fluid-film bearing).
         """
         f_s = diagnosis.shaft_hz
         lines = tuple((float(p["freq_hz"]) / f_s, float(p["amplitude"]))
@@ -202,7 +213,8 @@ def outer_waviness_hypothesis(
     -------
     (Hypothesis or None, note or None)
         The note tells why the baseline was not used: another quantity, another speed
-        (relative difference above ``speed_tol``), or no channel in common.
+        (relative difference above ``speed_tol``), no channel in common, or no VC line in
+        the baseline.
     """
     if baseline.quantity is not quantity:
         return None, (f"baseline not used: it is {baseline.quantity.name.lower()}, the record "
@@ -212,6 +224,10 @@ def outer_waviness_hypothesis(
         return None, (f"baseline not used: taken at {60 * baseline.shaft_hz:.0f} rpm, the "
                       f"record runs at {60 * shaft_hz:.0f} rpm ({100 * dev:.1f} % off, "
                       f"tolerance {100 * speed_tol:g} %)")
+    if not baseline.has_vc_lines:
+        src = f" ({baseline.source})" if baseline.source else ""
+        return None, (f"baseline has no VC line{src}: levels compared without it (no "
+                      "outer-race waviness judged against the baseline)")
     common = [c for c in levels if c in baseline.levels]
     if not common:
         return None, ("baseline not used: no channel in common (baseline "

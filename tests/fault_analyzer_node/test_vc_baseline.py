@@ -146,7 +146,7 @@ def test_outer_waviness_yields_to_a_fault_with_lines_of_its_own():
     (dict(shaft_hz=25.0, quantity=Quantity.DISPLACEMENT, levels={"x": {0: 1.0}}), r"x\[0\]"),
     (dict(shaft_hz=25.0, quantity=Quantity.DISPLACEMENT, levels={"x": {1: math.nan}}),
      r"x\[1\]"),
-    (dict(shaft_hz=25.0, quantity=Quantity.DISPLACEMENT, levels={"x": {}}), "levels"),
+    (dict(shaft_hz=25.0, quantity=Quantity.DISPLACEMENT, levels={}), "levels"),
 ])
 def test_baseline_validation_names_the_value(kwargs, name):
     with pytest.raises(ParameterError, match=name):
@@ -159,3 +159,18 @@ def test_fluid_film_diagnosis_cannot_be_a_baseline():
                                                                        fluid_film=True))
     with pytest.raises(ParameterError, match="VC line"):
         VcBaseline.from_diagnosis(d)
+
+
+def test_a_healthy_run_without_a_vc_line_is_a_baseline_with_a_note():
+    """A rolling-bearing run whose VC line lies below the sensor noise (here: none at all)
+    was refused with ParameterError (the benchmark's healthy twins crashed on it); it makes
+    a baseline without levels, and the record is analysed with a note saying so."""
+    quiet = _analyze(_record([0.0], [0.0], noise=1e-7))
+    assert not any(quiet.vc_levels.values())
+    base = VcBaseline.from_diagnosis(quiet, source="quiet.mcap")
+    assert not base.has_vc_lines
+    d = _analyze(_record([4e-6, 1e-6], [1e-6, 5e-7]), baseline=base)
+    assert d.has_verdict
+    assert any("baseline has no VC line (quiet.mcap): levels compared without it" in n
+               for n in d.notes), d.notes
+    assert all(h.type is not FaultType.OUTER_RACE_WAVINESS for h in d.faults)
