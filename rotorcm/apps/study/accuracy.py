@@ -13,8 +13,15 @@ identifiability: a condition whose response equals the twin's to within
 :data:`NO_EFFECT_REL` has no effect on any sensor (odd ball-waviness orders cancel in the
 two-point contact; an outer-race spall outside the loaded arc is never touched), so no
 method can diagnose it and declining is right. Outer-race waviness without a baseline is
-the other such class: it adds no line of its own, only changes VC amplitudes (docs/model.md,
-line sets). Both are counted apart.
+the second such class: it adds no line of its own, only changes VC amplitudes (docs/model.md,
+line sets). The third, for every fault type alike, is detectability against the sensor
+noise: a fault whose strongest changed line (noise-free faulty minus reference, the
+analyzer's Welch settings, the whole band) stays below the median of the drawn noise's
+spectrum (:data:`BELOW_NOISE_DB`, 0 dB) changes nothing the sensors can resolve; declining is
+right and a call of the injected fault is right too (:func:`strongest_change_db`). All are
+counted apart. In a two-fault run the bearing fault is judged against the unbalance-only
+twin: one with no effect beside the unbalance, or below the noise, is not required
+(``hidden``, with its reason), and the run is scored on the unbalance.
 
 No rule, threshold or weight of the analyzer is fitted here: this module only measures.
 """
@@ -47,6 +54,14 @@ __all__ = [
 #: condition has no effect on the sensors (the integrator tolerance is 1e-8; an identical
 #: right-hand side gives an identical response)
 NO_EFFECT_REL = 1e-6
+#: detectability against the sensor noise: a fault whose strongest changed line (the
+#: noise-free faulty-minus-reference spectrum, the analyzer's Welch settings, 0 Hz to Nyquist,
+#: every channel of every quantity of the sensor set) stays below the median amplitude of the
+#: drawn sensor noise's spectrum by this margin (dB) changes no line by more than the noise
+#: (see :func:`strongest_change_db`)
+BELOW_NOISE_DB = 0.0
+#: reason of the declinable class "below the sensor noise"
+BELOW_NOISE = "no line changed by more than the sensor noise (strongest change below the floor)"
 #: status confidence from which the node shows WARN (rotorcm.health.HealthPolicy default):
 #: a healthy run with a hypothesis at or above it is a false alarm
 WARN_CONFIDENCE = 0.3
@@ -257,6 +272,11 @@ class Outcome:
         waviness without a baseline): not required by :func:`score`.
     extra : object
         What ``run_scenario(on_diagnosis=...)`` returned (None without it).
+    hidden_reason : str
+        Why the faults in ``hidden`` cannot be seen ("" when none is hidden).
+    change_db : float
+        Strongest changed line of the (primary) fault over the sensor noise floor (dB;
+        :func:`strongest_change_db`); NaN when not measured (healthy, failed).
     """
 
     scenario: Scenario
@@ -269,6 +289,8 @@ class Outcome:
     error: str = ""
     hidden: tuple[str, ...] = ()
     extra: Any = None
+    hidden_reason: str = ""
+    change_db: float = math.nan
 
     @property
     def top(self) -> tuple[str, float]:
@@ -284,9 +306,13 @@ def score(sc: Scenario, calls: Sequence[tuple[str, float]], declinable: str,
     type (location: its component). Unbalance plus a bearing fault: both are reported
     (location: the bearing fault's component is reported); a fault in ``hidden`` (no method
     can see it from the scenario's sensors: outer-race waviness without a baseline) is not
-    required, the other is (location: its component).
+    required, the other is (location: its component). Declinable :data:`BELOW_NOISE` (the
+    fault changes no line by more than the noise): right when nothing is reported, and
+    right too when the top call is the injected fault (type; location: its component).
     """
     types = [t for t, _ in calls]
+    if sc.faults and declinable == BELOW_NOISE and len(sc.faults) == 1 and types:
+        return types[0] == sc.faults[0], location(types[0]) == location(sc.faults[0])
     if not sc.faults or declinable:
         ok = not calls
         return ok, ok
@@ -335,10 +361,8 @@ def _simulate(sc: Scenario, faulty: bool, fs: float, duration_s: float, discard_
                     with_acceleration="a" in sc.sensors)
 
 
-def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
-    """Vibration blocks of the sensor set with noise, and the shaft reference."""
-    import dataclasses
-
+def _clean_blocks(chunk, sc: Scenario):
+    """Noise-free vibration blocks of the sensor set, and the shaft reference."""
     from rotor_sim_node.chunk import chunk_to_records
     from rotorcm.signals import Quantity
 
@@ -350,6 +374,53 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
         blocks.append(dataclasses.replace(disp, quantity=Quantity.ACCELERATION,
                                           unit=Quantity.ACCELERATION.si_unit,
                                           samples=chunk.acceleration))
+    return blocks, shaft
+
+
+def strongest_change_db(faulty, reference, sc: Scenario, *, window_s: float,
+                        overlap: float = 0.5) -> float:
+    """Strongest line the fault changes, over the drawn sensor noise floor (dB).
+
+    For every channel of every quantity of the sensor set: the Welch amplitude spectrum
+    (the analyzer's segment ``window_s``, ``overlap`` and Hann window, no detrending so a
+    static shift counts as the 0 Hz line) of the noise-free difference faulty − reference,
+    over every bin from 0 Hz to Nyquist (the envelope analysis uses the whole band), against
+    the median amplitude of the same spectrum of the drawn sensor noise (Gaussian,
+    ``noise_frac`` × the channel's RMS, seeded from the scenario). The difference of the
+    complex responses bounds the change of every line level from above, so the criterion
+    errs towards "detectable". ``+inf`` without sensor noise.
+    """
+    from fault_analyzer_node.spectra import amplitude_spectrum
+
+    if sc.noise_frac <= 0.0:
+        return math.inf
+    fb, _ = _clean_blocks(faulty, sc)
+    rb, _ = _clean_blocks(reference, sc)
+    rng = np.random.default_rng([sc.seed, 1])
+    best = -math.inf
+    for f, r in zip(fb, rb, strict=True):
+        x = np.asarray(f.samples, dtype=np.float64)
+        d = x - np.asarray(r.samples, dtype=np.float64)
+        nps = min(x.shape[1], max(16, round(window_s * f.sample_rate_hz)))
+        sigma = sc.noise_frac * np.std(x, axis=1, keepdims=True)
+        noise = sigma * rng.standard_normal(x.shape)
+        ad = np.asarray(amplitude_spectrum(d, f.sample_rate_hz, nperseg=nps, overlap=overlap,
+                                           detrend=False).amplitude).reshape(x.shape[0], -1)
+        an = np.asarray(amplitude_spectrum(noise, f.sample_rate_hz, nperseg=nps,
+                                           overlap=overlap, detrend=False).amplitude
+                        ).reshape(x.shape[0], -1)
+        floor = np.median(an, axis=1)
+        ok = floor > 0
+        if not ok.all():
+            return math.inf
+        best = max(best, float(np.max(20 * np.log10(np.maximum(ad.max(axis=1), 1e-300)
+                                                    / floor))))
+    return best
+
+
+def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
+    """Vibration blocks of the sensor set with noise, and the shaft reference."""
+    blocks, shaft = _clean_blocks(chunk, sc)
     noisy = []
     for b in blocks:
         x = np.asarray(b.samples, dtype=np.float64)
@@ -382,21 +453,47 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
         discard = max(0.5, 50 / sc.speed_hz)
         faulty = _simulate(sc, True, sample_rate_hz, duration, discard)
         twin = _simulate(sc, False, sample_rate_hz, duration, discard)
-        diff = np.sqrt(np.mean((faulty.displacement - twin.displacement) ** 2))
-        ref = np.sqrt(np.mean((twin.displacement - twin.displacement.mean(axis=1,
-                                                                          keepdims=True)) ** 2))
-        if sc.faults and diff <= NO_EFFECT_REL * ref:
+        # the reference of the bearing fault of a two-fault run: the unbalance-only twin
+        pair = len(sc.faults) == 2
+        unb = (_simulate(dataclasses.replace(sc, faults=sc.faults[:1], overrides={
+            k: v for k, v in sc.overrides.items() if k == "eccentricity_m"}), True,
+            sample_rate_hz, duration, discard) if pair else twin)
+        window_s = min(max(1.0, 75.0 / sc.speed_hz), duration / 2)
+
+        def no_effect(ref_run) -> bool:
+            diff = np.sqrt(np.mean((faulty.displacement - ref_run.displacement) ** 2))
+            ref = np.sqrt(np.mean((ref_run.displacement
+                                   - ref_run.displacement.mean(axis=1, keepdims=True)) ** 2))
+            return bool(diff <= NO_EFFECT_REL * ref)
+
+        if sc.faults:
+            out.change_db = strongest_change_db(faulty, unb, sc, window_s=window_s)
+        below_noise = out.change_db < BELOW_NOISE_DB
+        if sc.faults and no_effect(twin):
             out.declinable = "no effect on the response (identical to the healthy twin)"
+        elif pair and no_effect(unb):
+            # a bearing fault that changes nothing beside the unbalance (an odd-order ball
+            # waviness): the run is scored on the unbalance alone
+            out.hidden = sc.faults[1:]
+            out.hidden_reason = ("no effect beside the unbalance (identical to the "
+                                 "unbalance-only twin)")
         elif sc.faults == ("outer_race_waviness",) and not sc.baseline:
             out.declinable = "outer-race waviness without a baseline adds no line"
         elif "outer_race_waviness" in sc.faults and not sc.baseline:
             # the same physics beside an unbalance: only the unbalance can be diagnosed
             out.hidden = ("outer_race_waviness",)
+            out.hidden_reason = "no line without a baseline"
+        elif below_noise and not pair:
+            out.declinable = BELOW_NOISE
+        elif below_noise:
+            out.hidden = sc.faults[1:]
+            out.hidden_reason = ("no line changed beside the unbalance by more than the "
+                                 "sensor noise")
         preset, geo = GEOMETRIES[sc.geometry]
         bearing = load_preset(preset, **geo, radial_gap_m=sc.gap_m)
         # the machine model a simulated bag carries (custom_data), as rotorcm analyze uses it
         rotor = RotorModel.from_mapping(load_preset_table(preset)["rotor"])
-        cfg = AnalyzerConfig(window_s=min(max(1.0, 75.0 / sc.speed_hz), duration / 2),
+        cfg = AnalyzerConfig(window_s=window_s,
                              journal_channels=(("journal_l_x", "journal_l_y", "journal_r_x",
                                                 "journal_r_y") if sc.journal else ()),
                              rotor=rotor)
@@ -469,12 +566,20 @@ def summarize(outcomes: Iterable[Outcome]) -> tuple[list[str], dict[str, float]]
     lines.append(f"declinable scenarios (right when the analyzer declines): {len(decl)}")
     for why, n in Counter(o.declinable for o in decl).items():
         right = sum(o.type_right for o in decl if o.declinable == why)
-        lines.append(f"  {n:3d} {why}; declined in {right}")
+        lines.append(f"  {n:3d} {why}; "
+                     + ("right (declined or the injected fault called) in "
+                        if why == BELOW_NOISE else "declined in ") + f"{right}")
+        if why == BELOW_NOISE:
+            by = Counter(o.scenario.label for o in decl if o.declinable == why)
+            lines.append("      " + ", ".join(f"{t} {k}" for t, k in sorted(by.items())))
     part = [o for o in ran if o.hidden]
     if part:
-        names = ", ".join(sorted({h for o in part for h in o.hidden}))
-        lines.append(f"two-fault runs scored without their {names} (no line without a "
-                     f"baseline): {len(part)}, right in {sum(o.type_right for o in part)}")
+        lines.append(f"two-fault runs scored on the unbalance alone: {len(part)}")
+    for why in sorted({o.hidden_reason for o in part}):
+        row = [o for o in part if o.hidden_reason == why]
+        names = ", ".join(sorted({h for o in row for h in o.hidden}))
+        lines.append(f"  {len(row):3d} without their {names} ({why}); right in "
+                     f"{sum(o.type_right for o in row)}")
     diag = [o for o in ran if not o.declinable]
     # confusion matrix: truth label x top call
     calls = sorted({o.top[0] for o in diag} | {"healthy"})
@@ -530,7 +635,8 @@ def summarize(outcomes: Iterable[Outcome]) -> tuple[list[str], dict[str, float]]
     wrong = [o for o in diag if not o.type_right]
     if wrong:
         lines.append(f"wrong calls ({len(wrong)}):")
-        lines += [f"  {o.scenario.describe()} -> "
-                  + (", ".join(f"{t} {c:.2f}" for t, c in o.calls) or "healthy")
+        lines += [f"  {o.scenario.describe()} (strongest change {o.change_db:+.0f} dB over "
+                  "the noise) -> " + (", ".join(f"{t} {c:.2f}" for t, c in o.calls)
+                                      or "healthy")
                   for o in wrong]
     return lines, figures

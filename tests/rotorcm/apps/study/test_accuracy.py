@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from rotorcm.apps.study.accuracy import (
+    BELOW_NOISE,
     GEOMETRIES,
     Outcome,
     draw_scenarios,
@@ -152,3 +153,45 @@ def test_two_fault_run_is_not_scored_on_a_fault_no_sensor_shows():
     assert score(sc, calls, "") == (False, False)
     assert score(sc, calls, "", hidden=("outer_race_waviness",)) == (True, True)
     assert score(sc, [], "", hidden=("outer_race_waviness",)) == (False, False)
+
+
+def test_a_bearing_fault_without_effect_beside_the_unbalance_is_not_required():
+    """An odd ball-waviness order cancels in the two-point contact (no effect): beside an
+    unbalance it is judged against the unbalance-only twin, so the run is scored on the
+    unbalance alone and listed apart with the reason (before, both were required)."""
+    base = draw_scenarios(8, 1)[0]
+    sc = dataclasses.replace(base, geometry="jis6306", speed_hz=80.0, gap_m=20e-6,
+                             residual_m=2e-6, faults=("unbalance", "ball_waviness"),
+                             sensors="d", baseline=False, journal=False, noise_frac=0.01,
+                             overrides={"eccentricity_m": 40e-6, "ball_waviness_pmax_m": 3e-6,
+                                        "ball_waviness_order": 5})
+    out = run_scenario(sc, sample_rate_hz=8000.0)
+    assert not out.error, out.error
+    assert out.declinable == "" and out.hidden == ("ball_waviness",)
+    assert out.hidden_reason.startswith("no effect beside the unbalance")
+    assert out.type_right == ("unbalance" in [t for t, _ in out.calls])
+    lines, _ = summarize([out])
+    assert any("without their ball_waviness (no effect beside the unbalance" in ln
+               for ln in lines), lines
+
+
+def test_a_fault_below_the_sensor_noise_is_declinable_and_a_right_call_still_counts():
+    """Detectability: an inner-race waviness of 0.1 nm changes its strongest line less than
+    the 5 % sensor noise's spectrum floor (-3 dB measured), so no method can see it; without
+    sensor noise the same fault is diagnosable (strongest change +inf)."""
+    base = draw_scenarios(8, 1)[0]
+    sc = dataclasses.replace(base, geometry="jis6306", speed_hz=20.0, gap_m=20e-6,
+                             residual_m=2e-6, faults=("inner_race_waviness",), sensors="d",
+                             baseline=False, journal=False, noise_frac=0.05,
+                             overrides={"inner_waviness_pmax_m": 1e-10,
+                                        "inner_waviness_order": 23})
+    out = run_scenario(sc, sample_rate_hz=8000.0)
+    assert not out.error, out.error
+    assert out.declinable == BELOW_NOISE and out.change_db < 0.0
+    quiet = run_scenario(dataclasses.replace(sc, noise_frac=0.0), sample_rate_hz=8000.0)
+    assert quiet.declinable == "" and quiet.change_db == math.inf
+    one = dataclasses.replace(sc, faults=("inner_race_defect",))
+    assert score(one, [], BELOW_NOISE) == (True, True)
+    assert score(one, [("inner_race_defect", 0.6)], BELOW_NOISE) == (True, True)
+    assert score(one, [("unbalance", 0.6)], BELOW_NOISE) == (False, False)
+    assert score(one, [("inner_race_defect", 0.6)], "no effect") == (False, False)
