@@ -154,13 +154,12 @@ def _validate_directory(args: argparse.Namespace) -> str | None:
     if not is_bag_directory(args.bag):
         return (f"{', '.join(given)} take(s) a directory of bags; {args.bag} is one bag"
                 if given else None)
-    if args.serial and (args.scheduler or args.workers):
-        return "--serial runs in this process: drop --scheduler / --workers"
-    if args.scheduler and args.workers:
-        return "--workers sizes the local cluster; an existing cluster (--scheduler) has its " \
-               "own workers"
-    if args.workers is not None and args.workers < 1:
-        return f"--workers must be >= 1, got {args.workers}"
+    from rotorcm.apps.cli._engine import engine_option_error
+
+    conflict = engine_option_error(serial=args.serial, workers=args.workers,
+                                   scheduler=args.scheduler)
+    if conflict:
+        return conflict
     bags = bag_files(args.bag)
     if not bags:
         return (f"no bags in {args.bag} (bag directories with metadata.yaml or an .mcap "

@@ -56,13 +56,12 @@ def validate(args: argparse.Namespace) -> str | None:
     if cmd is None:
         return "give an action: rotorcm study run FILE | rotorcm study plot RESULTS -o PNG"
     if cmd == "run":
-        if args.serial and (args.scheduler or args.workers):
-            return "--serial runs in this process: drop --scheduler / --workers"
-        if args.scheduler and args.workers:
-            return "--workers sizes the local cluster; an existing cluster (--scheduler) " \
-                   "has its own workers"
-        if args.workers is not None and args.workers < 1:
-            return f"--workers {args.workers}: give at least 1"
+        from rotorcm.apps.cli._engine import engine_option_error
+
+        conflict = engine_option_error(serial=args.serial, workers=args.workers,
+                                       scheduler=args.scheduler)
+        if conflict:
+            return conflict
         if not args.file.is_file():
             return f"study file {args.file} not found"
     elif not args.results.is_dir():
