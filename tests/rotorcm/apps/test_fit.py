@@ -182,6 +182,25 @@ def test_the_best_fit_record_is_the_one_the_misfit_came_from():
         simulated_record(s, (1e-5, 2e-5))
 
 
+def _fit_outer_spall(rpm: float, depth: float, width: float):
+    """Simulate an outer-race spall (JIS 6306, displacement + acceleration, ≥ 160 turns after
+    a 50-turn transient), analyse it, and fit it as an outer-race defect: ``(outcome,
+    notes)``."""
+    shaft_hz = rpm / 60
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=shaft_hz, outer_spall_depth_m=depth,
+                              outer_spall_width_rad=width, eccentricity_m=1e-5)
+    chunk = simulate(p, max(4.0, 160.0 / shaft_hz), FS, max(0.5, 50.0 / shaft_hz),
+                     with_acceleration=True)
+    disp, _, shaft = chunk_to_records(chunk)
+    acc = dataclasses.replace(disp, quantity=Quantity.ACCELERATION, unit="m/s^2",
+                              samples=chunk.acceleration)
+    d = analyze([disp, acc], bearing=load_preset("jis6306"), shaft=shaft,
+                config=AnalyzerConfig(window_s=max(1.0, 75.0 / shaft_hz)))
+    d = _as_hypothesis(d, FaultType.OUTER_RACE_DEFECT)
+    (o,), notes = fit_diagnosis(d, [disp, acc], {"rotorcm.sim_params": p.as_flat_dict()})
+    return o, notes
+
+
 def test_spall_depth_and_width_are_recovered_jointly():
     """A spall's depth sets the height of its impulses, its width their duration (the
     harmonic roll-off): both are fitted (2-D bounded least squares). An outer-race spall in
@@ -192,18 +211,7 @@ def test_spall_depth_and_width_are_recovered_jointly():
     forward model's shorter transient."""
     rpm = float(RNG.uniform(1200, 2400))
     depth, width = float(RNG.uniform(1e-6, 2.5e-6)), float(RNG.uniform(0.04, 0.1))
-    p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_spall_depth_m=depth,
-                              outer_spall_width_rad=width, eccentricity_m=1e-5)
-    shaft_hz = rpm / 60
-    chunk = simulate(p, max(4.0, 160.0 / shaft_hz), FS, max(0.5, 50.0 / shaft_hz),
-                     with_acceleration=True)
-    disp, _, shaft = chunk_to_records(chunk)
-    acc = dataclasses.replace(disp, quantity=Quantity.ACCELERATION, unit="m/s^2",
-                              samples=chunk.acceleration)
-    d = analyze([disp, acc], bearing=load_preset("jis6306"), shaft=shaft,
-                config=AnalyzerConfig(window_s=max(1.0, 75.0 / shaft_hz)))
-    d = _as_hypothesis(d, FaultType.OUTER_RACE_DEFECT)
-    (o,), notes = fit_diagnosis(d, [disp, acc], {"rotorcm.sim_params": p.as_flat_dict()})
+    o, notes = _fit_outer_spall(rpm, depth, width)
     assert notes == [] and o.size is not None and o.size.identifiable
     # the reported size is the width; the depth is the nuisance beside it
     w = o.size
@@ -230,18 +238,7 @@ def test_a_deep_spall_reports_its_width_and_a_lower_bound_on_its_depth():
     Randall 2008). The width is the reported size, recovered within 20 % (the benchmark's
     tolerance); the depth is a one-sided bound ``≥ x`` below the truth."""
     rpm, depth, width = 1800.0, 20e-6, float(RNG.uniform(0.05, 0.12))
-    shaft_hz = rpm / 60
-    p = SimParams.from_preset("jis6306", shaft_speed_hz=shaft_hz, outer_spall_depth_m=depth,
-                              outer_spall_width_rad=width, eccentricity_m=1e-5)
-    chunk = simulate(p, max(4.0, 160.0 / shaft_hz), FS, max(0.5, 50.0 / shaft_hz),
-                     with_acceleration=True)
-    disp, _, shaft = chunk_to_records(chunk)
-    acc = dataclasses.replace(disp, quantity=Quantity.ACCELERATION, unit="m/s^2",
-                              samples=chunk.acceleration)
-    d = analyze([disp, acc], bearing=load_preset("jis6306"), shaft=shaft,
-                config=AnalyzerConfig(window_s=max(1.0, 75.0 / shaft_hz)))
-    d = _as_hypothesis(d, FaultType.OUTER_RACE_DEFECT)
-    (o,), notes = fit_diagnosis(d, [disp, acc], {"rotorcm.sim_params": p.as_flat_dict()})
+    o, notes = _fit_outer_spall(rpm, depth, width)
     assert notes == [] and o.size is not None
     assert o.size.parameter == "outer_spall_width_rad"
     assert o.size.value == pytest.approx(width, rel=0.2), (width, o.size)
