@@ -37,6 +37,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from fault_analyzer_node.analysis import Diagnosis
+from fault_analyzer_node.model_fit import size_label_text
 from rotorcm.signals import VibrationBlock
 
 __all__ = ["DEFAULT_MAX_FITTED", "NO_FORWARD_MODEL", "FitAnswer", "FitJob", "FitResult",
@@ -400,20 +401,10 @@ def size_text(size: Mapping[str, Any]) -> tuple[str, str]:
     name without ``_m`` (``estimated inner_waviness_pmax (µm)``, ``1.4 [1.2, 1.6]``); a
     bound the data set on one side only reads ``≥ x`` / ``≤ x``; a spall's width in mrad
     with its arc on the race (mm) and the depth beside it."""
-    name, unit, scale = str(size["parameter"]), str(size.get("unit", "")), 1.0
-    if unit == "m" and name.endswith("_m"):
-        name, unit, scale = name[:-2], "µm", 1e6
-    elif unit == "rad" and name.endswith("_rad"):  # a spall's width
-        name, unit, scale = name[:-4], "mrad", 1e3
-    v, lo, hi = (float(size[k]) * scale for k in ("value", "low", "high"))
-    if not size.get("identifiable", True) and v == lo < hi:
-        text = f"≥ {v:.3g} (the response saturates)"
-    elif not size.get("identifiable", True) and v == hi > lo:
-        text = f"≤ {v:.3g} (below the floor)"
-    else:
-        text = f"{v:.3g} [{lo:.3g}, {hi:.3g}]"
-        if not size.get("identifiable", True):
-            text += " (not identifiable)"
+    label, text = size_label_text(str(size["parameter"]), str(size.get("unit", "")),
+                                  float(size["value"]), float(size["low"]),
+                                  float(size["high"]),
+                                  identifiable=bool(size.get("identifiable", True)))
     if "arc_length_m" in size:  # a spall's width as an arc on its race
         text += f" = arc {float(size['arc_length_m']) * 1e3:.3g} mm"
     depth = size.get("depth")
@@ -424,7 +415,7 @@ def size_text(size: Mapping[str, Any]) -> tuple[str, str]:
         else:
             text += (f"; depth {d:.3g} µm [{float(depth['low']) * 1e6:.3g}, "
                      f"{float(depth['high']) * 1e6:.3g}]")
-    return f"estimated {name} ({unit})", text
+    return f"estimated {label}", text
 
 
 @dataclass

@@ -127,19 +127,31 @@ class SizeEstimate:
                 "high": self.high, "unit": self.unit, "identifiable": self.identifiable}
 
     def text(self) -> str:
-        """``inner_waviness_pmax (µm): 1.4 [1.2, 1.6]`` (lengths in µm, angles in mrad)."""
-        name, scale, unit = self.parameter, 1.0, self.unit
-        if self.unit == "m" and name.endswith("_m"):
-            name, scale, unit = name[:-2], 1e6, "µm"
-        elif self.unit == "rad" and name.endswith("_rad"):  # a spall's width
-            name, scale, unit = name[:-4], 1e3, "mrad"
-        if not self.identifiable and self.value == self.low < self.high:
-            return f"{name} ({unit}): ≥ {self.value * scale:.3g} (the response saturates)"
-        if not self.identifiable and self.value == self.high > self.low:
-            return f"{name} ({unit}): ≤ {self.value * scale:.3g} (below the floor)"
-        bound = "" if self.identifiable else " (not identifiable)"
-        return (f"{name} ({unit}): {self.value * scale:.3g} "
-                f"[{self.low * scale:.3g}, {self.high * scale:.3g}]{bound}")
+        """``inner_waviness_pmax (µm): 1.4 [1.2, 1.6]`` (:func:`size_label_text`)."""
+        label, text = size_label_text(self.parameter, self.unit, self.value, self.low,
+                                      self.high, identifiable=self.identifiable)
+        return f"{label}: {text}"
+
+
+def size_label_text(parameter: str, unit: str, value: float, low: float, high: float, *,
+                    identifiable: bool = True) -> tuple[str, str]:
+    """``("inner_waviness_pmax (µm)", "1.4 [1.2, 1.6]")``: a size in display units (lengths
+    in µm and angles in mrad, named without the SI suffix) with its interval; a bound the
+    data set on one side only reads ``≥ x`` (the response saturates) or ``≤ x`` (below the
+    floor)."""
+    name, scale = parameter, 1.0
+    if unit == "m" and name.endswith("_m"):
+        name, scale, unit = name[:-2], 1e6, "µm"
+    elif unit == "rad" and name.endswith("_rad"):  # a spall's width
+        name, scale, unit = name[:-4], 1e3, "mrad"
+    v, lo, hi = value * scale, low * scale, high * scale
+    if not identifiable and v == lo < hi:
+        text = f"≥ {v:.3g} (the response saturates)"
+    elif not identifiable and v == hi > lo:
+        text = f"≤ {v:.3g} (below the floor)"
+    else:
+        text = f"{v:.3g} [{lo:.3g}, {hi:.3g}]" + ("" if identifiable else " (not identifiable)")
+    return f"{name} ({unit})", text
 
 
 def line_levels_db(samples: np.ndarray, sample_rate_hz: float, freqs_hz: Sequence[float],
