@@ -215,24 +215,54 @@ def static_equilibrium(params: SimParams, *, cage_angle_rad: float | None = None
     q[3::2] = -(gap + 5e-6)
     q[1] = q[3] - 6.3e-6
     weight = (masses.sum() * params.rotor.gravity_m_per_s2) or 1.0
-    for _ in range(200):
+    start = q.copy()
+    q, f = _newton_static(start, p, masses, weight, relax_n_per_m=0.0)
+    if f is None:
+        return q
+    # A dead zone: no ball touches in some direction at the start (e.g. the bottom ball
+    # sits in a spall deeper than the start offset), so the Jacobian is singular there and
+    # plain Newton wanders. A fictitious spring of RELAX_STIFFNESS_PER_N · weight in the
+    # Newton matrix turns the step there into a step along the net force (gravity pulls
+    # the rotor into contact) and leaves the root unchanged (it vanishes at f = 0).
+    q, f = _newton_static(start, p, masses, weight,
+                          relax_n_per_m=RELAX_STIFFNESS_PER_N * weight, iterations=600)
+    if f is None:
+        return q
+    msg = (f"static equilibrium did not converge (residual {np.max(np.abs(f)):.3g} N); check "
+           "masses, stiffnesses and the radial gap")
+    raise SimulationError(msg)
+
+
+#: Fictitious stiffness per newton of rotor weight (1/m) of the fallback Newton iteration
+#: of :func:`static_equilibrium`: 1e4/m, i.e. 1.3e6 N/m for a 131 N rotor, two orders below
+#: a loaded ball's Hertz stiffness (~1e8 N/m), so it barely slows convergence in contact.
+RELAX_STIFFNESS_PER_N = 1e4
+
+
+def _newton_static(q: np.ndarray, p: np.ndarray, masses: np.ndarray, weight: float, *,
+                   relax_n_per_m: float, iterations: int = 200
+                   ) -> tuple[np.ndarray, np.ndarray | None]:
+    """Damped Newton on the static force balance (steps capped at 2 µm), with the
+    Jacobian ``J − relax·I``; returns ``(q, None)`` on convergence, else ``(q, residual)``."""
+    nd = q.size
+    f = _static_forces(q, p) * masses
+    for _ in range(iterations):
         f = _static_forces(q, p) * masses
         if np.max(np.abs(f)) < 1e-10 * weight:
-            return q
+            return q, None
         jac = np.empty((nd, nd))
         for i in range(nd):
             dq = np.zeros(nd)
             dq[i] = 1e-10
             jac[:, i] = (_static_forces(q + dq, p) * masses - _static_forces(q - dq, p)
                          * masses) / 2e-10
+        jac -= relax_n_per_m * np.eye(nd)
         step = np.linalg.lstsq(jac, -f, rcond=1e-12)[0]
         big = np.max(np.abs(step))
         if big > 2e-6:
             step *= 2e-6 / big
         q = q + step
-    msg = (f"static equilibrium did not converge (residual {np.max(np.abs(f)):.3g} N); check "
-           "masses, stiffnesses and the radial gap")
-    raise SimulationError(msg)
+    return q, f
 
 
 def _to_full(states: np.ndarray, symmetric: bool) -> np.ndarray:

@@ -110,6 +110,38 @@ def test_static_journal_sag_check10(gap_um, bottom, straddle):
         assert q[3] == pytest.approx(q[5], abs=1e-15) and abs(q[2]) < 1e-12
 
 
+def test_static_equilibrium_with_bottom_ball_in_a_deep_inner_spall():
+    """The bottom ball sits in an inner-race spall deeper than Newton's start offset (5 µm), so
+    at the start no ball touches and the Jacobian is singular in y (the plain iteration
+    wandered, 'did not converge, residual 183 N'). The fallback's fictitious spring lets
+    gravity pull the journals into contact on the neighbouring balls; the result balances the
+    weight and lies below the clearance circle of those balls (y < −gap / cos(pitch))."""
+    n_balls = 7
+    pitch = 2 * math.pi / n_balls
+    gap = 2.240118700115133e-05        # a failing draw of the diagnosis benchmark, to the digit:
+    prm = SimParams.from_preset(
+        "jis6306", n_balls=n_balls, inner_race_contact_diameter_m=0.03418,
+        outer_race_contact_diameter_m=0.05482, hertz_constant_n_per_m1_5=1.2e10,
+        radial_gap_m=gap, cage_initial_angle_rad=(1.5 * math.pi) % pitch,
+        inner_spall_depth_m=7.25915309504479e-06, inner_spall_width_rad=0.0771741249585521,
+        inner_spall_angle_rad=-1.571934008470955)   # whether Newton wanders depends on them
+    q = static_equilibrium(prm)
+    assert q[3] < -gap / math.cos(pitch)
+    forces = _static_forces_n(prm, q)
+    assert np.max(np.abs(forces)) < 1e-6
+
+
+def _static_forces_n(prm, q):
+    """Residual of the static force balance at q (N), unbalance removed."""
+    from rotor_sim_node import ball_rotor
+
+    p = ball_rotor.pack_params(prm, cage_angle_rad=prm.rotor.cage_initial_angle_rad)
+    p[ball_rotor.K.P_UNB] = 0.0
+    nd = q.size
+    masses = np.where(np.arange(nd) < 2, prm.rotor.disc_mass_kg, prm.rotor.journal_mass_kg)
+    return ball_rotor._static_forces(q, p) * masses
+
+
 def test_disc_sag_check11():
     """docs/model.md §8 check 11: disc sag relative to the journals m_d g/(2 k1) = 6.30 μm (k3 =
     0)."""
