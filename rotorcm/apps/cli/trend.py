@@ -14,7 +14,7 @@ directory, --db FILE to choose one; an existing file that is not a trend store i
 and left untouched).
 
   rotorcm trend add BAG... --machine ID       analyse bags, one row per window
-  rotorcm trend add DIR/ --machine ID --workers 2 [--scheduler tcp://host:8786]
+  rotorcm trend add DIR/ --machine ID [--workers 2 | --scheduler tcp://host:8786]
                                               a directory of bags on Dask (resume: bags
                                               already in the store are skipped)
   rotorcm trend show --machine ID [--json] [--plot FILE]
@@ -87,6 +87,7 @@ def validate(args: argparse.Namespace) -> str | None:
     if not args.machine.strip():
         return "--machine must not be empty"
     if args.trend_command == "add":
+        from rotorcm.apps.cli._engine import engine_option_error
         from rotorcm.bearing_catalog import resolve_bearing
         from rotorcm.errors import RotorcmError
 
@@ -97,10 +98,10 @@ def validate(args: argparse.Namespace) -> str | None:
             return f"--rpm must be > 0, got {args.rpm}"
         if args.window_s is not None and not args.window_s > 0:
             return f"--window-s must be > 0, got {args.window_s}"
-        if args.workers is not None and args.workers < 1:
-            return f"--workers must be >= 1, got {args.workers}"
-        if args.serial and args.scheduler:
-            return "--serial and --scheduler exclude each other"
+        engine_error = engine_option_error(serial=args.serial, workers=args.workers,
+                                           scheduler=args.scheduler)
+        if engine_error:
+            return engine_error
         if args.bearing is not None:
             try:  # a preset, a catalogue designation or a TOML file, as rotorcm analyze
                 resolve_bearing(args.bearing)

@@ -166,3 +166,18 @@ def test_add_takes_a_bearing_file_or_designation_as_analyze_does(tmp_path, capsy
                  "--bearing", str(bad)]) == 1
     err = capsys.readouterr().err
     assert err.startswith("ERROR: ") and "ball_diameter_m" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(("opts", "message"), [
+    (["--serial", "--workers", "2"], "--serial runs in this process"),
+    (["--serial", "--scheduler", "tcp://h:8786"], "--serial runs in this process"),
+    (["--workers", "2", "--scheduler", "tcp://h:8786"], "an existing cluster (--scheduler)"),
+    (["--workers", "0"], "--workers must be >= 1, got 0"),
+])
+def test_add_checks_executor_options_as_analyze_does(tmp_path, capsys, opts, message):
+    """trend add refuses the executor-option conflicts that analyze DIR and study run refuse,
+    with the same one-line message (rotorcm.apps.cli._engine), before any work starts."""
+    db = tmp_path / "t.sqlite"
+    assert main(["trend", "add", str(tmp_path), "--machine", "m", "--db", str(db), *opts]) != 0
+    assert message in capsys.readouterr().err
+    assert not db.exists()
