@@ -8,6 +8,7 @@ The rmw enum values are shared, so the conversion is by value; durations map to
 from __future__ import annotations
 
 import importlib
+from typing import Any
 
 from rclpy.duration import Duration
 from rclpy.qos import (
@@ -28,7 +29,7 @@ from rotorcm.bag.qos import (
     Reliability,
 )
 
-__all__ = ["from_rclpy", "message_class", "to_rclpy"]
+__all__ = ["TopicDiscovery", "discovered_topic", "from_rclpy", "message_class", "to_rclpy"]
 
 
 def _ns_pair(d: Duration) -> tuple[int, int]:
@@ -113,3 +114,47 @@ def discovered_topic(node, name: str, types: list[str]) -> tuple[str, type, list
         return f"message type {msgtype} is not installed"
     infos = node.get_publishers_info_by_topic(name)
     return (msgtype, cls, infos) if infos else None
+
+
+class TopicDiscovery:
+    """Graph discovery of a node that subscribes to topics as they appear (the recorder, the
+    Foxglove bridge's graph source): mixed into an :class:`rclpy.node.Node`.
+
+    :meth:`_discover` (run from a timer) takes every topic not yet subscribed, skipped or
+    excluded that :meth:`_wants` names, and hands it to :meth:`_add` once something
+    publishes it; a topic that can never be used (several types, a type not installed) is
+    skipped for good with one warning ``not <skip_verb> NAME: reason``. The node sets
+    ``excluded``, ``_subs`` and ``_skipped``.
+    """
+
+    skip_verb = "subscribing"
+    excluded: set[str]
+    _subs: dict
+    _skipped: set[str]
+
+    def _wants(self, name: str) -> bool:
+        """Whether the topic ``name`` (resolved) is to be subscribed."""
+        raise NotImplementedError
+
+    def _add(self, name: str, msgtype: str, cls: Any, infos: list) -> None:
+        """Subscribe to ``name`` of type ``msgtype`` (message class ``cls``) offered by the
+        publishers ``infos``."""
+        raise NotImplementedError
+
+    def _discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():  # type: ignore[attr-defined]
+            if name in self._subs or name in self._skipped or name in self.excluded:
+                continue
+            if self._wants(name):
+                self._subscribe(name, types)
+
+    def _skip(self, name: str, reason: str) -> None:
+        self._skipped.add(name)
+        self.get_logger().warning(f"not {self.skip_verb} {name}: {reason}")  # type: ignore[attr-defined]
+
+    def _subscribe(self, name: str, types: list[str]) -> None:
+        found = discovered_topic(self, name, types)
+        if isinstance(found, str):
+            self._skip(name, found)
+        elif found is not None:  # None: only subscribers so far; look again next time
+            self._add(name, *found)

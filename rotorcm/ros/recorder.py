@@ -26,7 +26,7 @@ from rotorcm.bag.drops import DropCounter
 from rotorcm.bag.qos import adapt_request_to_offers
 from rotorcm.bag.writer import BagWriter, Compression
 from rotorcm.messages import VIBRATION_TYPE
-from rotorcm.ros.bagtools import discovered_topic, from_rclpy, to_rclpy
+from rotorcm.ros.bagtools import TopicDiscovery, from_rclpy, to_rclpy
 
 __all__ = ["DEFAULT_FLUSH_PERIOD_S", "NOISE_TOPICS", "Recorder"]
 
@@ -37,7 +37,7 @@ _log = logging.getLogger("rotorcm.bag")
 DEFAULT_FLUSH_PERIOD_S = 0.1
 
 
-class Recorder(Node):
+class Recorder(TopicDiscovery, Node):
     """Record topics of the graph into a new bag.
 
     Parameters
@@ -104,28 +104,16 @@ class Recorder(Node):
                              if flush_period_s > 0 else None)
 
     # --------------------------------------------------------------- discovery
+    skip_verb = "recording"
+
     def _discover(self) -> None:
-        if self._stopped:
-            return
-        for name, types in self.get_topic_names_and_types():
-            if name in self._subs or name in self._skipped or name in self.excluded:
-                continue
-            if not (self.all_topics or name in self.wanted):
-                continue
-            self._subscribe(name, types)
+        if not self._stopped:
+            super()._discover()
 
-    def _skip(self, name: str, reason: str) -> None:
-        self._skipped.add(name)
-        self.get_logger().warning(f"not recording {name}: {reason}")
+    def _wants(self, name: str) -> bool:
+        return self.all_topics or name in self.wanted
 
-    def _subscribe(self, name: str, types: list[str]) -> None:
-        found = discovered_topic(self, name, types)
-        if isinstance(found, str):
-            self._skip(name, found)
-            return
-        if found is None:
-            return  # only subscribers so far; try again on the next discovery
-        msgtype, cls, infos = found
+    def _add(self, name: str, msgtype: str, cls: Any, infos: list) -> None:
         offers = [from_rclpy(i.qos_profile) for i in infos]
         type_hash = str(infos[0].topic_type_hash)
         with self._lock:
@@ -140,7 +128,9 @@ class Recorder(Node):
         def callback(raw: bytes, info: dict[str, Any], topic: str = name) -> None:
             self._on_message(topic, raw, info)
 
-        self._subs[name] = self.create_subscription(cls, name, callback, qos, raw=True)
+        # rclpy calls a 2-argument callback with the message info (its stubs know 1 argument)
+        self._subs[name] = self.create_subscription(cls, name, callback, qos,  # type: ignore[arg-type]
+                                                    raw=True)
         self.get_logger().info(f"recording {name} [{msgtype}] "
                                f"({qos.reliability.name.lower()})")
 

@@ -18,12 +18,12 @@ from rclpy.node import Node
 from rotorcm.apps.view.bridge import FoxgloveBridge
 from rotorcm.bag.qos import adapt_request_to_offers
 from rotorcm.bag.schemas import schema_for
-from rotorcm.ros.bagtools import discovered_topic, from_rclpy, to_rclpy
+from rotorcm.ros.bagtools import TopicDiscovery, from_rclpy, to_rclpy
 
 __all__ = ["GraphSource"]
 
 
-class GraphSource(Node):
+class GraphSource(TopicDiscovery, Node):
     """Bridge every topic of the graph (or the ``topics`` given) to ``bridge``.
 
     Parameters
@@ -53,26 +53,12 @@ class GraphSource(Node):
         self._discover()
         self._timer = self.create_timer(float(discovery_period_s), self._discover)
 
-    def _discover(self) -> None:
-        for name, types in self.get_topic_names_and_types():
-            if name in self._subs or name in self._skipped or name in self.excluded:
-                continue
-            if self.wanted and name not in self.wanted:
-                continue
-            self._subscribe(name, types)
+    skip_verb = "serving"
 
-    def _skip(self, name: str, reason: str) -> None:
-        self._skipped.add(name)
-        self.get_logger().warning(f"not serving {name}: {reason}")
+    def _wants(self, name: str) -> bool:
+        return not self.wanted or name in self.wanted
 
-    def _subscribe(self, name: str, types: list[str]) -> None:
-        found = discovered_topic(self, name, types)
-        if isinstance(found, str):
-            self._skip(name, found)
-            return
-        if found is None:
-            return  # only subscribers so far (our own, or a viewer): look again later
-        msgtype, cls, infos = found
+    def _add(self, name: str, msgtype: str, cls: Any, infos: list) -> None:
         if not self.bridge.add_topic(name, msgtype, schema_for(msgtype).data):
             self._skip(name, f"no message definition for {msgtype}")
             return
