@@ -73,6 +73,7 @@ __all__ = [
     "score_defects",
     "smooth_modulation_sk",
     "thresholds_table",
+    "whitened_outer_excess_db",
 ]
 
 #: band of the fluid-film half-frequency whirl in shaft orders (–): oil and gas films whirl at
@@ -292,6 +293,13 @@ class ClassifierThresholds:
         6.0, "A ball spall's comb at 2·BSF and 4·BSF falls slowly (a short pulse's harmonics "
              "are flat up to 2π/w orders); the 4·BSF line of a smooth N = 2 waviness is a "
              "nonlinear product more than 6 dB (half the amplitude) below its 2·BSF.")
+    # --- h2 (healthy false alarms: the VC response at BPFO, issue 15) -----------------
+    outer_whitened_excess_db: float = _c(
+        6.0, "Without a baseline an outer-race envelope comb must survive cepstral "
+             "pre-whitening by 6 dB (4 × the floor's energy) over the noise expectation, or "
+             "the SK must prove impacts: a healthy bearing's ball passes at f_vc = BPFO are a "
+             "discrete line spectrum, which whitening flattens into the noise bins, while a "
+             "spall's impacts are broadband and keep their BPFO comb.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -333,6 +341,7 @@ class ClassifierThresholds:
         check_range("impact_certainty_scale", self.impact_certainty_scale, 0.0, 1e3,
                     lo_open=True)
         check_range("spall_comb_max_decay_db", self.spall_comb_max_decay_db, 0.0, 100.0)
+        check_range("outer_whitened_excess_db", self.outer_whitened_excess_db, 0.0, 100.0)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""
@@ -596,6 +605,26 @@ def impact_certainty(spectral_kurtosis: float, n_balls: int, th: ClassifierThres
     return 1.0 - math.exp(-max(0.0, spectral_kurtosis - b) / (th.impact_certainty_scale * b))
 
 
+def whitened_outer_excess_db(scores: Sequence[DefectScore]) -> float | None:
+    """Excess (dB) of the outer-race family over the noise expectation in the cepstrum
+    pre-whitened (``cpw``) SES view; None without that view.
+
+    Pre-whitening ``X/|X|`` gives every bin unit magnitude. The varying-compliance response
+    of a healthy loaded bearing is a discrete line spectrum at ``k·f_vc = k·BPFO`` (and its
+    torus lines with 1X): a handful of bins among many, so after whitening its share of the
+    record, and with it the BPFO comb of the squared envelope, falls to the noise
+    expectation (simulated healthy JIS 6306 / 6305 accelerometers: −0.4 to +3.2 dB, while
+    their raw views read +40 to +50 dB). A spall's impacts are broadband, every bin of the
+    band they excite carries their timing, so their comb survives (CWRU outer-race records
+    OR007/OR021: +10.4 to +14.2 dB; a simulated 6305 outer spall +11.8 dB) (Sawalhi &
+    Randall 2011; Smith & Randall 2015).
+    """
+    cpw = next((sc for sc in scores if sc.view == "cpw"), None)
+    if cpw is None or FaultType.OUTER_RACE_DEFECT not in cpw.energy_db:
+        return None
+    return cpw.energy_db[FaultType.OUTER_RACE_DEFECT] - NOISE_EXCESS_DB
+
+
 def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
                      kurtosis: float | None = None,
                      baseline_db: Mapping[str, Mapping[str, float]] | None = None,
@@ -681,6 +710,22 @@ def classify_defects(scores: Sequence[DefectScore], th: ClassifierThresholds, *,
         if p_imp > 0 and n_balls is not None:
             evidence += (f"; impacts certain to {p_imp:.2f}: SK {kurtosis:.1f} over the "
                          f"{smooth_modulation_sk(n_balls):.0f} a smooth modulation reaches")
+        if ftype is FaultType.OUTER_RACE_DEFECT and not any(
+                ftype.value in v for v in (baseline_db or {}).values()):
+            # h2: no baseline says what this bearing's healthy BPFO = f_vc comb is; only a
+            # comb that survives pre-whitening, or impacts beyond any smooth modulation,
+            # tell a spall from the VC response
+            xw = whitened_outer_excess_db(scores)
+            if xw is not None and xw >= th.outer_whitened_excess_db:
+                evidence += (f"; the comb survives pre-whitening ({xw:+.1f} dB over noise, "
+                             "not the line spectrum of the VC response)")
+            else:
+                conf *= p_imp
+                evidence += ("; no baseline and the comb does not survive pre-whitening ("
+                             + (f"{xw:+.1f} dB" if xw is not None else "no cpw view")
+                             + f" < {th.outer_whitened_excess_db:g} dB over noise): the VC "
+                             f"response at f_vc = BPFO explains it, scaled by the impact "
+                             f"certainty {p_imp:.2f}")
         hyps.append(Hypothesis(ftype, conf, 1.0 - math.exp(-excess / 20.0), evidence,
                                impacts=p_imp))
     return sorted(hyps, key=lambda h: h.confidence, reverse=True)

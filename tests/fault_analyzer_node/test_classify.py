@@ -75,8 +75,10 @@ def test_family_energy_of_noise_and_of_a_line():
 def test_defect_views_must_agree_for_confidence():
     o, i, b = FaultType.OUTER_RACE_DEFECT, FaultType.INNER_RACE_DEFECT, FaultType.BALL_DEFECT
     agree = [DefectScore(v, {o: 15.0, i: 3.0, b: 2.0}) for v in ("raw", "cpw", "kurtogram")]
-    one = [DefectScore("raw", {o: 15.0, i: 3.0, b: 2.0}),
-           DefectScore("cpw", {o: 2.0, i: 3.0, b: 2.0}),
+    # the one supporting view is the pre-whitened one: without a baseline an outer-race
+    # comb that does not survive whitening is the VC response (h2, outer_whitened_excess_db)
+    one = [DefectScore("raw", {o: 2.0, i: 3.0, b: 2.0}),
+           DefectScore("cpw", {o: 15.0, i: 3.0, b: 2.0}),
            DefectScore("kurtogram", {o: 2.0, i: 2.5, b: 2.0})]
     h_all = classify_defects(agree, TH)
     h_one = classify_defects(one, TH)
@@ -407,3 +409,92 @@ def test_defect_hypotheses_carry_the_impact_certainty_of_the_record():
     soft = classify_defects(views, TH, impulsive=imp(10.0), n_balls=9)
     assert soft and all(h.impacts == 0.0 for h in soft)
     assert all(h.impacts == 0.0 for h in classify_defects(views, TH, impulsive=imp(118.0)))
+
+
+def _healthy_vc_and_spall_records(fs=20000.0, f_s=25.0, duration_s=4.0, seed=5):
+    """Two accelerometer records of a JIS 6306 at 1500 rpm (seeded): the VC response of a
+    healthy bearing (harmonics k·f_vc = k·BPFO falling 6 dB each, a 1X line, 1 % noise), and
+    an outer-race spall (a 3 kHz resonance struck at BPFO with the 1 % ball-to-ball jitter
+    of the balls' random slip, 5 % noise)."""
+    fr = JIS.frequencies(f_s)
+    n = int(duration_s * fs)
+    t = np.arange(n) / fs
+    rng = np.random.default_rng(seed)
+    x_h = sum(0.5**k * np.cos(2 * np.pi * k * fr.vc_hz * t + rng.uniform(0, 2 * np.pi))
+              for k in range(1, 30)) + 0.3 * np.cos(2 * np.pi * f_s * t)
+    x_h = x_h + 0.01 * np.std(x_h) * rng.standard_normal(n)
+    tau = 1.0 / fr.bpfo_hz
+    strikes = np.cumsum(tau * (1.0 + 0.01 * rng.standard_normal(int(duration_s / tau))))
+    x_s = np.zeros(n)
+    for t0 in strikes[strikes < duration_s - 0.01]:
+        k0 = int(np.ceil(t0 * fs))
+        d = t[k0:k0 + int(0.01 * fs)] - t0
+        x_s[k0:k0 + d.size] += np.exp(-600.0 * d) * np.sin(2 * np.pi * 3000.0 * d)
+    x_s = x_s + 0.05 * np.std(x_s) * rng.standard_normal(n)
+    return fr, x_h, x_s
+
+
+def test_outer_comb_of_the_vc_response_does_not_survive_prewhitening():
+    """h2: the BPFO = f_vc envelope comb of a healthy bearing's VC lines is strong in the raw
+    view and at the noise expectation after cepstral pre-whitening; a spall's broadband,
+    slip-jittered impacts keep their comb there (outer_whitened_excess_db)."""
+    from fault_analyzer_node.classify import score_defects, whitened_outer_excess_db
+    from fault_analyzer_node.envelope import envelope_views
+    from fault_analyzer_node.impulsive import measure_impulsiveness
+    from rotorcm.signals import Quantity
+
+    fs, f_s = 20000.0, 25.0
+    fr, x_h, x_s = _healthy_vc_and_spall_records(fs, f_s)
+    o = FaultType.OUTER_RACE_DEFECT
+    out = {}
+    for name, x in (("healthy", x_h), ("spall", x_s)):
+        views, kg = envelope_views(x, fs, min_bandwidth_hz=9 * fr.bpfi_hz)
+        scores = score_defects(views, shaft_hz=f_s, bearing=JIS, slip=0.02)
+        imp = measure_impulsiveness(x, fs, quantity=Quantity.ACCELERATION, kurtogram=kg)
+        out[name] = (scores, whitened_outer_excess_db(scores),
+                     classify_defects(scores, TH, impulsive=imp, n_balls=JIS.n_balls))
+    h_scores, h_white, h_hyps = out["healthy"]
+    raw = next(s for s in h_scores if s.view == "raw")
+    assert raw.energy_db[o] > 30.0  # the raw view alone sees a strong BPFO comb
+    assert h_white < 3.0 < TH.outer_whitened_excess_db
+    assert all(h.confidence < TH.report_confidence for h in h_hyps if h.type is o)
+    _, s_white, s_hyps = out["spall"]
+    assert s_white > 2 * TH.outer_whitened_excess_db
+    assert s_hyps[0].type is o and s_hyps[0].confidence > 0.9
+    assert "survives pre-whitening" in s_hyps[0].evidence
+
+
+def test_outer_defect_without_baseline_needs_the_whitened_comb_or_proven_impacts():
+    """h2: the envelope figures of a simulated healthy JIS 6306 at 1467 rpm (accelerometer,
+    no baseline; benchmark seed 1616222951 #5: raw +42 dB, cpw +1.5 dB, kurtogram +22.5 dB,
+    a 3-harmonic comb, SK 1.54) were an outer-race defect of 0.52; they are the VC response.
+    A baseline, a comb that survives whitening or SK beyond 2·Nb − 2 restore the call."""
+    from fault_analyzer_node.impulsive import Impulsiveness
+    from rotorcm.signals import Quantity
+
+    o, i, b = FaultType.OUTER_RACE_DEFECT, FaultType.INNER_RACE_DEFECT, FaultType.BALL_DEFECT
+
+    def views(cpw_outer):
+        e = {"raw": {o: 42.0, i: 36.6, b: 1.5}, "cpw": {o: cpw_outer, i: 1.6, b: 1.9},
+             "kurtogram": {o: 22.5, i: 5.0, b: 1.6}}
+        return [DefectScore(v, e[v], comb_count={o: 3, i: 2, b: 0}) for v in e]
+
+    def imp(sk):
+        return Impulsiveness(Quantity.ACCELERATION, sk, 2.29, 5.1, (1250.0, 2500.0))
+
+    def outer(hyps):
+        return max((h.confidence for h in hyps if h.type is o), default=0.0)
+
+    healthy = classify_defects(views(1.5), TH, impulsive=imp(1.54), n_balls=8)
+    assert outer(healthy) < TH.report_confidence
+    assert "does not survive pre-whitening" in next(h for h in healthy if h.type is o).evidence
+    whitened = classify_defects(views(1.59 + TH.outer_whitened_excess_db + 1.0), TH,
+                                impulsive=imp(1.54), n_balls=8)
+    assert outer(whitened) > 0.5
+    impacts = classify_defects(views(1.5), TH, impulsive=imp(60.0), n_balls=8)
+    # SK 60 over the bound 14: impacts certain to 0.96 (two views of three agree: ≈ 2/3)
+    assert outer(impacts) > 0.6
+    base = {v: {o.value: 0.0, i.value: 0.0, b.value: 0.0} for v in ("raw", "cpw", "kurtogram")}
+    with_base = classify_defects(views(1.5), TH, impulsive=imp(1.54), n_balls=8,
+                                 baseline_db=base)
+    assert outer(with_base) > 0.5  # risen over the healthy baseline: the baseline decides
