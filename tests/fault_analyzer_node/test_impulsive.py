@@ -81,9 +81,9 @@ def _skf():
 
 def _defect_signal(kind: str, impulsive: bool, seed: int = 4):
     """Acceleration of a defect at its rate (SKF 6205, 29.95 Hz): impacts ringing a 3.2 kHz
-    resonance (a spall) or the same carrier smoothly modulated at the rate (waviness-like),
-    with the defect's modulation: none (outer race), 1X (inner race, the load zone seen by
-    the rotating ring), FTF (ball, once per cage turn)."""
+    resonance (a spall, struck with 1 % slip jitter) or the same carrier smoothly modulated at
+    the rate (waviness-like), with the defect's modulation: none (outer race), 1X (inner race,
+    the load zone seen by the rotating ring), FTF (ball, once per cage turn)."""
     fr = _skf().frequencies(29.95)
     rate, mod = {"outer": (fr.bpfo_hz, 0.0), "inner": (fr.bpfi_hz, 29.95),
                  "ball": (2 * fr.bsf_hz, fr.ftf_hz)}[kind]
@@ -91,7 +91,10 @@ def _defect_signal(kind: str, impulsive: bool, seed: int = 4):
     gain = np.ones(N) if mod == 0 else 0.5 * (1 + np.cos(2 * np.pi * mod * T))
     if impulsive:
         pulses = np.zeros(N)
-        idx = np.round(np.arange(0.0, N / FS, 1.0 / rate) * FS).astype(int)
+        # the strikes jitter by the balls' random slip (1 %, Randall & Antoni 2011 §2.2):
+        # a measured spall is no line spectrum, its comb survives pre-whitening (h2)
+        dt = (1.0 + 0.01 * rng.standard_normal(int(N / FS * rate) + 1)) / rate
+        idx = np.round(np.concatenate(([0.0], np.cumsum(dt))) * FS).astype(int)
         idx = idx[idx < N]
         pulses[idx] = gain[idx]
         tk = T[: int(0.02 * FS)]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from fault_analyzer_node.analysis import AnalyzerConfig
@@ -20,18 +21,24 @@ FS = 5000.0
 
 def _stream(n_chunks: int):
     """Displacement and acceleration chunks (0.2 s) of the JIS 6306 rotor at 1500 rpm with
-    a 5 µm outer-race spall in the load zone (the example spall bag's fault)."""
+    a 5 µm outer-race spall in the load zone (the example spall bag's fault and its 5 %
+    accelerometer noise, seeded)."""
     rotor = BallBearingRotor(SimParams.from_preset("jis6306", eccentricity_m=0.0,
                                                    outer_spall_depth_m=5e-6,
                                                    shaft_speed_hz=25.0),
                              sample_rate_hz=FS, with_acceleration=True)
     rotor.advance(int(FS))
+    # the example bag's 5 % accelerometer noise (rotorcm bags): a noise-free simulated spall
+    # is a pure line spectrum at k·BPFO, whose whitened comb the outer-race rule without a
+    # baseline reads at the edge of its 6 dB (h2, outer_whitened_excess_db)
+    rng = np.random.default_rng(7)
     for _ in range(n_chunks):
         chunk = rotor.advance(int(0.2 * FS))
         disp, _, shaft = chunk_to_records(chunk)
+        a = np.asarray(chunk.acceleration, dtype=np.float64)
+        a = a + 0.05 * np.std(a, axis=1, keepdims=True) * rng.standard_normal(a.shape)
         acc = dataclasses.replace(disp, quantity=Quantity.ACCELERATION,
-                                  unit=Quantity.ACCELERATION.si_unit,
-                                  samples=chunk.acceleration)
+                                  unit=Quantity.ACCELERATION.si_unit, samples=a)
         yield disp, acc, shaft
 
 
