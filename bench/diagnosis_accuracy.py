@@ -11,25 +11,33 @@ the last line is
 
     type_accuracy: X location_accuracy: Y confidently_wrong: Z false_alarm: W ece: V
 
-(type and location accuracy over the upper 80 % of each size range, healthy runs included).
+(type and location accuracy over the upper 80 % of each size range, healthy runs included;
+the confidences are the analyzer's default, the calibrated map of
+``fault_analyzer_node/confidence_calibration.json``; a line before prints the figures with
+the rule scores as confidences). ``--save-rows FILE`` keeps every outcome with its rule
+scores for ``bench/fit_confidence_calibration.py --from-rows / --eval-rows``.
 
     .venv/bin/python bench/diagnosis_accuracy.py [--n 300] [--seed S] [--workers 2]
+        [--save-rows rows.jsonl]
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import json
 import os
 import secrets
 import sys
 import time
+from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
-from fault_analyzer_node.calibration import default_calibration
 from rotorcm.apps.study.accuracy import (
     calibrated_outcome,
     draw_scenarios,
+    outcome_record,
     run_scenario,
     summarize,
 )
@@ -43,7 +51,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                     help="processes (default: all cores)")
     ap.add_argument("--sample-rate", type=float, default=20000.0, help="sensor rate (Hz)")
+    ap.add_argument("--save-rows", type=Path, default=None,
+                    help="write every outcome (with its rule scores) as JSON lines to this "
+                         "new file: fitting or held-out rows of "
+                         "bench/fit_confidence_calibration.py")
     args = ap.parse_args(argv)
+    if args.save_rows is not None and args.save_rows.exists():
+        ap.error(f"{args.save_rows} exists; the benchmark never replaces a file")
     seed = args.seed if args.seed is not None else secrets.randbelow(2**31)
     print(f"seed: {seed}  (repeat with --seed {seed})", flush=True)
     scenarios = draw_scenarios(seed, args.n)
@@ -56,12 +70,19 @@ def main(argv: list[str] | None = None) -> int:
             if i % 25 == 0:
                 print(f"  {i}/{len(scenarios)} scenarios, {time.perf_counter() - t0:.0f} s",
                       file=sys.stderr, flush=True)
-    maps = default_calibration()
-    if maps is not None:  # the opt-in map of AnalyzerConfig(calibration=...), applied after
-        _, cal = summarize([calibrated_outcome(o, maps) for o in outcomes])
-        print(f"with the opt-in confidence map (fault_analyzer_node/confidence_calibration.json"
-              f"): confidently_wrong: {cal['confidently_wrong']:.3f} "
-              f"false_alarm: {cal['false_alarm']:.3f} ece: {cal['ece']:.3f}")
+    if args.save_rows is not None:
+        args.save_rows.write_text("".join(json.dumps(outcome_record(o)) + "\n"
+                                          for o in outcomes), encoding="utf-8")
+        print(f"rows written to {args.save_rows}")
+    # the analyzer's default confidences are the calibrated ones (the shipped map); the
+    # rules' scores as confidences, for comparison (applied after: the map is monotone)
+    _, raw = summarize([calibrated_outcome(o, None) for o in outcomes])
+    print(f"with the rule scores as confidences (AnalyzerConfig(calibration=None)): "
+          f"confidently_wrong: {raw['confidently_wrong']:.3f} "
+          f"false_alarm: {raw['false_alarm']:.3f} ece: {raw['ece']:.3f}")
+    basis = Counter(o.confidence_basis.split(" (")[0] for o in outcomes if not o.error)
+    print("confidences reported (the analyzer's default): "
+          + ", ".join(f"{k} {v}" for k, v in basis.most_common()))
     lines, fig = summarize(outcomes)
     print("\n".join(lines))
     print(f"scenarios: {len(outcomes)}  wall {time.perf_counter() - t0:.0f} s on "

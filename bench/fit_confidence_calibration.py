@@ -1,15 +1,27 @@
-"""Fit the analyzer's confidence calibration on randomized draws of its own seed.
+"""Fit the analyzer's confidence calibration on randomized draws, judge it on held-out seeds.
 
-Runs ``--n`` scenarios of :mod:`rotorcm.apps.study.accuracy` (the benchmark's draw, a seed of
-its own, printed first) with the calibration switched off, collects every reported
-hypothesis as (type, rule score, names an injected fault type) and fits the monotone
-isotonic maps of :class:`fault_analyzer_node.calibration.ConfidenceMaps`. The map is written with
-its provenance (seed, draws, date, commit, method) — one map per fault type with enough
-data, a pooled one for the rest — to
-``fault_analyzer_node/confidence_calibration.json`` (``--out``). Evaluate it only on fresh
-seeds of ``bench/diagnosis_accuracy.py``, never on the seed it was fitted on.
+Fitting rows are the benchmark's outcomes (:mod:`rotorcm.apps.study.accuracy`, the draw of
+``bench/diagnosis_accuracy.py``) with the rule score of every reported hypothesis: drawn here
+(``--seed S ... --n N``, a new seed when none is given) or read from saved rows
+(``--from-rows FILE ...``: JSON lines of ``bench/diagnosis_accuracy.py --save-rows`` or of
+``--save-rows`` here). The hierarchical isotonic maps of
+:class:`fault_analyzer_node.calibration.ConfidenceMaps` (pooled; per fault type shrunk to the
+pooled; per (type, context group) shrunk to the type) are fitted on them and written with
+their provenance to ``fault_analyzer_node/confidence_calibration.json`` (``--out``; an
+existing file is replaced only with ``--force``).
 
-    .venv/bin/python bench/fit_confidence_calibration.py [--n 240] [--seed S] [--workers 1]
+The map is judged on seeds it was not fitted on (``--eval-seed E ...`` or ``--eval-rows FILE
+...``): for every held-out seed, and for all together, the benchmark's figures with the rule
+scores as confidences and with the new map — ECE (equal-width bins, the benchmark's),
+confidently wrong (top hypothesis ≥ 0.7 at the wrong location), false alarms (a hypothesis
+≥ 0.3 on a healthy run) — the reliability table, and the held-out ECE of every context
+grouping (:data:`~fault_analyzer_node.calibration.GROUPINGS`) for the choice of
+``--group-by``. A seed in both sets is refused.
+
+    .venv/bin/python bench/fit_confidence_calibration.py --n 300 --seed A B --eval-seed C D \\
+        --workers 2 --save-rows rows/ --force
+    .venv/bin/python bench/fit_confidence_calibration.py --from-rows rows/A.jsonl rows/B.jsonl \\
+        --eval-rows rows/C.jsonl rows/D.jsonl --force
 """
 
 from __future__ import annotations
@@ -18,89 +30,203 @@ import argparse
 import datetime
 import functools
 import json
+import math
 import secrets
 import subprocess
 import sys
 import time
+from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from fault_analyzer_node.calibration import DEFAULT_MAP_PATH, ConfidenceCalibration, ConfidenceMaps
-from rotorcm.apps.study.accuracy import draw_scenarios, run_scenario
+from fault_analyzer_node.calibration import (
+    DEFAULT_MAP_PATH,
+    GROUPINGS,
+    CalibrationRow,
+    ConfidenceMaps,
+    expected_calibration_error,
+)
+from rotorcm.apps.study.accuracy import (
+    Outcome,
+    calibrated_outcome,
+    draw_scenarios,
+    outcome_from_record,
+    outcome_record,
+    run_scenario,
+    scenario_context,
+    summarize,
+)
+
+
+def calibration_rows(outcomes: list[Outcome]) -> list[CalibrationRow]:
+    """Every reported hypothesis of the outcomes that ran: type, rule score, names an injected
+    fault type (the benchmark's "right"), context."""
+    return [CalibrationRow(t, s, t in o.scenario.faults, scenario_context(o.scenario))
+            for o in outcomes if not o.error
+            for (t, _), s in zip(o.calls, o.scores, strict=True)]
+
+
+def _draw(seeds: list[int], n: int, workers: int, save: Path | None
+          ) -> dict[int | str, list[Outcome]]:
+    """Run ``n`` scenarios of each seed (rule scores kept), rows saved per seed."""
+    out: dict[int | str, list[Outcome]] = {}
+    run = functools.partial(run_scenario, calibrated=False)
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        for sd in seeds:
+            out[sd] = list(pool.map(run, draw_scenarios(sd, n), chunksize=1))
+            print(f"  seed {sd}: {n} scenarios, {time.perf_counter() - t0:.0f} s",
+                  file=sys.stderr, flush=True)
+            if save is not None:
+                save.mkdir(parents=True, exist_ok=True)
+                (save / f"{sd}.jsonl").write_text(
+                    "".join(json.dumps(outcome_record(o)) + "\n" for o in out[sd]),
+                    encoding="utf-8")
+    return out
+
+
+def _read(files: list[Path]) -> dict[int | str, list[Outcome]]:
+    """Outcomes per rows file (JSON lines of :func:`outcome_record`), keyed by the seed of
+    the draw: the records' ``seed`` when they carry one, else the file's name when it is a
+    number (``<seed>.jsonl``, as ``--save-rows`` writes), else the path."""
+    out: dict[int | str, list[Outcome]] = {}
+    for f in files:
+        recs = [json.loads(ln) for ln in f.read_text(encoding="utf-8").splitlines()
+                if ln.strip()]
+        seeds = {r["seed"] for r in recs if "seed" in r}
+        key: int | str = (seeds.pop() if len(seeds) == 1 else
+                          int(f.stem) if f.stem.isdigit() else str(f))
+        if key in out:
+            raise SystemExit(f"ERROR: two rows files of the same draw ({key}): {f}")
+        out[key] = [outcome_from_record(r) for r in recs]
+    return out
+
+
+def _figures(outs: list[Outcome], maps: ConfidenceMaps | None) -> dict[str, float]:
+    return summarize([calibrated_outcome(o, maps) for o in outs])[1]
+
+
+def _line(name: str, fig: dict[str, float]) -> str:
+    return (f"  {name:34s} ece {fig['ece']:.3f}  confidently_wrong "
+            f"{fig['confidently_wrong']:.3f}  false_alarm {fig['false_alarm']:.3f}")
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Fit and write the map; returns the exit code."""
+    """Fit, judge and write the map; returns the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--n", type=int, default=240, help="scenarios to draw (default 240)")
+    ap.add_argument("--n", type=int, default=300, help="scenarios per drawn seed (default 300)")
     ap.add_argument("--seed", type=int, nargs="+", default=None,
-                    help="seed of the draw (default: new); with --from-rows the seeds of the "
-                         "runs that wrote the rows, in order")
+                    help="seeds of the fitting draws (default: one new seed)")
+    ap.add_argument("--eval-seed", type=int, nargs="+", default=[],
+                    help="held-out seeds to judge the map on (never fitted on)")
+    ap.add_argument("--from-rows", type=Path, nargs="+", default=None,
+                    help="fit on saved rows (JSON lines) instead of drawing")
+    ap.add_argument("--eval-rows", type=Path, nargs="+", default=[],
+                    help="held-out saved rows to judge the map on")
+    ap.add_argument("--save-rows", type=Path, default=None,
+                    help="directory to save the drawn rows in (<seed>.jsonl)")
     ap.add_argument("--workers", type=int, default=1, help="processes (default 1)")
     ap.add_argument("--min-block", type=int, default=20,
                     help="fewest hypotheses per isotonic block (default 20)")
+    ap.add_argument("--min-type", type=int, default=40,
+                    help="fewest hypotheses of a type / (type, group) for a map of its own "
+                         "(default 40)")
+    ap.add_argument("--prior", type=float, default=40.0,
+                    help="strength of the parent map in hypotheses (shrinkage, default 40)")
+    ap.add_argument("--group-by", choices=sorted(GROUPINGS), default="baseline",
+                    help="context grouping of the (type, group) maps (default baseline)")
     ap.add_argument("--out", type=Path, default=DEFAULT_MAP_PATH, help="map file to write")
-    ap.add_argument("--rows", type=Path, default=None,
-                    help="also write the fitted (type, score, right) rows here")
-    ap.add_argument("--from-rows", type=Path, nargs="+", default=None,
-                    help="refit from the rows runs of this script wrote with --rows (give "
-                         "those runs' --seed values and --n: they are the provenance)")
+    ap.add_argument("--force", action="store_true", help="replace an existing --out")
+    ap.add_argument("--dry-run", action="store_true", help="judge only, write no map")
     args = ap.parse_args(argv)
-    seeds = args.seed if args.seed is not None else [secrets.randbelow(2**31)]
-    seed = seeds[0] if len(seeds) == 1 else seeds
-    print(f"seed: {seed}  (repeat with --seed {' '.join(map(str, seeds))})", flush=True)
+    if args.n < 1 or args.workers < 1 or args.min_block < 1:
+        ap.error("--n, --workers and --min-block must be >= 1")
+    if args.out.exists() and not (args.force or args.dry_run):
+        ap.error(f"{args.out} exists; give --force to replace it (or --dry-run)")
+    if args.from_rows is not None and args.seed is not None:
+        ap.error("give --seed (draw) or --from-rows (saved rows), not both")
     t0 = time.perf_counter()
     if args.from_rows is not None:
-        if args.seed is None or len(args.seed) != len(args.from_rows):
-            ap.error("--from-rows needs the --seed of each run that wrote the rows (and --n)")
-        rows = [tuple(r) for f in args.from_rows
-                for r in json.loads(f.read_text(encoding="utf-8"))]
-        failed = None
+        fit_sets = _read(args.from_rows)
+        fit_seeds: list = list(fit_sets)
     else:
-        run = functools.partial(run_scenario, calibrated=False)
-        with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-            draws = [sc for sd in seeds for sc in draw_scenarios(sd, args.n)]  # n per seed
-            outcomes = list(pool.map(run, draws, chunksize=1))
-        rows = [(t, c, t in o.scenario.faults) for o in outcomes if not o.error
-                for t, c in o.calls]
-        failed = sum(bool(o.error) for o in outcomes)
-    types, scores, right = [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows]
+        seeds = args.seed if args.seed is not None else [secrets.randbelow(2**31)]
+        overlap = set(seeds) & set(args.eval_seed)
+        if overlap:
+            ap.error(f"seeds {sorted(overlap)} are both fitted on and held out")
+        print(f"fit seeds: {' '.join(map(str, seeds))}  (repeat with --seed "
+              f"{' '.join(map(str, seeds))})", flush=True)
+        fit_sets = dict(_draw(seeds, args.n, args.workers, args.save_rows))
+        fit_seeds = list(seeds)
+    eval_sets: dict[int | str, list[Outcome]] = _read(args.eval_rows) if args.eval_rows else {}
+    if args.eval_seed:
+        print(f"held-out seeds: {' '.join(map(str, args.eval_seed))}", flush=True)
+        eval_sets.update(_draw(args.eval_seed, args.n, args.workers, args.save_rows))
+    if set(fit_sets) & set(eval_sets):
+        ap.error(f"draws {sorted(map(str, set(fit_sets) & set(eval_sets)))} are both fitted "
+                 "on and held out")
+    fit_outs = [o for v in fit_sets.values() for o in v]
+    rows = calibration_rows(fit_outs)
+    failed = sum(bool(o.error) for o in fit_outs)
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
                                 text=True, check=False,
                                 cwd=Path(__file__).parent).stdout.strip()
     except OSError:
         commit = ""
-    cal = ConfidenceMaps.fit(
-        types, scores, right, min_block=args.min_block,
-        provenance={
-            "script": "bench/fit_confidence_calibration.py", "seed": seed,
-            "scenarios": args.n * len(seeds),
-            "failed": failed, "hypotheses": len(rows),
-            "refit_from_rows": args.from_rows is not None,
-            "right": sum(right), "min_block": args.min_block,
-            "method": "isotonic regression (PAV) of 'names an injected fault' on the rule "
-                      "score, Laplace-smoothed blocks; one map per fault type with at least "
-                      "2 x min_block hypotheses, the pooled map for the others",
-            "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%MZ"),
-            "commit": commit})
-    raw_ece = ConfidenceCalibration((0.0, 1.0), (0.0, 1.0)).expected_calibration_error(
-        scores, right)
-    print(f"{len(rows)} hypotheses of {args.n * len(seeds)} scenarios, "
-          f"{time.perf_counter() - t0:.0f} s; "
-          f"in-sample ECE: scores {raw_ece:.3f}, pooled map "
-          f"{cal.pooled.expected_calibration_error(scores, right):.3f}, per-type maps "
-          f"{cal.expected_calibration_error(types, scores, right):.3f}")
-    for name, m in [("pooled", cal.pooled), *sorted(cal.by_type.items())]:
-        n = (sum(t == name for t in types) if name != "pooled"
-             else sum(t not in cal.by_type for t in types))
+    options = {"min_block": args.min_block, "min_type": args.min_type, "prior": args.prior}
+    if len(rows) < 2 * args.min_block:
+        print(f"ERROR: {len(rows)} hypotheses to fit on; need at least {2 * args.min_block} "
+              "(draw more scenarios)", file=sys.stderr)
+        return 1
+    maps = ConfidenceMaps.fit(rows, group_by=args.group_by, **options, provenance={
+        "script": "bench/fit_confidence_calibration.py", "seed": fit_seeds,
+        "scenarios": len(fit_outs), "failed": failed, "hypotheses": len(rows),
+        "right": sum(r.right for r in rows), **options, "group_by": args.group_by,
+        "held_out": list(eval_sets), "from_rows": args.from_rows is not None,
+        "method": "isotonic regression (PAV) of 'names an injected fault' on the rule score; "
+                  "pooled map Laplace-smoothed; a type with >= min_type hypotheses gets its "
+                  "own fit shrunk to the pooled map with weight n/(n+prior), a (type, context "
+                  "group) cell the same to its type's map",
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%MZ"),
+        "commit": commit})
+    types = Counter(r.fault_type for r in rows)
+    raw = expected_calibration_error([r.score for r in rows], [r.right for r in rows])
+    print(f"{len(rows)} hypotheses ({sum(r.right for r in rows)} right) of {len(fit_outs)} "
+          f"scenarios ({failed} failed), {time.perf_counter() - t0:.0f} s; in-sample ECE: "
+          f"scores {raw:.3f}, maps {maps.expected_calibration_error(rows):.3f}")
+    for name, m in [("pooled", maps.pooled), *sorted(maps.by_type.items()),
+                    *sorted(maps.by_group.items())]:
+        n = m.provenance.get("hypotheses", len(rows) if name == "pooled" else types[name])
         print(f"  {name} ({n} hypotheses): " + ", ".join(
             f"{s:.2f}->{c:.2f}" for s, c in zip(m.scores, m.confidences, strict=True)))
-    if args.rows is not None:  # the fitted data, for the record: (type, score, right)
-        args.rows.write_text(json.dumps(rows), encoding="utf-8")
-    args.out.write_text(json.dumps(cal.as_json(), indent=1) + "\n", encoding="utf-8")
-    print(f"wrote {args.out}")
-    return 0
+    if eval_sets:
+        print("held out (never fitted on): rule scores as confidences vs the new map")
+        all_eval = [o for v in eval_sets.values() for o in v]
+        for key, outs in [*eval_sets.items(), ("all held out", all_eval)]:
+            print(_line(f"{key} ({len(outs)}) scores", _figures(outs, None)))
+            print(_line(f"{key} ({len(outs)}) map", _figures(outs, maps)))
+        print("held-out ECE of each context grouping (same data, same options):")
+        for g in sorted(GROUPINGS):
+            alt = ConfidenceMaps.fit(rows, group_by=g, **options)
+            print(f"  group_by {g:10s} ece {_figures(all_eval, alt)['ece']:.3f}"
+                  + ("   <- written" if g == args.group_by else ""))
+        lines, fig = summarize([calibrated_outcome(o, maps) for o in all_eval])
+        i = next(k for k, ln in enumerate(lines) if ln.startswith("reliability"))
+        table = [lines[i]]
+        for ln in lines[i + 1:]:
+            if not ln.startswith("  ["):
+                break
+            table.append(ln)
+        print("held out, new map: " + "\n".join(table))
+        print(f"held_out_ece: {fig['ece']:.3f} confidently_wrong: "
+              f"{fig['confidently_wrong']:.3f} false_alarm: {fig['false_alarm']:.3f}")
+    if args.dry_run:
+        print("dry run: no map written")
+        return 0
+    args.out.write_text(json.dumps(maps.as_json(), indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {args.out}  ({time.perf_counter() - t0:.0f} s)")
+    return 0 if math.isfinite(maps.pooled(1.0)) else 1
 
 
 if __name__ == "__main__":

@@ -31,7 +31,11 @@ from typing import Any
 
 import numpy as np
 
-from fault_analyzer_node.calibration import ConfidenceMaps
+from fault_analyzer_node.calibration import (
+    CalibrationContext,
+    ConfidenceMaps,
+    default_calibration,
+)
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
     DefectScore,
@@ -101,6 +105,7 @@ __all__ = [
     "Diagnosis",
     "analyze",
     "analyze_samples",
+    "evidence_context",
     "line_power_fraction",
     "merge_hypotheses",
 ]
@@ -170,12 +175,13 @@ class AnalyzerConfig:
         Machine group, foundation and band of the overall levels and the ISO 20816 zone
         (:mod:`~fault_analyzer_node.levels`).
     calibration : ConfidenceMaps or None
-        Monotone maps (per fault type) from a rule's score to the reported confidence
-        (:mod:`~fault_analyzer_node.calibration`; ``default_calibration()`` is the shipped
-        map, fitted on simulated machines). Default None: the rules' scores are reported.
-        The map is opt-in because it is learnt on the simulator alone: on measured records it
-        puts clear outer-race defects at 0.33 and no outer-race, ball-waviness or clearance
-        fault would reach the live monitor's confirmation level.
+        Monotone maps (per fault type and evidence context) from a rule's score to the
+        reported confidence (:mod:`~fault_analyzer_node.calibration`). Default: the shipped
+        map (``default_calibration()``, fitted on simulated machines by
+        ``bench/fit_confidence_calibration.py``), applied to runs inside its domain (a
+        displacement record and the rotor model, as its fitting population; others get the
+        scores, :attr:`Diagnosis.confidence_basis` says why). None = opt out: the rules'
+        scores are reported as confidences.
     """
 
     window_s: float = 1.0
@@ -197,7 +203,7 @@ class AnalyzerConfig:
     min_turns: float = 50.0
     sensor: SensorLimits = field(default_factory=SensorLimits)
     severity: SeverityConfig = field(default_factory=SeverityConfig)
-    calibration: ConfidenceMaps | None = None
+    calibration: ConfidenceMaps | None = field(default_factory=default_calibration)
 
     def __post_init__(self) -> None:
         check_range("window_s", self.window_s, 0.0, 3600.0, lo_open=True)
@@ -284,6 +290,11 @@ class Diagnosis:
         ``{channel: ChannelStatics}`` mean and AC RMS of every channel of a displacement
         record (:mod:`~fault_analyzer_node.position`; a healthy run's make the static
         reference of a :class:`~fault_analyzer_node.vc_baseline.VcBaseline`; not in the JSON).
+    confidence_basis : str
+        What the reported confidences are: ``calibrated (<context>)`` (the map of the
+        rule score in that evidence context, :mod:`~fault_analyzer_node.calibration`), or
+        ``score (<why>)`` (the rules' scores: calibration off, or the run outside the map's
+        domain). ``rotorcm analyze --json``: ``confidence_basis``.
     """
 
     shaft_hz: float
@@ -307,6 +318,7 @@ class Diagnosis:
     baseline_deltas: tuple[BaselineDelta, ...] = field(default=(), repr=False)
     levels: OverallLevels | None = None
     statics: dict[str, ChannelStatics] = field(default_factory=dict, repr=False)
+    confidence_basis: str = ""
 
     @property
     def has_verdict(self) -> bool:
@@ -341,6 +353,8 @@ class Diagnosis:
         and ``notes[]`` (default :attr:`notes`; the CLI adds the bag reader's notes)."""
         out = {**self.as_dict(), "sensor": self.sensor.as_dict(),
                "notes": list(self.notes if notes is None else notes)}
+        if self.confidence_basis:
+            out["confidence_basis"] = self.confidence_basis
         if self.unbalance is not None:
             u = self.unbalance
             out["unbalance"] = {"eccentricity_m": u.eccentricity_m,
@@ -363,15 +377,35 @@ def merge_hypotheses(groups: Sequence[Sequence[Hypothesis]],
     return arbitrate(groups, th)
 
 
-def _report(groups: Sequence[Sequence[Hypothesis]], cfg: AnalyzerConfig) -> list[Hypothesis]:
+def evidence_context(quantities: Sequence[Quantity], cfg: AnalyzerConfig, *,
+                        channel_names: Sequence[str] = (), baseline: bool = False
+                        ) -> CalibrationContext:
+    """The evidence context of a run for the confidence maps: its measured quantities,
+    whether a healthy baseline serves it, whether the journal probes of
+    ``cfg.journal_channels`` are among the displacement record's ``channel_names``, and
+    whether the rotor model is known."""
+    sensors = "".join(c for c, q in (("d", Quantity.DISPLACEMENT), ("v", Quantity.VELOCITY),
+                                     ("a", Quantity.ACCELERATION)) if q in quantities)
+    journal = bool(cfg.journal_channels) and set(cfg.journal_channels) <= set(channel_names)
+    return CalibrationContext(sensors or "d", baseline, journal, cfg.rotor is not None)
+
+
+def _report(groups: Sequence[Sequence[Hypothesis]], cfg: AnalyzerConfig,
+            context: CalibrationContext | None = None) -> tuple[list[Hypothesis], str]:
     """Stage 5: arbitration, then the calibrated confidence of each reported hypothesis
-    (its rule score kept as ``score``; which are reported is decided on the score)."""
+    (its rule score kept as ``score``; which are reported is decided on the score), and the
+    confidence basis (:attr:`Diagnosis.confidence_basis`). ``context`` None: the scores."""
     faults = arbitrate(groups, cfg.thresholds)
     cal = cfg.calibration
     if cal is None:
-        return faults
-    return [replace(h, confidence=cal(h.type.value, h.confidence), score=h.confidence)
-            for h in faults]
+        return faults, "score (calibration off)"
+    if context is None:
+        return faults, "score (no evidence context)"
+    why = cal.applies(context)
+    if why:
+        return faults, f"score ({why})"
+    return ([replace(h, confidence=cal(h.type.value, h.confidence, context), score=h.confidence)
+             for h in faults], f"calibrated ({context.key})")
 
 
 def analyze(
@@ -502,6 +536,11 @@ def analyze(
     # the impacts of a spall are judged by the envelope wherever one runs; the line-spectrum
     # ball-spall rule serves runs without it (displacement only)
     env_any = any(_envelope_on(b.quantity, c) for b, c in zip(blocks, cfgs, strict=True))
+    context = evidence_context(
+        [b.quantity for b in blocks], cfg,
+        channel_names=disp.channel_names if disp is not None else (),
+        baseline=any(x.serves(b.quantity, f_s, cfg.baseline_speed_tol)
+                     for x in baselines for b in blocks))
     diags = []
     for b, kp, cfg_b in zip(blocks, kps, cfgs, strict=True):
         # a baseline serves the records of its own quantity (VC levels are in its unit)
@@ -513,18 +552,19 @@ def analyze(
                                      config=cfg_b, channel=channel, baseline=base,
                                      journal_excursion=excursion, unbalance=unbalance,
                                      hertz_deflection=deflection, static_shift=static,
-                                     envelope_in_run=env_any))
+                                     envelope_in_run=env_any, calibration_context=context))
     if len(diags) == 1:
         out = diags[0]
     else:
-        faults = _report([d.all_hypotheses for d in diags], cfg)
+        faults, basis = _report([d.all_hypotheses for d in diags], cfg, context)
         spectra = dict(diags[0].spectra)
         for d in diags[1:]:
             spectra.update({k: v for k, v in d.spectra.items() if k not in spectra})
         out = replace(diags[0], faults=faults, peaks=[p for d in diags for p in d.peaks],
                       spectra=spectra, notes=[n for d in diags for n in d.notes],
                       evidence=tuple(e for d in diags for e in d.evidence),
-                      baseline_deltas=tuple(b for d in diags for b in d.baseline_deltas))
+                      baseline_deltas=tuple(b for d in diags for b in d.baseline_deltas),
+                      confidence_basis=basis)
     if short:
         out = replace(out, faults=[], notes=[*out.notes, short], no_verdict=short)
     elif changed := nonstationary_reason(
@@ -943,6 +983,7 @@ def analyze_samples(
     hertz_deflection: float | None = None,
     static_shift: StaticShift | None = None,
     envelope_in_run: bool | None = None,
+    calibration_context: CalibrationContext | None = None,
 ) -> Diagnosis:
     """Array-level core of :func:`analyze` (same parameters, samples (channels × n)).
 
@@ -963,6 +1004,9 @@ def analyze_samples(
     record (:func:`_static_shift`); None = measure it here when the record is a displacement.
     ``envelope_in_run``: some record of the run gets the envelope analysis (None = this
     one does); the line-spectrum ball-spall rule serves only runs without one.
+    ``calibration_context``: the run's evidence context for the confidence maps
+    (:func:`evidence_context`; None = this record's own: its quantity, ``baseline``
+    serving it, the journal channels among ``channel_names``, ``config.rotor``).
 
     Raises
     ------
@@ -984,7 +1028,12 @@ def analyze_samples(
                    hertz_deflection=hertz_deflection, keyphasor_s=keyphasor_s,
                    static_shift=static_shift, envelope_in_run=envelope_in_run)
     hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
-    faults = _report([hyps], cfg)
+    if calibration_context is None:
+        calibration_context = evidence_context(
+            [quantity], cfg, channel_names=channel_names,
+            baseline=baseline is not None and baseline.serves(quantity, shaft_hz,
+                                                              cfg.baseline_speed_tol))
+    faults, basis = _report([hyps], cfg, calibration_context)
     peaks_out: list[dict[str, object]] = [
         {"freq_hz": p.freq_hz, "amplitude": p.amplitude, "label": p.label, "snr": p.snr,
          "spectrum": "amplitude", "channel": w.channel} for p in lpeaks]
@@ -999,4 +1048,4 @@ def analyze_samples(
                      window_s=float(w.duration_s), spectra=spectra, all_hypotheses=hyps,
                      quantity=quantity, vc_levels=ev.vc_levels, notes=notes,
                      unbalance=unbalance, envelope_db=envelope_db, evidence=ev.combs,
-                     baseline_deltas=ev.deltas, statics=statics)
+                     baseline_deltas=ev.deltas, statics=statics, confidence_basis=basis)

@@ -4,13 +4,35 @@ confidence.
 The rules score their evidence with the confidence law ``(1 − e^{−x/x0})(1 − e^{−c/c0})``
 (:func:`~fault_analyzer_node.classify.confidence`). That score orders hypotheses well but is
 not a probability: on randomized machines (``bench/diagnosis_accuracy.py``) hypotheses scored
-0.9–1.0 were right about two times in three. The reported confidence is therefore
-``c = g_T(score)`` with ``g_T`` a non-decreasing piecewise-linear map of the hypothesis
-type ``T`` (the pooled map for types with few fitting data), fitted by isotonic
-regression (pool-adjacent-violators) of "the hypothesis names an injected fault" on the
-score, over randomized draws with their own recorded seed (``bench/fit_confidence_
-calibration.py``; the provenance is stored with the map). Each ``g_T`` is monotone, so a
+0.9–1.0 were right about four times in five. The reported confidence is therefore
+``c = g(T, E, score)``, a non-decreasing piecewise-linear map of the score for the hypothesis
+type ``T`` and the evidence context ``E`` of the run (which quantities were measured, a
+healthy baseline, journal probes: :class:`CalibrationContext`), fitted by isotonic regression
+(pool-adjacent-violators) of "the hypothesis names an injected fault" on the score over
+randomized draws with their own recorded seeds (``bench/fit_confidence_calibration.py``; the
+provenance is stored with the map).
+
+The maps are hierarchical, so that they generalise from a few hundred draws to fresh ones:
+
+- the *pooled* map is fitted on every hypothesis;
+- a type with at least ``min_type`` hypotheses gets its own isotonic fit, shrunk to the
+  pooled map with the weight ``n_T / (n_T + prior)`` (``n_T`` its hypotheses, ``prior`` the
+  strength of the parent in hypotheses): a type seen 40 times is half its own, half pooled;
+- with a grouping of the contexts (``group_by``: e.g. ``baseline``, a healthy baseline or
+  not), a (type, group) cell with at least ``min_type`` hypotheses is shrunk the same way to
+  its type's map.
+
+A convex combination of non-decreasing maps is non-decreasing, so every map is monotone: a
 rule's stronger evidence never reads as less confident.
+
+**Domain.** A map is the measured reliability of the rules on the population it was fitted
+on: simulated machines whose records always hold the shaft-relative displacement of the
+disc and journals, with the rotor model known. Its :attr:`ConfidenceMaps.domain` lists what
+a run must have for the map to apply (``displacement``, ``rotor``); a run without it (a
+measured accelerometer record such as CWRU, whose evidence passes a housing's transfer path
+and structural resonances the rigid simulator has not, and whose unbalance is not measured
+from a force balance) is outside the population and gets the rule scores, with the reason
+(:meth:`ConfidenceMaps.applies`).
 
 Which hypotheses are reported, and their order, are still decided on the score by the
 arbitration (``report_confidence``), so the calibration changes no diagnosis, only the
@@ -21,6 +43,8 @@ References
 ----------
 .. [1] B. Zadrozny, C. Elkan, "Transforming classifier scores into accurate multiclass
    probability estimates", KDD 2002 (isotonic calibration).
+.. [2] C. Guo et al., "On calibration of modern neural networks", ICML 2017 (ECE over
+   equal-width bins, reliability diagrams).
 """
 
 from __future__ import annotations
@@ -38,10 +62,112 @@ import numpy as np
 
 from rotorcm.errors import ParameterError
 
-__all__ = ["DEFAULT_MAP_PATH", "ConfidenceCalibration", "ConfidenceMaps", "default_calibration"]
+__all__ = [
+    "DEFAULT_MAP_PATH",
+    "GROUPINGS",
+    "CalibrationContext",
+    "CalibrationRow",
+    "ConfidenceCalibration",
+    "ConfidenceMaps",
+    "default_calibration",
+    "expected_calibration_error",
+]
 
 #: the fitted map shipped with the analyzer (with its provenance)
 DEFAULT_MAP_PATH = Path(__file__).with_name("confidence_calibration.json")
+
+#: what a run needs for the shipped maps to apply: the fitting population's records
+DEFAULT_DOMAIN = ("displacement", "rotor")
+
+
+@dataclass(frozen=True, slots=True)
+class CalibrationContext:
+    """The evidence a run's hypotheses rest on (the key of the context maps).
+
+    Attributes
+    ----------
+    sensors : str
+        Measured quantities, letters in the order ``d`` (displacement), ``v`` (velocity),
+        ``a`` (acceleration), e.g. ``"dv"``.
+    baseline : bool
+        A healthy baseline of the same machine was given.
+    journal : bool
+        Journal probes (DC-coupled, from the housing centre) were given.
+    rotor : bool
+        The rotor model (disc mass, shaft law) was known.
+    """
+
+    sensors: str = "d"
+    baseline: bool = False
+    journal: bool = False
+    rotor: bool = True
+
+    def __post_init__(self) -> None:
+        if (not isinstance(self.sensors, str) or not self.sensors
+                or "".join(c for c in "dva" if c in self.sensors) != self.sensors):
+            raise ParameterError("sensors", self.sensors,
+                                 "letters of 'dva' in that order, at least one")
+
+    @property
+    def key(self) -> str:
+        """``sensors[+baseline][+journal][-rotor]``, e.g. ``"dv+baseline"``."""
+        return (self.sensors + ("+baseline" if self.baseline else "")
+                + ("+journal" if self.journal else "") + ("" if self.rotor else "-rotor"))
+
+    @classmethod
+    def from_key(cls, key: str) -> CalibrationContext:
+        """The context of :attr:`key`."""
+        sensors = key.split("+")[0].removesuffix("-rotor")
+        return cls(sensors, "+baseline" in key, "+journal" in key, not key.endswith("-rotor"))
+
+
+#: context groupings a map can be conditioned on (name → group of a context)
+GROUPINGS: dict[str, Any] = {
+    "none": lambda c: "",
+    "baseline": lambda c: "baseline" if c.baseline else "no baseline",
+    "journal": lambda c: "journal" if c.journal else "no journal",
+    "sensors": lambda c: c.sensors,
+    "velocity": lambda c: "v or a" if ("v" in c.sensors or "a" in c.sensors) else "d only",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class CalibrationRow:
+    """One reported hypothesis of a fitting draw.
+
+    Attributes
+    ----------
+    fault_type : str
+        Its type (``FaultType`` value).
+    score : float
+        The rule's score (0–1).
+    right : bool
+        It names an injected fault type.
+    context : str
+        :attr:`CalibrationContext.key` of the run.
+    """
+
+    fault_type: str
+    score: float
+    right: bool
+    context: str = "d"
+
+
+def expected_calibration_error(confidences: Sequence[float], right: Sequence[bool],
+                               bins: int = 10) -> float:
+    """ECE: ``Σ_b n_b/N · |right_b − confidence_b|`` over equal-width confidence bins
+    ``[b/bins, (b+1)/bins)`` (the last one closed), as the benchmark's reliability table [2]_.
+    """
+    c = np.asarray(confidences, float)
+    r = np.asarray(right, float)
+    if c.size == 0:
+        return 0.0
+    ece = 0.0
+    for b in range(bins):
+        m = (c >= b / bins) & ((c < (b + 1) / bins) if b < bins - 1 else (c <= 1.0))
+        if m.any():
+            ece += m.sum() / c.size * abs(float(r[m].mean()) - float(c[m].mean()))
+    return ece if math.isfinite(ece) else 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,7 +181,7 @@ class ConfidenceCalibration:
     confidences : tuple of float
         Map values at the knots (non-decreasing, in [0, 1]); constant beyond the end knots.
     provenance : mapping
-        Where the map came from (script, seed, draws, date, commit, method).
+        Where the map came from (script, seed, draws, date, commit, method, hypotheses).
     """
 
     scores: tuple[float, ...]
@@ -81,12 +207,14 @@ class ConfidenceCalibration:
 
     @classmethod
     def fit(cls, scores: Sequence[float], right: Sequence[bool], *, min_block: int = 20,
-            provenance: Mapping[str, Any] | None = None) -> ConfidenceCalibration:
+            smoothing: bool = True, provenance: Mapping[str, Any] | None = None
+            ) -> ConfidenceCalibration:
         """Isotonic (pool-adjacent-violators) fit of ``right`` on ``scores``.
 
         Blocks hold at least ``min_block`` points (small blocks are pooled with a neighbour,
-        so no knot rests on a handful of draws); each block's value is its Laplace-smoothed
-        frequency ``(k + 1)/(n + 2)`` and its knot the mean score of the block.
+        so no knot rests on a handful of draws); each block's value is its frequency, Laplace
+        smoothed ``(k + 1)/(n + 2)`` when ``smoothing`` (the pooled map; a child map is shrunk
+        to its parent instead, :meth:`shrunk`), and its knot the mean score of the block.
 
         Raises
         ------
@@ -95,7 +223,7 @@ class ConfidenceCalibration:
         """
         s = np.asarray(scores, float)
         r = np.asarray(right, float)
-        if s.size != r.size or s.size < min_block:
+        if s.size != r.size or s.size < min_block or min_block < 1:
             raise ParameterError("calibration data", s.size,
                                  f"≥ {min_block} (score, right) pairs of equal length")
         order = np.argsort(s, kind="stable")
@@ -111,10 +239,23 @@ class ConfidenceCalibration:
                                        >= merged[-1][0] / merged[-1][1]):
                 k, n, t = merged.pop()
                 merged[-1] = [merged[-1][0] + k, merged[-1][1] + n, merged[-1][2] + t]
-        knots = [t / n for _, n, t in merged]
-        vals = [(k + 1) / (n + 2) for k, n, _ in merged]
+        knots = [min(1.0, max(0.0, t / n)) for _, n, t in merged]
+        vals = [(k + 1) / (n + 2) if smoothing else k / n for k, n, _ in merged]
         vals = list(np.maximum.accumulate(vals))  # smoothing may not break monotonicity
-        return cls(tuple(knots), tuple(vals), dict(provenance or {}))
+        # equal mean scores of two blocks (ties): keep one knot, the later (larger) value
+        uniq: dict[float, float] = {}
+        for x, v in zip(knots, vals, strict=True):
+            uniq[x] = v
+        return cls(tuple(uniq), tuple(uniq.values()), dict(provenance or {}))
+
+    def shrunk(self, parent: ConfidenceCalibration, weight: float) -> ConfidenceCalibration:
+        """``weight · self + (1 − weight) · parent`` on the union of the knots (monotone)."""
+        if not 0.0 <= weight <= 1.0:
+            raise ParameterError("shrinkage weight", weight, "[0, 1]")
+        knots = sorted({*self.scores, *parent.scores})
+        vals = [min(1.0, weight * self(x) + (1.0 - weight) * parent(x)) for x in knots]
+        vals = list(np.maximum.accumulate(vals))  # rounding may not break monotonicity
+        return ConfidenceCalibration(tuple(knots), tuple(vals), dict(self.provenance))
 
     def as_json(self) -> dict[str, Any]:
         """``{scores, confidences, provenance}``."""
@@ -131,84 +272,154 @@ class ConfidenceCalibration:
 
     def expected_calibration_error(self, scores: Sequence[float], right: Sequence[bool],
                                    bins: int = 10) -> float:
-        """ECE of the calibrated confidences of ``scores`` against ``right`` (equal-width
-        bins, as the benchmark's reliability table)."""
-        c = np.array([self(x) for x in scores])
-        r = np.asarray(right, float)
-        ece = 0.0
-        for b in range(bins):
-            m = (c >= b / bins) & ((c < (b + 1) / bins) if b < bins - 1 else (c <= 1.0))
-            if m.any():
-                ece += m.sum() / c.size * abs(float(r[m].mean()) - float(c[m].mean()))
-        return ece if math.isfinite(ece) else 0.0
+        """ECE of the calibrated confidences of ``scores`` against ``right``
+        (:func:`expected_calibration_error`)."""
+        return expected_calibration_error([self(x) for x in scores], right, bins)
 
 
 @dataclass(frozen=True, slots=True)
 class ConfidenceMaps:
-    """One calibration map per fault type, the pooled map for the others.
-
-    The rules differ in how often their evidence is shared by another cause (an unbalance
-    torus, a spall's comb), so one score means different reliabilities for different types;
-    a type is given its own map when the fit had at least ``2 × min_block`` of its
-    hypotheses, else it uses the pooled map, fitted on the hypotheses of those other types.
+    """The pooled map, a map per fault type and per (type, context group), and the domain.
 
     Attributes
     ----------
     pooled : ConfidenceCalibration
     by_type : mapping
-        Fault-type value (``"unbalance"`` …) → its map.
+        Fault-type value (``"unbalance"`` …) → its map (already shrunk to ``pooled``).
+    by_group : mapping
+        ``"<type>|<group>"`` → its map (already shrunk to the type's map).
+    group_by : str
+        Key of :data:`GROUPINGS` (``"none"``: no context maps).
+    domain : tuple of str
+        What a run must have for the maps to apply: ``displacement`` (a displacement
+        record), ``rotor`` (the rotor model). Empty: every run.
     provenance : mapping
     """
 
     pooled: ConfidenceCalibration
     by_type: Mapping[str, ConfidenceCalibration] = field(default_factory=dict)
     provenance: Mapping[str, Any] = field(default_factory=dict)
+    by_group: Mapping[str, ConfidenceCalibration] = field(default_factory=dict)
+    group_by: str = "none"
+    domain: tuple[str, ...] = ()
 
-    def __call__(self, fault_type: str, score: float) -> float:
-        """Calibrated confidence of a hypothesis of ``fault_type`` (its value) and score."""
-        return self.by_type.get(fault_type, self.pooled)(score)
+    def __post_init__(self) -> None:
+        if self.group_by not in GROUPINGS:
+            raise ParameterError("group_by", self.group_by, ", ".join(GROUPINGS))
+        bad = [d for d in self.domain if d not in DEFAULT_DOMAIN]
+        if bad:
+            raise ParameterError("domain", self.domain, f"a subset of {DEFAULT_DOMAIN}")
+
+    def group(self, context: CalibrationContext | str | None) -> str:
+        """The context group of ``context`` (a key or a context; None: no group)."""
+        if context is None or self.group_by == "none":
+            return ""
+        ctx = (CalibrationContext.from_key(context) if isinstance(context, str) else context)
+        return str(GROUPINGS[self.group_by](ctx))
+
+    def __call__(self, fault_type: str, score: float,
+                 context: CalibrationContext | str | None = None) -> float:
+        """Calibrated confidence of a hypothesis of ``fault_type`` (its value) and score in
+        the run's ``context`` (its (type, group) map, else its type's, else the pooled)."""
+        g = self.group(context)
+        m = (self.by_group.get(f"{fault_type}|{g}") if g else None)
+        return (m or self.by_type.get(fault_type, self.pooled))(score)
+
+    def applies(self, context: CalibrationContext) -> str:
+        """Why the maps do not apply to a run of ``context`` ("" when they do)."""
+        if "displacement" in self.domain and "d" not in context.sensors:
+            return ("no displacement record: the calibration population's records all hold "
+                    "the shaft displacement")
+        if "rotor" in self.domain and not context.rotor:
+            return "no rotor model: the calibration population's rotor was known"
+        return ""
 
     @classmethod
-    def fit(cls, fault_types: Sequence[str], scores: Sequence[float], right: Sequence[bool],
-            *, min_block: int = 20, provenance: Mapping[str, Any] | None = None
-            ) -> ConfidenceMaps:
-        """Pooled and per-type isotonic fits (:meth:`ConfidenceCalibration.fit`)."""
-        t = list(fault_types)
-        by_type = {}
-        for ft in sorted(set(t)):
-            idx = [i for i, x in enumerate(t) if x == ft]
-            if len(idx) >= 2 * min_block:
-                by_type[ft] = ConfidenceCalibration.fit([scores[i] for i in idx],
-                                                        [right[i] for i in idx],
-                                                        min_block=min_block)
-        # the pooled map serves the types without a map of their own: fitted on them
-        rest = [i for i, x in enumerate(t) if x not in by_type]
-        if len(rest) < min_block:
-            rest = list(range(len(t)))
-        pooled = ConfidenceCalibration.fit([scores[i] for i in rest], [right[i] for i in rest],
-                                           min_block=min_block)
-        return cls(pooled, by_type, dict(provenance or {}))
+    def fit(cls, rows: Sequence[CalibrationRow], *, min_block: int = 20, min_type: int = 40,
+            prior: float = 40.0, group_by: str = "none",
+            domain: Sequence[str] = DEFAULT_DOMAIN,
+            provenance: Mapping[str, Any] | None = None) -> ConfidenceMaps:
+        """Hierarchical isotonic fit (see the module docstring).
 
-    def expected_calibration_error(self, fault_types: Sequence[str], scores: Sequence[float],
-                                   right: Sequence[bool], bins: int = 10) -> float:
-        """ECE of the calibrated confidences (equal-width bins, as the benchmark's)."""
-        c = [self(ft, x) for ft, x in zip(fault_types, scores, strict=True)]
-        return ConfidenceCalibration((0.0, 1.0), (0.0, 1.0)).expected_calibration_error(
-            c, right, bins)
+        Parameters
+        ----------
+        rows : sequence of CalibrationRow
+        min_block : int
+            Fewest hypotheses per isotonic block.
+        min_type : int
+            Fewest hypotheses of a type (a (type, group) cell) for a map of its own.
+        prior : float
+            Strength of the parent map, in hypotheses: a child fitted on ``n`` gets the
+            weight ``n / (n + prior)``.
+        group_by : str
+            Context grouping (:data:`GROUPINGS`).
+        domain : sequence of str
+            :attr:`domain` of the maps.
+
+        Raises
+        ------
+        ParameterError
+            Fewer than ``min_block`` rows, a bad option.
+        """
+        if group_by not in GROUPINGS:
+            raise ParameterError("group_by", group_by, ", ".join(GROUPINGS))
+        if prior < 0 or not math.isfinite(prior):
+            raise ParameterError("prior", prior, "a finite value ≥ 0 (hypotheses)")
+        if min_type < min_block:
+            raise ParameterError("min_type", min_type, f"≥ min_block = {min_block}")
+        rows = list(rows)
+
+        def fit_of(sel: Sequence[CalibrationRow], smoothing: bool) -> ConfidenceCalibration:
+            return ConfidenceCalibration.fit([r.score for r in sel], [r.right for r in sel],
+                                             min_block=min_block, smoothing=smoothing)
+
+        pooled = fit_of(rows, True)
+        by_type: dict[str, ConfidenceCalibration] = {}
+        by_group: dict[str, ConfidenceCalibration] = {}
+        probe = cls(pooled, group_by=group_by)
+        for ft in sorted({r.fault_type for r in rows}):
+            sel = [r for r in rows if r.fault_type == ft]
+            if len(sel) < min_type:
+                continue
+            own = fit_of(sel, False).shrunk(pooled, len(sel) / (len(sel) + prior))
+            by_type[ft] = ConfidenceCalibration(own.scores, own.confidences,
+                                                {"hypotheses": len(sel)})
+            if group_by == "none":
+                continue
+            for g in sorted({probe.group(r.context) for r in sel}):
+                cell = [r for r in sel if probe.group(r.context) == g]
+                if len(cell) < min_type:
+                    continue
+                m = fit_of(cell, False).shrunk(by_type[ft], len(cell) / (len(cell) + prior))
+                by_group[f"{ft}|{g}"] = ConfidenceCalibration(m.scores, m.confidences,
+                                                              {"hypotheses": len(cell)})
+        return cls(pooled, by_type, dict(provenance or {}), by_group, group_by, tuple(domain))
+
+    def expected_calibration_error(self, rows: Sequence[CalibrationRow],
+                                   bins: int = 10) -> float:
+        """ECE of the calibrated confidences of ``rows`` (:func:`expected_calibration_error`)."""
+        return expected_calibration_error(
+            [self(r.fault_type, r.score, r.context) for r in rows], [r.right for r in rows],
+            bins)
 
     def as_json(self) -> dict[str, Any]:
-        """``{pooled, by_type, provenance}``."""
-        return {"pooled": self.pooled.as_json(),
+        """``{version, pooled, by_type, by_group, group_by, domain, provenance}``."""
+        return {"version": 2, "pooled": self.pooled.as_json(),
                 "by_type": {k: v.as_json() for k, v in self.by_type.items()},
+                "by_group": {k: v.as_json() for k, v in self.by_group.items()},
+                "group_by": self.group_by, "domain": list(self.domain),
                 "provenance": dict(self.provenance)}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> ConfidenceMaps:
-        """The maps of :meth:`as_json`."""
+        """The maps of :meth:`as_json` (a version-1 file, without groups and domain, too)."""
         return cls(ConfidenceCalibration.from_json(data["pooled"]),
                    {k: ConfidenceCalibration.from_json(v)
                     for k, v in data.get("by_type", {}).items()},
-                   dict(data.get("provenance", {})))
+                   dict(data.get("provenance", {})),
+                   {k: ConfidenceCalibration.from_json(v)
+                    for k, v in data.get("by_group", {}).items()},
+                   str(data.get("group_by", "none")), tuple(data.get("domain", ())))
 
 
 @functools.lru_cache(maxsize=1)

@@ -100,6 +100,12 @@ SPECS = [
               "of the excited mass", read_only=True),
     ParamSpec("identification_buffer_s", 30.0, "force/response kept for identification", "s",
               0.1, 3600.0, read_only=True),
+    # issue 15 item 5 (h6): calibrated confidence (docs/classification.md "Score and
+    # confidence")
+    ParamSpec("confidence_calibration", True, "report calibrated confidences (the shipped map "
+              "of bench/fit_confidence_calibration.py, for runs with displacement and "
+              "rotor_model; warn/confirm_confidence apply to them); false = the rules' scores",
+              read_only=True),
 ]
 
 #: names of the parameters that change at run time only with allow_runtime_reconfigure

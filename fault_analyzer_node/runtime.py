@@ -25,6 +25,7 @@ from typing import Any, Protocol
 from fault_analyzer_node._input import channel_list
 from fault_analyzer_node.analysis import AnalyzerConfig
 from fault_analyzer_node.baseline_loader import BaselineLoader, resolve_baseline_path
+from fault_analyzer_node.calibration import default_calibration
 from fault_analyzer_node.excitation_buffer import ExcitationBuffer
 from fault_analyzer_node.fit_worker import (
     DEFAULT_MAX_FITTED,
@@ -111,7 +112,9 @@ def _config(p: dict[str, Any]) -> AnalyzerConfig:
                           fluid_film=p["fluid_film"],
                           journal_channels=channel_list(p["journal_channels"]),
                           rotor=rotor, unbalance_alarm_m=p["unbalance_alarm_m"],
-                          severity=severity_from_params(p))
+                          severity=severity_from_params(p),
+                          calibration=(default_calibration()
+                                       if p.get("confidence_calibration", True) else None))
 
 
 def build_live(p: dict[str, Any], baseline: VcBaseline | None = None) -> LiveAnalyzer:

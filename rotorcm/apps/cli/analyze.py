@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from rotorcm.apps.analyzework import is_bag_directory
@@ -92,6 +92,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "fitting the machine's simulator to the measured line levels "
                              "(simulated bags; a few seconds per hypothesis); adds size, "
                              "misfit and fit_weight to each fitted fault")
+    parser.add_argument("--scores", action="store_true",
+                        help="report the rules' scores as confidences instead of the "
+                             "calibrated confidences (docs/classification.md, \"Score and "
+                             "confidence\")")
     batch = parser.add_argument_group("a directory of bags (on the Dask engine)")
     batch.add_argument("--serial", action="store_true",
                        help="analyse the bags in this process (no Dask)")
@@ -290,6 +294,8 @@ def diagnose(args: argparse.Namespace) -> BagDiagnosis:
                          fluid_film=rec.custom_data.get(MODEL_KEY) == "gas_journal",
                          journal_channels=channel_list(args.journal_channels),
                          rotor=rotor_from_custom_data(rec.custom_data))
+    if getattr(args, "scores", False):  # the documented opt-out of the calibrated confidence
+        cfg = replace(cfg, calibration=None)
     baseline = (_baseline(args, bearing, cfg, shaft_hz, [r.topic for r in records])
                 if args.baseline else None)
     blocks = [r.block for r in records]
@@ -338,6 +344,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"sensor: {d.sensor.status}")
     for problem in d.sensor.problems:
         print(f"  - {problem}")
+    if d.confidence_basis:
+        print(f"confidence: {d.confidence_basis}")
     if not d.has_verdict:
         print(f"diagnosis: none ({d.no_verdict})")
     elif d.healthy:

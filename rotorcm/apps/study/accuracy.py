@@ -43,9 +43,13 @@ __all__ = [
     "Outcome",
     "Scenario",
     "cage_start_angle_rad",
+    "calibrated_outcome",
     "draw_scenarios",
     "location",
+    "outcome_from_record",
+    "outcome_record",
     "run_scenario",
+    "scenario_context",
     "scenario_params",
     "summarize",
 ]
@@ -277,6 +281,10 @@ class Outcome:
     change_db : float
         Strongest changed line of the (primary) fault over the sensor noise floor (dB;
         :func:`strongest_change_db`); NaN when not measured (healthy, failed).
+    scores : list of float
+        The rule scores of ``calls`` (same order; the input of the confidence calibration).
+    confidence_basis : str
+        What the confidences of ``calls`` are (``Diagnosis.confidence_basis``).
     """
 
     scenario: Scenario
@@ -291,6 +299,8 @@ class Outcome:
     extra: Any = None
     hidden_reason: str = ""
     change_db: float = math.nan
+    scores: list[float] = field(default_factory=list)
+    confidence_basis: str = ""
 
     @property
     def top(self) -> tuple[str, float]:
@@ -430,13 +440,14 @@ def _blocks(chunk, sc: Scenario, rng: np.random.Generator):
 
 
 def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
-                 calibrated: bool = False, on_diagnosis: Any = None) -> Outcome:
+                 calibrated: bool = True, on_diagnosis: Any = None) -> Outcome:
     """Simulate, analyse and score one scenario (never raises: failures become ``error``).
 
-    The analyzer's default reports the rules' scores (the input of
-    ``bench/fit_confidence_calibration.py``); ``calibrated=True`` applies the shipped map
-    (:func:`calibrated_outcome` does the same afterwards, exactly: the map is monotone and
-    ranking and reporting are decided on the scores).
+    The calls carry the analyzer's default confidences (the shipped calibration map,
+    ``calibrated=True``) or, with ``calibrated=False``, the rules' scores; the scores are
+    kept in ``scores`` either way (the input of ``bench/fit_confidence_calibration.py``;
+    :func:`calibrated_outcome` applies another map afterwards, exactly: the map is monotone
+    and ranking and reporting are decided on the scores).
 
     ``on_diagnosis(scenario, diagnosis, blocks)``, when given, is called with the analysed
     blocks and the diagnosis (bench/size_accuracy.py fits it); its result is ``extra``."""
@@ -497,10 +508,8 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
                              journal_channels=(("journal_l_x", "journal_l_y", "journal_r_x",
                                                 "journal_r_y") if sc.journal else ()),
                              rotor=rotor)
-        if calibrated:
-            from fault_analyzer_node.calibration import default_calibration
-
-            cfg = dataclasses.replace(cfg, calibration=default_calibration())
+        if not calibrated:
+            cfg = dataclasses.replace(cfg, calibration=None)
         rng = np.random.default_rng(sc.seed)
         blocks, shaft = _blocks(faulty, sc, rng)
         baseline = None
@@ -511,6 +520,8 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
                         for b in tb]
         d = analyze(blocks, bearing=bearing, shaft=shaft, config=cfg, baseline=baseline)
         out.calls = [(h.type.value, float(h.confidence)) for h in d.faults]
+        out.scores = [float(h.rule_score) for h in d.faults]
+        out.confidence_basis = d.confidence_basis
         out.motion = d.motion.label
         out.type_right, out.location_right = score(sc, out.calls, out.declinable, out.hidden)
         if on_diagnosis is not None:
@@ -521,15 +532,64 @@ def run_scenario(sc: Scenario, *, sample_rate_hz: float = 20000.0,
     return out
 
 
+def scenario_context(sc: Scenario) -> str:
+    """Evidence-context key (``CalibrationContext.key``) of the analyzer's run of ``sc``:
+    its sensor set, baseline and journal probes, the rotor model known."""
+    from fault_analyzer_node.calibration import CalibrationContext
+
+    return CalibrationContext(sc.sensors, sc.baseline, sc.journal, True).key
+
+
 def calibrated_outcome(out: Outcome, maps) -> Outcome:
     """``out`` with the confidences of its calls mapped by ``maps`` (a
-    :class:`~fault_analyzer_node.calibration.ConfidenceMaps`): the scores become calibrated
-    confidences; the order and the scoring of the calls do not change."""
+    :class:`~fault_analyzer_node.calibration.ConfidenceMaps`, None: the rule scores) from
+    its rule scores in the scenario's context (:func:`scenario_context`); the order and the
+    scoring of the calls do not change."""
     import copy
 
     c = copy.copy(out)
-    c.calls = [(t, float(maps(t, s))) for t, s in out.calls]
+    scores = out.scores if len(out.scores) == len(out.calls) else [s for _, s in out.calls]
+    ctx = scenario_context(out.scenario)
+    c.calls = [(t, float(s if maps is None else maps(t, s, ctx)))
+               for (t, _), s in zip(out.calls, scores, strict=True)]
+    c.scores = list(scores)
+    c.confidence_basis = "score" if maps is None else f"calibrated ({ctx})"
     return c
+
+
+def outcome_record(out: Outcome) -> dict[str, Any]:
+    """JSON-able record of an outcome (the rows ``bench/diagnosis_accuracy.py --save-rows``
+    writes and ``bench/fit_confidence_calibration.py --from-rows`` reads)."""
+    def num(x: float) -> float | None:
+        return float(x) if math.isfinite(x) else None
+
+    return {"scenario": dataclasses.asdict(out.scenario),
+            "calls": [[t, c] for t, c in out.calls], "scores": list(out.scores),
+            "declinable": out.declinable, "type_right": out.type_right,
+            "location_right": out.location_right, "motion": out.motion, "wall_s": out.wall_s,
+            "error": out.error, "hidden": list(out.hidden), "hidden_reason": out.hidden_reason,
+            "change_db": num(out.change_db), "change_db_inf": out.change_db == math.inf,
+            "confidence_basis": out.confidence_basis}
+
+
+def outcome_from_record(rec: dict[str, Any]) -> Outcome:
+    """The :class:`Outcome` of :func:`outcome_record` (``extra`` is not kept). A record
+    without ``scores`` (written with the rule scores as confidences) takes its calls'
+    confidences as the scores."""
+    sc = dict(rec["scenario"])
+    sc["faults"] = tuple(sc["faults"])
+    calls = [(str(t), float(c)) for t, c in rec["calls"]]
+    change = rec.get("change_db")
+    return Outcome(Scenario(**sc), calls=calls, declinable=rec.get("declinable", ""),
+                   type_right=bool(rec.get("type_right")),
+                   location_right=bool(rec.get("location_right")),
+                   motion=rec.get("motion", ""), wall_s=float(rec.get("wall_s", 0.0)),
+                   error=rec.get("error", ""), hidden=tuple(rec.get("hidden", ())),
+                   hidden_reason=rec.get("hidden_reason", ""),
+                   change_db=(math.inf if rec.get("change_db_inf") else
+                              float(change) if change is not None else math.nan),
+                   scores=[float(x) for x in rec.get("scores", [c for _, c in calls])],
+                   confidence_basis=rec.get("confidence_basis", ""))
 
 
 def _ece(pairs: Sequence[tuple[float, bool]], bins: int = 10) -> tuple[float, list[str]]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -195,3 +196,91 @@ def test_a_fault_below_the_sensor_noise_is_declinable_and_a_right_call_still_cou
     assert score(one, [("inner_race_defect", 0.6)], BELOW_NOISE) == (True, True)
     assert score(one, [("unbalance", 0.6)], BELOW_NOISE) == (False, False)
     assert score(one, [("inner_race_defect", 0.6)], "no effect") == (False, False)
+
+
+# issue 15 item 5 (h6): saved rows of the benchmark and the calibration refit from them
+def _synthetic_outcomes(seed: int, n: int) -> list[Outcome]:
+    """Drawn scenarios with fabricated calls (no simulation): the injected type, with
+    probability score² (an overconfident scorer), else another type drawn at random."""
+    from rotorcm.apps.study.accuracy import _SINGLE
+
+    rng = np.random.default_rng(seed)
+    outs = []
+    for sc in draw_scenarios(seed, n):
+        s = float(rng.uniform(0.3, 1.0))
+        if sc.faults and rng.uniform() < s**2:
+            t = sc.faults[-1]
+        else:
+            others = [x for x in _SINGLE if x not in sc.faults]
+            t = others[int(rng.integers(len(others)))]
+        outs.append(Outcome(sc, calls=[(t, s)], scores=[s], change_db=float("inf")))
+    return outs
+
+
+def test_outcome_rows_round_trip_and_remap_from_the_scores():
+    from fault_analyzer_node.calibration import ConfidenceCalibration, ConfidenceMaps
+    from rotorcm.apps.study.accuracy import (
+        calibrated_outcome,
+        outcome_from_record,
+        outcome_record,
+        scenario_context,
+    )
+
+    o = _synthetic_outcomes(3, 1)[0]
+    o.calls = [(o.calls[0][0], 0.42)]  # a calibrated confidence beside the score
+    back = outcome_from_record(json.loads(json.dumps(outcome_record(o))))
+    assert back.scenario == o.scenario and back.calls == o.calls and back.scores == o.scores
+    assert back.change_db == math.inf
+    maps = ConfidenceMaps(ConfidenceCalibration((0.0, 1.0), (0.0, 0.5)))
+    c = calibrated_outcome(back, maps)
+    assert c.calls[0][1] == pytest.approx(0.5 * o.scores[0]) and back.calls == o.calls
+    assert calibrated_outcome(back, None).calls[0][1] == o.scores[0]
+    assert scenario_context(o.scenario).startswith(o.scenario.sensors)
+
+
+def _fit_script():
+    import importlib.util
+    import sys
+
+    from rotorcm.paths import repo_root
+
+    path = repo_root() / "bench" / "fit_confidence_calibration.py"
+    spec = importlib.util.spec_from_file_location("fit_confidence_calibration", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("fit_confidence_calibration", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_calibration_refits_from_saved_rows_and_judges_held_out_seeds(tmp_path, capsys):
+    """bench/fit_confidence_calibration.py --from-rows ... --eval-rows ...: the map of the
+    fitting rows is written (monotone, with its provenance) and lowers the held-out ECE of
+    the overconfident scores; an existing map is kept without --force."""
+    from fault_analyzer_node.calibration import ConfidenceMaps
+    from rotorcm.apps.study.accuracy import outcome_record
+
+    files = []
+    for seed in (1, 2, 3, 4):
+        f = tmp_path / f"{seed}.jsonl"
+        f.write_text("".join(json.dumps(outcome_record(o)) + "\n"
+                             for o in _synthetic_outcomes(seed, 300)))
+        files.append(f)
+    out = tmp_path / "map.json"
+    fit = _fit_script()
+    assert fit.main(["--from-rows", *map(str, files[:2]), "--eval-rows",
+                     *map(str, files[2:]), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    held = [ln for ln in text.splitlines() if ln.strip().startswith("all held out")]
+    raw_ece = float(held[0].split("ece ")[1].split()[0])
+    map_ece = float(held[1].split("ece ")[1].split()[0])
+    assert map_ece < 0.05 < raw_ece and "held_out_ece:" in text
+    maps = ConfidenceMaps.from_json(json.loads(out.read_text()))
+    assert maps.provenance["seed"] == [1, 2] and maps.provenance["held_out"] == [3, 4]
+    assert maps.provenance["hypotheses"] == 600
+    before = out.read_text()
+    with pytest.raises(SystemExit):
+        fit.main(["--from-rows", str(files[0]), "--out", str(out)])
+    with pytest.raises(SystemExit):  # a file both fitted on and held out
+        fit.main(["--from-rows", str(files[0]), "--eval-rows", str(files[0]), "--dry-run",
+                  "--out", str(out)])
+    assert out.read_text() == before
