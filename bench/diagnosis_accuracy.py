@@ -34,6 +34,7 @@ from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from fault_analyzer_node.calibration import ece_noise_floor
 from rotorcm.apps.study.accuracy import (
     calibrated_outcome,
     draw_scenarios,
@@ -83,6 +84,10 @@ def main(argv: list[str] | None = None) -> int:
     basis = Counter(o.confidence_basis.split(" (")[0] for o in outcomes if not o.error)
     print("confidences reported (the analyzer's default): "
           + ", ".join(f"{k} {v}" for k, v in basis.most_common()))
+    conf = [c for o in outcomes if not o.error for _, c in o.calls]
+    floor, spread = ece_noise_floor(conf)
+    print(f"ECE sampling noise: a perfectly calibrated analyzer at these {len(conf)} "
+          f"confidences would score {floor:.3f} ± {spread:.3f}")
     lines, fig = summarize(outcomes)
     print("\n".join(lines))
     print(f"scenarios: {len(outcomes)}  wall {time.perf_counter() - t0:.0f} s on "

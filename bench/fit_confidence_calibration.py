@@ -15,8 +15,9 @@ The map is judged on seeds it was not fitted on (``--eval-seed E ...`` or ``--ev
 scores as confidences and with the new map — ECE (equal-width bins, the benchmark's),
 confidently wrong (top hypothesis ≥ 0.7 at the wrong location), false alarms (a hypothesis
 ≥ 0.3 on a healthy run) — the reliability table, and the held-out ECE of every context
-grouping (:data:`~fault_analyzer_node.calibration.GROUPINGS`) for the choice of
-``--group-by``. A seed in both sets is refused.
+grouping (:data:`~fault_analyzer_node.calibration.GROUPINGS`). ``--group-by auto`` (the
+default) chooses the grouping and the shrinkage prior by cross-validation on the fitting
+draws alone. A seed in both sets is refused.
 
     .venv/bin/python bench/fit_confidence_calibration.py --n 300 --seed A B --eval-seed C D \\
         --workers 2 --save-rows rows/ --force
@@ -44,6 +45,7 @@ from fault_analyzer_node.calibration import (
     GROUPINGS,
     CalibrationRow,
     ConfidenceMaps,
+    ece_noise_floor,
     expected_calibration_error,
 )
 from rotorcm.apps.study.accuracy import (
@@ -61,9 +63,9 @@ from rotorcm.apps.study.accuracy import (
 def calibration_rows(outcomes: list[Outcome]) -> list[CalibrationRow]:
     """Every reported hypothesis of the outcomes that ran: type, rule score, names an injected
     fault type (the benchmark's "right"), context."""
-    return [CalibrationRow(t, s, t in o.scenario.faults, scenario_context(o.scenario))
+    return [CalibrationRow(t, s, t in o.scenario.faults, scenario_context(o.scenario), rank)
             for o in outcomes if not o.error
-            for (t, _), s in zip(o.calls, o.scores, strict=True)]
+            for rank, ((t, _), s) in enumerate(zip(o.calls, o.scores, strict=True))]
 
 
 def _draw(seeds: list[int], n: int, workers: int, save: Path | None
@@ -102,6 +104,44 @@ def _read(files: list[Path]) -> dict[int | str, list[Outcome]]:
     return out
 
 
+#: priors (hypotheses) the automatic choice tries beside --prior
+PRIORS = (20.0, 60.0, 150.0)
+
+
+def _choose(fit_sets: dict[int | str, list[Outcome]], min_block: int, min_type: int,
+            prior: float) -> tuple[str, float]:
+    """Grouping and prior of the lowest ECE + confidently wrong of maps fitted without the
+    draws they are judged on: leave one fitting seed out (five folds of the scenarios when
+    there are fewer than three seeds); the held-out seeds are never looked at."""
+    sets = list(fit_sets.values())
+    if len(sets) < 3:
+        flat = [o for v in sets for o in v]
+        sets = [flat[k::5] for k in range(5)]
+    print("cross-validated on the fitting draws (group_by, prior: ece, confidently wrong):")
+    best: tuple[float, str, float] | None = None
+    for g in sorted(GROUPINGS):
+        for p in sorted({prior, *PRIORS}):
+            judged: list[Outcome] = []
+            for k, held in enumerate(sets):
+                train = calibration_rows([o for j, v in enumerate(sets) if j != k for o in v])
+                if len(train) < 2 * min_block:
+                    continue
+                m = ConfidenceMaps.fit(train, group_by=g, min_block=min_block,
+                                       min_type=min_type, prior=p)
+                judged += [calibrated_outcome(o, m) for o in held]
+            if not judged:
+                continue
+            fig = summarize(judged)[1]
+            cost = fig["ece"] + fig["confidently_wrong"]
+            print(f"  {g:14s} {p:5.0f}: {fig['ece']:.3f}, {fig['confidently_wrong']:.3f}")
+            if best is None or cost < best[0] - 1e-12:
+                best = (cost, g, p)
+    if best is None:
+        return "none", prior
+    print(f"  chosen: group_by {best[1]}, prior {best[2]:.0f}")
+    return best[1], best[2]
+
+
 def _figures(outs: list[Outcome], maps: ConfidenceMaps | None) -> dict[str, float]:
     return summarize([calibrated_outcome(o, maps) for o in outs])[1]
 
@@ -133,8 +173,10 @@ def main(argv: list[str] | None = None) -> int:
                          "(default 40)")
     ap.add_argument("--prior", type=float, default=40.0,
                     help="strength of the parent map in hypotheses (shrinkage, default 40)")
-    ap.add_argument("--group-by", choices=sorted(GROUPINGS), default="baseline",
-                    help="context grouping of the (type, group) maps (default baseline)")
+    ap.add_argument("--group-by", choices=["auto", *sorted(GROUPINGS)], default="auto",
+                    help="grouping of the (type, group) maps; auto (default): the grouping "
+                         "and --prior of the lowest cross-validated ECE + confidently wrong "
+                         "on the fitting draws alone (leave one seed out)")
     ap.add_argument("--out", type=Path, default=DEFAULT_MAP_PATH, help="map file to write")
     ap.add_argument("--force", action="store_true", help="replace an existing --out")
     ap.add_argument("--dry-run", action="store_true", help="judge only, write no map")
@@ -174,15 +216,20 @@ def main(argv: list[str] | None = None) -> int:
                                 cwd=Path(__file__).parent).stdout.strip()
     except OSError:
         commit = ""
-    options = {"min_block": args.min_block, "min_type": args.min_type, "prior": args.prior}
     if len(rows) < 2 * args.min_block:
         print(f"ERROR: {len(rows)} hypotheses to fit on; need at least {2 * args.min_block} "
               "(draw more scenarios)", file=sys.stderr)
         return 1
-    maps = ConfidenceMaps.fit(rows, group_by=args.group_by, **options, provenance={
+    group_by, prior = args.group_by, args.prior
+    if group_by == "auto":
+        group_by, prior = _choose(fit_sets, args.min_block, args.min_type, args.prior)
+    options = {"min_block": args.min_block, "min_type": args.min_type, "prior": prior}
+    maps = ConfidenceMaps.fit(rows, group_by=group_by, **options, provenance={
         "script": "bench/fit_confidence_calibration.py", "seed": fit_seeds,
         "scenarios": len(fit_outs), "failed": failed, "hypotheses": len(rows),
-        "right": sum(r.right for r in rows), **options, "group_by": args.group_by,
+        "right": sum(r.right for r in rows), **options, "group_by": group_by,
+        "chosen_by": ("cross-validation on the fitting draws" if args.group_by == "auto"
+                      else "--group-by"),
         "held_out": list(eval_sets), "from_rows": args.from_rows is not None,
         "method": "isotonic regression (PAV) of 'names an injected fault' on the rule score; "
                   "pooled map Laplace-smoothed; a type with >= min_type hypotheses gets its "
@@ -209,8 +256,8 @@ def main(argv: list[str] | None = None) -> int:
         print("held-out ECE of each context grouping (same data, same options):")
         for g in sorted(GROUPINGS):
             alt = ConfidenceMaps.fit(rows, group_by=g, **options)
-            print(f"  group_by {g:10s} ece {_figures(all_eval, alt)['ece']:.3f}"
-                  + ("   <- written" if g == args.group_by else ""))
+            print(f"  group_by {g:14s} ece {_figures(all_eval, alt)['ece']:.3f}"
+                  + ("   <- written" if g == group_by else ""))
         lines, fig = summarize([calibrated_outcome(o, maps) for o in all_eval])
         i = next(k for k, ln in enumerate(lines) if ln.startswith("reliability"))
         table = [lines[i]]
@@ -219,6 +266,11 @@ def main(argv: list[str] | None = None) -> int:
                 break
             table.append(ln)
         print("held out, new map: " + "\n".join(table))
+        conf = [c for o in all_eval if not o.error
+                for _, c in calibrated_outcome(o, maps).calls]
+        floor, spread = ece_noise_floor(conf)
+        print(f"a perfectly calibrated map at these {len(conf)} confidences would score ECE "
+              f"{floor:.3f} ± {spread:.3f} (sampling noise of the binned ECE)")
         print(f"held_out_ece: {fig['ece']:.3f} confidently_wrong: "
               f"{fig['confidently_wrong']:.3f} false_alarm: {fig['false_alarm']:.3f}")
     if args.dry_run:

@@ -404,8 +404,9 @@ def _report(groups: Sequence[Sequence[Hypothesis]], cfg: AnalyzerConfig,
     why = cal.applies(context)
     if why:
         return faults, f"score ({why})"
-    return ([replace(h, confidence=cal(h.type.value, h.confidence, context), score=h.confidence)
-             for h in faults], f"calibrated ({context.key})")
+    return ([replace(h, confidence=cal(h.type.value, h.confidence, context, rank),
+                     score=h.confidence) for rank, h in enumerate(faults)],
+            f"calibrated ({context.key})")
 
 
 def analyze(

@@ -18,9 +18,10 @@ The maps are hierarchical, so that they generalise from a few hundred draws to f
 - a type with at least ``min_type`` hypotheses gets its own isotonic fit, shrunk to the
   pooled map with the weight ``n_T / (n_T + prior)`` (``n_T`` its hypotheses, ``prior`` the
   strength of the parent in hypotheses): a type seen 40 times is half its own, half pooled;
-- with a grouping of the contexts (``group_by``: e.g. ``baseline``, a healthy baseline or
-  not), a (type, group) cell with at least ``min_type`` hypotheses is shrunk the same way to
-  its type's map.
+- with a grouping (``group_by``: the hypothesis' rank in the report, top or not; a healthy
+  baseline or not; …) the hierarchy is pooled → group → (type, group): a group with at
+  least ``min_type`` hypotheses is shrunk the same way to the pooled map, a (type, group)
+  cell to its group's map.
 
 A convex combination of non-decreasing maps is non-decreasing, so every map is monotone: a
 rule's stronger evidence never reads as less confident.
@@ -70,6 +71,7 @@ __all__ = [
     "ConfidenceCalibration",
     "ConfidenceMaps",
     "default_calibration",
+    "ece_noise_floor",
     "expected_calibration_error",
 ]
 
@@ -121,13 +123,16 @@ class CalibrationContext:
         return cls(sensors, "+baseline" in key, "+journal" in key, not key.endswith("-rotor"))
 
 
-#: context groupings a map can be conditioned on (name → group of a context)
+#: groupings a map can be conditioned on: name → group of (context, rank), the rank being
+#: the hypothesis' place in the report (0 = the top hypothesis)
 GROUPINGS: dict[str, Any] = {
-    "none": lambda c: "",
-    "baseline": lambda c: "baseline" if c.baseline else "no baseline",
-    "journal": lambda c: "journal" if c.journal else "no journal",
-    "sensors": lambda c: c.sensors,
-    "velocity": lambda c: "v or a" if ("v" in c.sensors or "a" in c.sensors) else "d only",
+    "none": lambda c, k: "",
+    "rank": lambda c, k: "top" if k == 0 else "other",
+    "baseline": lambda c, k: "baseline" if c.baseline else "no baseline",
+    "rank+baseline": lambda c, k: (("top" if k == 0 else "other") + ", "
+                                   + ("baseline" if c.baseline else "no baseline")),
+    "journal": lambda c, k: "journal" if c.journal else "no journal",
+    "sensors": lambda c, k: c.sensors,
 }
 
 
@@ -145,16 +150,19 @@ class CalibrationRow:
         It names an injected fault type.
     context : str
         :attr:`CalibrationContext.key` of the run.
+    rank : int
+        Place in the run's report (0 = the top hypothesis).
     """
 
     fault_type: str
     score: float
     right: bool
     context: str = "d"
+    rank: int = 0
 
 
-def expected_calibration_error(confidences: Sequence[float], right: Sequence[bool],
-                               bins: int = 10) -> float:
+def expected_calibration_error(confidences: Sequence[float] | np.ndarray,
+                               right: Sequence[bool] | np.ndarray, bins: int = 10) -> float:
     """ECE: ``Σ_b n_b/N · |right_b − confidence_b|`` over equal-width confidence bins
     ``[b/bins, (b+1)/bins)`` (the last one closed), as the benchmark's reliability table [2]_.
     """
@@ -168,6 +176,21 @@ def expected_calibration_error(confidences: Sequence[float], right: Sequence[boo
         if m.any():
             ece += m.sum() / c.size * abs(float(r[m].mean()) - float(c[m].mean()))
     return ece if math.isfinite(ece) else 0.0
+
+
+def ece_noise_floor(confidences: Sequence[float], bins: int = 10, draws: int = 200,
+                    seed: int = 0) -> tuple[float, float]:
+    """Mean and standard deviation of the ECE a *perfectly* calibrated map would score at
+    these confidences: each hypothesis right with probability its confidence (``draws``
+    seeded Bernoulli resamplings). The binned ECE of a finite sample is never 0; a measured
+    ECE within about one standard deviation of this mean is all the sample can resolve."""
+    c = np.asarray(confidences, float)
+    if c.size == 0:
+        return 0.0, 0.0
+    rng = np.random.default_rng(seed)
+    e = [expected_calibration_error(c, rng.uniform(size=c.size) < c, bins)
+         for _ in range(draws)]
+    return float(np.mean(e)), float(np.std(e))
 
 
 @dataclass(frozen=True, slots=True)
@@ -279,21 +302,26 @@ class ConfidenceCalibration:
 
 @dataclass(frozen=True, slots=True)
 class ConfidenceMaps:
-    """The pooled map, a map per fault type and per (type, context group), and the domain.
+    """The pooled map, maps per fault type, per group and per (type, group), and the domain.
+
+    Lookup of a hypothesis of type ``T`` in group ``g``: the ``T|g`` map, else the group's
+    map ``g``, else (no grouping) the type's map, else the pooled map.
 
     Attributes
     ----------
     pooled : ConfidenceCalibration
     by_type : mapping
-        Fault-type value (``"unbalance"`` …) → its map (already shrunk to ``pooled``).
+        Fault-type value (``"unbalance"`` …) → its map (shrunk to ``pooled``); used without a
+        grouping.
+    provenance : mapping
     by_group : mapping
-        ``"<type>|<group>"`` → its map (already shrunk to the type's map).
+        ``"<group>"`` → the group's map (shrunk to ``pooled``) and ``"<type>|<group>"`` →
+        the type's map within the group (shrunk to the group's map).
     group_by : str
-        Key of :data:`GROUPINGS` (``"none"``: no context maps).
+        Key of :data:`GROUPINGS` (``"none"``: no group maps).
     domain : tuple of str
         What a run must have for the maps to apply: ``displacement`` (a displacement
         record), ``rotor`` (the rotor model). Empty: every run.
-    provenance : mapping
     """
 
     pooled: ConfidenceCalibration
@@ -310,20 +338,29 @@ class ConfidenceMaps:
         if bad:
             raise ParameterError("domain", self.domain, f"a subset of {DEFAULT_DOMAIN}")
 
-    def group(self, context: CalibrationContext | str | None) -> str:
-        """The context group of ``context`` (a key or a context; None: no group)."""
+    def group(self, context: CalibrationContext | str | None, rank: int = 0) -> str:
+        """The group of a hypothesis at ``rank`` in a run of ``context`` (a key or a
+        context; None: no group)."""
         if context is None or self.group_by == "none":
             return ""
         ctx = (CalibrationContext.from_key(context) if isinstance(context, str) else context)
-        return str(GROUPINGS[self.group_by](ctx))
+        return str(GROUPINGS[self.group_by](ctx, rank))
+
+    def map_of(self, fault_type: str, context: CalibrationContext | str | None = None,
+               rank: int = 0) -> ConfidenceCalibration:
+        """The map that serves a hypothesis (see the class docstring)."""
+        g = self.group(context, rank)
+        if g:
+            m = self.by_group.get(f"{fault_type}|{g}") or self.by_group.get(g)
+            if m is not None:
+                return m
+        return self.by_type.get(fault_type, self.pooled)
 
     def __call__(self, fault_type: str, score: float,
-                 context: CalibrationContext | str | None = None) -> float:
-        """Calibrated confidence of a hypothesis of ``fault_type`` (its value) and score in
-        the run's ``context`` (its (type, group) map, else its type's, else the pooled)."""
-        g = self.group(context)
-        m = (self.by_group.get(f"{fault_type}|{g}") if g else None)
-        return (m or self.by_type.get(fault_type, self.pooled))(score)
+                 context: CalibrationContext | str | None = None, rank: int = 0) -> float:
+        """Calibrated confidence of a hypothesis of ``fault_type`` (its value) and score,
+        at ``rank`` in the report of a run of ``context``."""
+        return self.map_of(fault_type, context, rank)(score)
 
     def applies(self, context: CalibrationContext) -> str:
         """Why the maps do not apply to a run of ``context`` ("" when they do)."""
@@ -347,12 +384,13 @@ class ConfidenceMaps:
         min_block : int
             Fewest hypotheses per isotonic block.
         min_type : int
-            Fewest hypotheses of a type (a (type, group) cell) for a map of its own.
+            Fewest hypotheses of a type, a group, a (type, group) cell for a map of its own.
         prior : float
             Strength of the parent map, in hypotheses: a child fitted on ``n`` gets the
             weight ``n / (n + prior)``.
         group_by : str
-            Context grouping (:data:`GROUPINGS`).
+            Grouping (:data:`GROUPINGS`): pooled → group → (type, group); ``"none"``:
+            pooled → type.
         domain : sequence of str
             :attr:`domain` of the maps.
 
@@ -369,38 +407,38 @@ class ConfidenceMaps:
             raise ParameterError("min_type", min_type, f"≥ min_block = {min_block}")
         rows = list(rows)
 
-        def fit_of(sel: Sequence[CalibrationRow], smoothing: bool) -> ConfidenceCalibration:
-            return ConfidenceCalibration.fit([r.score for r in sel], [r.right for r in sel],
-                                             min_block=min_block, smoothing=smoothing)
+        def child(sel: Sequence[CalibrationRow], parent: ConfidenceCalibration
+                  ) -> ConfidenceCalibration:
+            own = ConfidenceCalibration.fit([r.score for r in sel], [r.right for r in sel],
+                                            min_block=min_block, smoothing=False)
+            m = own.shrunk(parent, len(sel) / (len(sel) + prior))
+            return ConfidenceCalibration(m.scores, m.confidences, {"hypotheses": len(sel)})
 
-        pooled = fit_of(rows, True)
-        by_type: dict[str, ConfidenceCalibration] = {}
+        def cells(sel: Sequence[CalibrationRow], key: Any) -> dict[str, list[CalibrationRow]]:
+            out: dict[str, list[CalibrationRow]] = {}
+            for r in sel:
+                out.setdefault(key(r), []).append(r)
+            return {k: v for k, v in sorted(out.items()) if len(v) >= min_type}
+
+        pooled = ConfidenceCalibration.fit([r.score for r in rows], [r.right for r in rows],
+                                           min_block=min_block)
+        by_type = {ft: child(sel, pooled)
+                   for ft, sel in cells(rows, lambda r: r.fault_type).items()}
         by_group: dict[str, ConfidenceCalibration] = {}
-        probe = cls(pooled, group_by=group_by)
-        for ft in sorted({r.fault_type for r in rows}):
-            sel = [r for r in rows if r.fault_type == ft]
-            if len(sel) < min_type:
-                continue
-            own = fit_of(sel, False).shrunk(pooled, len(sel) / (len(sel) + prior))
-            by_type[ft] = ConfidenceCalibration(own.scores, own.confidences,
-                                                {"hypotheses": len(sel)})
-            if group_by == "none":
-                continue
-            for g in sorted({probe.group(r.context) for r in sel}):
-                cell = [r for r in sel if probe.group(r.context) == g]
-                if len(cell) < min_type:
-                    continue
-                m = fit_of(cell, False).shrunk(by_type[ft], len(cell) / (len(cell) + prior))
-                by_group[f"{ft}|{g}"] = ConfidenceCalibration(m.scores, m.confidences,
-                                                              {"hypotheses": len(cell)})
+        if group_by != "none":
+            probe = cls(pooled, group_by=group_by)
+            for g, sel in cells(rows, lambda r: probe.group(r.context, r.rank)).items():
+                by_group[g] = child(sel, pooled)
+                for ft, cell in cells(sel, lambda r: r.fault_type).items():
+                    by_group[f"{ft}|{g}"] = child(cell, by_group[g])
         return cls(pooled, by_type, dict(provenance or {}), by_group, group_by, tuple(domain))
 
     def expected_calibration_error(self, rows: Sequence[CalibrationRow],
                                    bins: int = 10) -> float:
         """ECE of the calibrated confidences of ``rows`` (:func:`expected_calibration_error`)."""
         return expected_calibration_error(
-            [self(r.fault_type, r.score, r.context) for r in rows], [r.right for r in rows],
-            bins)
+            [self(r.fault_type, r.score, r.context, r.rank) for r in rows],
+            [r.right for r in rows], bins)
 
     def as_json(self) -> dict[str, Any]:
         """``{version, pooled, by_type, by_group, group_by, domain, provenance}``."""

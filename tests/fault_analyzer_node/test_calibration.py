@@ -14,6 +14,7 @@ from fault_analyzer_node.calibration import (
     ConfidenceCalibration,
     ConfidenceMaps,
     default_calibration,
+    ece_noise_floor,
     expected_calibration_error,
 )
 from rotorcm.errors import ParameterError
@@ -112,7 +113,7 @@ def test_context_maps_separate_evidence_of_different_quality():
     rows = _rows(rng, 800, ["a"], rel, ctxs)
     flat = ConfidenceMaps.fit(rows, group_by="none")
     grouped = ConfidenceMaps.fit(rows, group_by="baseline")
-    assert set(grouped.by_group) == {"a|baseline", "a|no baseline"}
+    assert set(grouped.by_group) == {"baseline", "no baseline", "a|baseline", "a|no baseline"}
     assert grouped("a", 0.6, "dv+baseline") > 0.85 > 0.6 > grouped("a", 0.6, "dva")
     held = _rows(np.random.default_rng(10), 800, ["a"], rel, ctxs)
     for cell in ("+baseline", "no baseline"):  # calibrated within each evidence context
@@ -234,3 +235,31 @@ def test_a_run_outside_the_domain_reports_the_scores_and_says_why():
     assert all(h.score is None for h in d.faults)
     assert d.confidence_basis.startswith("score (no displacement record")
     assert d.as_json()["confidence_basis"] == d.confidence_basis
+
+
+def test_the_ece_of_a_finite_sample_has_a_noise_floor():
+    """A perfectly calibrated map scores an ECE above 0 on a finite sample, shrinking like
+    1/sqrt(n): the floor against which a benchmark's ECE is read."""
+    c = np.random.default_rng(11).uniform(0.2, 1.0, 4000)
+    small, _ = ece_noise_floor(c[:100])
+    large, spread = ece_noise_floor(c)
+    assert 0.0 < large < small and small / large == pytest.approx(np.sqrt(40), rel=0.35)
+    assert spread > 0.0 and ece_noise_floor([]) == (0.0, 0.0)
+
+
+def test_rank_maps_tell_the_top_hypothesis_from_the_others():
+    """A report's second hypothesis is right less often than its top one at the same score
+    (it is mostly a by-product of the first's lines): grouped by rank each gets its own
+    reliability, and the analyzer's _report passes the rank."""
+    rng = np.random.default_rng(12)
+    rows = []
+    for _ in range(600):
+        s = float(rng.uniform(0.3, 1.0))
+        rank = int(rng.uniform() < 0.4)
+        p = s if rank == 0 else 0.3 * s
+        rows.append(CalibrationRow("a", s, bool(rng.uniform() < p), "d", rank))
+    maps = ConfidenceMaps.fit(rows, group_by="rank")
+    assert maps("a", 0.9, "d", 0) == pytest.approx(0.9, abs=0.1)
+    assert maps("a", 0.9, "d", 1) == pytest.approx(0.27, abs=0.1)
+    assert maps.map_of("a", "d", 1) is maps.by_group["a|other"]
+    assert maps.map_of("b", "d", 1) is maps.by_group["other"]  # unseen type: its group

@@ -410,3 +410,14 @@ def test_diagnostics_size_is_that_of_the_reports_top_hypothesis(rig):
         assert dict(rt.status().values)["fault size"] == "analysis parameters changed"
     finally:
         rt.close()
+
+
+def test_the_live_analyzer_reports_calibrated_confidences_unless_opted_out():
+    """issue 15 item 5 (h6): parameter confidence_calibration (default true) gives the live
+    analyzer the shipped confidence map; false, the rules' scores."""
+    from fault_analyzer_node.calibration import default_calibration
+    from fault_analyzer_node.runtime import build_live
+
+    assert build_live(dict(PARAMS)).config.calibration is default_calibration()
+    off = build_live(PARAMS | {"confidence_calibration": False})
+    assert off.config.calibration is None

@@ -550,8 +550,8 @@ def calibrated_outcome(out: Outcome, maps) -> Outcome:
     c = copy.copy(out)
     scores = out.scores if len(out.scores) == len(out.calls) else [s for _, s in out.calls]
     ctx = scenario_context(out.scenario)
-    c.calls = [(t, float(s if maps is None else maps(t, s, ctx)))
-               for (t, _), s in zip(out.calls, scores, strict=True)]
+    c.calls = [(t, float(s if maps is None else maps(t, s, ctx, rank)))
+               for rank, ((t, _), s) in enumerate(zip(out.calls, scores, strict=True))]
     c.scores = list(scores)
     c.confidence_basis = "score" if maps is None else f"calibrated ({ctx})"
     return c
