@@ -401,7 +401,8 @@ def _report(groups: Sequence[Sequence[Hypothesis]], cfg: AnalyzerConfig,
         return faults, "score (calibration off)"
     if context is None:
         return faults, "score (no evidence context)"
-    why = cal.applies(context)
+    why = ("fluid-film bearing: the calibration population runs on rolling-element bearings"
+           if cfg.fluid_film and cal.domain else cal.applies(context))
     if why:
         return faults, f"score ({why})"
     return ([replace(h, confidence=cal(h.type.value, h.confidence, context, rank),

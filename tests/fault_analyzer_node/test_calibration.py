@@ -263,3 +263,21 @@ def test_rank_maps_tell_the_top_hypothesis_from_the_others():
     assert maps("a", 0.9, "d", 1) == pytest.approx(0.27, abs=0.1)
     assert maps.map_of("a", "d", 1) is maps.by_group["a|other"]
     assert maps.map_of("b", "d", 1) is maps.by_group["other"]  # unseen type: its group
+
+
+def test_a_fluid_film_bearing_is_outside_the_rolling_bearing_population():
+    from fault_analyzer_node.analysis import AnalyzerConfig, analyze_samples
+    from fault_analyzer_node.unbalance import RotorModel
+    from rotorcm.bearings import load_preset, load_preset_table
+    from rotorcm.signals import Quantity
+
+    x, fs, f_s = _unbalance_run()
+    cal = ConfidenceMaps(ConfidenceCalibration((0.2, 1.0), (0.1, 0.6)),
+                         domain=("displacement", "rotor"))
+    rotor = RotorModel.from_mapping(load_preset_table("jis6306")["rotor"])
+    d = analyze_samples(x, fs, quantity=Quantity.DISPLACEMENT,
+                        channel_names=("disc_x", "disc_y"), shaft_hz=f_s,
+                        bearing=load_preset("jis6306"),
+                        config=AnalyzerConfig(calibration=cal, fluid_film=True, rotor=rotor))
+    assert d.confidence_basis.startswith("score (fluid-film bearing")
+    assert all(h.score is None for h in d.faults)

@@ -262,3 +262,21 @@ def test_push_rejects_blocks_the_window_cannot_hold():
     with pytest.raises(SignalError, match="no data"):
         live.push_block(_block(0, names=()), 0.0)
     assert live.blocks_received == 0 and live.last_input_s is None
+
+
+def test_warn_error_and_confirmation_read_the_calibrated_confidence():
+    """issue 15 item 5 (h6): the status levels and the confirm_windows count use the reported
+    (calibrated) confidence, not the rule score: the same stream, whose top hypothesis
+    scores 1, is confirmed under a map to 0.8 and stays WARN "suspected" under a map to 0.5
+    (below confirm_confidence 0.6)."""
+    from fault_analyzer_node.calibration import ConfidenceCalibration, ConfidenceMaps
+
+    def run(level: float):
+        cal = ConfidenceMaps(ConfidenceCalibration((0.0, 1.0), (level, level)))
+        live = _live(config=AnalyzerConfig(window_s=2.5, calibration=cal), confirm_windows=2)
+        _, t = _feed(live, range(40))
+        return live.status(t)
+
+    high, low = run(0.8), run(0.5)
+    assert _confirmed(high) and "(confidence 0.80)" in high.message
+    assert low.level is Level.WARN and "suspected (confidence 0.50)" in low.message

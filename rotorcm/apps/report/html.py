@@ -86,9 +86,12 @@ def _diagnosis(report: Report) -> str:
                     f"<td class='num'>{float(h['severity']):.2f}</td>{size}"
                     f"<td>{escape(str(h['evidence']))}</td></tr>")
     size_head = "<th>size (model fit, 90 % interval)</th>" if fitted else ""
+    # what the confidences are (calibrated, or the rule scores and why; issue 15 item 5)
+    basis = (f"<p>confidence: {escape(str(d['confidence_basis']))}</p>"
+             if d.get("confidence_basis") else "")
     return (head + "<table><tr><th>fault type</th><th>confidence (0–1)</th>"
             f"<th>severity (0–1)</th>{size_head}<th>evidence</th></tr>" + "".join(rows)
-            + "</table>")
+            + "</table>" + basis)
 
 
 def _fit_cell(h: dict[str, object]) -> str:
