@@ -104,42 +104,58 @@ def _read(files: list[Path]) -> dict[int | str, list[Outcome]]:
     return out
 
 
-#: priors (hypotheses) the automatic choice tries beside --prior
+#: priors (hypotheses) and smallest cells the automatic choice tries beside the options
 PRIORS = (20.0, 60.0, 150.0)
+MIN_TYPES = (20, 40)
+#: how many groups a grouping adds (the one-standard-error rule prefers fewer)
+GROUP_COMPLEXITY = {"none": 0, "rank+baseline": 2}
 
 
 def _choose(fit_sets: dict[int | str, list[Outcome]], min_block: int, min_type: int,
-            prior: float) -> tuple[str, float]:
-    """Grouping and prior of the lowest ECE + confidently wrong of maps fitted without the
-    draws they are judged on: leave one fitting seed out (five folds of the scenarios when
-    there are fewer than three seeds); the held-out seeds are never looked at."""
+            prior: float) -> tuple[str, float, int]:
+    """Grouping, prior and smallest cell by the ECE + confidently wrong of maps fitted
+    without the draws they are judged on: leave one fitting seed out (five folds of the
+    scenarios when there are fewer than three seeds), the simplest option within the ECE's
+    sampling spread of the best (the one-standard-error rule); the held-out seeds are never
+    looked at."""
     sets = list(fit_sets.values())
     if len(sets) < 3:
         flat = [o for v in sets for o in v]
         sets = [flat[k::5] for k in range(5)]
-    print("cross-validated on the fitting draws (group_by, prior: ece, confidently wrong):")
-    best: tuple[float, str, float] | None = None
+    print("cross-validated on the fitting draws (group_by, prior, min_type: ece, "
+          "confidently wrong):")
+    tried: list[tuple[float, str, float, int]] = []
+    spread = 0.0
     for g in sorted(GROUPINGS):
         for p in sorted({prior, *PRIORS}):
-            judged: list[Outcome] = []
-            for k, held in enumerate(sets):
-                train = calibration_rows([o for j, v in enumerate(sets) if j != k for o in v])
-                if len(train) < 2 * min_block:
+            for mt in sorted({min_type, *(x for x in MIN_TYPES if x >= min_block)}):
+                judged: list[Outcome] = []
+                for k, held in enumerate(sets):
+                    train = calibration_rows([o for j, v in enumerate(sets) if j != k
+                                              for o in v])
+                    if len(train) < 2 * min_block:
+                        continue
+                    m = ConfidenceMaps.fit(train, group_by=g, min_block=min_block,
+                                           min_type=mt, prior=p)
+                    judged += [calibrated_outcome(o, m) for o in held]
+                if not judged:
                     continue
-                m = ConfidenceMaps.fit(train, group_by=g, min_block=min_block,
-                                       min_type=min_type, prior=p)
-                judged += [calibrated_outcome(o, m) for o in held]
-            if not judged:
-                continue
-            fig = summarize(judged)[1]
-            cost = fig["ece"] + fig["confidently_wrong"]
-            print(f"  {g:14s} {p:5.0f}: {fig['ece']:.3f}, {fig['confidently_wrong']:.3f}")
-            if best is None or cost < best[0] - 1e-12:
-                best = (cost, g, p)
-    if best is None:
-        return "none", prior
-    print(f"  chosen: group_by {best[1]}, prior {best[2]:.0f}")
-    return best[1], best[2]
+                fig = summarize(judged)[1]
+                tried.append((fig["ece"] + fig["confidently_wrong"], g, p, mt))
+                spread = max(spread, ece_noise_floor(
+                    [c for o in judged if not o.error for _, c in o.calls], draws=50)[1])
+                print(f"  {g:14s} {p:5.0f} {mt:3d}: {fig['ece']:.3f}, "
+                      f"{fig['confidently_wrong']:.3f}")
+    if not tried:
+        return "none", prior, min_type
+    # one-standard-error rule: the simplest option within the ECE's sampling spread of the
+    # best (fewer groups, then more shrinkage, then larger cells), not the noisiest winner
+    best = min(c for c, *_ in tried)
+    near = [t for t in tried if t[0] <= best + spread]
+    _, g, p, mt = min(near, key=lambda t: (GROUP_COMPLEXITY.get(t[1], 1), -t[2], -t[3], t[0]))
+    print(f"  best {best:.3f}; within its sampling spread {spread:.3f} the simplest: "
+          f"group_by {g}, prior {p:.0f}, min_type {mt}")
+    return g, p, mt
 
 
 def _figures(outs: list[Outcome], maps: ConfidenceMaps | None) -> dict[str, float]:
@@ -174,12 +190,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--prior", type=float, default=40.0,
                     help="strength of the parent map in hypotheses (shrinkage, default 40)")
     ap.add_argument("--group-by", choices=["auto", *sorted(GROUPINGS)], default="auto",
-                    help="grouping of the (type, group) maps; auto (default): the grouping "
-                         "and --prior of the lowest cross-validated ECE + confidently wrong "
+                    help="grouping of the (type, group) maps; auto (default): the grouping, "
+                         "--prior and --min-type of the lowest cross-validated ECE + "
+                         "confidently wrong "
                          "on the fitting draws alone (leave one seed out)")
     ap.add_argument("--out", type=Path, default=DEFAULT_MAP_PATH, help="map file to write")
     ap.add_argument("--force", action="store_true", help="replace an existing --out")
     ap.add_argument("--dry-run", action="store_true", help="judge only, write no map")
+    ap.add_argument("--note", default="",
+                    help="provenance note (e.g. the commit the saved rows were drawn at)")
     args = ap.parse_args(argv)
     if args.n < 1 or args.workers < 1 or args.min_block < 1:
         ap.error("--n, --workers and --min-block must be >= 1")
@@ -220,10 +239,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"ERROR: {len(rows)} hypotheses to fit on; need at least {2 * args.min_block} "
               "(draw more scenarios)", file=sys.stderr)
         return 1
-    group_by, prior = args.group_by, args.prior
+    group_by, prior, min_type = args.group_by, args.prior, args.min_type
     if group_by == "auto":
-        group_by, prior = _choose(fit_sets, args.min_block, args.min_type, args.prior)
-    options = {"min_block": args.min_block, "min_type": args.min_type, "prior": prior}
+        group_by, prior, min_type = _choose(fit_sets, args.min_block, args.min_type,
+                                            args.prior)
+    options = {"min_block": args.min_block, "min_type": min_type, "prior": prior}
     maps = ConfidenceMaps.fit(rows, group_by=group_by, **options, provenance={
         "script": "bench/fit_confidence_calibration.py", "seed": fit_seeds,
         "scenarios": len(fit_outs), "failed": failed, "hypotheses": len(rows),
@@ -232,9 +252,11 @@ def main(argv: list[str] | None = None) -> int:
                       else "--group-by"),
         "held_out": list(eval_sets), "from_rows": args.from_rows is not None,
         "method": "isotonic regression (PAV) of 'names an injected fault' on the rule score; "
-                  "pooled map Laplace-smoothed; a type with >= min_type hypotheses gets its "
-                  "own fit shrunk to the pooled map with weight n/(n+prior), a (type, context "
-                  "group) cell the same to its type's map",
+                  "pooled map Laplace-smoothed; without a grouping a type with >= min_type "
+                  "hypotheses gets its own fit shrunk to the pooled map with weight "
+                  "n/(n+prior); with one, pooled -> group -> (type, group), each shrunk to its "
+                  "parent the same way",
+        "note": args.note,
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%MZ"),
         "commit": commit})
     types = Counter(r.fault_type for r in rows)
