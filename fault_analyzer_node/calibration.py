@@ -272,7 +272,13 @@ class ConfidenceCalibration:
         return cls(tuple(uniq), tuple(uniq.values()), dict(provenance or {}))
 
     def shrunk(self, parent: ConfidenceCalibration, weight: float) -> ConfidenceCalibration:
-        """``weight · self + (1 − weight) · parent`` on the union of the knots (monotone)."""
+        """``weight · self + (1 − weight) · parent`` on the union of the knots (monotone).
+
+        Raises
+        ------
+        ParameterError
+            ``weight`` outside [0, 1].
+        """
         if not 0.0 <= weight <= 1.0:
             raise ParameterError("shrinkage weight", weight, "[0, 1]")
         knots = sorted({*self.scores, *parent.scores})
