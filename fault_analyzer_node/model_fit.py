@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
-from fault_analyzer_node.spectra import Window, amplitude_spectrum
+from fault_analyzer_node.spectra import Window, amplitude_spectrum, window_values
 from rotorcm.errors import ParameterError, RotorcmError
 from rotorcm.validation import check_int, check_range
 
@@ -212,6 +212,138 @@ def floor_limited(line_db: np.ndarray, floor_db: np.ndarray) -> np.ndarray:
     return np.maximum(np.asarray(line_db, dtype=np.float64), np.asarray(floor_db))
 
 
+def line_phasors(samples: np.ndarray, sample_rate_hz: float, freqs_hz: Sequence[float],
+                 *, bins: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Complex amplitudes of the lines ``freqs_hz`` of a one-segment record (flat top).
+
+    ``c = 2 X_k / Σ w`` (``X`` the DFT of the mean-removed, flat-top windowed record, the
+    whole record one segment), so that ``20 log10 |c|`` is the level
+    :func:`line_levels_db` gives for ``nperseg`` = the record's length. ``k`` is the bin of
+    the largest amplitude within ±1 bin of the line (as :func:`line_levels_db` picks it)
+    unless ``bins`` fixes it: records of one deterministic forward model that differ only
+    in the fault size are compared at the same bins, so their phasors subtract
+    (:func:`linear_size_guess`).
+
+    Parameters
+    ----------
+    samples : ndarray, shape (n_channels, n)
+        Record (any unit), n ≥ 8.
+    sample_rate_hz : float
+        Sample rate (Hz).
+    freqs_hz : sequence of float
+        Line frequencies (Hz), all in (0, Nyquist).
+    bins : ndarray of int, shape (n_channels, n_lines), optional
+        The bins to read (from an earlier call).
+
+    Returns
+    -------
+    phasors : ndarray of complex, shape (n_channels, n_lines)
+    bins : ndarray of int, shape (n_channels, n_lines)
+
+    Raises
+    ------
+    ParameterError
+        Non-positive rate, a record shorter than 8 samples, a line outside (0, Nyquist) or
+        ``bins`` of another shape.
+    """
+    fs = check_range("sample_rate_hz", sample_rate_hz, 0.0, 1e9, lo_open=True)
+    x = np.atleast_2d(np.asarray(samples, dtype=np.float64))
+    n = check_int("samples.shape[1]", x.shape[1], 8, 1 << 40)
+    f = np.asarray(list(freqs_hz), dtype=np.float64)
+    if f.size == 0 or not np.all((f > 0.0) & (f < fs / 2)):
+        raise ParameterError("freqs_hz", list(freqs_hz), f"one or more lines in (0, {fs / 2}) Hz")
+    w = window_values(Window.FLATTOP, n)
+    spec = np.fft.rfft((x - x.mean(axis=1, keepdims=True)) * w, axis=1) * (2.0 / float(w.sum()))
+    nb = spec.shape[1]
+    k = np.rint(f * n / fs).astype(np.int64)
+    if bins is None:
+        cand = np.clip(k[:, None] + np.arange(-1, 2)[None, :], 0, nb - 1)  # (lines, 3)
+        pick = np.argmax(np.abs(spec[:, cand]), axis=2)  # (channels, lines)
+        bins = cand[np.arange(f.size)[None, :], pick]
+    bins = np.asarray(bins, dtype=np.int64)
+    if bins.shape != (x.shape[0], f.size):
+        raise ParameterError("bins", bins.shape, f"({x.shape[0]}, {f.size})")
+    return np.take_along_axis(spec, np.clip(bins, 0, nb - 1), axis=1), bins
+
+
+#: sizes of the linear estimate's scan (points over the bounds, log-spaced): 0.02 decades
+LINEAR_SCAN_POINTS_PER_DECADE = 50
+
+
+def linear_size_guess(phasors_a: np.ndarray, size_a: float, phasors_b: np.ndarray,
+                      size_b: float, measured_db: np.ndarray, floor_db: np.ndarray,
+                      parameter: SizeParameter, *, sigma_db: float = LINE_LEVEL_SIGMA_DB,
+                      within: tuple[float, float] | None = None) -> tuple[float, float]:
+    """Linear estimate of a size from two forward runs, and its misfit.
+
+    For a fault small against the contact deflection the response's line phasors are linear
+    in its size ``θ`` (a first-order perturbation of a deterministic forward model), and
+    near any size they are locally linear:
+    ``c(θ) ≈ c_a + (θ − θ_a) (c_b − c_a) / (θ_b − θ_a)`` through the runs at ``θ_a`` and
+    ``θ_b`` (:func:`line_phasors`, the same bins; ``θ_a = 0`` the fault-free run: the
+    one-step estimate; two runs near the size: a secant, i.e. Gauss–Newton, step). The
+    levels ``max(20 log10 |c(θ)|, L_floor)`` of that model are scanned over the bounds
+    (:data:`LINEAR_SCAN_POINTS_PER_DECADE`), residuals scaled by ``σ`` as in
+    :func:`fit_sizes`; the least-misfit ``θ`` starts the nonlinear fit, and the misfit
+    ranks candidate wave orders without a fit of each. No forward run is made here.
+
+    Parameters
+    ----------
+    phasors_a, phasors_b : ndarray of complex
+        Line phasors of the two runs, the layout of ``measured_db``.
+    size_a, size_b : float
+        θ of the two runs (SI), ≥ 0 and different.
+    measured_db, floor_db : ndarray
+        Measured levels (floor-limited) and floor (dB), as :func:`line_levels_db` gives.
+    parameter : SizeParameter
+        The bounds scanned.
+    sigma_db : float
+        Line-level standard deviation (dB).
+    within : (float, float), optional
+        Scan only this sub-range of the bounds (SI): the interval between two runs of a
+        grid, whose phasors are interpolated (a narrow basin of the level misfit between
+        grid points is found from the smooth phasors, not stepped over).
+
+    Returns
+    -------
+    size, misfit : float
+        The estimate (SI) and ``√(mean r²)`` of the linear model there.
+
+    Raises
+    ------
+    ParameterError
+        Shapes that differ, or equal sizes.
+    """
+    check_range("size_a", size_a, 0.0, math.inf)
+    check_range("size_b", size_b, 0.0, math.inf)
+    if size_a == size_b:
+        raise ParameterError("size_b", size_b, f"a size other than size_a = {size_a}")
+    ca = np.asarray(phasors_a, dtype=np.complex128).ravel()
+    cb = np.asarray(phasors_b, dtype=np.complex128).ravel()
+    m = np.asarray(measured_db, dtype=np.float64).ravel()
+    fl = np.asarray(floor_db, dtype=np.float64).ravel()
+    if not (ca.shape == cb.shape == m.shape == fl.shape):
+        raise ParameterError("phasors", f"{ca.shape}, {cb.shape}, {m.shape}, {fl.shape}",
+                             "one value per measured level")
+    a, b = parameter.low, parameter.high
+    if within is not None:
+        a, b = max(a, min(within)), min(b, max(within))
+        if not b > a:
+            raise ParameterError("within", within, f"a range inside [{parameter.low}, "
+                                                   f"{parameter.high}]")
+    decades = math.log10(b / a)
+    theta = np.logspace(math.log10(a), math.log10(b),
+                        max(3, int(LINEAR_SCAN_POINTS_PER_DECADE * decades) + 1))
+    g = (cb - ca) / (size_b - size_a)
+    amp = np.abs(ca[None, :] + (theta[:, None] - size_a) * g[None, :])
+    tiny = np.finfo(np.float64).tiny
+    lev = np.maximum(20.0 * np.log10(np.maximum(amp, tiny)), fl[None, :])
+    r = (lev - m[None, :]) / sigma_db
+    cost = np.mean(r * r, axis=1)
+    i = int(np.argmin(cost))
+    return float(theta[i]), float(math.sqrt(cost[i]))
+
+
 class FitError(RotorcmError):
     """A fit that cannot be done: the forward model failed at every trial point."""
 
@@ -266,7 +398,8 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
               parameters: Sequence[SizeParameter], *, sigma_db: float = LINE_LEVEL_SIGMA_DB,
               grid_points: int = GRID_POINTS, max_evaluations: int = 40,
               groups: Sequence[int] | np.ndarray | None = None,
-              start: Sequence[float] | None = None) -> list[SizeEstimate]:
+              start: Sequence[float] | None = None,
+              guesses: Sequence[float] = ()) -> list[SizeEstimate]:
     """Fit ``θ = (θ_1 … θ_p)`` so that ``forward(θ)`` (line levels, dB) matches ``measured_db``.
 
     Bounded least squares in ``u = log10 θ`` on the residuals ``r_i = (s_i(θ) − m_i)/σ``:
@@ -304,6 +437,11 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
     start : sequence of float, optional
         Start of every parameter (SI; the first one's only sets the grid's tie-break);
         default the geometric mean of the bounds.
+    guesses : sequence of float
+        Further values of the first parameter (SI, e.g. :func:`linear_size_guess`) evaluated
+        beside the grid; the least-cost point of both sets the local search's bracket, its
+        neighbours among them (a narrow basin the grid steps over is found from a guess
+        inside it).
 
     Returns
     -------
@@ -366,16 +504,19 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         return math.inf if r is None else float(np.mean(r * r))
 
     grid = np.linspace(lo[0], hi[0], grid_points)
-    pts = [np.concatenate([[v], u0[1:]]) for v in grid]
+    extra = np.clip(np.log10(np.maximum(np.asarray(list(guesses), dtype=np.float64),
+                                        np.finfo(np.float64).tiny)), lo[0], hi[0])
+    merged = np.unique(np.concatenate([grid, extra]))
+    pts = [np.concatenate([[v], u0[1:]]) for v in merged]
     costs = np.array([cost(q) for q in pts])
     if not np.any(np.isfinite(costs)):
         why = f" ({last_error[0]})" if last_error else " (non-finite levels)"
-        raise FitError(f"the forward model failed at all {grid_points} grid points of "
+        raise FitError(f"the forward model failed at all {merged.size} grid points of "
                        f"{params[0].name}{why}")
     i = int(np.argmin(costs))
     x0 = pts[i]
     if p == 1:  # 1-D: bounded Brent in the grid point's bracket, then the polish
-        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid_points - 1)]
+        a, b = merged[max(i - 1, 0)], merged[min(i + 1, merged.size - 1)]
         br = minimize_scalar(lambda v: cost(np.array([v])), bounds=(a, b), method="bounded",
                              options={"xatol": 0.005, "maxiter": max_evaluations})
         if cost(np.array([br.x])) <= costs[i]:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -36,6 +37,8 @@ from fault_analyzer_node.model_fit import (
     fit_sizes,
     floor_limited,
     line_levels_db,
+    line_phasors,
+    linear_size_guess,
 )
 from rotor_sim_node.ball_rotor import CHANNEL_NAMES, simulate
 from rotor_sim_node.chunk import chunk_to_records
@@ -75,9 +78,19 @@ MAX_FITTED = 2
 #: neighbouring orders N ± 1 are fitted too and the best kept (a peak labelled one order
 #: off moves every waviness line by f_s, which the forward model separates)
 ORDER_RETRY_MISFIT = 1.5
-#: multiples q of the ball count whose wave orders ``q·Nb`` and ``q·Nb ± 1`` are tried for
-#: an outer-race waviness the analyzer gives no order for
+#: default multiples q of the ball count of :func:`outer_waviness_orders`
 ORDER_CANDIDATE_Q = (1, 2)
+#: VC harmonics read as raised by an outer-race waviness (:func:`excited_harmonics`): the
+#: two most raised; each names five candidate orders (:func:`outer_waviness_orders`)
+ORDER_HARMONICS = 2
+#: candidate outer-race orders fitted after the linear screening, best screened first
+ORDER_FITS = 2
+#: size of the probe run of the linear start (SI) per fitted parameter: 0.2 µm of waviness,
+#: a twentieth of the static Hertz deflection of the loaded balls (4-6 µm, docs/model.md
+#: §1.3), so that the response is a first-order perturbation of the healthy one, and 40 dB
+#: above the integrator's tolerance
+LINEAR_PROBE = {"outer_waviness_pmax_m": 2e-7, "inner_waviness_pmax_m": 2e-7,
+                "ball_waviness_pmax_m": 2e-7}
 #: σ of a mean probe position, measured against simulated (m) [A]: 1 µm, the order of a
 #: probe's DC calibration error; a residual of 1 σ weighs as 1 dB of a line level
 POSITION_SIGMA_M = 1e-6
@@ -88,6 +101,14 @@ SPAN_DECADES = 4.0
 #: coarse grid points over a size's range: two per decade, so that a level curve's basin
 #: (one per decade at most for the fault families of docs/model.md §1.4) is sampled
 FIT_GRID_POINTS = int(2 * SPAN_DECADES) + 1
+#: the coarse grid beside a linear start (:func:`fault_analyzer_node.model_fit.
+#: linear_size_guess`): one point per decade, a guard for a start outside the basin
+GUIDED_GRID_POINTS = int(SPAN_DECADES) + 1
+#: the grid whose runs' phasors are interpolated (:func:`_interpolated_guesses`): the
+#: fit's own grid (:data:`FIT_GRID_POINTS`, two per decade), so its runs are reused
+GUIDED_GRID_POINTS_PHASOR = FIT_GRID_POINTS
+#: starts handed to the nonlinear fit from the interpolated grid
+INTERPOLATED_STARTS = 2
 _LOCALIZED = (Quantity.ACCELERATION, Quantity.VELOCITY, Quantity.DISPLACEMENT)
 #: values of a forward model's parameters (SI): one number, or one per parameter
 Theta = float | Sequence[float] | np.ndarray
@@ -497,13 +518,22 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
         base = base.with_updates(eccentricity_m=min(diagnosis.unbalance.eccentricity_m, 1e-3))
     # the wave-order search (up to six fits) only for the most confident hypothesis: a
     # secondary outer-race waviness without an order would double the fit's time
-    outcomes = [_fit_one(h, base, blocks, shaft_hz, order_search=(i == 0))
+    twins: _Twins = {}  # one healthy forward record per layout, shared by the hypotheses
+    outcomes = [_fit_one(h, base, blocks, shaft_hz, order_search=(i == 0), twins=twins)
                 for i, h in enumerate(diagnosis.faults[:max_fitted])]
     return outcomes, []
 
 
+#: the healthy twins of one diagnosis' fits: the fault-free forward record per record layout
+#: (quantity, channels, rate, segment, duration, discard), run once and shared by every
+#: hypothesis and wave order (a zero fault size makes the wave order irrelevant)
+_Twins = dict[tuple[object, ...], np.ndarray]
+
+
 def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
-             shaft_hz: float, *, order_search: bool = True) -> FitOutcome:
+             shaft_hz: float, *, order_search: bool = True,
+             twins: _Twins | None = None) -> FitOutcome:
+    twins = {} if twins is None else twins
     recipe = RECIPES.get(h.type)
     if recipe is None:
         return FitOutcome(h, None, f"no forward-model recipe for {h.type.value}")
@@ -513,47 +543,105 @@ def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
         if not order_search:
             return FitOutcome(h, None, "wave order not identified (the candidate orders are "
                                        "searched for the most confident hypothesis only)")
-        return _fit_candidate_orders(h, recipe, base, blocks, shaft_hz)
+        return _fit_candidate_orders(h, recipe, base, blocks, shaft_hz, twins)
     block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
     if block is None:
         return FitOutcome(h, None, "no record of a quantity this fit uses")
     if recipe.order_key is None:
-        return _fit_order(h, recipe, base, block, shaft_hz, None)
+        return _fit_order(h, recipe, base, block, shaft_hz, None, twins)
     n = int(h.wave_order or 1)
-    best = _fit_order(h, recipe, base, block, shaft_hz, n)
-    if best.size is not None and best.size.misfit > ORDER_RETRY_MISFIT:
-        for other in (n - 1, n + 1):
-            if other >= 1:
-                o = _fit_order(h, recipe, base, block, shaft_hz, other)
-                if o.size is not None and o.size.misfit < best.size.misfit:
-                    best = o
+    first = _prepare(h, recipe, base, block, shaft_hz, n, twins)
+    best = first if isinstance(first, FitOutcome) else _complete(first)
+    if best.size is None or best.size.misfit <= ORDER_RETRY_MISFIT:
+        return best
+    # a peak labelled one order off moves every waviness line by f_s: the neighbours are
+    # screened by their linear estimate (one forward run each) and fitted only when that
+    # already reproduces the evidence better than the fit of the analyzer's order
+    for other in (n - 1, n + 1):
+        if other < 1:
+            continue
+        prep = _prepare(h, recipe, base, block, shaft_hz, other, twins)
+        if isinstance(prep, FitOutcome):
+            continue
+        if prep.screen_misfit is not None and prep.screen_misfit >= best.size.misfit:
+            continue
+        o = _complete(prep)
+        if o.size is not None and o.size.misfit < best.size.misfit:
+            best = o
     return best
 
 
-def outer_waviness_orders(n_balls: int) -> list[int]:
-    """Candidate outer-race wave orders when the analyzer names none: those that excite the
-    outer race's lines ``q·Nb·f_c`` (``N = q·Nb`` axially, ``q·Nb ± 1`` radially, Harris &
-    Kotzalas, "Rolling bearing analysis" §23; Wardle 1988), ``q`` = 1, 2; the radial
-    ones first (the probes are radial)."""
+def outer_waviness_orders(n_balls: int, harmonics: Sequence[int] = ORDER_CANDIDATE_Q
+                          ) -> list[int]:
+    """Candidate outer-race wave orders: those that excite the outer race's line
+    ``k·Nb·f_c`` = ``k·f_vc`` for each ``k`` of ``harmonics`` (in that order): ``N = k·Nb ± 1``
+    radially (linear theory, Harris & Kotzalas, "Rolling bearing analysis" §23; Wardle
+    1988), then ``k·Nb`` and ``k·Nb ± 2`` (the load zone's harmonics couple them to the
+    same line, docs/model.md §4.2); the radial ones first (the probes are radial)."""
     out: list[int] = []
-    for q in ORDER_CANDIDATE_Q:
-        for n in (q * n_balls + 1, q * n_balls - 1, q * n_balls):
+    for q in harmonics:
+        for n in (q * n_balls - 1, q * n_balls + 1, q * n_balls, q * n_balls - 2,
+                  q * n_balls + 2):
             if n >= 2 and n not in out:
                 out.append(n)
     return out
 
 
+def _twin_key(setting: FitSetting) -> tuple[object, ...]:
+    return (setting.quantity, setting.channel_names, setting.sample_rate_hz, setting.nperseg,
+            setting.duration_s, setting.discard_s)
+
+
+def _healthy(setting: FitSetting, twins: _Twins) -> np.ndarray:
+    """The fault-free forward record of ``setting``'s layout (run once per layout)."""
+    key = _twin_key(setting)
+    if key not in twins:
+        twins[key] = simulated_record(setting, np.zeros(len(setting.parameters))).samples
+    return twins[key]
+
+
+def excited_harmonics(measured_db: np.ndarray, healthy_db: np.ndarray, n_lines: int, *,
+                      count: int = ORDER_HARMONICS) -> list[int]:
+    """The VC harmonics ``k`` (1-based) whose level the fault raised most over the healthy
+    twin's (dB, the largest rise over the channels), ``count`` of them, most raised first:
+    an outer-race wave order ``N`` forces the lines ``k·f_vc`` with ``k·Nb`` near ``N``
+    (docs/model.md §4.1-4.2), so they name the candidate orders."""
+    rise = (np.asarray(measured_db) - np.asarray(healthy_db)).reshape(-1, n_lines).max(axis=0)
+    return [int(j) + 1 for j in np.argsort(-rise, kind="stable")[:count]]
+
+
 def _fit_candidate_orders(h: Hypothesis, recipe: Recipe, base: SimParams,
-                          blocks: Sequence[VibrationBlock], shaft_hz: float) -> FitOutcome:
-    """Outer-race waviness without a wave order: fit the candidate orders
-    (:func:`outer_waviness_orders`) in turn, stop at the first whose misfit is within
-    :data:`ORDER_RETRY_MISFIT`, else keep the least misfit."""
+                          blocks: Sequence[VibrationBlock], shaft_hz: float,
+                          twins: _Twins) -> FitOutcome:
+    """Outer-race waviness without a wave order: the order is read from the lines, not
+    searched by refitting. The VC harmonics the fault raised most above the healthy twin
+    (:func:`excited_harmonics`) name the candidate orders (:func:`outer_waviness_orders`);
+    each is screened by its linear estimate (one forward run), and the best
+    :data:`ORDER_FITS` of them are fitted in that order, stopping at the first whose misfit
+    is within :data:`ORDER_RETRY_MISFIT`; the least misfit is kept."""
     block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
     if block is None:
         return FitOutcome(h, None, "no record of a quantity this fit uses")
+    first = _prepare(h, recipe, base, block, shaft_hz, int(base.bearing.n_balls), twins,
+                     screen=False)
+    if isinstance(first, FitOutcome):
+        return first
+    if first.healthy_db.shape == first.measured.shape:
+        healthy = floor_limited(first.healthy_db, first.floor_db)
+        ks = excited_harmonics(first.measured, healthy, len(first.setting.lines_hz))
+    else:  # no healthy twin (it failed): the first harmonics
+        ks = list(ORDER_CANDIDATE_Q)
+    preps: list[_Prepared] = []
+    for n in outer_waviness_orders(int(base.bearing.n_balls), ks):
+        prep = _prepare(h, recipe, base, block, shaft_hz, n, twins)
+        if not isinstance(prep, FitOutcome):
+            preps.append(prep)
+    if not preps:
+        return FitOutcome(h, None, "wave order not identified")
+    preps.sort(key=lambda q: math.inf if q.screen_misfit is None else q.screen_misfit)
     best: FitOutcome | None = None
-    for n in outer_waviness_orders(int(base.bearing.n_balls)):
-        o = _fit_order(h, recipe, base, block, shaft_hz, n)
+    for prep in preps[:ORDER_FITS]:
+        o = _complete(prep)
         if o.size is not None and (best is None or best.size is None
                                    or o.size.misfit < best.size.misfit):
             best = o
@@ -561,13 +649,41 @@ def _fit_candidate_orders(h: Hypothesis, recipe: Recipe, base: SimParams,
             best = o
         if best.size is not None and best.size.misfit <= ORDER_RETRY_MISFIT:
             break
-    if best is None:
-        return FitOutcome(h, None, "wave order not identified")
+    assert best is not None
     return best
 
 
-def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationBlock,
-               shaft_hz: float, order: int | None) -> FitOutcome:
+@dataclass
+class _Prepared:
+    """A fit set up for one wave order: the measured evidence, the forward model and the
+    linear start (:func:`_prepare`), ready for the nonlinear fit (:func:`_complete`)."""
+
+    h: Hypothesis
+    recipe: Recipe
+    model: SimParams
+    block: VibrationBlock
+    shaft_hz: float
+    order: int | None
+    setting: FitSetting
+    searched: list[SizeParameter]
+    measured: np.ndarray
+    floor_db: np.ndarray
+    memo: dict[tuple[float, ...], np.ndarray]
+    twins: _Twins
+    healthy_db: np.ndarray
+    guesses: list[float]
+    screen_misfit: float | None
+    phasors: tuple[np.ndarray, np.ndarray, float, np.ndarray] | None = None
+
+
+def _theta_key(theta: Theta) -> tuple[float, ...]:
+    v = np.atleast_1d(np.asarray(theta, dtype=np.float64))
+    return tuple(float(round(math.log10(max(float(x), 1e-300)), 7)) for x in v)
+
+
+def _prepare(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationBlock,
+             shaft_hz: float, order: int | None, twins: _Twins, *,
+             screen: bool = True) -> _Prepared | FitOutcome:
     rate = float(block.sample_rate_hz)
     freqs = [f for f in recipe.lines(shaft_hz, base.bearing, order) if 0.0 < f < 0.45 * rate]
     if not freqs and not recipe.mean_position:
@@ -582,24 +698,56 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
     model = base if order is None else base.with_updates(**{recipe.order_key or "": order})
     searched = recipe.searched(base)
     names = tuple(q.name for q in searched)
+    setting = FitSetting(model, names, block.quantity, tuple(block.channel_names), rate,
+                         nperseg, FORWARD_SEGMENTS * nperseg / rate,
+                         max(FORWARD_DISCARD_MIN_S, FORWARD_DISCARD_TURNS / shaft_hz),
+                         tuple(freqs), recipe.mean_position)
+    prep = _Prepared(h, recipe, model, block, shaft_hz, order, setting, searched, measured,
+                     m_floor, {}, twins, np.zeros(0), [], None)
+    probe = LINEAR_PROBE.get(recipe.parameter)
+    if recipe.mean_position or len(searched) != 1 or probe is None:
+        return prep
+    try:  # the linear start: the healthy twin and one probe run
+        healthy = _healthy(setting, twins)
+        prep.healthy_db = line_levels_db(healthy, rate, freqs, nperseg=nperseg)[0]
+        if not screen:
+            return prep
+        x1 = simulated_record(setting, [probe]).samples
+        prep.memo[_theta_key(probe)] = floor_limited(
+            line_levels_db(x1, rate, freqs, nperseg=nperseg)[0], m_floor)
+        c1, bins = line_phasors(x1, rate, freqs)
+        c0, _ = line_phasors(healthy, rate, freqs, bins=bins)
+        guess, _ = linear_size_guess(c0, 0.0, c1, probe, measured, m_floor, searched[0])
+        prep.guesses, prep.phasors = [guess], (c1, bins, probe, c0)
+        # the screen: the misfit of a run at the one-step estimate (the linear model's own
+        # levels are no measure of it: a right order's estimate can sit in its basin while
+        # the linear levels are dB off at the lines the nonlinearity shapes)
+        r = _forward(setting, m_floor, prep.memo)([guess]) - measured
+        prep.screen_misfit = float(np.sqrt(np.mean(r * r))) / LINE_LEVEL_SIGMA_DB
+    except RotorcmError:  # no linear start: the grid alone
+        pass
+    return prep
 
-    def setting_of(segments: int, discard_turns: float, discard_min_s: float) -> FitSetting:
-        return FitSetting(model, names, block.quantity, tuple(block.channel_names), rate,
-                          nperseg, segments * nperseg / rate,
-                          max(discard_min_s, discard_turns / shaft_hz), tuple(freqs),
-                          recipe.mean_position)
 
-    forward = _forward(setting_of(FORWARD_SEGMENTS, FORWARD_DISCARD_TURNS,
-                                  FORWARD_DISCARD_MIN_S), m_floor)
-    n_lines = max(len(freqs), 1)
+def _complete(prep: _Prepared) -> FitOutcome:
+    """The nonlinear fit of a prepared order: a secant step from the linear start, the grid
+    (coarser with a start), the local search, the settled misfit."""
+    h, recipe, setting = prep.h, prep.recipe, prep.setting
+    forward = _forward(setting, prep.floor_db, prep.memo)
+    guesses = list(prep.guesses)
+    if prep.phasors is not None:
+        guesses += _interpolated_guesses(prep)
+    names = setting.parameters
+    n_lines = max(len(setting.lines_hz), 1)
     groups = (None if recipe.mean_position
-              else np.tile(np.arange(n_lines), measured.size // n_lines))
-    start = [float(model.get_param(q.name)) for q in searched]  # type: ignore[arg-type]
+              else np.tile(np.arange(n_lines), prep.measured.size // n_lines))
+    start = [float(prep.model.get_param(q.name)) for q in prep.searched]  # type: ignore[arg-type]
     try:
-        est = fit_sizes(forward, measured, searched, groups=groups, start=start,
-                        grid_points=FIT_GRID_POINTS)
+        est = fit_sizes(forward, prep.measured, prep.searched, groups=groups, start=start,
+                        grid_points=FIT_GRID_POINTS,
+                        guesses=guesses)
     except RotorcmError as exc:
-        return FitOutcome(h, None, f"fit failed: {exc}", order=order)
+        return FitOutcome(h, None, f"fit failed: {exc}", order=prep.order)
     # the misfit that ranks the hypothesis: one run of the settled forward model (the
     # calibration's SEGMENTS after DISCARD_TURNS) at the estimate; the search's short runs
     # leave a slowly attracting torus (waviness beside unbalance) up to ~1.4 misfit units
@@ -608,16 +756,59 @@ def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationB
         k = names.index(recipe.reported)
         est = [est[k], *est[:k], *est[k + 1:]]
         names = (names[k], *names[:k], *names[k + 1:])
-    settled_setting = setting_of(SEGMENTS, DISCARD_TURNS, 0.5)
-    settled = _forward(settled_setting, m_floor)
+    settled_setting = dataclasses.replace(
+        setting, parameters=names, duration_s=SEGMENTS * setting.nperseg / setting.sample_rate_hz,
+        discard_s=max(0.5, DISCARD_TURNS / prep.shaft_hz))
+    settled = _forward(settled_setting, prep.floor_db)
     try:
-        r = (settled(np.array([e.value for e in est])) - measured) / LINE_LEVEL_SIGMA_DB
+        r = (settled(np.array([e.value for e in est])) - prep.measured) / LINE_LEVEL_SIGMA_DB
         misfit = float(np.sqrt(np.mean(r * r)))
         est = [dataclasses.replace(e, misfit=misfit, residual_db=misfit * LINE_LEVEL_SIGMA_DB)
                for e in est]
     except RotorcmError:  # keep the search's misfit
         pass
-    return FitOutcome(h, est[0], order=order, nuisance=tuple(est[1:]), setting=settled_setting)
+    return FitOutcome(h, est[0], order=prep.order, nuisance=tuple(est[1:]),
+                      setting=settled_setting)
+
+
+def _interpolated_guesses(prep: _Prepared) -> list[float]:
+    """Starts of the nonlinear fit from the coarse grid's own runs: between neighbouring
+    grid sizes the line phasors are interpolated linearly
+    (:func:`fault_analyzer_node.model_fit.linear_size_guess` ``within`` the interval), so
+    a basin of the level misfit narrower than the grid step (interference of a fault's
+    line with the healthy one, a level that peaks between grid sizes) is found; the
+    :data:`INTERPOLATED_STARTS` least-misfit ones. The grid's runs are kept in the forward
+    model's memo: the fit's own grid reuses them."""
+    assert prep.phasors is not None
+    setting, param = prep.setting, prep.searched[0]
+    _, bins, _, c0 = prep.phasors
+    grid = 10.0 ** np.linspace(math.log10(param.low), math.log10(param.high),
+                               GUIDED_GRID_POINTS_PHASOR)
+    runs: list[tuple[float, np.ndarray]] = [(0.0, c0)]
+    for theta in grid:
+        try:
+            x = simulated_record(setting, [theta]).samples
+        except RotorcmError:  # an infeasible size: the interval across it is not scanned
+            continue
+        prep.memo[_theta_key(theta)] = floor_limited(
+            line_levels_db(x, setting.sample_rate_hz, setting.lines_hz,
+                           nperseg=setting.nperseg)[0], prep.floor_db)
+        runs.append((float(theta), line_phasors(x, setting.sample_rate_hz, setting.lines_hz,
+                                                bins=bins)[0]))
+    found: list[tuple[float, float]] = []
+    for (ta, ca), (tb, cb) in itertools.pairwise(runs):
+        lo = max(ta, param.low)
+        if tb <= lo:
+            continue
+        found.append(linear_size_guess(ca, ta, cb, tb, prep.measured, prep.floor_db, param,
+                                       within=(lo, tb))[::-1])
+    return [t for _, t in sorted(found)[:INTERPOLATED_STARTS]]
+
+
+def _fit_order(h: Hypothesis, recipe: Recipe, base: SimParams, block: VibrationBlock,
+               shaft_hz: float, order: int | None, twins: _Twins | None = None) -> FitOutcome:
+    prep = _prepare(h, recipe, base, block, shaft_hz, order, {} if twins is None else twins)
+    return prep if isinstance(prep, FitOutcome) else _complete(prep)
 
 
 def position_features(samples: np.ndarray) -> np.ndarray:
@@ -629,16 +820,26 @@ def position_features(samples: np.ndarray) -> np.ndarray:
                            20.0 * np.log10(np.maximum(rms, np.finfo(np.float64).tiny))])
 
 
-def _forward(setting: FitSetting, floor_db: np.ndarray) -> Callable[[Theta], np.ndarray]:
-    """``θ -> features`` of the record ``setting`` describes (quantity, channels, segment)."""
+def _forward(setting: FitSetting, floor_db: np.ndarray,
+             memo: dict[tuple[float, ...], np.ndarray] | None = None
+             ) -> Callable[[Theta], np.ndarray]:
+    """``θ -> features`` of the record ``setting`` describes (quantity, channels, segment);
+    ``memo`` holds features already computed (by ``θ``, 10⁻⁷ decades), e.g. the linear
+    start's runs."""
 
     def run(theta: Theta) -> np.ndarray:
+        key = _theta_key(theta)
+        if memo is not None and key in memo:
+            return memo[key]
         x = simulated_record(setting, theta).samples
         if setting.mean_position:
             return position_features(x)
         line, _ = line_levels_db(x, setting.sample_rate_hz, setting.lines_hz,
                                  nperseg=setting.nperseg)
-        return floor_limited(line, floor_db)
+        out = floor_limited(line, floor_db)
+        if memo is not None:
+            memo[key] = out
+        return out
 
     return run
 

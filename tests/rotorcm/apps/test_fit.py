@@ -352,12 +352,14 @@ def test_size_benchmark_scores_every_scenario_a_deep_spall_by_its_width(monkeypa
 
 
 def test_outer_waviness_without_an_order_searches_the_orders_that_excite_its_lines():
-    """No wave order from the analyzer: the orders q·Nb ± 1 and q·Nb (q = 1, 2) are fitted
-    in turn instead of skipping. A JIS 6306 (8 balls) with outer-race waviness of order 9
-    (= Nb + 1, the first candidate): the amplitude within 20 % and the order found."""
+    """No wave order from the analyzer: the orders q·Nb ± 1, q·Nb and q·Nb ± 2 of the VC
+    harmonics q the fault raised are screened and the best fitted instead of skipping. A
+    JIS 6306 (8 balls) with outer-race waviness of order 9 (= Nb + 1): the amplitude within
+    20 % and the order found."""
     from rotorcm.apps.fit import outer_waviness_orders
 
-    assert outer_waviness_orders(8) == [9, 7, 8, 17, 15, 16]
+    assert outer_waviness_orders(8, [1, 2]) == [7, 9, 8, 6, 10, 15, 17, 16, 14, 18]
+    assert outer_waviness_orders(7, [4]) == [27, 29, 28, 26, 30]
     rpm, pmax = float(RNG.uniform(1500, 3000)), float(RNG.uniform(1e-6, 3e-6))
     p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_waviness_pmax_m=pmax,
                               outer_waviness_order=9, eccentricity_m=1e-5)
@@ -377,3 +379,22 @@ def test_outer_waviness_without_an_order_searches_the_orders_that_excite_its_lin
                                                    "t", None)])
     (_, o3), _ = fit_diagnosis(d3, blocks, custom)
     assert o3.size is None and "most confident hypothesis only" in o3.reason
+
+
+def test_high_outer_waviness_order_is_read_from_the_raised_vc_harmonic():
+    """An outer-race waviness of order 34 on a JIS 6306 (8 balls; 34 = 4·8 + 2, none of the
+    linear-theory orders q·Nb ± 1 of q = 1, 2 the search tried before, which fitted such a
+    race 3-7x too large at misfit 12-13): the 4th VC harmonic it raises names the candidate
+    orders, the screening finds 34, and the amplitude is within 20 % (the forward model is
+    the simulator itself; the tolerance covers the sensor noise-free measured record's
+    Welch averaging against the forward model's one segment)."""
+    rpm, pmax = float(RNG.uniform(1200, 2400)), float(RNG.uniform(0.3e-6, 1e-6))
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_waviness_pmax_m=pmax,
+                              outer_waviness_order=34, eccentricity_m=1e-5)
+    d, blocks, custom = _diagnose(p)
+    d = _as_hypothesis(d, FaultType.OUTER_RACE_WAVINESS, None)
+    (o,), notes = fit_diagnosis(d, blocks, custom)
+    assert notes == [] and o.size is not None, o.reason
+    assert o.order == 34, (rpm, pmax, o.order, o.size)
+    assert o.size.value == pytest.approx(pmax, rel=0.2), (rpm, pmax, o.size)
+    assert o.size.misfit < 2.0
