@@ -83,6 +83,11 @@ ORDER_CANDIDATE_Q = (1, 2)
 #: VC harmonics read as raised by an outer-race waviness (:func:`excited_harmonics`): the
 #: two most raised; each names five candidate orders (:func:`outer_waviness_orders`)
 ORDER_HARMONICS = 2
+#: ... and the next ORDER_HARMONICS of them, up to this many harmonics, while no candidate's
+#: screen misfit is within ORDER_SCREEN_EXTEND (a fault that raised a low harmonic less
+#: in dB than the healthy twin's weak high ones)
+ORDER_HARMONICS_MAX = 4
+ORDER_SCREEN_EXTEND = 3.0
 #: candidate outer-race orders fitted after the linear screening, best screened first
 ORDER_FITS = 2
 #: size of the probe run of the linear start (SI) per fitted parameter: 0.2 µm of waviness,
@@ -628,14 +633,24 @@ def _fit_candidate_orders(h: Hypothesis, recipe: Recipe, base: SimParams,
         return first
     if first.healthy_db.shape == first.measured.shape:
         healthy = floor_limited(first.healthy_db, first.floor_db)
-        ks = excited_harmonics(first.measured, healthy, len(first.setting.lines_hz))
+        ks = excited_harmonics(first.measured, healthy, len(first.setting.lines_hz),
+                               count=ORDER_HARMONICS_MAX)
     else:  # no healthy twin (it failed): the first harmonics
         ks = list(ORDER_CANDIDATE_Q)
     preps: list[_Prepared] = []
-    for n in outer_waviness_orders(int(base.bearing.n_balls), ks):
-        prep = _prepare(h, recipe, base, block, shaft_hz, n, twins)
-        if not isinstance(prep, FitOutcome):
-            preps.append(prep)
+    tried: set[int] = set()
+    for i in range(0, min(len(ks), ORDER_HARMONICS_MAX), ORDER_HARMONICS):
+        # the next most raised harmonics only when no candidate so far screens well
+        if preps and min(q.screen_misfit if q.screen_misfit is not None else math.inf
+                         for q in preps) <= ORDER_SCREEN_EXTEND:
+            break
+        for n in outer_waviness_orders(int(base.bearing.n_balls), ks[i:i + ORDER_HARMONICS]):
+            if n in tried:
+                continue
+            tried.add(n)
+            prep = _prepare(h, recipe, base, block, shaft_hz, n, twins)
+            if not isinstance(prep, FitOutcome):
+                preps.append(prep)
     if not preps:
         return FitOutcome(h, None, "wave order not identified")
     preps.sort(key=lambda q: math.inf if q.screen_misfit is None else q.screen_misfit)
