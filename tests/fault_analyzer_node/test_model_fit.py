@@ -16,6 +16,8 @@ from fault_analyzer_node.model_fit import (
     fit_sizes,
     floor_limited,
     line_levels_db,
+    line_phasors,
+    linear_size_guess,
 )
 from rotorcm.errors import ParameterError, RotorcmError
 
@@ -183,3 +185,63 @@ def test_balance_grade_is_the_finest_grade_met(g_mm_s, grade):
     assert label == grade
     with pytest.raises(ParameterError, match="shaft_hz"):
         balance_grade(e, 0.0)
+
+
+def test_line_phasors_are_the_levels_and_phases_of_a_one_segment_record():
+    """A sine A sin(2π f t + 0.3) between bins: |c| is the level line_levels_db gives for
+    one segment, and two records that differ by a known phasor subtract to it."""
+    n = 8192
+    x1 = _sines([2e-5], [37.3], n=n, noise=0.0)
+    x2 = x1 + _sines([5e-6], [37.3], n=n, noise=0.0)[0]  # the same phase: in phase
+    c1, bins = line_phasors(x1, FS, [37.3])
+    c2, _ = line_phasors(x2, FS, [37.3], bins=bins)
+    level, _ = line_levels_db(x1, FS, [37.3], nperseg=n)
+    assert 20 * math.log10(abs(c1[0, 0])) == pytest.approx(level[0], abs=1e-9)
+    assert abs(c2[0, 0] - c1[0, 0]) == pytest.approx(5e-6, rel=0.02)
+    assert abs(c2[0, 0]) / abs(c1[0, 0]) == pytest.approx(1.25, rel=1e-6)  # same bin, phase
+    with pytest.raises(ParameterError, match="bins"):
+        line_phasors(x1, FS, [37.3], bins=np.zeros((2, 1), dtype=np.int64))
+
+
+def test_linear_size_guess_inverts_a_linear_phasor_model():
+    """Phasors linear in θ (c = c0 + θ g, a healthy line c0 interfering with the fault's):
+    the levels at θ* = 2.2 µm are inverted from the runs at 0 and 0.2 µm to the scan's
+    0.02-decade step (5 %), misfit ~0; a scan confined to another interval does not reach
+    it and says so by its misfit."""
+    rng = np.random.default_rng(11)
+    c0 = rng.normal(size=6) + 1j * rng.normal(size=6)
+    g = (rng.normal(size=6) + 1j * rng.normal(size=6)) * 1e6
+    truth = 2.2e-6
+    measured = 20 * np.log10(np.abs(c0 + truth * g))
+    floor = np.full(6, -200.0)
+    par = SizeParameter("inner_waviness_pmax_m", "m", 1e-8, 1e-4)
+    est, misfit = linear_size_guess(c0, 0.0, c0 + 2e-7 * g, 2e-7, measured, floor, par)
+    assert est == pytest.approx(truth, rel=0.05) and misfit < 0.5
+    # the secant form through two nonzero sizes is the same line
+    est2, _ = linear_size_guess(c0 + 1e-6 * g, 1e-6, c0 + 3e-6 * g, 3e-6, measured, floor, par)
+    assert est2 == pytest.approx(truth, rel=0.05)
+    far, far_misfit = linear_size_guess(c0, 0.0, c0 + 2e-7 * g, 2e-7, measured, floor, par,
+                                        within=(1e-8, 1e-7))
+    assert far <= 1e-7 and far_misfit > 1.0
+    with pytest.raises(ParameterError):
+        linear_size_guess(c0, 1e-6, c0, 1e-6, measured, floor, par)
+
+
+def test_a_guess_finds_a_basin_the_grid_steps_over():
+    """A level misfit with a narrow basin (0.05 decades wide) between two grid points and a
+    broad decoy elsewhere: the grid alone settles in the decoy; a start inside the narrow
+    basin (as the phasor interpolation gives) finds the truth."""
+    truth, decoy = 2.2e-6, 3e-8
+
+    def forward(theta):
+        u = math.log10(theta[0])
+        d_true = (u - math.log10(truth)) / 0.05
+        d_decoy = (u - math.log10(decoy)) / 1.0
+        return np.full(4, min(3.0 * d_true**2, 3.0 + 0.5 * d_decoy**2))
+
+    par = SizeParameter("inner_waviness_pmax_m", "m", 1e-8, 1e-4)
+    m = np.zeros(4)
+    alone = fit_sizes(forward, m, [par], grid_points=9)[0]
+    guided = fit_sizes(forward, m, [par], grid_points=9, guesses=[2.1e-6])[0]
+    assert abs(alone.value / truth - 1.0) > 0.2 and alone.misfit > 1.0  # missed
+    assert guided.value == pytest.approx(truth, rel=0.02) and guided.misfit < 0.1
