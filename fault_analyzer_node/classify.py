@@ -131,6 +131,11 @@ class Hypothesis:
         can make: its spectral kurtosis over the smooth-modulation bound ``2·Nb − 2``
         (:func:`impact_certainty`; localized defects only, 0 otherwise). The arbitration
         lets inner-race and ball waviness yield to it.
+    excludes : tuple of FaultType
+        Fault types whose lines this hypothesis' line pattern physically rules out (h3: a
+        ball comb confined to multiples of N·BSF, N ≥ 4, with 2·BSF empty rules out a ball
+        spall, whose pulse train has its fundamental at 2·BSF); the arbitration lets them
+        yield to it.
     """
 
     type: FaultType
@@ -142,6 +147,7 @@ class Hypothesis:
     score: float | None = None
     vc_share: float = 1.0
     impacts: float = 0.0
+    excludes: tuple[FaultType, ...] = ()
 
     @property
     def rule_score(self) -> float:
@@ -289,9 +295,10 @@ class ClassifierThresholds:
              "2·Nb − 2 of a smooth modulation (one ball's load lasting at least one ball "
              "pitch of the cage orbit, duty 1/Nb: SK = 2/d − 2) by this many times the bound.")
     spall_comb_max_decay_db: float = _c(
-        6.0, "A ball spall's comb at 2·BSF and 4·BSF falls slowly (a short pulse's harmonics "
-             "are flat up to 2π/w orders); the 4·BSF line of a smooth N = 2 waviness is a "
-             "nonlinear product more than 6 dB (half the amplitude) below its 2·BSF.")
+        6.0, "A ball spall's comb falls slowly (a short pulse's harmonics are flat up to π/w "
+             "orders of 2·BSF), so 2·BSF stays within 6 dB of its strongest higher comb "
+             "order; the higher orders of a smooth N = 2 waviness are nonlinear products "
+             "more than 6 dB (half the amplitude) below its 2·BSF.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)

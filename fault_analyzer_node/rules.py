@@ -18,7 +18,10 @@ decided in one place, :func:`arbitrate`:
 3. impacts tell localized from distributed: inner-race and ball waviness are scaled by
    ``1 − max(c_defect, p_impacts)``: the most confident localized defect's score, or the
    certainty that the record shows impacts at all (``Hypothesis.impacts``: a spectral
-   kurtosis beyond the ``2·Nb − 2`` of any smooth modulation);
+   kurtosis beyond the ``2·Nb − 2`` of any smooth modulation); except a ball waviness
+   whose lines exclude a spall in every record (``Hypothesis.excludes``: all at multiples
+   of N·BSF, N ≥ 4, 2·BSF empty): the ball defect yields ``1 − c_wavy`` to it, and it
+   yields only to a race defect's score (a wavy ball that loses contact strikes too);
 4. an outer-race defect yields ``1 − c_clearance`` to a *measured* excessive clearance
    (journal position or excursion): a loose bearing's balls strike the outer race as they
    enter the load zone, at f_vc = BPFO;
@@ -462,11 +465,32 @@ class _InnerLines:
 
 @dataclass(frozen=True, slots=True)
 class _BallCombs:
-    """The cage-modulated combs ``N·BSF + k·FTF`` (even N) among the unexplained peaks."""
+    """The cage-modulated combs ``N·BSF + k·FTF`` (even N) among the unexplained peaks.
+
+    ``orders`` are the even orders whose comb shows cage modulation (:meth:`of`),
+    ``energy`` the Σ A² of the unexplained comb lines of every even order with at least one
+    (``touched``: the orders a line pattern occupies at all)."""
 
     best: tuple[float, int, tuple[LabelledPeak, ...], str]
     any_hit: tuple[LabelledPeak, ...]
     orders: tuple[int, ...]
+    energy: tuple[tuple[int, float], ...] = ()
+
+    @property
+    def touched(self) -> tuple[int, ...]:
+        """Even orders with at least one unexplained comb line."""
+        return tuple(n for n, _ in self.energy)
+
+    def order_energy(self, nw: int) -> float:
+        """Σ A² of the unexplained lines of the comb of order ``nw`` (0 when empty)."""
+        return dict(self.energy).get(nw, 0.0)
+
+    def confined(self, nw: int) -> bool:
+        """h3: every occupied order is a multiple of ``nw`` ≥ 4 (so 2·BSF is empty): the
+        pattern of one wavy ball of order N = ``nw``, whose contact is periodic in π/N of
+        its spin and so has lines at multiples of N·BSF only; a spall's pulse train, of
+        period π (one hit on each race per spin), has its fundamental at 2·BSF."""
+        return nw >= 4 and bool(self.energy) and all(n % nw == 0 for n in self.touched)
 
     @classmethod
     def of(cls, ev: DistributedEvidence, th: ClassifierThresholds) -> _BallCombs:
@@ -475,6 +499,7 @@ class _BallCombs:
         best: tuple[float, int, tuple[LabelledPeak, ...], str] = (0.0, 0, (), "")
         any_hit: list[LabelledPeak] = []
         orders: list[int] = []
+        energy: list[tuple[int, float]] = []
         # nearest family wins, as for the inner race: a line nearer to a line of an
         # inner-race order than to its comb member is no ball evidence (an order-16 inner
         # race on 8 balls put its strongest line, 2·BPFI, half a bin from 4·BSF + 4·FTF)
@@ -487,6 +512,8 @@ class _BallCombs:
                    and not (inner.size and np.min(np.abs(inner - p.freq_hz))
                             < np.min(np.abs(f - p.freq_hz)))]
             any_hit += hit
+            if hit:
+                energy.append((nw, _sum2(hit)))
             # cage modulation must show: the Yhland pair N·BSF ± FTF (docs/model.md §4.1), or
             # three comb members at consecutive k (spacing exactly f_c; VC, shaft and
             # inner-race combinations are spaced by f_vc = Nb·f_c, f_s or N·f_s)
@@ -498,7 +525,16 @@ class _BallCombs:
                 orders.append(nw)
                 if _sum2(hit) > best[0]:
                     best = (_sum2(hit), nw, tuple(hit), why)
-        return cls(best, tuple(any_hit), tuple(orders))
+        return cls(best, tuple(any_hit), tuple(orders), tuple(energy))
+
+    @property
+    def broad(self) -> bool:
+        """h3: cage-modulated combs at two or more even orders with no common divisor
+        beyond 2 (4 and 6·BSF, or 2 and 4·BSF), 2·BSF among the occupied orders: no single
+        wavy ball of order N ≥ 4 makes them (its lines lie at multiples of N·BSF), a
+        spall's pulse train or an N = 2 waviness does."""
+        return (len(self.orders) >= 2 and math.gcd(*self.orders) == 2
+                and 2 in self.touched)
 
 
 def _kept_text(pe: PeakEvidence) -> str:
@@ -551,7 +587,16 @@ def _one_ball_lines(ev: DistributedEvidence, th: ClassifierThresholds
 
 def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothesis | None:
     """Ball waviness: a cage-modulated comb ``N·BSF + k·FTF`` of an even order N, and the
-    cage harmonics of one ball unlike the others (:func:`_one_ball_lines`)."""
+    cage harmonics of one ball unlike the others (:func:`_one_ball_lines`).
+
+    h3: one wavy ball of order N makes its contact periodic in π/N of its spin, so its lines
+    lie at multiples of N·BSF only. Combs at orders without a common divisor beyond 2
+    (:attr:`_BallCombs.broad`) refute every N ≥ 4: the wave order is then 2, the one
+    waviness that shares the spall's comb (:func:`rule_ball_spall_comb` tells them
+    apart). A comb confined to multiples of N ≥ 4 with 2·BSF empty
+    (:meth:`_BallCombs.confined`) rules out a ball spall, whose pulse train has its
+    fundamental at 2·BSF (``Hypothesis.excludes``; the arbitration lets the spall yield).
+    """
     pe = ev.peaks
     combs = _BallCombs.of(ev, th)
     _, nw, hit, why = combs.best
@@ -567,63 +612,70 @@ def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hyp
     text = (f"lines N·BSF ± k·FTF of ball wave order N = {nw} ({why}): {_fmt(hit)}; "
             f"orders with a comb: {', '.join(map(str, combs.orders))}" if hit else
             "no comb N·BSF ± k·FTF")
+    excludes: tuple[FaultType, ...] = ()
+    if hit and combs.broad and nw != 2:
+        text += (f"; combs at orders {', '.join(map(str, combs.orders))} share no divisor "
+                 f"beyond 2: no wave order N ≥ 4 makes them (its lines lie at multiples of "
+                 f"N·BSF), so N = 2, the waviness that shares a spall's comb")
+        nw = 2
+    elif hit and combs.confined(nw):
+        excludes = (FaultType.BALL_DEFECT,)
+        text += (f"; every ball line lies at a multiple of {nw}·BSF (orders "
+                 f"{', '.join(map(str, combs.touched))}) and 2·BSF is empty: no ball spall, "
+                 f"whose pulse train has its fundamental at 2·BSF")
     if cage:
         text += (f"; one ball unlike the others: cage harmonics k·FTF at k = "
                  f"{', '.join(map(str, sorted(ks)))} (not multiples of Nb = "
                  f"{ev.bearing.n_balls}): {_fmt(cage, name=lambda p: 'k·FTF±mX')}")
     return Hypothesis(FaultType.BALL_WAVINESS, conf, min(1.0, 2 * frac), text + _kept_text(pe),
-                      wave_order=nw or None)
-
-
-def _ball_order_energy(pe: PeakEvidence, nw: int, th: ClassifierThresholds) -> float:
-    """Σ A² of the unexplained peaks of the cage-modulated comb ``nw·BSF + k·FTF``."""
-    ks = np.arange(-th.ball_comb_k, th.ball_comb_k + 1)
-    f = nw * pe.f_bsf + ks * pe.f_cage
-    t = pe.tol_hz + pe.slip_tol * nw * pe.f_bsf
-    return _sum2([p for p in _hits(pe.strong, f[f > 0], t) if p not in pe.explained])
+                      wave_order=nw or None, excludes=excludes)
 
 
 def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
                          ) -> Hypothesis | None:
-    """Ball spall from the line spectrum (h4): a broad cage-modulated comb at the
-    consecutive even orders 2·BSF, 4·BSF, ... whose level falls slowly.
+    """Ball spall from the line spectrum (h4, h3): a broad cage-modulated comb over even
+    orders of BSF that no single wave order N ≥ 4 makes, whose 2·BSF does not dominate.
 
     A spalled ball meets either race once per spin, a loss of deflection over its width w
-    (docs/model.md §1.6): a pulse train at 2·BSF whose harmonics reach ~2π/w orders with
-    slowly falling levels, each carrying the cage sidebands of the ball's orbit. A waviness
-    of even order N puts its comb at N·BSF alone (N ≥ 4: 2·BSF stays empty) or, for N = 2,
-    at 2·BSF with nonlinear harmonics well below it. Read only in runs without an envelope
-    analysis (displacement only; ``ev.envelope_in_run`` False): where the envelope runs, its
+    (docs/model.md §1.6): a pulse train at 2·BSF whose harmonics reach ~π/w orders of
+    2·BSF with slowly falling levels, each carrying the cage sidebands of the ball's orbit.
+    A waviness of even order N puts its comb at multiples of N·BSF alone (N ≥ 4: 2·BSF
+    stays empty) or, for N = 2, at 2·BSF with nonlinear harmonics well below it. So the
+    comb must be :attr:`_BallCombs.broad` (cage-modulated combs at ≥ 2 even orders whose
+    greatest common divisor is 2, a line at 2·BSF), and 2·BSF must not exceed the strongest
+    higher comb order by more than ``spall_comb_max_decay_db`` (the rotor's transfer
+    function may raise the higher orders near a resonance, never a smooth wave's weak
+    harmonics to its fundamental's level). Read only in runs without an envelope analysis
+    (displacement only; ``ev.envelope_in_run`` False): where the envelope runs, its
     impacts judge the defect, and an inner spall's dense lines h·BPFI ± m·f_s can fill a
     cage-modulated ball comb (an SKF 6205 inner spall with an accelerometer was called a ball
-    defect 0.91 from its displacement lines). The comb at orders 2 and 4 must both show
-    cage modulation and the second must lie within ``spall_comb_max_decay_db`` of the first.
+    defect 0.91 from its displacement lines).
     """
     if ev.envelope_in_run:  # impacts are judged by the envelope where it runs
         return None
     pe = ev.peaks
     combs = _BallCombs.of(ev, th)
-    if not {2, 4} <= set(combs.orders):
+    if not combs.broad:
         return None
-    breadth = 1
-    while 2 * (breadth + 1) in combs.orders:
-        breadth += 1
-    e2, e4 = _ball_order_energy(pe, 2, th), _ball_order_energy(pe, 4, th)
-    if e2 <= 0 or e4 <= 0:
-        return None
-    decay = 10 * math.log10(e2 / e4)
-    energy = sum(_ball_order_energy(pe, 2 * m, th) for m in range(1, breadth + 1))
-    frac = energy / pe.total
+    higher = [n for n in combs.orders if n >= 4]
+    e2 = combs.order_energy(2)
+    top = max(higher, key=combs.order_energy)
+    e_top = combs.order_energy(top)
+    decay = 10 * math.log10(e2 / e_top)
+    orders = sorted({2, *combs.orders})
+    breadth = len(combs.orders)
+    frac = sum(combs.order_energy(n) for n in orders) / pe.total
     excess = (10 * math.log10(1 + th.waviness_fraction_gain * frac)
               + th.db_per_extra_line * (breadth - 1))
     conf = confidence(excess, th.spall_comb_max_decay_db - decay, th)
     if conf <= 0:
         return None
     return Hypothesis(FaultType.BALL_DEFECT, conf, min(1.0, 2 * frac),
-                      f"line spectrum: cage-modulated ball comb at the consecutive even orders "
-                      f"2…{2 * breadth}·BSF ({breadth} orders), 4·BSF {-decay:+.1f} dB re "
-                      f"2·BSF (a spall's comb falls slowly; a waviness puts its lines at one "
-                      f"order N·BSF, or at 2·BSF with weaker nonlinear harmonics): "
+                      f"line spectrum: cage-modulated ball combs at the even orders "
+                      f"{', '.join(map(str, combs.orders))}·BSF ({breadth} orders, no common "
+                      f"divisor beyond 2: no wave order N ≥ 4 makes them), 2·BSF "
+                      f"{decay:+.1f} dB re {top}·BSF (a spall's comb falls slowly; an N = 2 "
+                      f"waviness has weaker nonlinear harmonics): "
                       f"{_fmt(combs.any_hit)}{_kept_text(pe)}")
 
 
@@ -802,8 +854,25 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
         # a loose bearing / unstable film ranks before the unbalance response it amplifies
         best[FaultType.UNBALANCE] = replace(
             unb, confidence=unb.confidence * (1.0 - th.yield_to_amplifier * amp.confidence))
-    defect = max((best[t] for t in _DEFECTS if t in best), key=lambda h: h.confidence,
-                 default=None)
+    # h3: a ball comb confined to multiples of N·BSF (N ≥ 4) with 2·BSF empty, in every
+    # record that shows a ball comb, is one wavy ball of order N: a spall's pulse train has
+    # its fundamental at 2·BSF, so a ball defect yields to it; a wavy ball that loses
+    # contact strikes too, so it yields neither to that ball defect nor to the impacts
+    confirmed_wavy: set[FaultType] = set()
+    # the other waviness yields as before, to the envelope's unscaled score: an impulsive
+    # record is no smooth inner-race profile's, whichever ball fault struck
+    unscaled = dict(best)
+    ball_wavy = [h for g in groups for h in g if h.type is FaultType.BALL_WAVINESS]
+    if ball_wavy and all(FaultType.BALL_DEFECT in h.excludes for h in ball_wavy):
+        wavy_ball = best[FaultType.BALL_WAVINESS]
+        confirmed_wavy.add(FaultType.BALL_WAVINESS)
+        if FaultType.BALL_DEFECT in best:
+            best[FaultType.BALL_DEFECT] = _yield_to(
+                best[FaultType.BALL_DEFECT], wavy_ball.confidence,
+                f"the ball lines lie at multiples of {wavy_ball.wave_order}·BSF only, "
+                "2·BSF empty: a wavy ball, not a spall")
+    defect = max((unscaled[t] for t in _DEFECTS if t in unscaled),
+                 key=lambda h: h.confidence, default=None)
     if defect is not None:
         # a waviness is a smooth profile: it yields to the most confident localized defect,
         # and to the impacts themselves where the record's spectral kurtosis lies beyond any
@@ -813,8 +882,14 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
         why = (f"impacts point to a localized {defect.type.value}" if c == defect.confidence
                else f"the record shows impacts (certainty {impacts:.2f}), which no "
                     "waviness makes")
+        race = max((best[t] for t in _DEFECTS if t in best and t is not FaultType.BALL_DEFECT),
+                   key=lambda h: h.confidence, default=None)
         for wavy in _WAVINESS:
-            if wavy in best:
+            if wavy in best and wavy in confirmed_wavy:
+                if race is not None:  # only a race defect's own lines can explain it
+                    best[wavy] = _yield_to(best[wavy], race.confidence,
+                                           f"a localized {race.type.value}")
+            elif wavy in best:
                 best[wavy] = _yield_to(best[wavy], c, why)
     clear = best.get(FaultType.EXCESSIVE_CLEARANCE)
     spall = best.get(FaultType.OUTER_RACE_DEFECT)

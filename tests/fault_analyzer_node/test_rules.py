@@ -422,3 +422,83 @@ def test_ball_spall_comb_serves_only_runs_without_an_envelope():
     h = rule_ball_spall_comb(ev, TH)
     assert h is not None and h.type is FaultType.BALL_DEFECT
     assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
+
+
+# ------------------------------------------------------------------ h3: ball spall vs ball waviness
+
+
+def _ball_evidence(orders_amps, *, fs: float = 25.0, ks=(-2, -1, 0, 1, 2),
+                   envelope_in_run: bool = False):
+    """DistributedEvidence of a VC line and cage-modulated ball combs ``o·BSF + k·FTF`` of
+    the given (order, amplitude) on the JIS 6306 (an order with ``ks=(0,)`` is one line)."""
+    from fault_analyzer_node.rules import DistributedEvidence, peak_evidence
+
+    jis, fr, lines = _lines_at(fs)
+    peaks = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])]
+    for o, a, kk in orders_amps:
+        peaks += [LabelledPeak(o * fr.bsf_hz + k * fr.ftf_hz, a, 300.0, "") for k in kk]
+    pe = peak_evidence(peaks, shaft_hz=fs, bearing=jis, resolution_hz=0.05, slip=0.0, th=TH)
+    return DistributedEvidence(peaks=pe, shaft_hz=fs, bearing=jis,
+                               motion=Motion(MotionKind.QUASI_PERIODIC),
+                               envelope_in_run=envelope_in_run)
+
+
+def test_ball_combs_at_orders_no_single_wave_order_makes_are_a_spall():
+    """h3: one wavy ball of order N has its lines at multiples of N·BSF only; combs at 4 and
+    6·BSF (gcd 2) with a weak 2·BSF line are no order-6 waviness but a spall's pulse train
+    raised near a rotor resonance (simulated JIS 6306 at 691 rpm, w = 0.09 rad: 2·BSF
+    −25 dB, 4·BSF −14 dB, 6·BSF −9 dB of the line energy, called ball waviness N = 6 1.00)."""
+    from fault_analyzer_node.rules import rule_ball_spall_comb, rule_ball_waviness
+
+    ev = _ball_evidence([(2, 0.03, (0,)), (4, 0.08, (-2, -1, 0, 1, 2)),
+                         (6, 0.1, (-2, -1, 0, 1, 2))])
+    wavy = rule_ball_waviness(ev, TH)
+    assert wavy is not None and wavy.wave_order == 2 and "share no divisor" in wavy.evidence
+    spall = rule_ball_spall_comb(ev, TH)
+    assert spall is not None and spall.confidence > 0.5
+    top = arbitrate([[wavy, spall]], TH)[0]
+    assert top.type is FaultType.BALL_DEFECT
+    # without the 2·BSF line the pattern is no spall's (its fundamental is 2·BSF)
+    assert rule_ball_spall_comb(_ball_evidence([(4, 0.08, (-2, -1, 0, 1, 2)),
+                                                (6, 0.1, (-2, -1, 0, 1, 2))]), TH) is None
+
+
+def test_a_ball_comb_confined_to_multiples_of_n_rules_out_a_spall():
+    """h3: a comb at 8·BSF alone (and 16·BSF), 2·BSF empty, is a wavy ball of order 8: a
+    spall's impacts in the envelope (a wavy ball that loses contact strikes too) yield to it
+    (simulated 6305 / SKF 6205, N = 8 and 10 with velocity or accelerometer: called ball
+    defect 0.56–0.73 with the ball waviness yielding). One line at 2·BSF lifts the exclusion:
+    then the envelope's spall ranks first as before."""
+    from fault_analyzer_node.rules import rule_ball_waviness
+
+    comb8 = [(8, 0.1, (-2, -1, 0, 1, 2)), (16, 0.03, (-1, 0, 1))]
+    wavy = rule_ball_waviness(_ball_evidence(comb8, envelope_in_run=True), TH)
+    assert wavy is not None and wavy.wave_order == 8
+    assert wavy.excludes == (FaultType.BALL_DEFECT,) and "2·BSF is empty" in wavy.evidence
+    spall = Hypothesis(FaultType.BALL_DEFECT, 0.7, 0.5, "envelope", impacts=0.9)
+    by = {h.type: h.confidence for h in arbitrate([[wavy, spall]], TH, keep_all=True)}
+    assert by[FaultType.BALL_WAVINESS] == pytest.approx(wavy.confidence)
+    assert by[FaultType.BALL_DEFECT] == pytest.approx(0.7 * (1 - wavy.confidence))
+    # a race spall's own confidence still ranks before the wavy ball
+    inner = Hypothesis(FaultType.INNER_RACE_DEFECT, 0.9, 0.5, "envelope", impacts=0.9)
+    by = {h.type: h.confidence for h in arbitrate([[wavy, inner]], TH, keep_all=True)}
+    assert by[FaultType.BALL_WAVINESS] == pytest.approx(wavy.confidence * 0.1)
+    # another record of the run that does not confine the comb keeps the old arbitration
+    loose = rule_ball_waviness(_ball_evidence([*comb8, (2, 0.02, (0,))]), TH)
+    assert loose is not None and loose.excludes == ()
+    top = arbitrate([[wavy, spall], [loose]], TH)[0]
+    assert top.type is FaultType.BALL_DEFECT
+
+
+def test_ball_comb_confinement_counts_every_occupied_order():
+    """h3: the comb's occupied orders, not only the cage-modulated ones, decide: a single
+    line at 4·BSF beside an 8·BSF comb is not a multiple-of-8 pattern; orders below 4 never
+    confine (N = 2 shares the spall's comb)."""
+    from fault_analyzer_node.rules import _BallCombs
+
+    comb8 = [(8, 0.1, (-2, -1, 0, 1, 2))]
+    assert _BallCombs.of(_ball_evidence(comb8), TH).confined(8)
+    mixed = _BallCombs.of(_ball_evidence([*comb8, (4, 0.05, (0,))]), TH)
+    assert mixed.orders == (8,) and mixed.touched == (4, 8) and not mixed.confined(8)
+    two = _BallCombs.of(_ball_evidence([(2, 0.1, (-2, -1, 0, 1, 2))]), TH)
+    assert not two.confined(2) and not two.broad
