@@ -299,6 +299,13 @@ class ClassifierThresholds:
              "orders of 2·BSF), so 2·BSF stays within 6 dB of its strongest higher comb "
              "order; the higher orders of a smooth N = 2 waviness are nonlinear products "
              "more than 6 dB (half the amplitude) below its 2·BSF.")
+    # --- h3: ball spall against ball waviness (issue 15) -------------------------------
+    spall_comb_min_orders: int = _c(
+        3, "A ball comb occupying 3 or more even orders of BSF, 2·BSF among them, is a pulse "
+           "train whatever its decay (a spall's harmonics are flat up to π/w orders of "
+           "2·BSF, and the displacement's 1/f² transfer makes them fall): the m-th order of "
+           "an N = 2 waviness is an m-th power product of its amplitude over the Hertz "
+           "deflection, so its comb reaches 4·BSF and rarely 6·BSF.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -340,6 +347,7 @@ class ClassifierThresholds:
         check_range("impact_certainty_scale", self.impact_certainty_scale, 0.0, 1e3,
                     lo_open=True)
         check_range("spall_comb_max_decay_db", self.spall_comb_max_decay_db, 0.0, 100.0)
+        check_int("spall_comb_min_orders", self.spall_comb_min_orders, 2, 100)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -655,27 +655,34 @@ def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
         return None
     pe = ev.peaks
     combs = _BallCombs.of(ev, th)
-    if not combs.broad:
+    # h3: a comb over spall_comb_min_orders occupied orders with a cage-modulated 2·BSF is
+    # a pulse train whatever its decay (an N = 2 waviness' products die out by 6·BSF)
+    touched = combs.touched
+    wide = (2 in combs.orders and len(touched) >= th.spall_comb_min_orders
+            and math.gcd(*touched) == 2)
+    if not (combs.broad or wide):
         return None
-    higher = [n for n in combs.orders if n >= 4]
+    higher = [n for n in touched if n >= 4]
     e2 = combs.order_energy(2)
     top = max(higher, key=combs.order_energy)
-    e_top = combs.order_energy(top)
-    decay = 10 * math.log10(e2 / e_top)
-    orders = sorted({2, *combs.orders})
-    breadth = len(combs.orders)
-    frac = sum(combs.order_energy(n) for n in orders) / pe.total
+    decay = 10 * math.log10(e2 / combs.order_energy(top))
+    breadth = len(touched)
+    frac = sum(combs.order_energy(n) for n in touched) / pe.total
     excess = (10 * math.log10(1 + th.waviness_fraction_gain * frac)
               + th.db_per_extra_line * (breadth - 1))
-    conf = confidence(excess, th.spall_comb_max_decay_db - decay, th)
+    contrast = th.spall_comb_max_decay_db - decay if combs.broad else -math.inf
+    if wide:
+        contrast = max(contrast, th.db_per_extra_line * (breadth - th.spall_comb_min_orders + 1))
+    conf = confidence(excess, contrast, th)
     if conf <= 0:
         return None
     return Hypothesis(FaultType.BALL_DEFECT, conf, min(1.0, 2 * frac),
-                      f"line spectrum: cage-modulated ball combs at the even orders "
-                      f"{', '.join(map(str, combs.orders))}·BSF ({breadth} orders, no common "
-                      f"divisor beyond 2: no wave order N ≥ 4 makes them), 2·BSF "
-                      f"{decay:+.1f} dB re {top}·BSF (a spall's comb falls slowly; an N = 2 "
-                      f"waviness has weaker nonlinear harmonics): "
+                      f"line spectrum: ball comb at the even orders "
+                      f"{', '.join(map(str, touched))}·BSF (cage-modulated at "
+                      f"{', '.join(map(str, combs.orders))}; no common divisor beyond 2: no "
+                      f"wave order N ≥ 4 makes them), 2·BSF {decay:+.1f} dB re {top}·BSF (a "
+                      f"spall's comb falls slowly and reaches many orders; an N = 2 waviness "
+                      f"has weaker nonlinear harmonics that die out by 6·BSF): "
                       f"{_fmt(combs.any_hit)}{_kept_text(pe)}")
 
 

@@ -502,3 +502,25 @@ def test_ball_comb_confinement_counts_every_occupied_order():
     assert mixed.orders == (8,) and mixed.touched == (4, 8) and not mixed.confined(8)
     two = _BallCombs.of(_ball_evidence([(2, 0.1, (-2, -1, 0, 1, 2))]), TH)
     assert not two.confined(2) and not two.broad
+
+
+def test_a_ball_comb_reaching_three_orders_is_a_spall_whatever_its_decay():
+    """h3: displacement falls as 1/f² above the rotor's modes, so a spall's flat comb reads
+    2·BSF 10–27 dB over 4·BSF there (simulated displacement-only spalls, 6305 / 6205 at
+    1240–4204 rpm: occupied orders 2, 4, 6 (8, 12), all called ball waviness 1.00); an
+    N = 2 waviness' products die out by 6·BSF. Occupying spall_comb_min_orders = 3 even
+    orders, 2·BSF cage-modulated among them, is a spall; two orders so falling are not."""
+    from fault_analyzer_node.rules import rule_ball_spall_comb, rule_ball_waviness
+
+    full = (-2, -1, 0, 1, 2)
+    ev = _ball_evidence([(2, 0.1, full), (4, 0.01, (-1, 0)), (6, 0.008, (0, 1))])
+    spall = rule_ball_spall_comb(ev, TH)
+    assert spall is not None and "2, 4, 6·BSF" in spall.evidence
+    wavy = rule_ball_waviness(ev, TH)
+    assert wavy is not None
+    assert arbitrate([[wavy, spall]], TH)[0].type is FaultType.BALL_DEFECT
+    assert rule_ball_spall_comb(_ball_evidence([(2, 0.1, full), (4, 0.01, (-1, 0))]),
+                                TH) is None
+    assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
+    with pytest.raises(ParameterError, match="spall_comb_min_orders"):
+        ClassifierThresholds(spall_comb_min_orders=1)
