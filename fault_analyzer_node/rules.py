@@ -618,11 +618,14 @@ def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hyp
                  f"beyond 2: no wave order N ≥ 4 makes them (its lines lie at multiples of "
                  f"N·BSF), so N = 2, the waviness that shares a spall's comb")
         nw = 2
-    elif hit and combs.confined(nw):
+    elif hit and (g := math.gcd(*combs.touched)) >= 4 and combs.confined(g):
+        # the occupied orders' common divisor is the wave order (its harmonics are the
+        # contact's nonlinear products, which the rotor's response may raise above it)
         excludes = (FaultType.BALL_DEFECT,)
-        text += (f"; every ball line lies at a multiple of {nw}·BSF (orders "
-                 f"{', '.join(map(str, combs.touched))}) and 2·BSF is empty: no ball spall, "
-                 f"whose pulse train has its fundamental at 2·BSF")
+        text += (f"; every ball line lies at a multiple of {g}·BSF (orders "
+                 f"{', '.join(map(str, combs.touched))}): wave order N = {g}, and 2·BSF is "
+                 f"empty: no ball spall, whose pulse train has its fundamental at 2·BSF")
+        nw = g
     if cage:
         text += (f"; one ball unlike the others: cage harmonics k·FTF at k = "
                  f"{', '.join(map(str, sorted(ks)))} (not multiples of Nb = "

@@ -483,6 +483,12 @@ def test_a_ball_comb_confined_to_multiples_of_n_rules_out_a_spall():
     inner = Hypothesis(FaultType.INNER_RACE_DEFECT, 0.9, 0.5, "envelope", impacts=0.9)
     by = {h.type: h.confidence for h in arbitrate([[wavy, inner]], TH, keep_all=True)}
     assert by[FaultType.BALL_WAVINESS] == pytest.approx(wavy.confidence * 0.1)
+    # the occupied orders' common divisor is the wave order: 4 and a stronger 8·BSF (the
+    # rotor's response raising the contact's harmonic) are N = 4 (simulated 6305, N = 4,
+    # velocity record: 8·BSF 12 dB over 4·BSF, was read N = 8 and not confined)
+    n4 = rule_ball_waviness(_ball_evidence([(4, 0.03, (-1, 0, 1)), (8, 0.1, (-2, -1, 0, 1, 2))]),
+                            TH)
+    assert n4 is not None and n4.wave_order == 4 and n4.excludes == (FaultType.BALL_DEFECT,)
     # another record of the run that does not confine the comb keeps the old arbitration
     loose = rule_ball_waviness(_ball_evidence([*comb8, (2, 0.02, (0,))]), TH)
     assert loose is not None and loose.excludes == ()
