@@ -648,7 +648,10 @@ def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
     greatest common divisor is 2, a line at 2·BSF), and 2·BSF must not exceed the strongest
     higher comb order by more than ``spall_comb_max_decay_db`` (the rotor's transfer
     function may raise the higher orders near a resonance, never a smooth wave's weak
-    harmonics to its fundamental's level). Read only in runs without an envelope analysis
+    harmonics to its fundamental's level); or the comb occupies
+    ``spall_comb_min_orders`` even orders or more, a cage-modulated 2·BSF among them, with
+    no common divisor beyond 2, whatever its decay (displacement falls as 1/f² above the
+    rotor's modes; an N = 2 waviness' m-th order is an m-th power product and dies out). Read only in runs without an envelope analysis
     (displacement only; ``ev.envelope_in_run`` False): where the envelope runs, its
     impacts judge the defect, and an inner spall's dense lines h·BPFI ± m·f_s can fill a
     cage-modulated ball comb (an SKF 6205 inner spall with an accelerometer was called a ball
