@@ -651,8 +651,9 @@ def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
     harmonics to its fundamental's level); or the comb occupies
     ``spall_comb_min_orders`` even orders or more, a cage-modulated 2·BSF among them, with
     no common divisor beyond 2, whatever its decay (displacement falls as 1/f² above the
-    rotor's modes; an N = 2 waviness' m-th order is an m-th power product and dies out). Read only in runs without an envelope analysis
-    (displacement only; ``ev.envelope_in_run`` False): where the envelope runs, its
+    rotor's modes; an N = 2 waviness' m-th order is an m-th power product and dies out).
+    Read only in runs without an envelope analysis (displacement only;
+    ``ev.envelope_in_run`` False): where the envelope runs, its
     impacts judge the defect, and an inner spall's dense lines h·BPFI ± m·f_s can fill a
     cage-modulated ball comb (an SKF 6205 inner spall with an accelerometer was called a ball
     defect 0.91 from its displacement lines).
