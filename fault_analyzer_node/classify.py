@@ -292,6 +292,16 @@ class ClassifierThresholds:
         6.0, "A ball spall's comb at 2·BSF and 4·BSF falls slowly (a short pulse's harmonics "
              "are flat up to 2π/w orders); the 4·BSF line of a smooth N = 2 waviness is a "
              "nonlinear product more than 6 dB (half the amplitude) below its 2·BSF.")
+    # --- h4: inner-race spalls from the line spectrum (issue 15) -----------------------
+    inner_spall_max_sideband: int = _c(
+        4, "An inner spall turns with the shaft through the load zone, an arc of ±60–90° of "
+           "the fixed ring, whose Fourier orders l ≤ 4 (main lobe and first side lobe) carry "
+           "the sidebands h·BPFI ± l·f_s of each BPFI harmonic.")
+    inner_spall_min_harmonics: int = _c(
+        3, "A spall is a point of the ring holding every wave order, so it fills consecutive "
+           "orders N, N + 1 around each multiple k·Nb (the sidebands of k·BPFI); one waviness "
+           "order N holds only its multiples nN, an unbalance moving its lines to N ± m only "
+           "around N and 2N: consecutive orders around three multiples of Nb are a spall.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -333,6 +343,8 @@ class ClassifierThresholds:
         check_range("impact_certainty_scale", self.impact_certainty_scale, 0.0, 1e3,
                     lo_open=True)
         check_range("spall_comb_max_decay_db", self.spall_comb_max_decay_db, 0.0, 100.0)
+        check_int("inner_spall_max_sideband", self.inner_spall_max_sideband, 1, 100)
+        check_int("inner_spall_min_harmonics", self.inner_spall_min_harmonics, 1, 100)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -647,6 +647,20 @@ def combination_name(freq_hz: float, f_vc: float, shaft_hz: float, order: int,
     return best[1]
 
 
+def _single_ball_comb_hz(ev: DistributedEvidence, th: ClassifierThresholds, top_hz: float
+                         ) -> np.ndarray:
+    """The single-ball comb ``|m·2BSF + k·FTF|`` (m = 1…``ball_comb_harmonics``, any k) and
+    the cage harmonics ``k·FTF`` (k not a multiple of Nb) up to about ``top_hz`` (Hz): the
+    lines of one defective ball (a spall, or waviness of any even order N) modulated by its
+    orbit with the cage; a race pattern shared by all balls cannot produce them."""
+    pe = ev.peaks
+    f_c = pe.f_cage
+    k_c = np.arange(1, int(top_hz / f_c) + 2)
+    k_all = np.arange(-k_c[-1] - 1, k_c[-1] + 2)
+    return np.concatenate([k_c[k_c % ev.bearing.n_balls != 0] * f_c] + [
+        np.abs(m * 2 * pe.f_bsf + k_all * f_c) for m in range(1, th.ball_comb_harmonics + 1)])
+
+
 def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
                              ) -> Hypothesis | None:
     """Inner-race waviness of order N: ``|q f_vc ∓ N f_s|`` not explained otherwise; beside
@@ -661,16 +675,13 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
             and (pe.vc_measured or p not in pe.torus)
             and not (balls.best[2] and p in balls.any_hit)]
     inner = _InnerLines.of(ev, th)
-    f_s, f_c = ev.shaft_hz, pe.f_cage
+    f_s = ev.shaft_hz
     # the single-ball comb |m·2BSF + k·FTF|: one defective ball (a spall, or waviness of any
     # even order N) modulated by its orbit with the cage, and for m = 0 the cage harmonics
     # (k not a multiple of Nb: those are VC lines). A race pattern shared by all balls
     # cannot produce them: a line nearer to this comb than to its inner-race line is not
     # inner-race evidence (nearest family wins)
-    k_c = np.arange(1, int(max((p.freq_hz for p in cand), default=0.0) / f_c) + 2)
-    k_all = np.arange(-k_c[-1] - 1, k_c[-1] + 2)
-    f_ball = np.concatenate([k_c[k_c % ev.bearing.n_balls != 0] * f_c] + [
-        np.abs(m * 2 * pe.f_bsf + k_all * f_c) for m in range(1, th.ball_comb_harmonics + 1)])
+    f_ball = _single_ball_comb_hz(ev, th, max((p.freq_hz for p in cand), default=0.0))
     d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
     best: tuple[float, int, list[LabelledPeak], list[LabelledPeak]] = (0.0, 0, [], [])
     orders: list[int] = []  # every order with ≥ 2 lines (breadth of the comb)
@@ -730,6 +741,103 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
 
 
 @dataclass(frozen=True, slots=True)
+class _InnerSpallComb:
+    """The unexplained peaks on the inner-race spall lattice ``h·BPFI + l·f_s`` (h4).
+
+    The line ``h·BPFI + l·f_s = (h·Nb + l)·f_s − h·f_vc`` is the member q = h of the
+    inner-race wave order ``N = h·Nb + l`` (docs/model.md §4.2); ``|l| ≤
+    th.inner_spall_max_sideband``, each peak assigned to its nearest lattice member within
+    the VC-scaled line tolerance. ``orders[k]`` holds the orders N present whose nearest
+    multiple of Nb is ``k·Nb`` (one cluster per ball-pass harmonic; an order halfway between
+    two harmonics has lines at both, but belongs to one cluster).
+    """
+
+    lines: tuple[LabelledPeak, ...]
+    orders: dict[int, tuple[int, ...]]
+    bpfi_hz: float
+
+    @classmethod
+    def of(cls, ev: DistributedEvidence, th: ClassifierThresholds) -> _InnerSpallComb:
+        pe = ev.peaks
+        f_s, nb = ev.shaft_hz, ev.bearing.n_balls
+        bpfi = nb * (f_s - pe.f_cage)  # BPFI = Nb (f_s − f_c), f_c fixed by the VC line
+        if not pe.strong or bpfi <= 0:
+            return cls((), {}, bpfi)
+        top = max(p.freq_hz for p in pe.strong) + pe.tol_hz
+        n_l = th.inner_spall_max_sideband
+        h = np.arange(1, int((top + n_l * f_s) / bpfi) + 2)
+        ll = np.arange(-n_l, n_l + 1)
+        hh, lg = (a.ravel() for a in np.meshgrid(h, ll, indexing="ij"))
+        f = hh * bpfi + lg * f_s
+        t = pe.tol_hz + pe.slip_tol * hh * bpfi
+        # nearest family wins, as for the waviness rules: a line nearer to the single-ball
+        # comb than to its lattice member is no inner-race evidence (a ball spall's dense
+        # velocity lines filled the lattice of 3 of 23 simulated ball spalls)
+        f_ball = _single_ball_comb_hz(ev, th, top) if pe.f_cage > 0 else np.zeros(0)
+        lines: list[LabelledPeak] = []
+        orders: dict[int, set[int]] = {}
+        for p in pe.strong:
+            if p in pe.explained:
+                continue
+            d = np.abs(f - p.freq_hz)
+            i = int(np.argmin(d - t))
+            if d[i] <= t[i] and not (f_ball.size and np.min(np.abs(f_ball - p.freq_hz)) < d[i]):
+                lines.append(p)
+                n = int(hh[i] * nb + lg[i])
+                orders.setdefault((n + nb // 2) // nb, set()).add(n)
+        return cls(tuple(lines), {k: tuple(sorted(v)) for k, v in sorted(orders.items())},
+                   bpfi)
+
+    @property
+    def broad(self) -> tuple[int, ...]:
+        """The clusters k holding two consecutive wave orders N and N + 1."""
+        return tuple(k for k, v in self.orders.items() if any(x + 1 in v for x in v))
+
+
+def rule_inner_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
+                          ) -> Hypothesis | None:
+    """Inner-race spall from the line spectrum (h4): consecutive wave orders at several
+    ball-pass harmonics at once.
+
+    The line ``h·BPFI + l·f_s`` is the member q = h of the inner-race wave order
+    ``N = h·Nb + l`` (docs/model.md §4.2). A spall is a point of the rotating ring: its
+    profile holds every wave order at once (flat up to ``2π/w``), so around each multiple
+    k·Nb it fills consecutive orders N, N + 1 (the shaft sidebands of k·BPFI, weighted by the
+    load zone, which is fixed in space while the defect turns). One waviness order N holds
+    only its multiples n·N (N ≥ 2), never consecutive orders; an unbalance modulates its
+    lines at ±m·f_s into the orders N ± m, but only around N and 2N. So consecutive orders
+    around ``inner_spall_min_harmonics`` = 3 multiples of Nb are a spall. Judged in every
+    run; the envelope rules add the impacts where they run. Simulated (two fresh draws of
+    150 and the inner-race draws of a third; displacement and velocity records): 47 of 66
+    inner spalls, single or beside an unbalance, reach three such clusters; none of the
+    other 297 runs of any type, inner-race waviness included.
+    Score: excess ``10 log10(1 + 20 f) + 3 dB`` per cluster beyond the first (``f`` the
+    lattice's share of the line energy), contrast 3 dB per cluster beyond the two a
+    waviness order can fill.
+    """
+    pe = ev.peaks
+    comb = _InnerSpallComb.of(ev, th)
+    broad = comb.broad
+    if len(broad) < th.inner_spall_min_harmonics:
+        return None
+    frac = _sum2(comb.lines) / pe.total
+    excess = (10 * math.log10(1 + th.waviness_fraction_gain * frac)
+              + th.db_per_extra_line * (len(broad) - 1))
+    conf = confidence(excess, th.db_per_extra_line * (len(broad) - 2), th)
+    if conf <= 0:
+        return None
+    sides = "; ".join(f"near {k}·Nb: N = {', '.join(map(str, comb.orders[k]))}"
+                      for k in broad)
+    return Hypothesis(
+        FaultType.INNER_RACE_DEFECT, conf, min(1.0, 2 * frac),
+        f"line spectrum: inner-race spall lattice h·BPFI + l·f_s (BPFI {comb.bpfi_hz:.2f} Hz) "
+        f"with consecutive wave orders N = h·Nb + l at {len(broad)} harmonics ({sides}); "
+        f"{len(comb.lines)} lines hold {100 * frac:.0f} % of the line energy: "
+        f"{_fmt(comb.lines)} (a point defect holds consecutive wave orders h·Nb + l; one "
+        f"waviness order N only its multiples, at most two harmonics){_kept_text(pe)}")
+
+
+@dataclass(frozen=True, slots=True)
 class Rule:
     """One rule: the fault type it scores and its function of the evidence."""
 
@@ -747,6 +855,7 @@ RULES: tuple[Rule, ...] = (
     Rule(FaultType.BALL_WAVINESS, rule_ball_waviness),
     Rule(FaultType.INNER_RACE_WAVINESS, rule_inner_race_waviness),
     Rule(FaultType.BALL_DEFECT, rule_ball_spall_comb),  # h4: the comb's breadth, no envelope
+    Rule(FaultType.INNER_RACE_DEFECT, rule_inner_spall_comb),  # h4: the lattice's breadth
 )
 
 

@@ -422,3 +422,72 @@ def test_ball_spall_comb_serves_only_runs_without_an_envelope():
     h = rule_ball_spall_comb(ev, TH)
     assert h is not None and h.type is FaultType.BALL_DEFECT
     assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
+
+
+# ------------------------------------------------------------------ h4: inner-race spall
+# lattice from the line spectrum (issue 15)
+
+
+def _spall_evidence(fs: float, orders_q, one_x: float = 0.0):
+    """DistributedEvidence of a VC line (+ 1X) and unlabelled lines of the inner-race wave
+    orders N at their members q, ``|q·f_vc − N·f_s|`` (amplitude 0.1), on the JIS 6306."""
+    from fault_analyzer_node.rules import DistributedEvidence, peak_evidence
+
+    jis, fr, lines = _lines_at(fs)
+    pk = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])]
+    if one_x:
+        pk.append(LabelledPeak(fs, one_x, 1e4, "1X", lines["1X"]))
+    pk += [LabelledPeak(abs(q * fr.vc_hz - n * fs), 0.1, 300.0, "") for n, q in orders_q]
+    pe = peak_evidence(pk, shaft_hz=fs, bearing=jis, resolution_hz=0.05, slip=0.0, th=TH)
+    return DistributedEvidence(peaks=pe, shaft_hz=fs, bearing=jis,
+                               motion=Motion(MotionKind.QUASI_PERIODIC))
+
+
+def test_inner_spall_fills_adjacent_sidebands_of_three_bpfi_harmonics():
+    """h4: a spall holds every wave order, so h·BPFI + l·f_s (order N = h·Nb + l, member
+    q = h) shows adjacent sidebands at consecutive harmonics (simulated displacement-only
+    inner spalls of 2–27 µm were called healthy or waviness); two harmonics are not enough,
+    one waviness order with its Hertz harmonic 2N fills no more."""
+    from fault_analyzer_node.rules import rule_inner_spall_comb
+
+    nb = 8
+    lattice = [(h * nb + sb, h) for h in (1, 2, 3) for sb in (-1, 0, 1)]
+    spall = rule_inner_spall_comb(_spall_evidence(20.0, lattice), TH)
+    assert spall is not None and spall.type is FaultType.INNER_RACE_DEFECT
+    assert spall.confidence > 0.7 and "3 harmonics" in spall.evidence
+    two = [(n, q) for n, q in lattice if q < 3]
+    assert rule_inner_spall_comb(_spall_evidence(20.0, two), TH) is None
+    # a waviness N = 9 and its harmonic 18 at every member q: one line per harmonic and order
+    wavy = [(n, q) for n in (9, 18) for q in range(1, 6)]
+    assert rule_inner_spall_comb(_spall_evidence(20.0, wavy), TH) is None
+
+
+def test_multiples_of_one_order_are_no_spall_lattice():
+    """A strong low-order waviness (simulated N = 5 of 2.6 µm on 8 balls) brings its Hertz
+    harmonics 5, 10, 15, 20, 25, which put two lines at each of three BPFI harmonics, but
+    never adjacent orders: no spall. With an unbalance modulating its lines (±1X), adjacent
+    sidebands appear only at the harmonics of N and 2N."""
+    from fault_analyzer_node.rules import rule_inner_spall_comb
+
+    harmonics = [(n, round(n / 8)) for n in (5, 10, 15, 20, 25)]
+    assert rule_inner_spall_comb(_spall_evidence(20.0, harmonics), TH) is None
+    modulated = [(n + m, h) for n, h in ((18, 2), (36, 4), (36, 5)) for m in (-1, 0, 1)]
+    assert rule_inner_spall_comb(_spall_evidence(20.0, modulated, one_x=5.0), TH) is None
+    with pytest.raises(ParameterError, match="inner_spall_min_harmonics"):
+        ClassifierThresholds(inner_spall_min_harmonics=0)
+
+
+def test_inner_race_waviness_yields_to_the_spall_lattice():
+    """The lattice's lines are also lines of single orders: the waviness rule finds an order
+    among them, and yields to the spall in the arbitration (simulated #54: 26.6 µm inner
+    spall, displacement only, was inner-race waviness 0.40)."""
+    nb, fs = 8, 20.0
+    jis, fr, lines = _lines_at(fs)
+    pk = [LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])] + [
+        LabelledPeak(h * nb * fs - h * fr.vc_hz + sb * fs, 0.1, 300.0, "")
+        for h in (1, 2, 3) for sb in (-1, 0, 1)]
+    out = classify_distributed(pk, shaft_hz=fs, bearing=jis, resolution_hz=0.05, slip=0.0,
+                               motion=Motion(MotionKind.QUASI_PERIODIC), th=TH)
+    assert out[0].type is FaultType.INNER_RACE_DEFECT
+    wavy = [h for h in out if h.type is FaultType.INNER_RACE_WAVINESS]
+    assert not wavy or wavy[0].confidence < 0.2
