@@ -43,7 +43,11 @@ from fault_analyzer_node.classify import (
     journal_excursion_m,
     score_defects,
 )
-from fault_analyzer_node.clearance import bearing_load_n, hertz_deflection_m
+from fault_analyzer_node.clearance import (
+    bearing_load_n,
+    hertz_deflection_m,
+    vc_modulation_evidence,
+)
 from fault_analyzer_node.envelope import envelope_views, squared_envelope_spectrum
 from fault_analyzer_node.evidence import (
     BaselineDelta,
@@ -817,6 +821,19 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
         if baseline is not None and baseline.serves(w.quantity, w.shaft_hz,
                                                     cfg.baseline_speed_tol):
             deltas = baseline_deltas(vc_levels, baseline.levels)
+        if w.quantity is Quantity.DISPLACEMENT and cfg.rotor is not None:
+            # h5: the journals' VC line against what a gap below the alarm can make
+            r = cfg.rotor
+            distributed = replace(distributed, vc_modulation=vc_modulation_evidence(
+                vc_levels, cfg.journal_channels[1::2] or LOAD_AXIS_CHANNELS,
+                bearing=w.bearing, disc_mass_kg=r.disc_mass_kg,
+                journal_mass_kg=r.journal_mass_kg,
+                shaft_stiffness_n_per_m=r.shaft_stiffness_n_per_m,
+                gravity_m_per_s2=r.gravity_m_per_s2,
+                eccentricity_m=unbalance.eccentricity_m if unbalance is not None else 0.0,
+                shaft_hz=w.shaft_hz, vc_hz=vc_meas, gap_ratio=th.clearance_gap_ratio,
+                quasi_static_ratio=th.vc_quasi_static_ratio,
+                n_harmonics=min(th.vc_model_harmonics, cfg.n_harmonics)))
     if not cfg.fluid_film:
         combs = comb_evidence(s.amp, w.channel_names, w.quantity, shaft_hz=w.shaft_hz,
                               vc_hz=vc_meas, bearing=w.bearing,

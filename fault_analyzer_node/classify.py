@@ -292,6 +292,20 @@ class ClassifierThresholds:
         6.0, "A ball spall's comb at 2·BSF and 4·BSF falls slowly (a short pulse's harmonics "
              "are flat up to 2π/w orders); the 4·BSF line of a smooth N = 2 waviness is a "
              "nonlinear product more than 6 dB (half the amplitude) below its 2·BSF.")
+    # --- h5 (issue 15): clearance without a reference, outer-race spall vs waviness -------
+    vc_quasi_static_ratio: float = _c(
+        0.4, "Below 0.4 × the disc's natural frequency on its shaft the journal follows its "
+             "quasi-static equilibrium at f_vc: the dynamic amplification 1/(1 − 0.4²) ≈ 1.2 "
+             "(1.5 dB) stays inside the model tolerance.")
+    vc_model_tolerance_db: float = _c(
+        3.0, "A journal's VC line must exceed the largest one the quasi-static contact law "
+             "gives any gap up to the alarm gap by 3 dB (a doubling of power): on 40 simulated "
+             "healthy machines below the quasi-static limit the model held the line to +0.6 dB.")
+    vc_model_harmonics: int = _c(
+        2, "The first two VC harmonics of the journals are compared: the cusp of the load "
+           "passing from one ball to two puts the looser bearing's extra modulation into "
+           "2·f_vc, and 3·f_vc lies near the disc mode, where the shaft-only amplification "
+           "1/(1 − (q f_vc/f_n)²) no longer describes the rotor.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -333,6 +347,9 @@ class ClassifierThresholds:
         check_range("impact_certainty_scale", self.impact_certainty_scale, 0.0, 1e3,
                     lo_open=True)
         check_range("spall_comb_max_decay_db", self.spall_comb_max_decay_db, 0.0, 100.0)
+        check_range("vc_quasi_static_ratio", self.vc_quasi_static_ratio, 0.0, 1.0, lo_open=True)
+        check_range("vc_model_tolerance_db", self.vc_model_tolerance_db, 0.0, 100.0)
+        check_int("vc_model_harmonics", self.vc_model_harmonics, 1, 8)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

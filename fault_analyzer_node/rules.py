@@ -47,6 +47,7 @@ from fault_analyzer_node.classify import (
     LabelledPeak,
     confidence,
 )
+from fault_analyzer_node.clearance import VcModulation
 from fault_analyzer_node.evidence import JournalEvidence, LineKind, PeakEvidence
 from fault_analyzer_node.families import Family
 from fault_analyzer_node.motion import Motion, MotionKind
@@ -90,6 +91,10 @@ class DistributedEvidence:
     envelope_in_run : bool
         Some record of the run gets the envelope (impact) analysis: localized defects are
         judged there, not from the line spectrum (:func:`rule_ball_spall_comb`).
+    vc_modulation : VcModulation or None
+        The journals' measured VC line against the largest a gap below the alarm makes
+        (:mod:`~fault_analyzer_node.clearance`; None = no displacement record of the journals,
+        rotor unknown, or f_vc beyond the quasi-static limit).
     """
 
     peaks: PeakEvidence
@@ -103,6 +108,7 @@ class DistributedEvidence:
     unbalance_load_ratio: float | None = None
     static: StaticShift | None = None
     envelope_in_run: bool = False
+    vc_modulation: VcModulation | None = None
 
     def lifted(self, th: ClassifierThresholds) -> bool:
         """The measured unbalance's rotating force reaches ``th.static_lift_load_ratio`` ×
@@ -337,14 +343,41 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
                           min(1.0, 20 * math.log10(j.ratio) / 20.0),
                           f"{text}; {r.text}; motion {ev.motion.label}; subharmonics: {sub}",
                           measured=True)
+    by_vc = _clearance_from_vc_modulation(ev, th, c_extra)
     if pe.a1x <= 0 or not r.dominant(th) or r.ratio_db is None:
-        return None
+        return by_vc
     conf = confidence(r.x1_db, c_extra, th)
     if conf <= 0:
-        return None
+        return by_vc
     frac_sub = _sum2(pe.subharmonics) / pe.total
-    return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, r.ratio_db / 20.0 + frac_sub),
-                      f"{r.dominance}; motion {ev.motion.label}; subharmonics: {sub}")
+    by_1x = Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, r.ratio_db / 20.0 + frac_sub),
+                       f"{r.dominance}; motion {ev.motion.label}; subharmonics: {sub}")
+    return by_1x if by_vc is None or by_1x.confidence >= by_vc.confidence else by_vc
+
+
+def _clearance_from_vc_modulation(ev: DistributedEvidence, th: ClassifierThresholds,
+                                  c_extra: float) -> Hypothesis | None:
+    """Excessive clearance from the journals' VC line, without a reference (h5).
+
+    A larger gap against the Hertz deflection leaves fewer balls in the load zone, so the
+    journal's sink is modulated more deeply as the balls roll through it
+    (:func:`~fault_analyzer_node.clearance.vc_line_m`). Below the quasi-static limit the
+    measured line is compared with the largest one the contact law gives *any* gap up to the
+    alarm gap under the static load and the unbalance force (``ev.vc_modulation``): beyond it
+    by ``th.vc_model_tolerance_db`` the gap is larger than the alarm. Not used where the
+    journal lifts off (:meth:`DistributedEvidence.lifted`): the load is then not static.
+    """
+    vm = ev.vc_modulation
+    if vm is None or ev.lifted(th):
+        return None
+    x = vm.ratio_db - th.vc_model_tolerance_db
+    conf = confidence(x, x + c_extra, th)
+    if conf <= 0:
+        return None
+    return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, vm.ratio_db / 20.0),
+                      f"{vm.text()}: fewer balls carry the load than any gap below the alarm "
+                      f"allows (model tolerance {th.vc_model_tolerance_db:g} dB); motion "
+                      f"{ev.motion.label}; subharmonics: {_fmt(ev.peaks.subharmonics) or 'none'}")
 
 
 def rule_unbalance(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothesis | None:

@@ -422,3 +422,29 @@ def test_ball_spall_comb_serves_only_runs_without_an_envelope():
     h = rule_ball_spall_comb(ev, TH)
     assert h is not None and h.type is FaultType.BALL_DEFECT
     assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
+
+
+def test_clearance_without_reference_from_the_journals_vc_modulation():
+    """h5: without journal position or baseline and without a dominant 1X, a journal VC line
+    well over the largest a gap below the alarm makes is excessive clearance; within the
+    model tolerance it is not, nor when the journal lifts off under the unbalance."""
+    from fault_analyzer_node.clearance import VcModulation
+    from fault_analyzer_node.evidence import PeakEvidence
+    from fault_analyzer_node.rules import DistributedEvidence, rule_excessive_clearance
+
+    jis, fr, lines = _lines_at(20.0)
+    vc = LabelledPeak(fr.vc_hz, 1.0, 1e3, "VC", lines["VC"])
+    pe = PeakEvidence(strong=(vc,), total=1.0, a_vc=1.0, f_vc=fr.vc_hz, vc=(vc,),
+                      vc_measured=True)
+    ev = DistributedEvidence(peaks=pe, shaft_hz=20.0, bearing=jis,
+                             motion=Motion(MotionKind.PERIODIC, 1))
+    assert rule_excessive_clearance(ev, TH) is None
+    loose = VcModulation((0.8e-6, 0.05e-6), (0.24e-6, 0.06e-6), "journal_l_y", fr.vc_hz,
+                         198.6, 15e-6)
+    h = rule_excessive_clearance(dataclasses.replace(ev, vc_modulation=loose), TH)
+    assert h is not None and h.confidence > 0.7 and not h.measured
+    assert "+10.5 dB" in h.evidence
+    nominal = dataclasses.replace(loose, measured_m=(0.3e-6, 0.05e-6))
+    assert rule_excessive_clearance(dataclasses.replace(ev, vc_modulation=nominal), TH) is None
+    lifted = dataclasses.replace(ev, vc_modulation=loose, unbalance_load_ratio=1.5)
+    assert rule_excessive_clearance(lifted, TH) is None
