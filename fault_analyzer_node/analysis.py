@@ -83,6 +83,7 @@ from fault_analyzer_node.rules import (
     DistributedEvidence,
     arbitrate,
     distributed_hypotheses,
+    outer_spall_from_impacts,
     peak_evidence,
 )
 from fault_analyzer_node.sensor_health import SensorHealth, SensorLimits, check_samples
@@ -917,6 +918,11 @@ def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: Analy
         hyps += classify_defects(ev.envelope_scores, th, impulsive=ev.envelope_impulsive,
                                  baseline_db=ev.envelope_baseline_db,
                                  n_balls=w.bearing.n_balls, exclude=ev.envelope_exclude)
+        if not any(h.type is FaultType.OUTER_RACE_DEFECT for h in hyps):
+            # h5: the BPFO family no healthy reference judged, scored where impacts are proven
+            spall = outer_spall_from_impacts(ev.envelope_scores, ev.envelope_impulsive,
+                                             n_balls=w.bearing.n_balls, th=th)
+            hyps += [spall] if spall is not None else []
     if ev.envelope_on_baseline_channel is not None and baseline is not None:
         b_scores, b_imp = ev.envelope_on_baseline_channel
         hyps += [replace(h, evidence=f"{baseline.channel} against the healthy baseline: "

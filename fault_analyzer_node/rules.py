@@ -42,14 +42,19 @@ import numpy as np
 
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
+    DefectScore,
     FaultType,
     Hypothesis,
     LabelledPeak,
+    classify_defects,
     confidence,
+    impact_certainty,
+    smooth_modulation_sk,
 )
 from fault_analyzer_node.clearance import VcModulation
 from fault_analyzer_node.evidence import JournalEvidence, LineKind, PeakEvidence
 from fault_analyzer_node.families import Family
+from fault_analyzer_node.impulsive import Impulsiveness
 from fault_analyzer_node.motion import Motion, MotionKind
 from fault_analyzer_node.position import StaticShift
 from rotorcm.bearings import BearingGeometry
@@ -60,6 +65,7 @@ __all__ = [
     "Rule",
     "arbitrate",
     "distributed_hypotheses",
+    "outer_spall_from_impacts",
     "peak_evidence",
 ]
 
@@ -791,6 +797,38 @@ def distributed_hypotheses(ev: DistributedEvidence, th: ClassifierThresholds
     return [h for rule in RULES if (h := rule.score(ev, th)) is not None]
 
 
+def outer_spall_from_impacts(scores: Sequence[DefectScore], impulsive: Impulsiveness | None,
+                             *, n_balls: int, th: ClassifierThresholds) -> Hypothesis | None:
+    """Outer-race spall where no healthy reference judges the BPFO family (h5).
+
+    BPFO = f_vc: every loaded bearing's balls put a comb there as they enter the load zone,
+    so a velocity record without a baseline (or a record whose analysis channel is not the
+    baseline's) does not score the outer-race family
+    (:func:`~fault_analyzer_node.classify.classify_defects`). A spall also makes *impacts*,
+    which no smooth ball passage does: where the band's spectral kurtosis lies beyond the
+    bound ``2·Nb − 2`` of any smooth modulation
+    (:func:`~fault_analyzer_node.classify.impact_certainty` > 0) the BPFO family is scored
+    after all, its confidence scaled by that certainty. None without impulsiveness, in a band
+    below the sensor's dynamic range, or without proven impacts.
+    """
+    if impulsive is None or not scores or impulsive.band_level_db < -th.dynamic_range_db:
+        return None
+    p_imp = impact_certainty(impulsive.spectral_kurtosis, n_balls, th)
+    if p_imp <= 0.0:
+        return None
+    others = tuple(t for t in scores[0].energy_db if t is not FaultType.OUTER_RACE_DEFECT)
+    found = classify_defects(scores, th, kurtosis=impulsive.spectral_kurtosis,
+                             n_balls=n_balls, exclude=others)
+    if not found:
+        return None
+    h = found[0]
+    return replace(h, confidence=h.confidence * p_imp,
+                   evidence=f"{h.evidence}; {impulsive.text()}: impacts certain to {p_imp:.2f} "
+                            f"(SK over the {smooth_modulation_sk(n_balls):.0f} of any smooth "
+                            "ball passage), so the BPFO = f_vc comb is a spall's, scored "
+                            f"without a healthy reference and scaled by {p_imp:.2f}")
+
+
 # ------------------------------------------------------------------ arbitration
 
 
@@ -860,7 +898,15 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence * h.vc_share, default=None)
-    if outer is not None and other is not None and other.confidence * other.vc_share > 0:
+    # h5: proven impacts (a spectral kurtosis beyond any smooth modulation's) are a localized
+    # defect's; on the outer race its BPFO = f_vc comb is the changed VC response itself
+    impacts = max((best[t].impacts for t in _DEFECTS if t in best), default=0.0)
+    if outer is not None and impacts > 0 and (
+            other is None or impacts > other.confidence * other.vc_share):
+        best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
+            outer, impacts, f"the record shows impacts (certainty {impacts:.2f}), which no "
+                            "waviness makes: a spall's BPFO = f_vc comb changes the VC lines")
+    elif outer is not None and other is not None and other.confidence * other.vc_share > 0:
         best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
             outer, other.confidence * other.vc_share,
             f"{other.type.value} explains a changed VC response with lines of its own")

@@ -448,3 +448,31 @@ def test_clearance_without_reference_from_the_journals_vc_modulation():
     assert rule_excessive_clearance(dataclasses.replace(ev, vc_modulation=nominal), TH) is None
     lifted = dataclasses.replace(ev, vc_modulation=loose, unbalance_load_ratio=1.5)
     assert rule_excessive_clearance(lifted, TH) is None
+
+
+def test_outer_spall_without_reference_needs_proven_impacts_and_outranks_outer_waviness():
+    """h5: BPFO = f_vc, so without a healthy reference the outer-race family of a velocity
+    record is not scored; proven impacts (SK beyond the 2·Nb − 2 of any smooth ball passage)
+    are a spall's, and score it after all, scaled by their certainty. Outer-race waviness,
+    judged by the same VC lines, yields to that certainty."""
+    from fault_analyzer_node.classify import DefectScore, impact_certainty
+    from fault_analyzer_node.impulsive import Impulsiveness
+    from fault_analyzer_node.rules import outer_spall_from_impacts
+    from rotorcm.signals import Quantity
+
+    od, ir, bd, ow = (FaultType.OUTER_RACE_DEFECT, FaultType.INNER_RACE_DEFECT,
+                      FaultType.BALL_DEFECT, FaultType.OUTER_RACE_WAVINESS)
+    scores = [DefectScore(v, {od: 20.0, ir: 3.0, bd: 2.0}) for v in ("raw", "cpw", "kurtogram")]
+    imp = Impulsiveness(Quantity.VELOCITY, 30.0, 20.0, 10.0, (1000.0, 2000.0), -10.0)
+    h = outer_spall_from_impacts(scores, imp, n_balls=8, th=TH)
+    p = impact_certainty(30.0, 8, TH)
+    assert h is not None and h.type is od and h.impacts == pytest.approx(p)
+    assert 0.6 < h.confidence <= p + 1e-12 and "impacts certain to" in h.evidence
+    smooth = dataclasses.replace(imp, spectral_kurtosis=10.0)  # below the bound 14
+    assert outer_spall_from_impacts(scores, smooth, n_balls=8, th=TH) is None
+    unresolved = dataclasses.replace(imp, band_level_db=-80.0)
+    assert outer_spall_from_impacts(scores, unresolved, n_balls=8, th=TH) is None
+    assert outer_spall_from_impacts(scores, None, n_balls=8, th=TH) is None
+    out = arbitrate([[Hypothesis(ow, 1.0, 0.5, "vc lines"), h]], TH)
+    assert [x.type for x in out] == [od, ow]
+    assert out[1].confidence == pytest.approx(1.0 - p)
