@@ -147,3 +147,30 @@ def test_unbalance_torus_is_not_inner_race_waviness(updates, inner_order):
         assert inner == [], inner[0].evidence
     else:
         assert inner and inner[0].wave_order == inner_order and inner[0].rule_score > 0.9
+
+
+def test_loose_bearing_without_references_is_found_from_the_journals_vc_modulation():
+    """h5 (issue 15): a JIS 6306 bearing of nominal gap 11.8 µm run at 2 × that gap, 930 rpm,
+    a residual unbalance of 5 µm, displacement only, no baseline and no journal position
+    (probes not zeroed at the housing centre): 1X does not dominate VC, but the journals'
+    VC harmonics exceed what any gap up to 1.5 × nominal makes under the rotor's weight share
+    (the quasi-static contact law), so it is excessive clearance; the nominal machine is
+    not."""
+    from fault_analyzer_node.unbalance import RotorModel
+    from rotorcm.bearings import load_preset_table
+
+    rotor = RotorModel.from_mapping(load_preset_table("jis6306")["rotor"])
+    cfg = AnalyzerConfig(window_s=2.0, rotor=rotor)
+    nominal = load_preset("jis6306", radial_gap_m=11.8e-6)
+    calls = {}
+    for name, gap in (("loose", 23.8e-6), ("nominal", 11.8e-6)):
+        params = SimParams.from_preset("jis6306", shaft_speed_hz=15.5, radial_gap_m=gap,
+                                       eccentricity_m=5e-6)
+        chunk = sim.simulate(params, 4.0, 5000.0, discard_s=1.0)
+        disp, _, shaft = chunk_to_records(chunk, start_ns=0)
+        d = analyze(disp, bearing=nominal, shaft=shaft, config=cfg)
+        calls[name] = {h.type: h for h in d.faults}
+    loose = calls["loose"].get(FaultType.EXCESSIVE_CLEARANCE)
+    assert loose is not None and loose.confidence > 0.5, calls["loose"]
+    assert "quasi-static contact law" in loose.evidence
+    assert FaultType.EXCESSIVE_CLEARANCE not in calls["nominal"], calls["nominal"]
