@@ -918,8 +918,12 @@ def _rules(w: _Window, lpeaks: Sequence[LabelledPeak], ev: _Evidence, cfg: Analy
         hyps += classify_defects(ev.envelope_scores, th, impulsive=ev.envelope_impulsive,
                                  baseline_db=ev.envelope_baseline_db,
                                  n_balls=w.bearing.n_balls, exclude=ev.envelope_exclude)
-        if not any(h.type is FaultType.OUTER_RACE_DEFECT for h in hyps):
-            # h5: the BPFO family no healthy reference judged, scored where impacts are proven
+        unjudged = (FaultType.OUTER_RACE_DEFECT in ev.envelope_exclude
+                    or (w.quantity is not Quantity.ACCELERATION
+                        and not ev.envelope_baseline_db))
+        if unjudged and not any(h.type is FaultType.OUTER_RACE_DEFECT for h in hyps):
+            # h5: the BPFO family no healthy reference judged (classify_defects leaves it out
+            # of velocity records without one), scored where impacts are proven
             spall = outer_spall_from_impacts(ev.envelope_scores, ev.envelope_impulsive,
                                              n_balls=w.bearing.n_balls, th=th)
             hyps += [spall] if spall is not None else []
