@@ -324,6 +324,20 @@ class ClassifierThresholds:
            "orders N, N + 1 around each multiple k·Nb (the sidebands of k·BPFI); one waviness "
            "order N holds only its multiples nN, an unbalance moving its lines to N ± m only "
            "around N and 2N: consecutive orders around three multiples of Nb are a spall.")
+    # --- h5 (issue 15): clearance without a reference, outer-race spall vs waviness -------
+    vc_quasi_static_ratio: float = _c(
+        0.4, "Below 0.4 × the disc's natural frequency on its shaft the journal follows its "
+             "quasi-static equilibrium at f_vc: the dynamic amplification 1/(1 − 0.4²) ≈ 1.2 "
+             "(1.5 dB) stays inside the model tolerance.")
+    vc_model_tolerance_db: float = _c(
+        3.0, "A journal's VC line must exceed the largest one the quasi-static contact law "
+             "gives any gap up to the alarm gap by 3 dB (a doubling of power): on 40 simulated "
+             "healthy machines below the quasi-static limit the model held the line to +0.6 dB.")
+    vc_model_harmonics: int = _c(
+        2, "The first two VC harmonics of the journals are compared: the cusp of the load "
+           "passing from one ball to two puts the looser bearing's extra modulation into "
+           "2·f_vc, and 3·f_vc lies near the disc mode, where the shaft-only amplification "
+           "1/(1 − (q f_vc/f_n)²) no longer describes the rotor.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -369,6 +383,9 @@ class ClassifierThresholds:
         check_int("spall_comb_min_orders", self.spall_comb_min_orders, 2, 100)
         check_int("inner_spall_max_sideband", self.inner_spall_max_sideband, 1, 100)
         check_int("inner_spall_min_harmonics", self.inner_spall_min_harmonics, 1, 100)
+        check_range("vc_quasi_static_ratio", self.vc_quasi_static_ratio, 0.0, 1.0, lo_open=True)
+        check_range("vc_model_tolerance_db", self.vc_model_tolerance_db, 0.0, 100.0)
+        check_int("vc_model_harmonics", self.vc_model_harmonics, 1, 8)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -45,13 +45,19 @@ import numpy as np
 
 from fault_analyzer_node.classify import (
     ClassifierThresholds,
+    DefectScore,
     FaultType,
     Hypothesis,
     LabelledPeak,
+    classify_defects,
     confidence,
+    impact_certainty,
+    smooth_modulation_sk,
 )
+from fault_analyzer_node.clearance import VcModulation
 from fault_analyzer_node.evidence import JournalEvidence, LineKind, PeakEvidence
 from fault_analyzer_node.families import Family
+from fault_analyzer_node.impulsive import Impulsiveness
 from fault_analyzer_node.motion import Motion, MotionKind
 from fault_analyzer_node.position import StaticShift
 from rotorcm.bearings import BearingGeometry
@@ -62,6 +68,7 @@ __all__ = [
     "Rule",
     "arbitrate",
     "distributed_hypotheses",
+    "outer_spall_from_impacts",
     "peak_evidence",
 ]
 
@@ -93,6 +100,10 @@ class DistributedEvidence:
     envelope_in_run : bool
         Some record of the run gets the envelope (impact) analysis: localized defects are
         judged there, not from the line spectrum (:func:`rule_ball_spall_comb`).
+    vc_modulation : VcModulation or None
+        The journals' measured VC line against the largest a gap below the alarm makes
+        (:mod:`~fault_analyzer_node.clearance`; None = no displacement record of the journals,
+        rotor unknown, or f_vc beyond the quasi-static limit).
     """
 
     peaks: PeakEvidence
@@ -106,6 +117,7 @@ class DistributedEvidence:
     unbalance_load_ratio: float | None = None
     static: StaticShift | None = None
     envelope_in_run: bool = False
+    vc_modulation: VcModulation | None = None
 
     def lifted(self, th: ClassifierThresholds) -> bool:
         """The measured unbalance's rotating force reaches ``th.static_lift_load_ratio`` ×
@@ -340,14 +352,41 @@ def rule_excessive_clearance(ev: DistributedEvidence, th: ClassifierThresholds
                           min(1.0, 20 * math.log10(j.ratio) / 20.0),
                           f"{text}; {r.text}; motion {ev.motion.label}; subharmonics: {sub}",
                           measured=True)
+    by_vc = _clearance_from_vc_modulation(ev, th, c_extra)
     if pe.a1x <= 0 or not r.dominant(th) or r.ratio_db is None:
-        return None
+        return by_vc
     conf = confidence(r.x1_db, c_extra, th)
     if conf <= 0:
-        return None
+        return by_vc
     frac_sub = _sum2(pe.subharmonics) / pe.total
-    return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, r.ratio_db / 20.0 + frac_sub),
-                      f"{r.dominance}; motion {ev.motion.label}; subharmonics: {sub}")
+    by_1x = Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, r.ratio_db / 20.0 + frac_sub),
+                       f"{r.dominance}; motion {ev.motion.label}; subharmonics: {sub}")
+    return by_1x if by_vc is None or by_1x.confidence >= by_vc.confidence else by_vc
+
+
+def _clearance_from_vc_modulation(ev: DistributedEvidence, th: ClassifierThresholds,
+                                  c_extra: float) -> Hypothesis | None:
+    """Excessive clearance from the journals' VC line, without a reference (h5).
+
+    A larger gap against the Hertz deflection leaves fewer balls in the load zone, so the
+    journal's sink is modulated more deeply as the balls roll through it
+    (:func:`~fault_analyzer_node.clearance.vc_line_m`). Below the quasi-static limit the
+    measured line is compared with the largest one the contact law gives *any* gap up to the
+    alarm gap under the static load and the unbalance force (``ev.vc_modulation``): beyond it
+    by ``th.vc_model_tolerance_db`` the gap is larger than the alarm. Not used where the
+    journal lifts off (:meth:`DistributedEvidence.lifted`): the load is then not static.
+    """
+    vm = ev.vc_modulation
+    if vm is None or ev.lifted(th):
+        return None
+    x = vm.ratio_db - th.vc_model_tolerance_db
+    conf = confidence(x, x + c_extra, th)
+    if conf <= 0:
+        return None
+    return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, vm.ratio_db / 20.0),
+                      f"{vm.text()}: fewer balls carry the load than any gap below the alarm "
+                      f"allows (model tolerance {th.vc_model_tolerance_db:g} dB); motion "
+                      f"{ev.motion.label}; subharmonics: {_fmt(ev.peaks.subharmonics) or 'none'}")
 
 
 def rule_unbalance(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothesis | None:
@@ -933,6 +972,38 @@ def distributed_hypotheses(ev: DistributedEvidence, th: ClassifierThresholds
     return [h for rule in RULES if (h := rule.score(ev, th)) is not None]
 
 
+def outer_spall_from_impacts(scores: Sequence[DefectScore], impulsive: Impulsiveness | None,
+                             *, n_balls: int, th: ClassifierThresholds) -> Hypothesis | None:
+    """Outer-race spall where no healthy reference judges the BPFO family (h5).
+
+    BPFO = f_vc: every loaded bearing's balls put a comb there as they enter the load zone,
+    so a velocity record without a baseline (or a record whose analysis channel is not the
+    baseline's) does not score the outer-race family
+    (:func:`~fault_analyzer_node.classify.classify_defects`). A spall also makes *impacts*,
+    which no smooth ball passage does: where the band's spectral kurtosis lies beyond the
+    bound ``2·Nb − 2`` of any smooth modulation
+    (:func:`~fault_analyzer_node.classify.impact_certainty` > 0) the BPFO family is scored
+    after all, its confidence scaled by that certainty. None without impulsiveness, in a band
+    below the sensor's dynamic range, or without proven impacts.
+    """
+    if impulsive is None or not scores or impulsive.band_level_db < -th.dynamic_range_db:
+        return None
+    p_imp = impact_certainty(impulsive.spectral_kurtosis, n_balls, th)
+    if p_imp <= 0.0:
+        return None
+    others = tuple(t for t in scores[0].energy_db if t is not FaultType.OUTER_RACE_DEFECT)
+    found = classify_defects(scores, th, kurtosis=impulsive.spectral_kurtosis,
+                             n_balls=n_balls, exclude=others)
+    if not found:
+        return None
+    h = found[0]
+    return replace(h, confidence=h.confidence * p_imp,
+                   evidence=f"{h.evidence}; {impulsive.text()}: impacts certain to {p_imp:.2f} "
+                            f"(SK over the {smooth_modulation_sk(n_balls):.0f} of any smooth "
+                            "ball passage), so the BPFO = f_vc comb is a spall's, scored "
+                            f"without a healthy reference and scaled by {p_imp:.2f}")
+
+
 # ------------------------------------------------------------------ arbitration
 
 
@@ -1025,7 +1096,15 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence * h.vc_share, default=None)
-    if outer is not None and other is not None and other.confidence * other.vc_share > 0:
+    # h5: proven impacts (a spectral kurtosis beyond any smooth modulation's) are a localized
+    # defect's; on the outer race its BPFO = f_vc comb is the changed VC response itself
+    impacts = max((best[t].impacts for t in _DEFECTS if t in best), default=0.0)
+    if outer is not None and impacts > 0 and (
+            other is None or impacts > other.confidence * other.vc_share):
+        best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
+            outer, impacts, f"the record shows impacts (certainty {impacts:.2f}), which no "
+                            "waviness makes: a spall's BPFO = f_vc comb changes the VC lines")
+    elif outer is not None and other is not None and other.confidence * other.vc_share > 0:
         best[FaultType.OUTER_RACE_WAVINESS] = _yield_to(
             outer, other.confidence * other.vc_share,
             f"{other.type.value} explains a changed VC response with lines of its own")

@@ -599,3 +599,57 @@ def test_inner_race_waviness_yields_to_the_spall_lattice():
     assert out[0].type is FaultType.INNER_RACE_DEFECT
     wavy = [h for h in out if h.type is FaultType.INNER_RACE_WAVINESS]
     assert not wavy or wavy[0].confidence < 0.2
+
+
+def test_clearance_without_reference_from_the_journals_vc_modulation():
+    """h5: without journal position or baseline and without a dominant 1X, a journal VC line
+    well over the largest a gap below the alarm makes is excessive clearance; within the
+    model tolerance it is not, nor when the journal lifts off under the unbalance."""
+    from fault_analyzer_node.clearance import VcModulation
+    from fault_analyzer_node.evidence import PeakEvidence
+    from fault_analyzer_node.rules import DistributedEvidence, rule_excessive_clearance
+
+    jis, fr, lines = _lines_at(20.0)
+    vc = LabelledPeak(fr.vc_hz, 1.0, 1e3, "VC", lines["VC"])
+    pe = PeakEvidence(strong=(vc,), total=1.0, a_vc=1.0, f_vc=fr.vc_hz, vc=(vc,),
+                      vc_measured=True)
+    ev = DistributedEvidence(peaks=pe, shaft_hz=20.0, bearing=jis,
+                             motion=Motion(MotionKind.PERIODIC, 1))
+    assert rule_excessive_clearance(ev, TH) is None
+    loose = VcModulation((0.8e-6, 0.05e-6), (0.24e-6, 0.06e-6), "journal_l_y", fr.vc_hz,
+                         198.6, 15e-6)
+    h = rule_excessive_clearance(dataclasses.replace(ev, vc_modulation=loose), TH)
+    assert h is not None and h.confidence > 0.7 and not h.measured
+    assert "+10.5 dB" in h.evidence
+    nominal = dataclasses.replace(loose, measured_m=(0.3e-6, 0.05e-6))
+    assert rule_excessive_clearance(dataclasses.replace(ev, vc_modulation=nominal), TH) is None
+    lifted = dataclasses.replace(ev, vc_modulation=loose, unbalance_load_ratio=1.5)
+    assert rule_excessive_clearance(lifted, TH) is None
+
+
+def test_outer_spall_without_reference_needs_proven_impacts_and_outranks_outer_waviness():
+    """h5: BPFO = f_vc, so without a healthy reference the outer-race family of a velocity
+    record is not scored; proven impacts (SK beyond the 2·Nb − 2 of any smooth ball passage)
+    are a spall's, and score it after all, scaled by their certainty. Outer-race waviness,
+    judged by the same VC lines, yields to that certainty."""
+    from fault_analyzer_node.classify import DefectScore, impact_certainty
+    from fault_analyzer_node.impulsive import Impulsiveness
+    from fault_analyzer_node.rules import outer_spall_from_impacts
+    from rotorcm.signals import Quantity
+
+    od, ir, bd, ow = (FaultType.OUTER_RACE_DEFECT, FaultType.INNER_RACE_DEFECT,
+                      FaultType.BALL_DEFECT, FaultType.OUTER_RACE_WAVINESS)
+    scores = [DefectScore(v, {od: 20.0, ir: 3.0, bd: 2.0}) for v in ("raw", "cpw", "kurtogram")]
+    imp = Impulsiveness(Quantity.VELOCITY, 30.0, 20.0, 10.0, (1000.0, 2000.0), -10.0)
+    h = outer_spall_from_impacts(scores, imp, n_balls=8, th=TH)
+    p = impact_certainty(30.0, 8, TH)
+    assert h is not None and h.type is od and h.impacts == pytest.approx(p)
+    assert 0.6 < h.confidence <= p + 1e-12 and "impacts certain to" in h.evidence
+    smooth = dataclasses.replace(imp, spectral_kurtosis=10.0)  # below the bound 14
+    assert outer_spall_from_impacts(scores, smooth, n_balls=8, th=TH) is None
+    unresolved = dataclasses.replace(imp, band_level_db=-80.0)
+    assert outer_spall_from_impacts(scores, unresolved, n_balls=8, th=TH) is None
+    assert outer_spall_from_impacts(scores, None, n_balls=8, th=TH) is None
+    out = arbitrate([[Hypothesis(ow, 1.0, 0.5, "vc lines"), h]], TH)
+    assert [x.type for x in out] == [od, ow]
+    assert out[1].confidence == pytest.approx(1.0 - p)
