@@ -306,6 +306,10 @@ class ClassifierThresholds:
            "passing from one ball to two puts the looser bearing's extra modulation into "
            "2·f_vc, and 3·f_vc lies near the disc mode, where the shaft-only amplification "
            "1/(1 − (q f_vc/f_n)²) no longer describes the rotor.")
+    vc_model_max_score: float = _c(
+        0.6, "A deeper VC modulation is also what an outer-race waviness or a spall under the "
+             "load zone makes (BPFO = f_vc), so a clearance judged from it alone is capped "
+             "below the 0.7 of a confident call.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -350,6 +354,7 @@ class ClassifierThresholds:
         check_range("vc_quasi_static_ratio", self.vc_quasi_static_ratio, 0.0, 1.0, lo_open=True)
         check_range("vc_model_tolerance_db", self.vc_model_tolerance_db, 0.0, 100.0)
         check_int("vc_model_harmonics", self.vc_model_harmonics, 1, 8)
+        check_range("vc_model_max_score", self.vc_model_max_score, 0.0, 1.0)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -370,19 +370,22 @@ def _clearance_from_vc_modulation(ev: DistributedEvidence, th: ClassifierThresho
     (:func:`~fault_analyzer_node.clearance.vc_line_m`). Below the quasi-static limit the
     measured line is compared with the largest one the contact law gives *any* gap up to the
     alarm gap under the static load and the unbalance force (``ev.vc_modulation``): beyond it
-    by ``th.vc_model_tolerance_db`` the gap is larger than the alarm. Not used where the
-    journal lifts off (:meth:`DistributedEvidence.lifted`): the load is then not static.
+    by ``th.vc_model_tolerance_db`` the gap is larger than the alarm. The score is capped at
+    ``th.vc_model_max_score``: an outer-race waviness or spall under the load zone deepens the
+    VC modulation too. Not used where the journal lifts off
+    (:meth:`DistributedEvidence.lifted`): the load is then not static.
     """
     vm = ev.vc_modulation
     if vm is None or ev.lifted(th):
         return None
     x = vm.ratio_db - th.vc_model_tolerance_db
-    conf = confidence(x, x + c_extra, th)
+    conf = min(th.vc_model_max_score, confidence(x, x + c_extra, th))
     if conf <= 0:
         return None
     return Hypothesis(FaultType.EXCESSIVE_CLEARANCE, conf, min(1.0, vm.ratio_db / 20.0),
                       f"{vm.text()}: fewer balls carry the load than any gap below the alarm "
-                      f"allows (model tolerance {th.vc_model_tolerance_db:g} dB); motion "
+                      f"allows (model tolerance {th.vc_model_tolerance_db:g} dB; score at most "
+                      f"{th.vc_model_max_score:g}: an outer-race fault modulates VC too); motion "
                       f"{ev.motion.label}; subharmonics: {_fmt(ev.peaks.subharmonics) or 'none'}")
 
 

@@ -442,7 +442,8 @@ def test_clearance_without_reference_from_the_journals_vc_modulation():
     loose = VcModulation((0.8e-6, 0.05e-6), (0.24e-6, 0.06e-6), "journal_l_y", fr.vc_hz,
                          198.6, 15e-6)
     h = rule_excessive_clearance(dataclasses.replace(ev, vc_modulation=loose), TH)
-    assert h is not None and h.confidence > 0.7 and not h.measured
+    assert h is not None and h.confidence == pytest.approx(TH.vc_model_max_score)
+    assert not h.measured and TH.vc_model_max_score < 0.7  # never a confident call alone
     assert "+10.5 dB" in h.evidence
     nominal = dataclasses.replace(loose, measured_m=(0.3e-6, 0.05e-6))
     assert rule_excessive_clearance(dataclasses.replace(ev, vc_modulation=nominal), TH) is None
