@@ -288,6 +288,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"over every scored size (one-sided bounds counted as misses): within 20 % "
           f"{fig['within_all']:.3f}; one-sided bounds {fig['bounds']:.3f}; misfit ranking "
           f"fixed {fig['fixed']:.0f}, broke {fig['broke']:.0f}")
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
+    print(f"machine load at the end (1/5/15 min averages): {load[0]:.1f} {load[1]:.1f} "
+          f"{load[2]:.1f} on {os.cpu_count()} cores (fit_s is the fit's CPU time per process)")
     print(f"size_within_20pct: {fig['within']:.3f} interval_coverage: {fig['coverage']:.3f} "
           f"fit_s_p95: {fig['fit_s_p95']:.2f}")
     return 0

@@ -385,9 +385,10 @@ def test_high_outer_waviness_order_is_read_from_the_raised_vc_harmonic():
     """An outer-race waviness of order 34 on a JIS 6306 (8 balls; 34 = 4·8 + 2, none of the
     linear-theory orders q·Nb ± 1 of q = 1, 2 the search tried before, which fitted such a
     race 3-7x too large at misfit 12-13): the 4th VC harmonic it raises names the candidate
-    orders, the screening finds 34, and the amplitude is within 20 % (the forward model is
-    the simulator itself; the tolerance covers the sensor noise-free measured record's
-    Welch averaging against the forward model's one segment)."""
+    orders, the screening finds 34, and the amplitude is within 20 % (the benchmark's
+    tolerance: the forward model is the simulator itself, but the measured levels are Welch
+    averages of a longer record and the forward model's one segment after a short
+    transient)."""
     rpm, pmax = float(RNG.uniform(1200, 2400)), float(RNG.uniform(0.3e-6, 1e-6))
     p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_waviness_pmax_m=pmax,
                               outer_waviness_order=34, eccentricity_m=1e-5)
