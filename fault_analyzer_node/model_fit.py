@@ -439,9 +439,11 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         default the geometric mean of the bounds.
     guesses : sequence of float
         Further values of the first parameter (SI, e.g. :func:`linear_size_guess`) evaluated
-        beside the grid; the least-cost point of both sets the local search's bracket, its
-        neighbours among them (a narrow basin the grid steps over is found from a guess
-        inside it).
+        beside the grid. The local search runs in the best grid point's bracket, its grid
+        neighbours, and, when a guess costs less than every grid point, also between that
+        guess' neighbours among grid and guesses (a narrow basin the grid steps over is
+        found from a guess inside it); the least cost is kept, so a guess never loses a
+        basin the grid alone finds.
 
     Returns
     -------
@@ -515,12 +517,20 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
                        f"{params[0].name}{why}")
     i = int(np.argmin(costs))
     x0 = pts[i]
-    if p == 1:  # 1-D: bounded Brent in the grid point's bracket, then the polish
-        a, b = merged[max(i - 1, 0)], merged[min(i + 1, merged.size - 1)]
-        br = minimize_scalar(lambda v: cost(np.array([v])), bounds=(a, b), method="bounded",
-                             options={"xatol": 0.005, "maxiter": max_evaluations})
-        if cost(np.array([br.x])) <= costs[i]:
-            x0 = np.array([float(br.x)])
+    if p == 1:  # 1-D: bounded Brent in the best grid point's bracket (and, when a guess is
+        # better still, in the guess' bracket among grid and guesses), the best kept
+        on_grid = np.isin(merged, grid)
+        j = int(np.flatnonzero(on_grid)[np.argmin(costs[on_grid])])
+        gi = int(np.searchsorted(grid, merged[j]))
+        brackets = [(grid[max(gi - 1, 0)], grid[min(gi + 1, grid_points - 1)])]
+        if not on_grid[i]:
+            brackets.append((merged[max(i - 1, 0)], merged[min(i + 1, merged.size - 1)]))
+        for a, b in brackets:
+            br = minimize_scalar(lambda v: cost(np.array([v])), bounds=(a, b),
+                                 method="bounded",
+                                 options={"xatol": 0.005, "maxiter": max_evaluations})
+            if cost(np.array([br.x])) <= cost(x0):
+                x0 = np.array([float(br.x)])
     h = CURVATURE_STEP_DECADES
 
     def fun(u: np.ndarray) -> np.ndarray:
