@@ -69,15 +69,20 @@ def test_channel_list_parameter_values():
 
 
 def test_baseline_option_of_analyze(capsys):
-    """``--baseline``: the outer-race waviness bag is healthy alone and outer-race waviness
-    against the healthy bag; a faulty baseline is used with a warning; a missing one is an
+    """``--baseline``: the outer-race waviness bag shows no outer-race fault alone (at most the
+    capped clearance call of its deeper VC line) and outer-race waviness against the healthy bag; a faulty baseline is used with a warning; a missing one is an
     error naming it."""
     from rotorcm.paths import repo_root
 
     bags = repo_root() / "bags"
     wavy = str(bags / "outer_waviness")
     assert main(["analyze", wavy, "--json", "--window-s", "3"]) == 0
-    assert json.loads(capsys.readouterr().out)["faults"] == []
+    # alone, the waviness adds no line of its own: it deepens the VC line, which the clearance
+    # rule without a reference reads against the contact law (a loose gap deepens it too), so
+    # at most that ambiguous call, never confident, and saying an outer-race fault fits as well
+    alone = json.loads(capsys.readouterr().out)["faults"]
+    assert all(f["type"] == "excessive_clearance" and f["confidence"] < 0.7
+               and "an outer-race fault modulates VC too" in f["evidence"] for f in alone)
     assert main(["analyze", wavy, "--json", "--window-s", "3", "--baseline",
                  str(bags / "healthy")]) == 0
     top = json.loads(capsys.readouterr().out)["faults"][0]
