@@ -70,8 +70,8 @@ def test_channel_list_parameter_values():
 
 def test_baseline_option_of_analyze(capsys):
     """``--baseline``: the outer-race waviness bag shows no outer-race fault alone (at most the
-    capped clearance call of its deeper VC line) and outer-race waviness against the healthy bag; a faulty baseline is used with a warning; a missing one is an
-    error naming it."""
+    capped clearance call of its deeper VC line) and outer-race waviness against the healthy
+    bag; a faulty baseline is used with a warning; a missing one is an error naming it."""
     from rotorcm.paths import repo_root
 
     bags = repo_root() / "bags"
