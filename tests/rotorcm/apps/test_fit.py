@@ -49,6 +49,22 @@ def _as_hypothesis(d, fault: FaultType, order: int | None = None):
     return dataclasses.replace(d, faults=[Hypothesis(fault, 0.9, 0.5, "test", order)])
 
 
+def _fit_outer_waviness_without_order(rpm: float, pmax: float, order: int):
+    """Simulate an outer-race waviness (JIS 6306) and fit it as an outer-race waviness whose
+    order the analyzer did not give; assert the order found and the amplitude within 20 %.
+    Returns the fit's outcome, the diagnosis (with that one hypothesis), the blocks and the
+    custom data."""
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_waviness_pmax_m=pmax,
+                              outer_waviness_order=order, eccentricity_m=1e-5)
+    d, blocks, custom = _diagnose(p)
+    d = _as_hypothesis(d, FaultType.OUTER_RACE_WAVINESS, None)
+    (o,), notes = fit_diagnosis(d, blocks, custom)
+    assert notes == [] and o.size is not None, o.reason
+    assert o.order == order, (rpm, pmax, o.order, o.size)
+    assert o.size.value == pytest.approx(pmax, rel=0.2), (rpm, pmax, o.size)
+    return o, d, blocks, custom
+
+
 def test_inner_waviness_amplitude_is_recovered():
     rpm, pmax = float(RNG.uniform(1500, 3600)), float(RNG.uniform(0.6e-6, 3e-6))
     order = int(RNG.choice([7, 9, 11, 13]))
@@ -361,14 +377,7 @@ def test_outer_waviness_without_an_order_searches_the_orders_that_excite_its_lin
     assert outer_waviness_orders(8, [1, 2]) == [7, 9, 8, 6, 10, 15, 17, 16, 14, 18]
     assert outer_waviness_orders(7, [4]) == [27, 29, 28, 26, 30]
     rpm, pmax = float(RNG.uniform(1500, 3000)), float(RNG.uniform(1e-6, 3e-6))
-    p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_waviness_pmax_m=pmax,
-                              outer_waviness_order=9, eccentricity_m=1e-5)
-    d, blocks, custom = _diagnose(p)
-    d = _as_hypothesis(d, FaultType.OUTER_RACE_WAVINESS, None)
-    (o,), notes = fit_diagnosis(d, blocks, custom)
-    assert notes == [] and o.size is not None, o.reason
-    assert o.order == 9, (o.order, o.size)
-    assert o.size.value == pytest.approx(pmax, rel=0.2), (rpm, pmax, o.size)
+    _, d, blocks, custom = _fit_outer_waviness_without_order(rpm, pmax, 9)
     # the other waviness types still need the analyzer's order
     d2 = _as_hypothesis(d, FaultType.INNER_RACE_WAVINESS, None)
     (o2,), _ = fit_diagnosis(d2, blocks, custom)
@@ -390,12 +399,5 @@ def test_high_outer_waviness_order_is_read_from_the_raised_vc_harmonic():
     averages of a longer record and the forward model's one segment after a short
     transient)."""
     rpm, pmax = float(RNG.uniform(1200, 2400)), float(RNG.uniform(0.3e-6, 1e-6))
-    p = SimParams.from_preset("jis6306", shaft_speed_hz=rpm / 60, outer_waviness_pmax_m=pmax,
-                              outer_waviness_order=34, eccentricity_m=1e-5)
-    d, blocks, custom = _diagnose(p)
-    d = _as_hypothesis(d, FaultType.OUTER_RACE_WAVINESS, None)
-    (o,), notes = fit_diagnosis(d, blocks, custom)
-    assert notes == [] and o.size is not None, o.reason
-    assert o.order == 34, (rpm, pmax, o.order, o.size)
-    assert o.size.value == pytest.approx(pmax, rel=0.2), (rpm, pmax, o.size)
+    o, *_ = _fit_outer_waviness_without_order(rpm, pmax, 34)
     assert o.size.misfit < 2.0
