@@ -123,14 +123,21 @@ class CalibrationContext:
         return cls(sensors, "+baseline" in key, "+journal" in key, not key.endswith("-rotor"))
 
 
+def _rank_group(c: CalibrationContext, k: int) -> str:
+    return "top" if k == 0 else "other"
+
+
+def _baseline_group(c: CalibrationContext, k: int) -> str:
+    return "baseline" if c.baseline else "no baseline"
+
+
 #: groupings a map can be conditioned on: name → group of (context, rank), the rank being
 #: the hypothesis' place in the report (0 = the top hypothesis)
 GROUPINGS: dict[str, Any] = {
     "none": lambda c, k: "",
-    "rank": lambda c, k: "top" if k == 0 else "other",
-    "baseline": lambda c, k: "baseline" if c.baseline else "no baseline",
-    "rank+baseline": lambda c, k: (("top" if k == 0 else "other") + ", "
-                                   + ("baseline" if c.baseline else "no baseline")),
+    "rank": _rank_group,
+    "baseline": _baseline_group,
+    "rank+baseline": lambda c, k: f"{_rank_group(c, k)}, {_baseline_group(c, k)}",
     "journal": lambda c, k: "journal" if c.journal else "no journal",
     "sensors": lambda c, k: c.sensors,
 }
