@@ -369,7 +369,12 @@ def test_fusion_topics_bring_the_accelerometer_into_each_window(ros_graph):
     ros_graph.add(RotorSimNode(context=ros_graph.context, parameter_overrides=[
         *SIM, Parameter("sensors", value="displacement,acceleration"),
         Parameter("shaft_speed_hz", value=25.0), Parameter("eccentricity_m", value=0.0),
-        Parameter("outer_spall_depth_m", value=5e-6)]))
+        Parameter("outer_spall_depth_m", value=5e-6),
+        # the example bag's 5 % accelerometer noise (rotorcm bags, ~20 m/s^2 RMS): a noise-free
+        # simulated spall is a pure line spectrum that cepstral pre-whitening flattens
+        # (docs/classification.md, h2), so without it only the windows whose impacts passed the
+        # SK bound were called, and the test passed in 40 s or timed out at 180 s by chance
+        Parameter("noise_acceleration_m_per_s2", value=1.0), Parameter("noise_seed", value=1)]))
     ros_graph.add(FaultAnalyzerNode(context=ros_graph.context, parameter_overrides=[
         *ANA, Parameter("fusion_topics", value="vibration/acceleration")]))
     w = Watch(ros_graph.node("watch"))
