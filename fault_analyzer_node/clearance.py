@@ -17,7 +17,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from rotorcm.bearings import BearingGeometry
 from rotorcm.errors import ParameterError
@@ -27,7 +26,9 @@ __all__ = [
     "VcModulation",
     "bearing_load_n",
     "hertz_deflection_m",
+    "journal_sinks_m",
     "nominal_vc_bound_m",
+    "pitch_angles_rad",
     "sink_over_cage_angle_m",
     "vc_line_m",
     "vc_modulation_evidence",
@@ -36,8 +37,9 @@ __all__ = [
 
 def hertz_deflection_m(load_n: float, gap_m: float, bearing: BearingGeometry) -> float:
     """Deflection ``r − γ`` (m) of a journal under the radial load ``load_n`` (N) in a bearing
-    of radial gap ``gap_m`` (m): the root of ``Σ_j Kb max(r cos θ_j − γ, 0)^{3/2} cos θ_j
-    = W`` with a ball in the load direction (docs/model.md §1.3, eq. 1).
+    of radial gap ``gap_m`` (m) with a ball in the load direction: the root of ``Σ_j Kb
+    max(r cos θ_j − γ, 0)^{3/2} cos θ_j = W`` (docs/model.md §1.3, eq. 1), the cage angle
+    φ = 0 of :func:`sink_over_cage_angle_m`.
 
     Raises
     ------
@@ -46,17 +48,7 @@ def hertz_deflection_m(load_n: float, gap_m: float, bearing: BearingGeometry) ->
     """
     check_range("load_n", load_n, 0.0, 1e9)
     check_range("gap_m", gap_m, 0.0, 1.0)
-    if load_n == 0.0:
-        return 0.0
-    theta = 2.0 * math.pi * np.arange(bearing.n_balls) / bearing.n_balls
-    c = np.cos(theta)
-    kb = bearing.hertz_constant_n_per_m1_5
-
-    def excess(d: float) -> float:
-        return float(kb * np.sum(np.maximum((gap_m + d) * c - gap_m, 0.0) ** 1.5 * c)) - load_n
-
-    hi = (load_n / kb) ** (2.0 / 3.0)  # one ball alone carries it: the largest deflection
-    return float(brentq(excess, 0.0, 1.001 * hi + 1e-15, xtol=1e-12))
+    return float(journal_sinks_m(load_n, np.array([gap_m]), bearing, np.zeros(1))[0, 0]) - gap_m
 
 
 def bearing_load_n(*, disc_mass_kg: float, journal_mass_kg: float, gravity_m_per_s2: float,
@@ -98,17 +90,25 @@ def sink_over_cage_angle_m(load_n: float, gap_m: float, bearing: BearingGeometry
     check_range("load_n", load_n, 0.0, 1e9)
     check_range("gap_m", gap_m, 0.0, 1.0)
     check_range("n_angles", n_angles, 8, 1e5)
-    return _sinks(load_n, np.array([gap_m]), bearing, int(n_angles))[0]
+    phi = pitch_angles_rad(bearing, n_angles)
+    return journal_sinks_m(load_n, np.array([gap_m]), bearing, phi)[0]
 
 
-def _sinks(load_n: float, gaps_m: np.ndarray, bearing: BearingGeometry, n_angles: int
+def pitch_angles_rad(bearing: BearingGeometry, n_angles: int) -> np.ndarray:
+    """``n_angles`` cage angles evenly over one ball pitch ``2π/Nb``, from 0 (rad)."""
+    return np.arange(int(n_angles)) / int(n_angles) * 2.0 * math.pi / bearing.n_balls
+
+
+def journal_sinks_m(load_n: float, gaps_m: np.ndarray, bearing: BearingGeometry, phi: np.ndarray
            ) -> np.ndarray:
-    """:func:`sink_over_cage_angle_m` for several gaps at once, shape (gaps, angles) (m)."""
+    """Sink ``r`` (m) along the load per gap and cage angle ``phi`` (rad), shape (gaps,
+    angles): the one solve of the contact balance that :func:`sink_over_cage_angle_m`,
+    :func:`hertz_deflection_m` and :func:`~fault_analyzer_node.position.static_sink_m`
+    share."""
     g = np.asarray(gaps_m, dtype=np.float64)[:, None]
     if load_n == 0.0:
-        return np.broadcast_to(g, (g.shape[0], n_angles)).copy()
+        return np.broadcast_to(g, (g.shape[0], phi.size)).copy()
     kb = bearing.hertz_constant_n_per_m1_5
-    phi = np.arange(n_angles) / n_angles * 2.0 * math.pi / bearing.n_balls
     c = np.cos(phi[:, None] + 2.0 * math.pi * np.arange(bearing.n_balls)[None, :] /
                bearing.n_balls)
     cmax = np.maximum(c.max(axis=1), 1e-3)[None, :]
@@ -162,7 +162,7 @@ def nominal_vc_bound_m(bearing: BearingGeometry, *, loads_n: tuple[float, ...],
     out = np.zeros(int(n_harmonics))
     for w in loads_n:
         check_range("load_n", w, 0.0, 1e9)
-        r = _sinks(w, gaps, bearing, _N_ANGLES)
+        r = journal_sinks_m(w, gaps, bearing, pitch_angles_rad(bearing, _N_ANGLES))
         amp = 2.0 * np.abs(np.fft.rfft(r, axis=1)[:, 1:int(n_harmonics) + 1]) / _N_ANGLES
         out = np.maximum(out, amp.max(axis=0))
     return out

@@ -27,13 +27,12 @@ against one of two references (:class:`StaticShift`):
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
+from fault_analyzer_node.clearance import journal_sinks_m, pitch_angles_rad
 from rotorcm.bearings import BearingGeometry
 from rotorcm.errors import SignalError
 from rotorcm.validation import check_range
@@ -154,33 +153,21 @@ def shift_from_baseline(statics: Mapping[str, ChannelStatics],
 def static_sink_m(load_n: float, gap_m: float, bearing: BearingGeometry, *,
                   n_angles: int = 32) -> float:
     """Mean static sink (m) of a journal under the radial load ``load_n`` (N) in a bearing of
-    radial gap ``gap_m`` (m), averaged over the cage angle: per angle φ the root ``r`` of
-    ``Σ_j Kb max(r cos θ_j − γ, 0)^{3/2} cos θ_j = W``, ``θ_j = φ + 2πj/Nb`` (docs/model.md
-    §1.3, eq. 1; the load direction only), φ over one ball pitch.
+    radial gap ``gap_m`` (m), averaged over the cage angle: the mean over one ball pitch
+    (``n_angles`` angles) of :func:`~fault_analyzer_node.clearance.sink_over_cage_angle_m`,
+    per angle φ the root ``r`` of ``Σ_j Kb max(r cos θ_j − γ, 0)^{3/2} cos θ_j = W``,
+    ``θ_j = φ + 2πj/Nb`` (docs/model.md §1.3, eq. 1; the load direction only).
 
     Raises
     ------
     ParameterError
-        A negative load or gap.
+        A negative load or gap, or fewer than one angle.
     """
     check_range("load_n", load_n, 0.0, 1e9)
     check_range("gap_m", gap_m, 0.0, 1.0)
-    if load_n == 0.0:
-        return gap_m
-    kb = bearing.hertz_constant_n_per_m1_5
-    j = 2.0 * math.pi * np.arange(bearing.n_balls) / bearing.n_balls
-    out = []
-    for phi in np.arange(n_angles) / n_angles * 2.0 * math.pi / bearing.n_balls:
-        c = np.cos(phi + j)
-
-        def excess(r: float, c: np.ndarray = c) -> float:
-            return float(kb * np.sum(np.maximum(r * c - gap_m, 0.0) ** 1.5 * c)) - load_n
-
-        # the nearest ball alone carries it: the largest sink
-        cmax = max(float(np.max(c)), 1e-3)
-        hi = (gap_m + (load_n / (kb * cmax)) ** (2.0 / 3.0)) / cmax
-        out.append(brentq(excess, gap_m, 1.001 * hi + 1e-15, xtol=1e-13))
-    return float(np.mean(out))
+    check_range("n_angles", n_angles, 1, 1e5)
+    phi = pitch_angles_rad(bearing, int(n_angles))
+    return float(np.mean(journal_sinks_m(load_n, np.array([gap_m]), bearing, phi)))
 
 
 def shift_from_nominal(statics: Mapping[str, ChannelStatics], *, bearing: BearingGeometry,

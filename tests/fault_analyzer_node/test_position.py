@@ -22,11 +22,16 @@ W = 196.7  # N, the default rotor's weight share per bearing (docs/model.md §2.
 
 def test_sink_at_a_ball_under_the_journal_is_gap_plus_hertz_deflection():
     """With one cage angle (a ball at the bottom) the sink is γ + δ(W) of
-    clearance.hertz_deflection_m (an independent root solve); the extra gap sinks the
-    journal by at least itself (fewer balls carry the load)."""
+    clearance.hertz_deflection_m, and it balances the load: Σ Kb (r cos θ_j − γ)^1.5 cos θ_j
+    = W, checked here by summing the ball forces; the extra gap sinks the journal by at
+    least itself (fewer balls carry the load)."""
+    c = np.cos(2 * np.pi * np.arange(JIS.n_balls) / JIS.n_balls)
     for gap in (5e-6, 20e-6, 60e-6):
         bottom = gap + hertz_deflection_m(W, gap, JIS)
-        assert static_sink_m(W, gap, JIS, n_angles=1) == pytest.approx(bottom, rel=1e-6)
+        sink = static_sink_m(W, gap, JIS, n_angles=1)
+        assert sink == pytest.approx(bottom, rel=1e-9)
+        force = JIS.hertz_constant_n_per_m1_5 * np.sum(np.maximum(sink * c - gap, 0.0) ** 1.5 * c)
+        assert force == pytest.approx(W, rel=1e-9)
     assert static_sink_m(W, 40e-6, JIS) - static_sink_m(W, 20e-6, JIS) > 20e-6
     assert static_sink_m(0.0, 20e-6, JIS) == 20e-6
     seven = load_preset("jis6306", n_balls=7)  # odd ball count: the bracket still holds
