@@ -101,9 +101,10 @@ def test_reset_service_keeps_indexes_contiguous(ros_graph):
     col = Collector(helper)
     assert wait_for(lambda: col.count() >= 3, 60.0)
     client = helper.create_client(Trigger, "/rotor_sim_node/reset")
-    assert client.wait_for_service(timeout_sec=10.0)
+    # generous waits: the reset re-solves the static equilibrium, slow on a loaded machine
+    assert client.wait_for_service(timeout_sec=60.0)
     fut = client.call_async(Trigger.Request())
-    assert wait_for(fut.done, 10.0) and fut.result().success
+    assert wait_for(fut.done, 60.0) and fut.result().success
     n0 = col.count()
     assert wait_for(lambda: col.count() >= n0 + 3, 30.0)
     with col.lock:

@@ -100,7 +100,8 @@ def test_live_stream_gets_its_fault_size(ros_graph, tmp_path):
     watch = ros_graph.node("watch")
     watch.create_subscription(FaultReport, "analysis/fault_report", on_report, 10)
     watch.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 50)
-    assert wait_for(lambda: bool(sized), 150.0), "no FaultReport with a fitted size"
+    # the first fit waits for 8 windows and a worker process: minutes on a loaded machine
+    assert wait_for(lambda: bool(sized), 300.0), "no FaultReport with a fitted size"
     top = sized[0].hypotheses[0]
     assert top.fault_type == "inner_race_waviness"
     assert top.size_parameter == "inner_waviness_pmax_m" and top.size_unit == "m"

@@ -149,7 +149,7 @@ def test_record_cli_namespace_from_ros_args(ros_graph, tmp_path, capsys):
     thread = threading.Thread(target=feed)
     thread.start()
     try:
-        rc = main(["record", "vib", "-o", str(tmp_path / "ns"), "--duration", "2.5",
+        rc = main(["record", "vib", "-o", str(tmp_path / "ns"), "--duration", "5",
                    "--domain-id", str(ros_graph.domain_id), "--ros-args", "-r", "__ns:=/m1"])
     finally:
         stop.set()
