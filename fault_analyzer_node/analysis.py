@@ -60,6 +60,7 @@ from fault_analyzer_node.evidence import (
     LineKind,
     baseline_deltas,
     comb_evidence,
+    spall_lattice_evidence,
 )
 from fault_analyzer_node.families import Family, Line, kinematic_lines, label_peaks, match_lines
 from fault_analyzer_node.impulsive import Impulsiveness, measure_impulsiveness
@@ -855,6 +856,13 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
             unbalance_load_ratio=load_ratio, static=static_shift,
             envelope_in_run=(envelope_in_run if envelope_in_run is not None
                              else _envelope_applies(w, cfg)))
+        # h4: the spall lattices on every channel, at the predicted lines
+        distributed = replace(distributed, lattices=spall_lattice_evidence(
+            s.amp, w.channel_names, w.quantity, shaft_hz=w.shaft_hz, vc_hz=vc_meas,
+            bearing=w.bearing, floor_width_bins=s.floor_width_bins, min_snr=th.min_peak_snr,
+            dynamic_range_db=th.dynamic_range_db, harmonics=th.spall_lattice_harmonics,
+            inner_sidebands=th.inner_spall_max_sideband,
+            ball_sidebands=th.ball_spall_max_sideband, torus_max_m=th.torus_max_m))
         # VC harmonics of every channel: compared with a baseline, and a healthy run's
         # make one (outer-race waviness)
         vc_levels = vc_harmonic_levels(

@@ -342,6 +342,20 @@ class ClassifierThresholds:
         0.6, "A deeper VC modulation is also what an outer-race waviness or a spall under the "
              "load zone makes (BPFO = f_vc), so a clearance judged from it alone is capped "
              "below the 0.7 of a confident call.")
+    # --- h4 (issue 15, 2026-12-17 second pass): the spall lattices on every channel -------
+    spall_lattice_harmonics: int = _c(
+        20, "Harmonics h ≤ 20 of the defect rate (BPFI, 2·BSF) are measured on every channel: a "
+            "spall's force steps have a Fourier series falling only as 1/h (a step), so its "
+            "20th harmonic lies 26 dB below the first, inside the noise-free range of a journal "
+            "probe, while a smooth profile's lines end within a few harmonics.")
+    spall_lattice_min_harmonics: int = _c(
+        8, "A spall occupies 8 or more harmonics of its defect lattice: twice the 4 that one "
+           "waviness order with its Hertz harmonic (n ≤ 2) and the unbalance's sidebands can "
+           "touch, or that the machine's own dense lines hit by coincidence.")
+    ball_spall_max_sideband: int = _c(
+        2, "A spalled ball is modulated by its passage through the load zone once per cage "
+           "turn: the zone's first two Fourier orders carry the sidebands 2h·BSF ± k·FTF, "
+           "k ≤ 2, of every harmonic of its pulse train.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -391,6 +405,9 @@ class ClassifierThresholds:
         check_range("vc_model_tolerance_db", self.vc_model_tolerance_db, 0.0, 100.0)
         check_int("vc_model_harmonics", self.vc_model_harmonics, 1, 8)
         check_range("vc_model_max_score", self.vc_model_max_score, 0.0, 1.0)
+        check_int("spall_lattice_harmonics", self.spall_lattice_harmonics, 1, 200)
+        check_int("spall_lattice_min_harmonics", self.spall_lattice_min_harmonics, 1, 200)
+        check_int("ball_spall_max_sideband", self.ball_spall_max_sideband, 0, 100)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -16,7 +16,10 @@ they read the records of this module:
   baseline of the same machine;
 - :class:`PeakEvidence`: the strong peaks of the analysis channel attributed to the kinematic
   families of docs/model.md §4 (shaft, VC, unbalance torus, single-ball comb, lines the
-  healthy baseline already had), the input of the distributed-fault rules.
+  healthy baseline already had), the input of the distributed-fault rules;
+- :class:`LatticeEvidence` (h4): per channel the occupancy of a spall's line lattice
+  (``h·BPFI + l·f_s``, ``2h·BSF + k·FTF``) over many harmonics, measured at the predicted
+  lines (not from the strongest peaks of one channel), the machine's own lines left out.
 
 Frequencies are in Hz, amplitudes in the unit of the record, levels in dB re the local floor.
 """
@@ -41,12 +44,15 @@ __all__ = [
     "CombEvidence",
     "EvidenceFamily",
     "JournalEvidence",
+    "LatticeEvidence",
+    "LatticeFamily",
     "LineKind",
     "LineLevel",
     "PeakEvidence",
     "baseline_deltas",
     "comb_evidence",
     "line_kind",
+    "spall_lattice_evidence",
 ]
 
 
@@ -368,3 +374,147 @@ class PeakEvidence:
     baseline_kept: int = 0
     vc_measured: bool = False
     band_hz: float = 0.0
+
+
+class LatticeFamily(Enum):
+    """The line lattices of a localized defect (h4, :func:`spall_lattice_evidence`)."""
+
+    INNER = "inner-race spall lattice h·BPFI + l·f_s"
+    BALL = "ball spall comb 2h·BSF + k·FTF"
+
+
+@dataclass(frozen=True, slots=True)
+class LatticeEvidence:
+    """Which harmonics of a spall's defect rate carry lines on one channel (h4).
+
+    A spall is a point defect met once per defect period, entered and left with a force step:
+    its force is a pulse train whose Fourier series falls only as 1/h, so the response holds
+    *many consecutive* harmonics of the defect rate, each with the sidebands of the load zone
+    (``± l·f_s`` for the rotating inner ring, ``± k·FTF`` for a ball orbiting with the cage).
+    A waviness raises only the lines its order selects, and a healthy machine none off its
+    own lines (shaft harmonics, VC harmonics, the unbalance torus), which are left out.
+
+    Attributes
+    ----------
+    family : LatticeFamily
+    channel : str
+    quantity : Quantity
+    sides : tuple of tuple of int
+        Per harmonic h = 1 … ``len(sides)`` (those below the band limit): the sideband orders
+        (l or k) whose line is present, i.e. at or above ``min_snr`` × the local floor, within
+        the dynamic range of the channel, and not one of the machine's own lines.
+    best_level_db : float
+        Level of the strongest present member re its floor (dB; −inf when none).
+    """
+
+    family: LatticeFamily
+    channel: str
+    quantity: Quantity
+    sides: tuple[tuple[int, ...], ...]
+    best_level_db: float = -math.inf
+
+    @property
+    def occupied(self) -> tuple[int, ...]:
+        """The harmonics h occupied: inner race, two consecutive orders ``l, l + 1`` present
+        (a point of the ring holds every wave order ``h·Nb + l``; one waviness order only
+        its multiples); ball, any cage sideband present."""
+        if self.family is LatticeFamily.INNER:
+            return tuple(h for h, s in enumerate(self.sides, 1)
+                         if any(x + 1 in s for x in s))
+        return tuple(h for h, s in enumerate(self.sides, 1) if s)
+
+    @property
+    def breadth(self) -> int:
+        """Harmonics the lattice occupies: inner race, the number of occupied harmonics; ball,
+        the run of consecutive occupied harmonics from 2·BSF (the pulse train's fundamental;
+        a wavy ball of order N ≥ 4 leaves 2·BSF empty, one of order 2 reaches 4 or 6·BSF)."""
+        occ = self.occupied
+        if self.family is LatticeFamily.INNER:
+            return len(occ)
+        n = 0
+        while n + 1 in occ:
+            n += 1
+        return n
+
+
+def _machine_lines_hz(shaft_hz: float, vc_hz: float, top_hz: float, torus_max_m: int
+                      ) -> np.ndarray:
+    """The machine's own lines up to ``top_hz``: shaft harmonics ``n·f_s``, VC harmonics and
+    the unbalance torus ``|q·f_vc ± m·f_s|``, m ≤ ``torus_max_m`` (Hz)."""
+    q = np.arange(0, int(top_hz / vc_hz) + 2) if vc_hz > 0 else np.zeros(1)
+    m = np.arange(-torus_max_m, torus_max_m + 1)
+    torus = np.abs(q[:, None] * vc_hz + m[None, :] * shaft_hz).ravel()
+    shaft = np.arange(1, int(top_hz / shaft_hz) + 2) * shaft_hz
+    return np.unique(np.concatenate([torus, shaft]))
+
+
+def spall_lattice_evidence(
+    spectrum: Spectrum,
+    channel_names: Sequence[str],
+    quantity: Quantity,
+    *,
+    shaft_hz: float,
+    vc_hz: float,
+    bearing: BearingGeometry,
+    floor_width_bins: int,
+    min_snr: float,
+    dynamic_range_db: float,
+    harmonics: int,
+    inner_sidebands: int,
+    ball_sidebands: int,
+    torus_max_m: int,
+    tol_bins: int = 1,
+) -> tuple[LatticeEvidence, ...]:
+    """The inner-race and ball spall lattices on every channel of an amplitude spectrum (h4).
+
+    Members: ``h·BPFI + l·f_s`` (|l| ≤ ``inner_sidebands``) and ``2h·BSF + k·FTF``
+    (|k| ≤ ``ball_sidebands``) for h = 1 … ``harmonics``, the bearing frequencies scaled by
+    the measured VC frequency ``vc_hz`` (the cage speed fixes them all), up to the Nyquist
+    frequency less the tolerance. A member is present where the largest bin within
+    ``tol_bins`` of it reaches ``min_snr`` × the moving-median floor and lies within
+    ``dynamic_range_db`` of the channel's strongest bin (the numerical floor of a noise-free
+    record is no line), and it is no line of the machine itself: a shaft harmonic, a VC
+    harmonic or a torus line ``|q·f_vc ± m·f_s|`` (m ≤ ``torus_max_m``) within
+    ``tol_bins + ½`` bins. Measured on every channel because a spall's lines are strongest
+    on the probes next to its bearing, while the analysis channel (largest RMS) is often
+    the disc.
+    """
+    a = np.asarray(spectrum.amplitude, dtype=np.float64).reshape(len(channel_names), -1)
+    res = float(spectrum.resolution)
+    n = a.shape[1]
+    fr = bearing.frequencies(shaft_hz)
+    scale = vc_hz / fr.vc_hz if fr.vc_hz > 0 else 1.0
+    h = np.arange(1, harmonics + 1)
+    fams = {
+        LatticeFamily.INNER: (fr.bpfi_hz * scale, shaft_hz, inner_sidebands),
+        LatticeFamily.BALL: (2 * fr.bsf_hz * scale, fr.ftf_hz * scale, ball_sidebands),
+    }
+    top = (n - 1 - tol_bins) * res
+    own = _machine_lines_hz(shaft_hz, vc_hz, top, torus_max_m)
+    floor = np.maximum(noise_floor(a, width_bins=floor_width_bins), 1e-300)
+    limit = min_snr
+    a_min = a.max(axis=1, keepdims=True) * 10 ** (-dynamic_range_db / 20)
+    out = []
+    for fam, (rate, side_hz, n_side) in fams.items():
+        sides = np.arange(-n_side, n_side + 1)
+        f = h[:, None] * rate + sides[None, :] * side_hz  # (harmonic, side)
+        valid = (f > 0) & (f <= top)
+        if own.size:
+            idx = np.clip(np.searchsorted(own, f), 1, own.size - 1)
+            d_own = np.minimum(np.abs(own[idx] - f), np.abs(own[idx - 1] - f))
+            valid &= d_own > (tol_bins + 0.5) * res
+        n_h = int(np.max(np.nonzero((h * rate + side_hz * n_side) <= top)[0], initial=-1)) + 1
+        k = np.clip(np.round(f / res).astype(int), tol_bins, n - 1 - tol_bins)
+        offs = np.arange(-tol_bins, tol_bins + 1)
+        kk = k[..., None] + offs  # (harmonic, side, window)
+        for r, ch in enumerate(channel_names):
+            win = a[r][kk]
+            j = np.argmax(win, axis=-1)
+            kb = np.take_along_axis(kk, j[..., None], axis=-1)[..., 0]
+            amp = a[r][kb]
+            lv = 20 * np.log10(np.maximum(amp, 1e-300) / floor[r][kb])
+            present = valid & (amp >= limit * floor[r][kb]) & (amp >= a_min[r, 0])
+            per_h = tuple(tuple(int(s) for s in sides[present[i]]) for i in range(n_h))
+            best = float(lv[present].max()) if present.any() else -math.inf
+            out.append(LatticeEvidence(fam, ch, quantity, per_h, best))
+    return tuple(out)

@@ -55,7 +55,13 @@ from fault_analyzer_node.classify import (
     smooth_modulation_sk,
 )
 from fault_analyzer_node.clearance import VcModulation
-from fault_analyzer_node.evidence import JournalEvidence, LineKind, PeakEvidence
+from fault_analyzer_node.evidence import (
+    JournalEvidence,
+    LatticeEvidence,
+    LatticeFamily,
+    LineKind,
+    PeakEvidence,
+)
 from fault_analyzer_node.families import Family
 from fault_analyzer_node.impulsive import Impulsiveness
 from fault_analyzer_node.motion import Motion, MotionKind
@@ -104,6 +110,9 @@ class DistributedEvidence:
         The journals' measured VC line against the largest a gap below the alarm makes
         (:mod:`~fault_analyzer_node.clearance`; None = no displacement record of the journals,
         rotor unknown, or f_vc beyond the quasi-static limit).
+    lattices : tuple of LatticeEvidence
+        h4: the inner-race and ball spall lattices on every channel of the record
+        (:func:`~fault_analyzer_node.evidence.spall_lattice_evidence`; empty = not measured).
     """
 
     peaks: PeakEvidence
@@ -118,6 +127,7 @@ class DistributedEvidence:
     static: StaticShift | None = None
     envelope_in_run: bool = False
     vc_modulation: VcModulation | None = None
+    lattices: tuple[LatticeEvidence, ...] = ()
 
     def lifted(self, th: ClassifierThresholds) -> bool:
         """The measured unbalance's rotating force reaches ``th.static_lift_load_ratio`` ×
@@ -678,6 +688,20 @@ def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hyp
 
 def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
                          ) -> Hypothesis | None:
+    """Ball spall from the line spectrum: the more confident of the cage-modulated comb
+    among the analysis channel's strong peaks (:func:`_ball_spall_from_peaks`, h4/h3; runs
+    without an envelope analysis only) and the comb's breadth on every channel
+    (:func:`rule_ball_spall_lattice`, h4; every displacement and velocity record)."""
+    return _more_confident(_ball_spall_from_peaks(ev, th), rule_ball_spall_lattice(ev, th))
+
+
+def _more_confident(*hs: Hypothesis | None) -> Hypothesis | None:
+    """The hypothesis of highest score among ``hs`` (None when all are None)."""
+    return max((h for h in hs if h is not None), key=lambda h: h.confidence, default=None)
+
+
+def _ball_spall_from_peaks(ev: DistributedEvidence, th: ClassifierThresholds
+                           ) -> Hypothesis | None:
     """Ball spall from the line spectrum (h4, h3): a broad cage-modulated comb over even
     orders of BSF that no single wave order N ≥ 4 makes, whose 2·BSF does not dominate.
 
@@ -904,6 +928,14 @@ class _InnerSpallComb:
 
 def rule_inner_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
                           ) -> Hypothesis | None:
+    """Inner-race spall from the line spectrum: the more confident of the lattice among the
+    analysis channel's strong peaks (:func:`_inner_spall_from_peaks`) and the lattice's
+    breadth on every channel (:func:`rule_inner_spall_lattice`, h4)."""
+    return _more_confident(_inner_spall_from_peaks(ev, th), rule_inner_spall_lattice(ev, th))
+
+
+def _inner_spall_from_peaks(ev: DistributedEvidence, th: ClassifierThresholds
+                            ) -> Hypothesis | None:
     """Inner-race spall from the line spectrum (h4): consecutive wave orders at several
     ball-pass harmonics at once.
 
@@ -943,6 +975,64 @@ def rule_inner_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
         f"{len(comb.lines)} lines hold {100 * frac:.0f} % of the line energy: "
         f"{_fmt(comb.lines)} (a point defect holds consecutive wave orders h·Nb + l; one "
         f"waviness order N only its multiples, at most two harmonics){_kept_text(pe)}")
+
+
+def _lattice_hypothesis(ev: DistributedEvidence, th: ClassifierThresholds,
+                        family: LatticeFamily, rival: LatticeFamily, fault: FaultType
+                        ) -> Hypothesis | None:
+    """The spall of ``family`` from its lattice's breadth on the channel where it is broadest
+    (h4): excess 3 dB (``db_per_extra_line``, each further harmonic an independent
+    observation of the same pulse train) per occupied harmonic from
+    ``spall_lattice_min_harmonics`` on, contrast 3 dB per harmonic over the ``rival``
+    lattice on the same channel (an inner spall's dense lines touch the ball comb and a ball
+    spall's the inner lattice, never as broadly as their own)."""
+    own = [x for x in ev.lattices if x.family is family]
+    if not own:
+        return None
+    best = max(own, key=lambda x: (x.breadth, x.best_level_db))
+    n = best.breadth
+    if n < th.spall_lattice_min_harmonics:
+        return None
+    other = max((x.breadth for x in ev.lattices
+                 if x.family is rival and x.channel == best.channel), default=0)
+    excess = th.db_per_extra_line * (n - th.spall_lattice_min_harmonics + 1)
+    conf = confidence(excess, th.db_per_extra_line * (n - other), th)
+    if conf <= 0:
+        return None
+    searched = len(best.sides)
+    occ = best.occupied
+    what = ("consecutive wave orders h·Nb + l, l + 1 at" if family is LatticeFamily.INNER
+            else "a line 2h·BSF + k·FTF at every")
+    return Hypothesis(
+        fault, conf, min(1.0, n / max(1, searched)),
+        f"line lattice on {best.channel}: {family.value} with {what} harmonic h of "
+        f"{', '.join(map(str, occ[:12]))}{' …' if len(occ) > 12 else ''} ({n} of {searched} "
+        f"searched; the {rival.value} occupies {other}); strongest line "
+        f"{best.best_level_db:.0f} dB over the floor (a spall's force steps have a Fourier "
+        f"series falling as 1/h, so its lines hold many harmonics; a waviness raises only "
+        f"the lines its order selects){_kept_text(ev.peaks)}")
+
+
+def rule_inner_spall_lattice(ev: DistributedEvidence, th: ClassifierThresholds
+                             ) -> Hypothesis | None:
+    """Inner-race spall from the breadth of its lattice ``h·BPFI + l·f_s`` on every channel
+    (h4): consecutive orders ``l, l + 1`` at ``spall_lattice_min_harmonics`` or more of the
+    first ``spall_lattice_harmonics`` BPFI harmonics, measured at the predicted lines (not
+    among the strongest peaks of the analysis channel, which a displacement record's 1/f²
+    and the disc's large RMS leave to the low harmonics)."""
+    return _lattice_hypothesis(ev, th, LatticeFamily.INNER, LatticeFamily.BALL,
+                               FaultType.INNER_RACE_DEFECT)
+
+
+def rule_ball_spall_lattice(ev: DistributedEvidence, th: ClassifierThresholds
+                            ) -> Hypothesis | None:
+    """Ball spall from the breadth of its comb ``2h·BSF + k·FTF`` on every channel (h4): a
+    line at every harmonic from 2·BSF up to at least the ``spall_lattice_min_harmonics``-th
+    (a spalled ball strikes both races once per spin: a pulse train of period π in the spin
+    angle, whose fundamental is 2·BSF; a wavy ball of order N ≥ 4 leaves 2·BSF empty and
+    one of order 2 reaches 4 or 6·BSF with its nonlinear products)."""
+    return _lattice_hypothesis(ev, th, LatticeFamily.BALL, LatticeFamily.INNER,
+                               FaultType.BALL_DEFECT)
 
 
 @dataclass(frozen=True, slots=True)
