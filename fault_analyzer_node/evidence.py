@@ -475,9 +475,10 @@ def spall_lattice_evidence(
     ``dynamic_range_db`` of the channel's strongest bin (the numerical floor of a noise-free
     record is no line), and it is no line of the machine itself: a shaft harmonic, a VC
     harmonic or a torus line ``|q·f_vc ± m·f_s|`` (m ≤ ``torus_max_m``) within
-    ``tol_bins + ½`` bins. Measured on every channel because a spall's lines are strongest
-    on the probes next to its bearing, while the analysis channel (largest RMS) is often
-    the disc.
+    ``tol_bins + 1`` bins (the bin searched lies up to ``tol_bins + ½`` bins from the
+    member, the line up to ½ bin from its bin). Measured on every channel because a
+    spall's lines are strongest on the probes next to its bearing, while the analysis
+    channel (largest RMS) is often the disc.
     """
     a = np.asarray(spectrum.amplitude, dtype=np.float64).reshape(len(channel_names), -1)
     res = float(spectrum.resolution)
@@ -502,7 +503,7 @@ def spall_lattice_evidence(
         if own.size:
             idx = np.clip(np.searchsorted(own, f), 1, own.size - 1)
             d_own = np.minimum(np.abs(own[idx] - f), np.abs(own[idx - 1] - f))
-            valid &= d_own > (tol_bins + 0.5) * res
+            valid &= d_own > (tol_bins + 1) * res
         n_h = int(np.max(np.nonzero((h * rate + side_hz * n_side) <= top)[0], initial=-1)) + 1
         k = np.clip(np.round(f / res).astype(int), tol_bins, n - 1 - tol_bins)
         offs = np.arange(-tol_bins, tol_bins + 1)

@@ -984,8 +984,8 @@ def _lattice_hypothesis(ev: DistributedEvidence, th: ClassifierThresholds,
     (h4): excess 3 dB (``db_per_extra_line``, each further harmonic an independent
     observation of the same pulse train) per occupied harmonic from
     ``spall_lattice_min_harmonics`` on, contrast 3 dB per harmonic over the ``rival``
-    lattice on the same channel (an inner spall's dense lines touch the ball comb and a ball
-    spall's the inner lattice, never as broadly as their own)."""
+    lattice's breadth on any channel of the record (an inner spall's dense lines touch the
+    ball comb and a ball spall's the inner lattice, never as broadly as their own)."""
     own = [x for x in ev.lattices if x.family is family]
     if not own:
         return None
@@ -993,8 +993,7 @@ def _lattice_hypothesis(ev: DistributedEvidence, th: ClassifierThresholds,
     n = best.breadth
     if n < th.spall_lattice_min_harmonics:
         return None
-    other = max((x.breadth for x in ev.lattices
-                 if x.family is rival and x.channel == best.channel), default=0)
+    other = max((x.breadth for x in ev.lattices if x.family is rival), default=0)
     excess = th.db_per_extra_line * (n - th.spall_lattice_min_harmonics + 1)
     conf = confidence(excess, th.db_per_extra_line * (n - other), th)
     if conf <= 0:
@@ -1007,7 +1006,7 @@ def _lattice_hypothesis(ev: DistributedEvidence, th: ClassifierThresholds,
         fault, conf, min(1.0, n / max(1, searched)),
         f"line lattice on {best.channel}: {family.value} with {what} harmonic h of "
         f"{', '.join(map(str, occ[:12]))}{' …' if len(occ) > 12 else ''} ({n} of {searched} "
-        f"searched; the {rival.value} occupies {other}); strongest line "
+        f"searched; the {rival.value} occupies at most {other}); strongest line "
         f"{best.best_level_db:.0f} dB over the floor (a spall's force steps have a Fourier "
         f"series falling as 1/h, so its lines hold many harmonics; a waviness raises only "
         f"the lines its order selects){_kept_text(ev.peaks)}")

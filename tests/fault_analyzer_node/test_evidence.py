@@ -10,10 +10,12 @@ import pytest
 from fault_analyzer_node.evidence import (
     EvidenceFamily,
     JournalEvidence,
+    LatticeFamily,
     LineKind,
     baseline_deltas,
     comb_evidence,
     line_kind,
+    spall_lattice_evidence,
 )
 from fault_analyzer_node.families import kinematic_lines
 from fault_analyzer_node.spectra import Spectrum, Window
@@ -73,3 +75,94 @@ def test_baseline_deltas_and_journal_gap():
     j = JournalEvidence(30e-6, 10e-6, 5e-6)
     assert j.gap_m == pytest.approx(25e-6) and j.ratio == pytest.approx(2.5)
     assert JournalEvidence(30e-6, 10e-6).ratio == pytest.approx(3.0)
+
+
+def _lattice(rows: np.ndarray, res: float, fs: float):
+    ev = spall_lattice_evidence(_spectrum(rows, res), tuple("abcde"[:rows.shape[0]]),
+                                Quantity.DISPLACEMENT, shaft_hz=fs,
+                                vc_hz=JIS.frequencies(fs).vc_hz, bearing=JIS,
+                                floor_width_bins=41, min_snr=6.0, dynamic_range_db=60.0,
+                                harmonics=20, inner_sidebands=4, ball_sidebands=2,
+                                torus_max_m=3)
+    return {(e.family, e.channel): e for e in ev}
+
+
+def test_spall_lattice_breadth_counts_harmonics_a_waviness_does_not_fill():
+    """h4: channel a holds a spall's inner-race lattice (h·BPFI + l·f_s, l = 0 and 1, at
+    h = 1…12, falling as 1/h), b a ball spall's comb (2h·BSF ± FTF at h = 1…10), c the lines
+    of one wavy ball of order 4 (4h·BSF: 2·BSF empty), e one inner-race waviness order
+    (q·f_vc − N·f_s at three members q: single orders, no consecutive pair), d the machine's
+    own lines only (shaft and VC harmonics, torus lines): breadths ≥ 10 on a and b,
+    none on c, d and e; a line 70 dB under the channel's strongest (beyond the dynamic
+    range) does not count."""
+    rng = np.random.default_rng(15)
+    res, fs = 0.25, 25.0
+    fr = JIS.frequencies(fs)
+    n = 40000  # 10 kHz
+    rows = np.abs(rng.standard_normal((5, n)) + 1j * rng.standard_normal((5, n))) * 1e-4
+
+    def put(r, f, a):
+        rows[r, round(f / res)] = a
+
+    for h in range(1, 13):
+        for sb in (0, 1):
+            put(0, h * fr.bpfi_hz + sb * fs, 1.0 / h)
+    for h in range(1, 11):
+        for k in (-1, 1):
+            put(1, 2 * h * fr.bsf_hz + k * fr.ftf_hz, 1.0 / h)
+    for h in range(1, 6):
+        put(2, 4 * h * fr.bsf_hz + fr.ftf_hz, 0.5)
+    for q in (1, 2, 3):
+        put(4, abs(q * fr.vc_hz - 13 * fs), 0.5)
+    for m in range(1, 30):
+        put(3, m * fs, 1.0)
+        put(3, m * fr.vc_hz, 1.0)
+        put(3, m * fr.vc_hz + fs, 0.5)
+    put(1, 22 * fr.bsf_hz, 10 ** (-70 / 20))  # h = 11, under the dynamic range
+    lat = _lattice(rows, res, fs)
+    inner, ball = LatticeFamily.INNER, LatticeFamily.BALL
+    # members within 2 bins of a torus line |q·f_vc ± m·f_s| are the machine's own
+    assert 10 <= lat[inner, "a"].breadth <= 12
+    assert set(lat[inner, "a"].occupied) <= set(range(1, 13))
+    assert lat[ball, "b"].breadth == 10
+    assert lat[ball, "c"].breadth == 0 and lat[inner, "e"].breadth == 0
+    assert lat[inner, "d"].breadth == 0 and lat[ball, "d"].breadth == 0
+    assert lat[inner, "a"].best_level_db > 60
+
+
+def test_spall_lattice_rules_fire_on_broad_lattices_only():
+    """h4: the inner- and ball-spall rules read the breadth of their lattice on the broadest
+    channel against spall_lattice_min_harmonics, and the contrast with the other lattice on
+    that channel: a broad inner lattice is an inner-race defect and no ball defect, a broad
+    ball comb the reverse, a lattice one harmonic short of the minimum neither."""
+    from fault_analyzer_node.classify import ClassifierThresholds, FaultType
+    from fault_analyzer_node.evidence import LatticeEvidence, PeakEvidence
+    from fault_analyzer_node.motion import Motion, MotionKind
+    from fault_analyzer_node.rules import (
+        DistributedEvidence,
+        rule_ball_spall_comb,
+        rule_inner_spall_comb,
+    )
+
+    th = ClassifierThresholds()
+    n_min = th.spall_lattice_min_harmonics
+
+    def ev(n_inner, n_ball):
+        lat = (LatticeEvidence(LatticeFamily.INNER, "j", Quantity.DISPLACEMENT,
+                               tuple((0, 1) if h <= n_inner else () for h in range(1, 21)),
+                               40.0),
+               LatticeEvidence(LatticeFamily.BALL, "j", Quantity.DISPLACEMENT,
+                               tuple((1,) if h <= n_ball else () for h in range(1, 21)),
+                               40.0))
+        return DistributedEvidence(peaks=PeakEvidence(strong=(), total=1.0), shaft_hz=25.0,
+                                   bearing=JIS, motion=Motion(MotionKind.QUASI_PERIODIC),
+                                   lattices=lat)
+
+    h = rule_inner_spall_comb(ev(14, 3), th)
+    assert h is not None and h.type is FaultType.INNER_RACE_DEFECT and h.confidence > 0.9
+    assert rule_ball_spall_comb(ev(14, 3), th) is None
+    h = rule_ball_spall_comb(ev(2, 16), th)
+    assert h is not None and h.type is FaultType.BALL_DEFECT and h.confidence > 0.9
+    assert rule_inner_spall_comb(ev(2, 16), th) is None
+    assert rule_inner_spall_comb(ev(n_min - 1, 0), th) is None
+    assert rule_ball_spall_comb(ev(0, n_min - 1), th) is None
