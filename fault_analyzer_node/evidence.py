@@ -405,6 +405,11 @@ class LatticeEvidence:
         the dynamic range of the channel, and not one of the machine's own lines.
     best_level_db : float
         Level of the strongest present member re its floor (dB; −inf when none).
+    null_sides : tuple of tuple of int
+        The same for the *null lattice*, every member shifted by half its sideband spacing
+        (``f_s/2``, ``FTF/2``): no defect puts lines there, so its breadth
+        (:attr:`null_breadth`) is what the record's other lines fill by coincidence (a dense
+        line spectrum, e.g. an outer spall swept by a large unbalance's rotating load).
     """
 
     family: LatticeFamily
@@ -412,29 +417,40 @@ class LatticeEvidence:
     quantity: Quantity
     sides: tuple[tuple[int, ...], ...]
     best_level_db: float = -math.inf
+    null_sides: tuple[tuple[int, ...], ...] = ()
 
-    @property
-    def occupied(self) -> tuple[int, ...]:
-        """The harmonics h occupied: inner race, two consecutive orders ``l, l + 1`` present
-        (a point of the ring holds every wave order ``h·Nb + l``; one waviness order only
-        its multiples); ball, any cage sideband present."""
+    def _occupied(self, sides: tuple[tuple[int, ...], ...]) -> tuple[int, ...]:
         if self.family is LatticeFamily.INNER:
-            return tuple(h for h, s in enumerate(self.sides, 1)
-                         if any(x + 1 in s for x in s))
-        return tuple(h for h, s in enumerate(self.sides, 1) if s)
+            return tuple(h for h, s in enumerate(sides, 1) if any(x + 1 in s for x in s))
+        return tuple(h for h, s in enumerate(sides, 1) if s)
 
-    @property
-    def breadth(self) -> int:
-        """Harmonics the lattice occupies: inner race, the number of occupied harmonics; ball,
-        the run of consecutive occupied harmonics from 2·BSF (the pulse train's fundamental;
-        a wavy ball of order N ≥ 4 leaves 2·BSF empty, one of order 2 reaches 4 or 6·BSF)."""
-        occ = self.occupied
+    def _breadth(self, sides: tuple[tuple[int, ...], ...]) -> int:
+        occ = self._occupied(sides)
         if self.family is LatticeFamily.INNER:
             return len(occ)
         n = 0
         while n + 1 in occ:
             n += 1
         return n
+
+    @property
+    def occupied(self) -> tuple[int, ...]:
+        """The harmonics h occupied: inner race, two consecutive orders ``l, l + 1`` present
+        (a point of the ring holds every wave order ``h·Nb + l``; one waviness order only
+        its multiples); ball, any cage sideband present."""
+        return self._occupied(self.sides)
+
+    @property
+    def breadth(self) -> int:
+        """Harmonics the lattice occupies: inner race, the number of occupied harmonics; ball,
+        the run of consecutive occupied harmonics from 2·BSF (the pulse train's fundamental;
+        a wavy ball of order N ≥ 4 leaves 2·BSF empty, one of order 2 reaches 4 or 6·BSF)."""
+        return self._breadth(self.sides)
+
+    @property
+    def null_breadth(self) -> int:
+        """:attr:`breadth` of the null lattice (members shifted by half a sideband spacing)."""
+        return self._breadth(self.null_sides)
 
 
 def _machine_lines_hz(shaft_hz: float, vc_hz: float, top_hz: float, torus_max_m: int
@@ -496,26 +512,31 @@ def spall_lattice_evidence(
     limit = min_snr
     a_min = a.max(axis=1, keepdims=True) * 10 ** (-dynamic_range_db / 20)
     out = []
-    for fam, (rate, side_hz, n_side) in fams.items():
-        sides = np.arange(-n_side, n_side + 1)
-        f = h[:, None] * rate + sides[None, :] * side_hz  # (harmonic, side)
+    offs = np.arange(-tol_bins, tol_bins + 1)
+
+    def present_at(f: np.ndarray, r: int) -> tuple[np.ndarray, np.ndarray]:
+        """Presence and level (dB) of the members ``f`` (Hz) on channel row ``r``."""
         valid = (f > 0) & (f <= top)
-        if own.size:
+        if own.size:  # the machine's own lines are no defect evidence
             idx = np.clip(np.searchsorted(own, f), 1, own.size - 1)
             d_own = np.minimum(np.abs(own[idx] - f), np.abs(own[idx - 1] - f))
             valid &= d_own > (tol_bins + 1) * res
+        kk = np.clip(np.round(f / res).astype(int), tol_bins, n - 1 - tol_bins)[..., None] + offs
+        j = np.argmax(a[r][kk], axis=-1)
+        kb = np.take_along_axis(kk, j[..., None], axis=-1)[..., 0]
+        amp = a[r][kb]
+        lv = 20 * np.log10(np.maximum(amp, 1e-300) / floor[r][kb])
+        return valid & (amp >= limit * floor[r][kb]) & (amp >= a_min[r, 0]), lv
+
+    for fam, (rate, side_hz, n_side) in fams.items():
+        sides = np.arange(-n_side, n_side + 1)
+        f = h[:, None] * rate + sides[None, :] * side_hz  # (harmonic, side)
         n_h = int(np.max(np.nonzero((h * rate + side_hz * n_side) <= top)[0], initial=-1)) + 1
-        k = np.clip(np.round(f / res).astype(int), tol_bins, n - 1 - tol_bins)
-        offs = np.arange(-tol_bins, tol_bins + 1)
-        kk = k[..., None] + offs  # (harmonic, side, window)
         for r, ch in enumerate(channel_names):
-            win = a[r][kk]
-            j = np.argmax(win, axis=-1)
-            kb = np.take_along_axis(kk, j[..., None], axis=-1)[..., 0]
-            amp = a[r][kb]
-            lv = 20 * np.log10(np.maximum(amp, 1e-300) / floor[r][kb])
-            present = valid & (amp >= limit * floor[r][kb]) & (amp >= a_min[r, 0])
+            present, lv = present_at(f, r)
+            null, _ = present_at(f + 0.5 * side_hz, r)
             per_h = tuple(tuple(int(s) for s in sides[present[i]]) for i in range(n_h))
+            null_h = tuple(tuple(int(s) for s in sides[null[i]]) for i in range(n_h))
             best = float(lv[present].max()) if present.any() else -math.inf
-            out.append(LatticeEvidence(fam, ch, quantity, per_h, best))
+            out.append(LatticeEvidence(fam, ch, quantity, per_h, best, null_h))
     return tuple(out)

@@ -983,9 +983,12 @@ def _lattice_hypothesis(ev: DistributedEvidence, th: ClassifierThresholds,
     """The spall of ``family`` from its lattice's breadth on the channel where it is broadest
     (h4): excess 3 dB (``db_per_extra_line``, each further harmonic an independent
     observation of the same pulse train) per occupied harmonic from
-    ``spall_lattice_min_harmonics`` on, contrast 3 dB per harmonic over the ``rival``
-    lattice's breadth on any channel of the record (an inner spall's dense lines touch the
-    ball comb and a ball spall's the inner lattice, never as broadly as their own)."""
+    ``spall_lattice_min_harmonics`` on, contrast 3 dB per harmonic over the larger of the
+    ``rival`` lattice's breadth on any channel of the record (an inner spall's dense lines
+    touch the ball comb and a ball spall's the inner lattice, never as broadly as their own)
+    and the breadth of the channel's null lattice, shifted by half a sideband spacing (what a
+    dense line spectrum fills by coincidence: an outer spall swept by a large unbalance's
+    rotating load filled a ball comb of 8 harmonics)."""
     own = [x for x in ev.lattices if x.family is family]
     if not own:
         return None
@@ -994,8 +997,11 @@ def _lattice_hypothesis(ev: DistributedEvidence, th: ClassifierThresholds,
     if n < th.spall_lattice_min_harmonics:
         return None
     other = max((x.breadth for x in ev.lattices if x.family is rival), default=0)
+    # the record's other lines fill a lattice by coincidence as far as they fill its null
+    # lattice (every member shifted by half a sideband spacing, where no defect has lines)
+    chance = best.null_breadth
     excess = th.db_per_extra_line * (n - th.spall_lattice_min_harmonics + 1)
-    conf = confidence(excess, th.db_per_extra_line * (n - other), th)
+    conf = confidence(excess, th.db_per_extra_line * (n - max(other, chance)), th)
     if conf <= 0:
         return None
     searched = len(best.sides)
@@ -1006,7 +1012,8 @@ def _lattice_hypothesis(ev: DistributedEvidence, th: ClassifierThresholds,
         fault, conf, min(1.0, n / max(1, searched)),
         f"line lattice on {best.channel}: {family.value} with {what} harmonic h of "
         f"{', '.join(map(str, occ[:12]))}{' …' if len(occ) > 12 else ''} ({n} of {searched} "
-        f"searched; the {rival.value} occupies at most {other}); strongest line "
+        f"searched; the {rival.value} occupies at most {other}, the null lattice "
+        f"{chance}); strongest line "
         f"{best.best_level_db:.0f} dB over the floor (a spall's force steps have a Fourier "
         f"series falling as 1/h, so its lines hold many harmonics; a waviness raises only "
         f"the lines its order selects){_kept_text(ev.peaks)}")

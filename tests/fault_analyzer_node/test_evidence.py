@@ -128,13 +128,15 @@ def test_spall_lattice_breadth_counts_harmonics_a_waviness_does_not_fill():
     assert lat[ball, "c"].breadth == 0 and lat[inner, "e"].breadth == 0
     assert lat[inner, "d"].breadth == 0 and lat[ball, "d"].breadth == 0
     assert lat[inner, "a"].best_level_db > 60
+    assert lat[inner, "a"].null_breadth == 0 and lat[ball, "b"].null_breadth == 0
 
 
 def test_spall_lattice_rules_fire_on_broad_lattices_only():
     """h4: the inner- and ball-spall rules read the breadth of their lattice on the broadest
-    channel against spall_lattice_min_harmonics, and the contrast with the other lattice on
-    that channel: a broad inner lattice is an inner-race defect and no ball defect, a broad
-    ball comb the reverse, a lattice one harmonic short of the minimum neither."""
+    channel against spall_lattice_min_harmonics, and the contrast with the other lattice of the
+    record: a broad inner lattice is an inner-race defect and no ball defect, a broad ball
+    comb the reverse, a lattice one harmonic short of the minimum neither, nor one whose null
+    lattice is as broad."""
     from fault_analyzer_node.classify import ClassifierThresholds, FaultType
     from fault_analyzer_node.evidence import LatticeEvidence, PeakEvidence
     from fault_analyzer_node.motion import Motion, MotionKind
@@ -147,13 +149,14 @@ def test_spall_lattice_rules_fire_on_broad_lattices_only():
     th = ClassifierThresholds()
     n_min = th.spall_lattice_min_harmonics
 
-    def ev(n_inner, n_ball):
+    def ev(n_inner, n_ball, n_null=0):
+        null = tuple((0, 1) if h <= n_null else () for h in range(1, 21))
         lat = (LatticeEvidence(LatticeFamily.INNER, "j", Quantity.DISPLACEMENT,
                                tuple((0, 1) if h <= n_inner else () for h in range(1, 21)),
-                               40.0),
+                               40.0, null),
                LatticeEvidence(LatticeFamily.BALL, "j", Quantity.DISPLACEMENT,
                                tuple((1,) if h <= n_ball else () for h in range(1, 21)),
-                               40.0))
+                               40.0, null))
         return DistributedEvidence(peaks=PeakEvidence(strong=(), total=1.0), shaft_hz=25.0,
                                    bearing=JIS, motion=Motion(MotionKind.QUASI_PERIODIC),
                                    lattices=lat)
@@ -166,3 +169,7 @@ def test_spall_lattice_rules_fire_on_broad_lattices_only():
     assert rule_inner_spall_comb(ev(2, 16), th) is None
     assert rule_inner_spall_comb(ev(n_min - 1, 0), th) is None
     assert rule_ball_spall_comb(ev(0, n_min - 1), th) is None
+    # a line spectrum dense enough to fill the null lattice (members shifted by half a
+    # sideband spacing) as broadly is no spall evidence
+    assert rule_ball_spall_comb(ev(0, 12, n_null=12), th) is None
+    assert rule_inner_spall_comb(ev(12, 0, n_null=12), th) is None
