@@ -736,11 +736,14 @@ def _spectra(w: _Window, cfg: AnalyzerConfig) -> _Spectra:
     return _Spectra(amp=amp, fmax_hz=fmax, floor_width_bins=width, lines=lines)
 
 
-def _peaks(w: _Window, s: _Spectra, cfg: AnalyzerConfig) -> list[LabelledPeak]:
-    """Stage 2: peaks of the analysis channel above the floor, labelled kinematically."""
+def _peaks(w: _Window, s: _Spectra, cfg: AnalyzerConfig, *, max_peaks: int | None = None
+           ) -> list[LabelledPeak]:
+    """Stage 2: peaks of the analysis channel above the floor, labelled kinematically (the
+    ``max_peaks`` strongest; default ``cfg.max_peaks``)."""
     th = cfg.thresholds
     pk = find_peaks(s.amp, row=w.ci, min_snr=min(th.min_peak_snr, 4.0),
-                    floor_width_bins=s.floor_width_bins, max_peaks=cfg.max_peaks,
+                    floor_width_bins=s.floor_width_bins,
+                    max_peaks=cfg.max_peaks if max_peaks is None else max_peaks,
                     fmax=s.fmax_hz)
     matched = match_lines(pk.freq, s.lines, resolution_hz=s.amp.resolution, slip=cfg.slip)
     return [LabelledPeak(float(f), float(a), float(sn), ln.label if ln else "", ln)
@@ -839,6 +842,13 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
         pe = peak_evidence(lpeaks, shaft_hz=w.shaft_hz, bearing=w.bearing,
                            resolution_hz=s.amp.resolution, slip=cfg.slip, th=th,
                            baseline_lines=base_lines)
+        # h5: the comb rules read every line down to the detection limit
+        comb_pe = None
+        if th.comb_max_peaks > cfg.max_peaks and len(lpeaks) >= cfg.max_peaks:
+            comb_pe = peak_evidence(_peaks(w, s, cfg, max_peaks=th.comb_max_peaks),
+                                    shaft_hz=w.shaft_hz, bearing=w.bearing,
+                                    resolution_hz=s.amp.resolution, slip=cfg.slip, th=th,
+                                    baseline_lines=base_lines)
         journal = (JournalEvidence(excursion, w.bearing.radial_gap_m, hertz_deflection)
                    if excursion is not None else None)
         load_ratio = None
@@ -852,7 +862,8 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
             peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
             eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
             unbalance_alarm_m=cfg.unbalance_alarm_m, baseline_lines=base_lines,
-            unbalance_load_ratio=load_ratio, static=static_shift,
+            unbalance_load_ratio=load_ratio, static=static_shift, comb=comb_pe,
+            quantity=w.quantity,
             envelope_in_run=(envelope_in_run if envelope_in_run is not None
                              else _envelope_applies(w, cfg)))
         # VC harmonics of every channel: compared with a baseline, and a healthy run's

@@ -342,6 +342,14 @@ class ClassifierThresholds:
         0.6, "A deeper VC modulation is also what an outer-race waviness or a spall under the "
              "load zone makes (BPFO = f_vc), so a clearance judged from it alone is capped "
              "below the 0.7 of a confident call.")
+    # --- h5 (issue 15): ball spall vs ball waviness, inner-race waviness -----------------
+    comb_max_peaks: int = _c(
+        400, "The comb rules (ball waviness, ball-spall comb, inner-race waviness) read every "
+             "peak above the detection limit, up to 400 (a bound against pathological input "
+             "only): a spall's pulse train puts tens of orders of 2·BSF with ±4 cage sidebands "
+             "each into the band and an inner-race order its lines |q·f_vc − N·f_s| for every "
+             "q, beside the VC harmonics and the unbalance torus; the 40 strongest kept for "
+             "the report are all low orders in displacement, whose receptance rolls off.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -391,6 +399,7 @@ class ClassifierThresholds:
         check_range("vc_model_tolerance_db", self.vc_model_tolerance_db, 0.0, 100.0)
         check_int("vc_model_harmonics", self.vc_model_harmonics, 1, 8)
         check_range("vc_model_max_score", self.vc_model_max_score, 0.0, 1.0)
+        check_int("comb_max_peaks", self.comb_max_peaks, 1, 100_000)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

@@ -61,6 +61,7 @@ from fault_analyzer_node.impulsive import Impulsiveness
 from fault_analyzer_node.motion import Motion, MotionKind
 from fault_analyzer_node.position import StaticShift
 from rotorcm.bearings import BearingGeometry
+from rotorcm.signals import Quantity
 
 __all__ = [
     "RULES",
@@ -104,6 +105,13 @@ class DistributedEvidence:
         The journals' measured VC line against the largest a gap below the alarm makes
         (:mod:`~fault_analyzer_node.clearance`; None = no displacement record of the journals,
         rotor unknown, or f_vc beyond the quasi-static limit).
+    comb : PeakEvidence or None
+        h5: the same attribution over every peak down to the detection limit (up to
+        ``th.comb_max_peaks``), read by the comb rules of the ball and the inner race
+        (:attr:`comb_peaks`); None = the same peaks as ``peaks``.
+    quantity : Quantity or None
+        h5: the quantity of the record (None = not known): the ball-spall comb is counted in
+        velocity or acceleration where the run has them (:func:`rule_ball_spall_comb`).
     """
 
     peaks: PeakEvidence
@@ -118,6 +126,18 @@ class DistributedEvidence:
     static: StaticShift | None = None
     envelope_in_run: bool = False
     vc_modulation: VcModulation | None = None
+    comb: PeakEvidence | None = None
+    quantity: Quantity | None = None
+
+    @property
+    def comb_peaks(self) -> PeakEvidence:
+        """h5: the peaks the comb rules read (ball waviness, ball-spall comb, inner-race
+        waviness): every line above the detection limit. A spall's pulse train fills tens of
+        orders of 2·BSF, each with its cage sidebands, and an inner-race order N its lines
+        ``|q·f_vc − N·f_s|`` for every q, far more lines than the strongest few the other
+        rules need; in displacement the receptance's roll-off makes the high orders the
+        weakest, so a cap on the count cut exactly the orders that tell the comb's breadth."""
+        return self.comb if self.comb is not None else self.peaks
 
     def lifted(self, th: ClassifierThresholds) -> bool:
         """The measured unbalance's rotating force reaches ``th.static_lift_load_ratio`` ×
@@ -482,7 +502,7 @@ class _InnerLines:
 
     @classmethod
     def of(cls, ev: DistributedEvidence, th: ClassifierThresholds) -> _InnerLines:
-        pe = ev.peaks
+        pe = ev.comb_peaks
         n_min = th.inner_min_order_with_1x if pe.a1x > 0 else 2
         n_max = th.inner_max_order(ev.bearing.n_balls)
         top = max((p.freq_hz for p in pe.strong), default=0.0) + pe.tol_hz
@@ -536,7 +556,7 @@ class _BallCombs:
 
     @classmethod
     def of(cls, ev: DistributedEvidence, th: ClassifierThresholds) -> _BallCombs:
-        pe = ev.peaks
+        pe = ev.comb_peaks
         ks = np.arange(-th.ball_comb_k, th.ball_comb_k + 1)
         best: tuple[float, int, tuple[LabelledPeak, ...], str] = (0.0, 0, (), "")
         any_hit: list[LabelledPeak] = []
@@ -595,7 +615,7 @@ def _one_ball_lines(ev: DistributedEvidence, th: ClassifierThresholds
     (a wavy ball, whose Hertz contact δ^1.5 rectifies its profile into a mean offset that
     orbits with the cage; a spalled ball; a cage fault) repeats with the cage, at k·f_c.
     """
-    pe = ev.peaks
+    pe = ev.comb_peaks
     if pe.f_cage <= 0 or not pe.strong:
         return [], set()
     top = max(p.freq_hz for p in pe.strong) + pe.tol_hz
@@ -639,7 +659,7 @@ def rule_ball_waviness(ev: DistributedEvidence, th: ClassifierThresholds) -> Hyp
     (:meth:`_BallCombs.confined`) rules out a ball spall, whose pulse train has its
     fundamental at 2·BSF (``Hypothesis.excludes``; the arbitration lets the spall yield).
     """
-    pe = ev.peaks
+    pe = ev.comb_peaks
     combs = _BallCombs.of(ev, th)
     _, nw, hit, why = combs.best
     cage, ks = _one_ball_lines(ev, th)
@@ -694,15 +714,20 @@ def rule_ball_spall_comb(ev: DistributedEvidence, th: ClassifierThresholds
     ``spall_comb_min_orders`` even orders or more, a cage-modulated 2·BSF among them, with
     no common divisor beyond 2, whatever its decay (displacement falls as 1/f² above the
     rotor's modes; an N = 2 waviness' m-th order is an m-th power product and dies out).
-    Read only in runs without an envelope analysis (displacement only;
-    ``ev.envelope_in_run`` False): where the envelope runs, its
-    impacts judge the defect, and an inner spall's dense lines h·BPFI ± m·f_s can fill a
-    cage-modulated ball comb (an SKF 6205 inner spall with an accelerometer was called a ball
-    defect 0.91 from its displacement lines).
+    Where the run has an envelope analysis (``ev.envelope_in_run``) the comb is counted in
+    the velocity (or acceleration) record only (h5): the displacement's receptance rolls the
+    high orders off (1/f² above the rotor's modes), so there a spall shows 2·BSF and its
+    first harmonic like an N = 2 waviness, and an inner spall's dense lines h·BPFI ± m·f_s
+    could fill a cage-modulated ball comb there (an SKF 6205 inner spall with an
+    accelerometer was called a ball defect 0.91 from its displacement lines); velocity keeps
+    the pulse train's breadth (f·X), and the envelope misses a spall whose impacts are too
+    weak for its band (simulated dv runs: the comb broad over 2…12·BSF, the envelope's SK
+    0.06). Displacement-only runs are judged in displacement, over every line down to the
+    detection limit (:attr:`DistributedEvidence.comb_peaks`).
     """
-    if ev.envelope_in_run:  # impacts are judged by the envelope where it runs
-        return None
-    pe = ev.peaks
+    if ev.envelope_in_run and ev.quantity not in (Quantity.VELOCITY, Quantity.ACCELERATION):
+        return None  # h5: counted in the velocity record, where the high orders pass
+    pe = ev.comb_peaks
     combs = _BallCombs.of(ev, th)
     # h3: a comb over spall_comb_min_orders occupied orders with a cage-modulated 2·BSF is
     # a pulse train whatever its decay (an N = 2 waviness' products die out by 6·BSF)
@@ -761,7 +786,7 @@ def _single_ball_comb_hz(ev: DistributedEvidence, th: ClassifierThresholds, top_
     the cage harmonics ``k·FTF`` (k not a multiple of Nb) up to about ``top_hz`` (Hz): the
     lines of one defective ball (a spall, or waviness of any even order N) modulated by its
     orbit with the cage; a race pattern shared by all balls cannot produce them."""
-    pe = ev.peaks
+    pe = ev.comb_peaks
     f_c = pe.f_cage
     k_c = np.arange(1, int(top_hz / f_c) + 2)
     k_all = np.arange(-k_c[-1] - 1, k_c[-1] + 2)
@@ -773,7 +798,7 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
                              ) -> Hypothesis | None:
     """Inner-race waviness of order N: ``|q f_vc ∓ N f_s|`` not explained otherwise; beside
     a 1X line the order must stand out of the unbalance torus orders N ± 1."""
-    pe = ev.peaks
+    pe = ev.comb_peaks
     if not pe.strong:
         return None
     balls = _BallCombs.of(ev, th)
