@@ -347,8 +347,8 @@ class ClassifierThresholds:
         400, "The comb rules (ball waviness, ball-spall comb, inner-race waviness) read every "
              "peak above the detection limit, up to 400 (a bound against pathological input "
              "only): a spall's pulse train puts tens of orders of 2·BSF with ±4 cage sidebands "
-             "each into the band and an inner-race order its lines |q·f_vc − N·f_s| for every "
-             "q, beside the VC harmonics and the unbalance torus; the 40 strongest kept for "
+             "each into the band and an inner-race order its lines q·f_vc ∓ N·f_s for every q, "
+             "beside the VC harmonics and the unbalance torus; the 40 strongest kept for "
              "the report are all low orders in displacement, whose receptance rolls off.")
 
     def __post_init__(self) -> None:
