@@ -267,12 +267,9 @@ def peak_evidence(peaks: Sequence[LabelledPeak], *, shaft_hz: float, bearing: Be
     vc_own = ([p for p in vc if _near(p, q_all[1:] * f_vc, tol)] if vc1 else vc)
     # shaft and VC harmonics are the machine's own lines; a sub-harmonic (X/2, VC/2, 3VC/2,
     # ...) is period doubling of the nonlinear contact, a sign of looseness (docs/model.md
-    # §4.3), which a race or ball pattern cannot produce. h5: only a peak at the exact
-    # sub-harmonic frequency is one; a peak labelled so within the slip band is another line
-    # and stays evidence (an order-9 inner race at 4062 rpm had its lines 2VC − 9X and
-    # 3VC − 9X 2.5 Hz either side of VC/2, both taken for period doubling: called healthy)
+    # §4.3), which a race or ball pattern cannot produce
     explained = [p for p in strong if p.kind is LineKind.SHAFT_HARMONIC or p in vc_own
-                 or p in subharmonics]
+                 or p in labelled_sub]
     kept = _in_baseline(strong, baseline_lines, shaft_hz, max(tol, resolution_hz),
                         th.baseline_rise_db)
     explained += kept
