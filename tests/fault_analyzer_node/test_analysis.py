@@ -271,3 +271,51 @@ def test_envelope_baseline_serves_only_its_own_channel():
 
     assert call("FE")[:1] == ["inner_race_defect"]
     assert "inner_race_defect" not in call("DE")
+
+
+def _spall_beside_many_lines(seed: int = 3, shaft_hz: float = 25.0, fs: float = 2048.0,
+                             n_s: float = 8.0) -> VibrationBlock:
+    """h5: a displacement record of a balanced-enough rotor whose VC harmonics q·f_vc
+    (q ≤ 8) and their unbalance torus lines q·f_vc ± m·f_s (m ≤ 3) are 57 lines stronger
+    than any line of a spalled ball's flat comb 2h·BSF + k·FTF (h ≤ 6, |k| ≤ 2), in 0.01 %
+    noise (JIS 6306)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(n_s * fs)) / fs
+    fr = JIS.frequencies(shaft_hz)
+    x = 2.0 * np.sin(2 * np.pi * shaft_hz * t)
+    for q in range(1, 9):
+        x += (1.0 / q) * np.sin(2 * np.pi * q * fr.vc_hz * t + q)
+        for m in (1, 2, 3):
+            for s in (-1, 1):
+                x += (0.3 / q) * np.sin(2 * np.pi * abs(q * fr.vc_hz + s * m * shaft_hz) * t
+                                        + 0.7 * m + s)
+    for h in range(1, 7):
+        for k in range(-2, 3):
+            x += 0.02 * np.sin(2 * np.pi * (2 * h * fr.bsf_hz + k * fr.ftf_hz) * t + h - k)
+    x = 1e-6 * (x + 1e-4 * rng.standard_normal(t.size))
+    return VibrationBlock(stamp_ns=0, frame_id="s", quantity=Quantity.DISPLACEMENT, unit="m",
+                          sample_rate_hz=fs, first_sample_index=0, channel_names=("disc_x",),
+                          samples=x[None, :])
+
+
+def test_comb_rules_see_every_line_above_the_detection_limit_not_the_40_strongest():
+    """h5: the 40 strongest peaks of this record are the VC harmonics, the torus lines and
+    1X; the spalled ball's comb 2…12·BSF lies below all of them but far above the floor. The
+    comb rules read every peak down to the detection limit (``comb_max_peaks``), so the
+    spall is found; with the comb rules held to the 40 strongest it is missed (the ball
+    spall of simulated displacement-only runs was called ball waviness 1.00 so)."""
+    import dataclasses
+
+    block = _spall_beside_many_lines()
+    cfg = AnalyzerConfig(window_s=4.0)
+    d = analyze(block, bearing=JIS, shaft_hz=25.0, config=cfg)
+    assert len(d.peaks) == cfg.max_peaks  # the report keeps the 40 strongest
+    ball = {h.type.value: h for h in d.faults if h.type.value.startswith("ball")}
+    assert "ball_defect" in ball, [(h.type.value, h.confidence) for h in d.faults]
+    assert "2, 4, 6, 8, 10, 12·BSF" in ball["ball_defect"].evidence
+    wavy = ball.get("ball_waviness")
+    assert wavy is None or ball["ball_defect"].confidence > wavy.confidence
+    capped = dataclasses.replace(cfg, thresholds=dataclasses.replace(
+        cfg.thresholds, comb_max_peaks=cfg.max_peaks))
+    d40 = analyze(block, bearing=JIS, shaft_hz=25.0, config=capped)
+    assert all(h.type.value != "ball_defect" for h in d40.faults)
