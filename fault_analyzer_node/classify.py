@@ -356,6 +356,14 @@ class ClassifierThresholds:
         2, "A spalled ball is modulated by its passage through the load zone once per cage "
            "turn: the zone's first two Fourier orders carry the sidebands 2h·BSF ± k·FTF, "
            "k ≤ 2, of every harmonic of its pulse train.")
+    # --- h5 (issue 15): ball spall vs ball waviness, inner-race waviness -----------------
+    comb_max_peaks: int = _c(
+        400, "The comb rules (ball waviness, ball-spall comb, inner-race waviness) read every "
+             "peak above the detection limit, up to 400 (a bound against pathological input "
+             "only): a spall's pulse train puts tens of orders of 2·BSF with ±4 cage sidebands "
+             "each into the band and an inner-race order its lines q·f_vc ∓ N·f_s for every q, "
+             "beside the VC harmonics and the unbalance torus; the 40 strongest kept for "
+             "the report are all low orders in displacement, whose receptance rolls off.")
 
     def __post_init__(self) -> None:
         check_range("excess_scale_db", self.excess_scale_db, 0.0, 100.0, lo_open=True)
@@ -408,6 +416,7 @@ class ClassifierThresholds:
         check_int("spall_lattice_harmonics", self.spall_lattice_harmonics, 1, 200)
         check_int("spall_lattice_min_harmonics", self.spall_lattice_min_harmonics, 1, 200)
         check_int("ball_spall_max_sideband", self.ball_spall_max_sideband, 0, 100)
+        check_int("comb_max_peaks", self.comb_max_peaks, 1, 100_000)
 
     def inner_max_order(self, n_balls: int) -> int:
         """Highest inner-race waviness order searched, ``inner_orders_per_ball·Nb + 2``."""

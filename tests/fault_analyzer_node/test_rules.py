@@ -22,6 +22,7 @@ from fault_analyzer_node.rules import RULES, arbitrate
 from rotorcm.bearings import load_preset
 from rotorcm.errors import ParameterError
 from rotorcm.paths import repo_root
+from rotorcm.signals import Quantity
 
 TH = ClassifierThresholds()
 DOCS = (repo_root() / "docs" / "classification.md").read_text(encoding="utf-8")
@@ -406,9 +407,11 @@ def test_ball_spall_comb_is_broad_and_slowly_falling_a_waviness_comb_is_not():
 
 
 def test_ball_spall_comb_serves_only_runs_without_an_envelope():
-    """Where an envelope analysis runs (velocity or accelerometer), its impacts judge the
-    localized defect: the line-spectrum comb rule stays silent (an inner spall's dense lines
-    can fill a ball comb)."""
+    """Where an envelope analysis runs (velocity or accelerometer), the displacement record's
+    comb rule stays silent (an inner spall's dense lines can fill a ball comb there; the
+    receptance rolls the high orders off); h5: the velocity record counts the comb's
+    breadth (simulated dv spalls: the comb over 2…12·BSF in velocity, the envelope's SK 0.06,
+    called ball waviness 1.00)."""
     from fault_analyzer_node.rules import DistributedEvidence, peak_evidence, rule_ball_spall_comb
 
     fs = 25.0
@@ -422,6 +425,11 @@ def test_ball_spall_comb_serves_only_runs_without_an_envelope():
     h = rule_ball_spall_comb(ev, TH)
     assert h is not None and h.type is FaultType.BALL_DEFECT
     assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
+    assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True,
+                                                    quantity=Quantity.DISPLACEMENT), TH) is None
+    for q in (Quantity.VELOCITY, Quantity.ACCELERATION):
+        hv = rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True, quantity=q), TH)
+        assert hv is not None and hv.confidence == pytest.approx(h.confidence)
 
 
 # ------------------------------------------------------------------ h3: ball spall vs ball waviness
