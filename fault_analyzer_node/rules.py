@@ -408,7 +408,13 @@ def rule_unbalance(ev: DistributedEvidence, th: ClassifierThresholds) -> Hypothe
     if ev.eccentricity_m is not None:  # the force balance measures the cause itself
         e = ev.eccentricity_m
         g = e * 2 * math.pi * ev.shaft_hz * 1e3
-        conf = (confidence(20 * math.log10(e / ev.unbalance_alarm_m) + 3.0, c_lines, th)
+        # h3: the forward 1X force on the disc is the unbalance's alone (no bearing fault
+        # makes one), so the measurement's margin over the alarm is its contrast too; the
+        # share of the line energy only rivals it from the lines, and a bearing fault beside
+        # the unbalance takes that share with lines of its own (an outer-race waviness at
+        # 700 rpm held the line energy beside a measured 13 µm: unbalance 0.08, unreported)
+        margin = 20 * math.log10(e / ev.unbalance_alarm_m) if e > 0 else -math.inf
+        conf = (confidence(margin + 3.0, max(c_lines, margin), th)
                 if e >= ev.unbalance_alarm_m else 0.0)
         text = (f"disc eccentricity {e * 1e6:.1f} µm (G {g:.2g} at {60 * ev.shaft_hz:.0f} rpm)"
                 f" from its force balance, alarm {ev.unbalance_alarm_m * 1e6:.1f} µm; " + text)

@@ -654,3 +654,30 @@ def test_outer_spall_without_reference_needs_proven_impacts_and_outranks_outer_w
     out = arbitrate([[Hypothesis(ow, 1.0, 0.5, "vc lines"), h]], TH)
     assert [x.type for x in out] == [od, ow]
     assert out[1].confidence == pytest.approx(1.0 - p)
+
+
+def test_measured_unbalance_keeps_its_margin_beside_a_bearing_fault_s_lines():
+    """h3: the forward 1X force on the disc is the unbalance's alone, so a measured
+    eccentricity over the alarm is its own contrast: a bearing fault whose lines hold the
+    line energy (a VC line 30 × the 1X) does not push a measured 13 µm below the report
+    level (before: 0.03, unreported). At the alarm the score falls continuously to 0, and
+    below it there is no unbalance."""
+    from fault_analyzer_node.evidence import PeakEvidence
+    from fault_analyzer_node.rules import DistributedEvidence, rule_unbalance
+
+    jis, fr, lines = _lines_at(12.0)
+    one_x = LabelledPeak(12.0, 1.0, 1e3, "1X", lines["1X"])
+    vc = LabelledPeak(fr.vc_hz, 30.0, 1e4, "VC", lines["VC"])
+    pe = PeakEvidence(strong=(one_x, vc), total=1.0 + 900.0, a1x=1.0, snr_1x=1e3, a_vc=30.0,
+                      torus=(one_x,))
+    ev = DistributedEvidence(peaks=pe, shaft_hz=12.0, bearing=jis,
+                             motion=Motion(MotionKind.PERIODIC, 1), eccentricity_m=13e-6,
+                             unbalance_load_ratio=0.01)
+    h = rule_unbalance(ev, TH)
+    assert h is not None and h.measured and h.confidence > 0.5, h
+    at_alarm = rule_unbalance(dataclasses.replace(ev, eccentricity_m=10.0e-6), TH)
+    assert at_alarm is not None and at_alarm.confidence < 0.05
+    assert rule_unbalance(dataclasses.replace(ev, eccentricity_m=9.9e-6), TH) is None
+    # from the lines alone (no force balance) the share of the line energy still rules
+    inferred = rule_unbalance(dataclasses.replace(ev, eccentricity_m=None), TH)
+    assert inferred is not None and inferred.confidence < TH.report_confidence
