@@ -60,6 +60,7 @@ from fault_analyzer_node.evidence import (
     LineKind,
     baseline_deltas,
     comb_evidence,
+    nonsynchronous_line_share,
 )
 from fault_analyzer_node.families import Family, Line, kinematic_lines, label_peaks, match_lines
 from fault_analyzer_node.impulsive import Impulsiveness, measure_impulsiveness
@@ -736,6 +737,53 @@ def _spectra(w: _Window, cfg: AnalyzerConfig) -> _Spectra:
     return _Spectra(amp=amp, fmax_hz=fmax, floor_width_bins=width, lines=lines)
 
 
+#: h3: the fault types of a bearing's races and balls (judged beside an unbalance on the
+#: channel their lines hold most of, :func:`_bearing_channel`)
+BEARING_FAULTS = frozenset({FaultType.INNER_RACE_WAVINESS, FaultType.OUTER_RACE_WAVINESS,
+                            FaultType.BALL_WAVINESS, FaultType.INNER_RACE_DEFECT,
+                            FaultType.OUTER_RACE_DEFECT, FaultType.BALL_DEFECT})
+
+
+def _unbalance_load_ratio(unbalance: UnbalanceEstimate | None, cfg: AnalyzerConfig,
+                          shaft_hz: float) -> float | None:
+    """The measured unbalance's rotating force per bearing over the static bearing load,
+    ``(m_d e ω²/2) / ((m_d/2 + m_b) g)`` (–; None without the rotor or the estimate)."""
+    if unbalance is None or cfg.rotor is None:
+        return None
+    r = cfg.rotor
+    static = (r.disc_mass_kg / 2 + r.journal_mass_kg) * r.gravity_m_per_s2
+    rotating = r.disc_mass_kg * unbalance.eccentricity_m * (2 * np.pi * shaft_hz) ** 2 / 2
+    return rotating / static if static > 0 else None
+
+
+def _bearing_channel(w: _Window, s: _Spectra, cfg: AnalyzerConfig,
+                     unbalance: UnbalanceEstimate | None) -> _Window:
+    """h3: beside a measured unbalance (eccentricity at or above ``cfg.unbalance_alarm_m``)
+    the channel whose lines a bearing fault holds the largest share of
+    (:func:`~fault_analyzer_node.evidence.nonsynchronous_line_share`): the channel of largest
+    RMS is then the one of largest 1X, where the unbalance's lines dominate the bearing's.
+    Only while the static load exceeds the rotating force (load ratio below
+    ``th.static_lift_load_ratio``): beyond it the load zone turns with the shaft and a
+    healthy bearing's balls pass it at BPFI, so the lattice ``h·BPFI ± l·f_s`` on that
+    channel is the rotating load's, no fault's (3 of 50 simulated unbalance-only runs at load
+    ratios 1.7–5 showed it as an inner-race spall of 0.35–0.66). ``w`` unchanged otherwise
+    (or when that channel is ``w``'s)."""
+    ratio = _unbalance_load_ratio(unbalance, cfg, w.shaft_hz)
+    if (cfg.fluid_film or unbalance is None or ratio is None
+            or unbalance.eccentricity_m < cfg.unbalance_alarm_m or w.x.shape[0] < 2
+            or ratio >= cfg.thresholds.static_lift_load_ratio):
+        return w
+    share = nonsynchronous_line_share(
+        s.amp, w.x.shape[0], shaft_hz=w.shaft_hz,
+        vc_hz=w.bearing.frequencies(w.shaft_hz).vc_hz, floor_width_bins=s.floor_width_bins,
+        min_snr=cfg.thresholds.min_peak_snr, fmax_hz=s.fmax_hz,
+        torus_max_m=cfg.thresholds.torus_max_m, slip=cfg.slip)
+    ci = int(np.argmax(share))
+    if share[ci] <= share[w.ci]:
+        return w
+    return replace(w, ci=ci, channel=w.channel_names[ci])
+
+
 def _peaks(w: _Window, s: _Spectra, cfg: AnalyzerConfig) -> list[LabelledPeak]:
     """Stage 2: peaks of the analysis channel above the floor, labelled kinematically."""
     th = cfg.thresholds
@@ -841,13 +889,7 @@ def _evidence(w: _Window, s: _Spectra, lpeaks: Sequence[LabelledPeak], motion: M
                            baseline_lines=base_lines)
         journal = (JournalEvidence(excursion, w.bearing.radial_gap_m, hertz_deflection)
                    if excursion is not None else None)
-        load_ratio = None
-        if unbalance is not None and cfg.rotor is not None:
-            r = cfg.rotor
-            static = (r.disc_mass_kg / 2 + r.journal_mass_kg) * r.gravity_m_per_s2
-            rotating = r.disc_mass_kg * unbalance.eccentricity_m * (
-                2 * np.pi * w.shaft_hz) ** 2 / 2
-            load_ratio = rotating / static if static > 0 else None
+        load_ratio = _unbalance_load_ratio(unbalance, cfg, w.shaft_hz)
         distributed = DistributedEvidence(
             peaks=pe, shaft_hz=w.shaft_hz, bearing=w.bearing, motion=motion, journal=journal,
             eccentricity_m=unbalance.eccentricity_m if unbalance is not None else None,
@@ -1057,6 +1099,20 @@ def analyze_samples(
                    hertz_deflection=hertz_deflection, keyphasor_s=keyphasor_s,
                    static_shift=static_shift, envelope_in_run=envelope_in_run)
     hyps, notes = _rules(w, lpeaks, ev, cfg, baseline=baseline)
+    wb = _bearing_channel(w, s, cfg, unbalance) if channel is None else w
+    if wb.ci != w.ci:
+        # h3: beside a measured unbalance the bearing faults are judged on the channel
+        # their lines hold most of, too (the rules do not know each other: per type the
+        # arbitration takes the higher score of the two channels)
+        lp_b = _peaks(wb, s, cfg)
+        ev_b = _evidence(wb, s, lp_b, motion, cfg, baseline=baseline,
+                         journal_excursion=journal_excursion, unbalance=unbalance,
+                         hertz_deflection=hertz_deflection, keyphasor_s=keyphasor_s,
+                         static_shift=static_shift, envelope_in_run=envelope_in_run)
+        hyps += [replace(h, evidence=f"{wb.channel} (the channel the bearing's own lines "
+                                     f"hold most of beside the unbalance): {h.evidence}")
+                 for h in _rules(wb, lp_b, ev_b, cfg, baseline=baseline)[0]
+                 if h.type in BEARING_FAULTS]
     if calibration_context is None:
         calibration_context = evidence_context(
             [quantity], cfg, channel_names=channel_names,

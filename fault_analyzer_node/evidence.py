@@ -47,6 +47,7 @@ __all__ = [
     "baseline_deltas",
     "comb_evidence",
     "line_kind",
+    "nonsynchronous_line_share",
 ]
 
 
@@ -306,6 +307,74 @@ def comb_evidence(
                                                    else f), amp, lv, lv >= limit_db))
             out.append(CombEvidence(fam, ch, quantity, tuple(lines)))
     return tuple(out)
+
+
+def nonsynchronous_line_share(
+    spectrum: Spectrum,
+    n_channels: int,
+    *,
+    shaft_hz: float,
+    vc_hz: float,
+    floor_width_bins: int,
+    min_snr: float,
+    fmax_hz: float,
+    torus_max_m: int,
+    slip: float,
+) -> np.ndarray:
+    """Per channel, the share of the line energy a bearing fault can own (h3, two-fault runs).
+
+    The lines of a channel are the local maxima of its amplitude spectrum at or above
+    ``min_snr`` × the moving-median floor of :func:`~fault_analyzer_node.peaks.find_peaks`,
+    below ``fmax_hz``. An unbalance owns the shaft harmonics ``n·f_s`` and, with the healthy
+    bearing's VC response, the torus ``|q·f_vc ± m·f_s|``, ``|m| ≤ torus_max_m`` (q ≥ 0,
+    m = 0 the VC harmonics; docs/model.md §4.2); every other line (the BPFO / BPFI / ball /
+    cage families, the inner-race orders ``|q·f_vc − N·f_s|``, N > ``torus_max_m``) is
+    kinematically a bearing fault's. The share is Σ A² of those lines over Σ A² of all lines
+    (0 for a channel without lines). ``vc_hz`` is the kinematic VC frequency: each channel's
+    own VC line (the largest line within ``slip`` of it) scales the torus, matched within
+    one bin; without one the torus is matched within one bin plus the slip band.
+
+    A large unbalance makes the channel of largest RMS the one of largest 1X (the disc): the
+    channel whose lines a bearing fault holds most of is the one that judges it, the others
+    seeing it under the 1X-dominated spectrum (Randall & Antoni 2011 §3.1: remove the
+    discrete synchronous part before judging the bearing).
+    """
+    a = np.asarray(spectrum.amplitude, dtype=np.float64).reshape(n_channels, -1)
+    res = float(spectrum.resolution)
+    n = a.shape[1]
+    k_top = min(n - 1, int(fmax_hz / res) + 1)
+    if k_top < 3 or shaft_hz <= 0 or vc_hz <= 0:
+        return np.zeros(n_channels)
+    floor = noise_floor(a[:, :floor_prefix_length(n, k_top + 2, floor_width_bins)],
+                        width_bins=floor_width_bins)[:, :k_top]
+    seg = a[:, :k_top]
+    is_line = np.zeros_like(seg, dtype=bool)
+    is_line[:, 1:-1] = ((seg[:, 1:-1] > seg[:, :-2]) & (seg[:, 1:-1] >= seg[:, 2:])
+                        & (seg[:, 1:-1] >= min_snr * floor[:, 1:-1]))
+    f = np.arange(k_top) * res
+    out = np.zeros(n_channels)
+    for r in range(n_channels):
+        k = np.flatnonzero(is_line[r])
+        if k.size == 0:
+            continue
+        fk = f[k]
+        # the channel's own VC line fixes the cage speed (matched within a bin)
+        near_vc = np.abs(fk - vc_hz) <= slip * vc_hz + res
+        if near_vc.any():
+            f_vc = float(fk[near_vc][np.argmax(seg[r, k[near_vc]])])
+            slip_r = 0.0
+        else:
+            f_vc, slip_r = vc_hz, slip
+        q = np.arange(0, int((fk.max() + torus_max_m * shaft_hz) / f_vc) + 2)
+        m = np.arange(-torus_max_m, torus_max_m + 1)
+        torus = np.abs(q[:, None] * f_vc + m[None, :] * shaft_hz).ravel()
+        tol_t = res + slip_r * np.repeat(q * f_vc, m.size)
+        d_t = np.min(np.abs(fk[:, None] - torus[None, :]) - tol_t[None, :], axis=1)
+        harm = np.abs(fk - np.round(fk / shaft_hz) * shaft_hz) <= res
+        own = ~(harm | (d_t <= 0))
+        e = seg[r, k] ** 2
+        out[r] = float(e[own].sum() / e.sum())
+    return out
 
 
 @dataclass(frozen=True, slots=True)

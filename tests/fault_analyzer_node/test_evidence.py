@@ -73,3 +73,38 @@ def test_baseline_deltas_and_journal_gap():
     j = JournalEvidence(30e-6, 10e-6, 5e-6)
     assert j.gap_m == pytest.approx(25e-6) and j.ratio == pytest.approx(2.5)
     assert JournalEvidence(30e-6, 10e-6).ratio == pytest.approx(3.0)
+
+
+def test_nonsynchronous_line_share_is_what_the_unbalance_does_not_own():
+    """h3: the shaft harmonics and the torus |q·f_vc ± m·f_s| (m ≤ 3, the VC harmonics
+    included) are the unbalance's and the healthy bearing's; a bearing line elsewhere (BPFI)
+    is a fault's. A disc channel with a 1X 50 × the bearing line holds a small share of the
+    line energy, a journal channel with a 1X 1.5 × the same line a large one; harmonics and
+    torus lines alone hold none."""
+    from fault_analyzer_node.evidence import nonsynchronous_line_share
+
+    fs_hz, f_s = 2000.0, 25.0
+    fr = JIS.frequencies(f_s)
+    t = np.arange(int(8 * fs_hz)) / fs_hz
+    rng = np.random.default_rng(3)
+
+    def tone(f, a):
+        return a * np.sin(2 * np.pi * f * t)
+
+    unb = tone(f_s, 1.0) + tone(2 * f_s, 0.05) + tone(fr.vc_hz, 0.02) + tone(fr.vc_hz + f_s, 0.01)
+    disc = unb + tone(fr.bpfi_hz, 0.02)
+    journal = 0.03 * unb + tone(fr.bpfi_hz, 0.02)
+    clean = unb
+    x = np.vstack([disc, journal, clean]) + 1e-5 * rng.standard_normal((3, t.size))
+    from fault_analyzer_node.spectra import amplitude_spectrum
+
+    spec = amplitude_spectrum(x, fs_hz, nperseg=int(4 * fs_hz))
+    share = nonsynchronous_line_share(spec, 3, shaft_hz=f_s, vc_hz=fr.vc_hz,
+                                      floor_width_bins=61, min_snr=6.0, fmax_hz=500.0,
+                                      torus_max_m=3, slip=0.02)
+    assert share[2] == 0.0
+    assert 0.0 < share[0] < 1e-3 < 0.1 < share[1] < 1.0
+    # the BPFI line's power over the journal's line power (bin amplitudes: the Hann
+    # window's scalloping loss of up to 1.4 dB per line)
+    expect = 0.02**2 / (0.02**2 + 0.03**2 * (1 + 0.05**2 + 0.02**2 + 0.01**2))
+    assert 0.6 * expect < share[1] < 1.4 * expect
