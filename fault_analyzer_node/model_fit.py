@@ -13,7 +13,7 @@ lines and ``σ`` the line-level accuracy (dB, :data:`LINE_LEVEL_SIGMA_DB`)::
     r_i(u) = (s_i(10^u) − m_i) / σ,   u = log10 θ,   S(u) = (1/n) Σ r_i²
 
 (a fault size spans decades, so the search runs in ``u``). A coarse grid of the size
-finds the basin, then a bounded Brent search (one parameter) or a bounded trust-region least
+finds the basin, then a secant Gauss–Newton search (one parameter) or a bounded trust-region least
 squares (the size and its nuisance parameters, e.g. a spall's depth and width) the minimum
 ``û`` (:func:`fit_sizes`). The interval is the Gauss–Newton one, ``Cov(u) = ŝ² (JᵀJ)⁻¹``
 with the residual variance ``ŝ²`` (floored at σ², and scaled for residuals that come in
@@ -25,6 +25,7 @@ the line-level accuracy and grows when no size of this fault can.
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -40,7 +41,7 @@ from rotorcm.validation import check_int, check_range
 #: repeat to a fraction of a dB; the rest is model error (damping, transfer path), taken as
 #: 1 dB so that a misfit of 1 means "reproduced within 1 dB per line"
 LINE_LEVEL_SIGMA_DB = 1.0
-#: coarse grid points over the bounds before the Brent search (a level curve in u has one
+#: coarse grid points over the bounds before the local search (a level curve in u has one
 #: basin per decade at most for the fault families of docs/model.md §1.4)
 GRID_POINTS = 7
 #: step of the curvature / Jacobian estimate (decades of θ)
@@ -348,6 +349,20 @@ class FitError(RotorcmError):
     """A fit that cannot be done: the forward model failed at every trial point."""
 
 
+class LocalSearch(enum.Enum):
+    """The one-parameter local search of :func:`fit_sizes` after the grid.
+
+    ``GAUSS_NEWTON``: :func:`_secant_search`, safeguarded Gauss–Newton on the residual
+    vector with secant derivatives (3-6 forward runs; smooth residuals such as line levels).
+    ``BRENT``: a bounded Brent search of the scalar misfit over the best grid point's
+    bracket (10-20 runs; residuals that jump or fold, e.g. an RMS that dips through a
+    transition of the motion, whose Gauss–Newton model misleads the step).
+    """
+
+    GAUSS_NEWTON = "gauss_newton"
+    BRENT = "brent"
+
+
 def fit_size(forward: Callable[[float], np.ndarray], measured_db: np.ndarray,
              parameter: SizeParameter, *, sigma_db: float = LINE_LEVEL_SIGMA_DB,
              grid_points: int = GRID_POINTS, max_evaluations: int = 30,
@@ -399,13 +414,15 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
               grid_points: int = GRID_POINTS, max_evaluations: int = 40,
               groups: Sequence[int] | np.ndarray | None = None,
               start: Sequence[float] | None = None,
-              guesses: Sequence[float] = ()) -> list[SizeEstimate]:
+              guesses: Sequence[float] = (),
+              local_search: LocalSearch = LocalSearch.GAUSS_NEWTON) -> list[SizeEstimate]:
     """Fit ``θ = (θ_1 … θ_p)`` so that ``forward(θ)`` (line levels, dB) matches ``measured_db``.
 
     Bounded least squares in ``u = log10 θ`` on the residuals ``r_i = (s_i(θ) − m_i)/σ``:
     a coarse grid of the first parameter (the others at ``start``) finds its basin, then
-    ``scipy.optimize.least_squares`` (trust-region reflective, bounds = the parameters'
-    ``[low, high]``) polishes all of them jointly. Forward runs that fail (an integrator
+    a local search (one parameter: ``local_search``) or ``scipy.optimize.least_squares``
+    (trust-region reflective, bounds = the parameters' ``[low, high]``) polishes all of them
+    jointly. Forward runs that fail (an integrator
     that gives up at an extreme size) count as infeasible points, not as an error, unless
     every grid point fails.
 
@@ -444,6 +461,12 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         guess' neighbours among grid and guesses (a narrow basin the grid steps over is
         found from a guess inside it); the least cost is kept, so a guess never loses a
         basin the grid alone finds.
+    local_search : LocalSearch
+        The one-parameter search after the grid (:class:`LocalSearch`; several parameters
+        are always polished by ``least_squares``). Gauss–Newton (the default) starts from
+        the best point and from the best grid point, each in the bracket of its neighbours
+        among grid and guesses; Brent searches the best grid point's grid bracket and the
+        best guess' bracket.
 
     Returns
     -------
@@ -517,10 +540,22 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
                        f"{params[0].name}{why}")
     i = int(np.argmin(costs))
     x0 = pts[i]
-    if p == 1:  # 1-D: bounded Brent in the best grid point's bracket (and, when a guess is
-        # better still, in the guess' bracket among grid and guesses), the best kept
-        on_grid = np.isin(merged, grid)
-        j = int(np.flatnonzero(on_grid)[np.argmin(costs[on_grid])])
+    on_grid = np.isin(merged, grid)
+    j = int(np.flatnonzero(on_grid)[np.argmin(costs[on_grid])])
+    if p == 1 and local_search is LocalSearch.GAUSS_NEWTON:
+        # 1-D: the secant Gauss–Newton search (_secant_search) from the best point in the
+        # bracket of its neighbours among grid and guesses, and, when a guess is better
+        # than every grid point, from the best grid point in its bracket too (a guess never
+        # loses a basin the grid alone finds); the least cost is kept
+        for k in dict.fromkeys((i, j)):
+            a, b = merged[max(k - 1, 0)], merged[min(k + 1, merged.size - 1)]
+            u_k = _secant_search(lambda v: resid(np.array([v])), float(merged[k]), float(a),
+                                 float(b), h=CURVATURE_STEP_DECADES, xtol=LOCAL_XTOL_DECADES,
+                                 max_steps=min(LOCAL_MAX_STEPS, max_evaluations))
+            if cost(np.array([u_k])) <= cost(x0):
+                x0 = np.array([u_k])
+    elif p == 1:  # 1-D, Brent: bounded Brent in the best grid point's bracket (and, when a
+        # guess is better still, in the guess' bracket among grid and guesses), the best kept
         gi = int(np.searchsorted(grid, merged[j]))
         brackets = [(grid[max(gi - 1, 0)], grid[min(gi + 1, grid_points - 1)])]
         if not on_grid[i]:
@@ -528,7 +563,8 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         for a, b in brackets:
             br = minimize_scalar(lambda v: cost(np.array([v])), bounds=(a, b),
                                  method="bounded",
-                                 options={"xatol": 0.005, "maxiter": max_evaluations})
+                                 options={"xatol": LOCAL_XTOL_DECADES,
+                                          "maxiter": max_evaluations})
             if cost(np.array([br.x])) <= cost(x0):
                 x0 = np.array([float(br.x)])
     h = CURVATURE_STEP_DECADES
@@ -554,7 +590,7 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         return np.stack(cols, axis=1)
 
     x_hat = x0
-    if p > 1:  # joint polish (1-D: the Brent minimum is the polish)
+    if p > 1:  # joint polish (1-D: the secant search's minimum is the polish)
         try:
             # tolerances: 10⁻³ relative in u is < 0.5 % of θ, far inside any interval
             ls = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale=0.1,
@@ -617,6 +653,106 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
                                  infeasible=sum(r is None for r in cache.values())))
     return ests
 
+
+#: the one-parameter local search (:func:`_secant_search`) ends when its step is below this
+#: (decades of θ: 1.2 % of θ, far inside any interval; the tolerance of the bounded Brent
+#: search it replaces)
+LOCAL_XTOL_DECADES = 0.005
+#: ... or after this many steps (forward runs beside the first derivative's two)
+LOCAL_MAX_STEPS = 10
+#: golden-section fraction of the safeguard step (:func:`_secant_search`)
+_GOLDEN = 0.381966
+
+
+def _secant_search(resid: Callable[[float], np.ndarray | None], u0: float, a: float, b: float,
+                   *, h: float, xtol: float, max_steps: int) -> float:
+    """Minimise ``S(u) = mean r(u)²`` over the bracket ``[a, b]`` from ``u0`` (one parameter).
+
+    A safeguarded Gauss–Newton search on the residual vector: the step
+    ``Δu = −(J·r)/(J·J)`` from the best point so far, with the derivative ``J = dr/du`` from
+    a central difference of step ``h`` at the start (one-sided at a bracket end) and then
+    from the secant through the last point and the best (Broyden's update in one dimension:
+    no extra run per step). Every point evaluated narrows the bracket (a worse point bounds
+    the minimum on its side, a better one moves the best point and the bracket's other end
+    to the old best); a Gauss–Newton step that leaves the bracket is replaced by the vertex
+    of the parabola through the best point and the bracket's ends, or a golden-section step
+    into the larger part (the safeguard of Brent's method: a rough or V-shaped misfit, e.g.
+    a journal position that jumps with the gap, still converges). The search ends after a
+    step shorter than ``xtol``, a bracket narrower than ``xtol``, or ``max_steps`` steps.
+    A bounded Brent search of the scalar ``S`` from scratch needs 10-20 runs to reach the
+    same ``xtol``; the residual vector gives the Gauss–Newton model of ``S`` itself, so 3-6
+    runs do near its minimum (Nocedal & Wright, "Numerical optimization", 2nd ed., §10.3;
+    Brent, "Algorithms for minimization without derivatives", 1973, ch. 5).
+
+    ``resid`` returns None where the forward model failed (an infeasible point: never
+    the best). Returns the best ``u`` evaluated (``u0`` when nothing was better).
+    """
+    def cost_at(u: float) -> tuple[float, np.ndarray | None]:
+        r = resid(u)
+        return (math.inf if r is None else float(np.mean(r * r))), r
+
+    c, r = cost_at(u0)
+    if r is None or not b > a:
+        return u0
+    u, lo_b, hi_b = u0, a, b
+    step = min(h, 0.5 * (b - a))
+    up, dn = min(u + step, b), max(u - step, a)
+    c_up, r_up = cost_at(up) if up > u else (math.inf, None)
+    c_dn, r_dn = cost_at(dn) if dn < u else (math.inf, None)
+    if r_up is not None and r_dn is not None:
+        J = (r_up - r_dn) / (up - dn)
+    elif r_up is not None:
+        J = (r_up - r) / (up - u)
+    elif r_dn is not None:
+        J = (r - r_dn) / (u - dn)
+    else:
+        return u0
+    for u_k, c_k, r_k in sorted(((up, c_up, r_up), (dn, c_dn, r_dn)), key=lambda t: t[1]):
+        if c_k < c:  # a difference point lower still: the best, the old best a bracket end
+            lo_b, hi_b = (u, hi_b) if u_k > u else (lo_b, u)
+            u, c, r = u_k, c_k, r_k
+            break
+    if dn < u:
+        lo_b = max(lo_b, dn)
+    if up > u:
+        hi_b = min(hi_b, up)
+    for _ in range(max_steps):
+        if hi_b - lo_b < xtol:
+            break
+        jj = float(J @ J)
+        cand = u - float(J @ r) / jj if jj > 0.0 else math.nan
+        if not lo_b < cand < hi_b:  # the safeguard: parabola through the bracket, or golden
+            (ca, _), (cb, _) = cost_at(lo_b), cost_at(hi_b)
+            cand = _parabola_vertex(lo_b, ca, u, c, hi_b, cb)
+            if not (lo_b < cand < hi_b) or abs(cand - u) < 0.5 * xtol:
+                cand = u + _GOLDEN * ((hi_b - u) if hi_b - u > u - lo_b else (lo_b - u))
+        if abs(cand - u) < 0.5 * xtol:
+            break
+        c_new, r_new = cost_at(cand)
+        if r_new is not None:
+            J = (r_new - r) / (cand - u)
+        if c_new < c:
+            lo_b, hi_b = (u, hi_b) if cand > u else (lo_b, u)
+            du, u, c, r = cand - u, cand, c_new, r_new  # type: ignore[assignment]
+            if abs(du) < xtol:
+                break
+        elif cand > u:
+            hi_b = cand
+        else:
+            lo_b = cand
+    return u
+
+
+def _parabola_vertex(xa: float, fa: float, xb: float, fb: float, xc: float, fc: float) -> float:
+    """Abscissa of the minimum of the parabola through three points ``xa < xb < xc`` (NaN
+    when the parabola has no minimum or a value is not finite)."""
+    if not all(math.isfinite(v) for v in (fa, fb, fc)) or not xa < xb < xc:
+        return math.nan
+    if not (fc - fb) / (xc - xb) > (fb - fa) / (xb - xa):  # curvature ≤ 0: no minimum
+        return math.nan
+    p = (xb - xa) ** 2 * (fb - fc) - (xb - xc) ** 2 * (fb - fa)
+    q = (xb - xa) * (fb - fc) - (xb - xc) * (fb - fa)
+    return xb - 0.5 * p / q
 
 #: ISO 21940-11 balance quality grades G (mm/s)
 BALANCE_GRADES_MM_S = (0.4, 1.0, 2.5, 6.3, 16.0, 40.0, 100.0, 250.0, 630.0, 1600.0, 4000.0)

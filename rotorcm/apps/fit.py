@@ -31,6 +31,7 @@ from fault_analyzer_node.families import waviness_lines
 from fault_analyzer_node.fit_worker import fit_ranking
 from fault_analyzer_node.model_fit import (
     LINE_LEVEL_SIGMA_DB,
+    LocalSearch,
     SizeEstimate,
     SizeParameter,
     balance_grade,
@@ -72,6 +73,15 @@ FORWARD_SEGMENTS = 1
 FORWARD_DISCARD_TURNS = 10
 #: shortest discarded transient of a fit evaluation (s)
 FORWARD_DISCARD_MIN_S = 0.3
+#: absolute integrator tolerances of the forward model (m, m/s): ten times the simulator's
+#: defaults (1e-12 m, 1e-9 m/s, docs/model.md §5), which set the step at the contact's
+#: displacements (rtol·|y| ≈ 1e-8 · 20 µm lies below 1e-12 m). A fit compares line levels
+#: at σ = 1 dB: on spall, waviness and clearance records (both races, 640-5300 rpm,
+#: displacement and acceleration) the evidence levels move by ≤ 0.05 dB at these
+#: tolerances while a run costs 1.3-1.7× less; a hundred times the defaults moves a ball
+#: spall's levels by 5 dB (docs/fault_size.md "Speed")
+FORWARD_ATOL_M = 1e-11
+FORWARD_ATOL_M_PER_S = 1e-8
 #: hypotheses fitted per diagnosis (most confident first)
 MAX_FITTED = 2
 #: a wave order whose best fit leaves more than this misfit is not the machine's: the
@@ -237,6 +247,14 @@ class Recipe:
     nuisance: tuple[str, ...] = ()
     reported: str | None = None
 
+    @property
+    def local_search(self) -> LocalSearch:
+        """The one-parameter search after the grid: Brent for the mean-position fit (a
+        journal's RMS dips and folds as the gap grows through a change of the motion: the
+        Gauss–Newton model of its residuals misleads the step), secant Gauss–Newton for the
+        line levels (:class:`fault_analyzer_node.model_fit.LocalSearch`)."""
+        return LocalSearch.BRENT if self.mean_position else LocalSearch.GAUSS_NEWTON
+
     def bounded(self, machine: SimParams) -> SizeParameter:
         """The search parameter of the size for a machine (ParamSpec range, relative
         bounds resolved)."""
@@ -297,6 +315,14 @@ def machine_from_custom_data(custom: dict[str, object]) -> tuple[SimParams | Non
     except (RotorcmError, TypeError, ValueError) as exc:
         return None, f"machine model unreadable: {exc}"
 
+
+def forward_machine(machine: SimParams) -> SimParams:
+    """The machine as the fit's forward model runs it: the integrator's absolute tolerances
+    at least :data:`FORWARD_ATOL_M` / :data:`FORWARD_ATOL_M_PER_S` (a machine file's looser
+    ones kept)."""
+    integ = machine.integrator
+    return machine.with_updates(atol_m=max(integ.atol_m, FORWARD_ATOL_M),
+                                atol_m_per_s=max(integ.atol_m_per_s, FORWARD_ATOL_M_PER_S))
 
 def fit_weight(misfit: float) -> float:
     """``exp(−½ max(0, m² − 1))``: the tempered Gaussian likelihood of a per-line misfit
@@ -518,7 +544,7 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
         return [], ["fit skipped: the record's channels are not the machine model's "
                     f"({', '.join(sorted(names))})"]
     shaft_hz = float(diagnosis.shaft_hz)
-    base = machine.with_updates(shaft_speed_hz=shaft_hz)
+    base = forward_machine(machine).with_updates(shaft_speed_hz=shaft_hz)
     if diagnosis.unbalance is not None:  # the machine's measured residual unbalance
         base = base.with_updates(eccentricity_m=min(diagnosis.unbalance.eccentricity_m, 1e-3))
     # the wave-order search (up to six fits) only for the most confident hypothesis: a
@@ -760,7 +786,7 @@ def _complete(prep: _Prepared) -> FitOutcome:
     try:
         est = fit_sizes(forward, prep.measured, prep.searched, groups=groups, start=start,
                         grid_points=FIT_GRID_POINTS,
-                        guesses=guesses)
+                        guesses=guesses, local_search=recipe.local_search)
     except RotorcmError as exc:
         return FitOutcome(h, None, f"fit failed: {exc}", order=prep.order)
     # the misfit that ranks the hypothesis: one run of the settled forward model (the
@@ -840,11 +866,24 @@ def _forward(setting: FitSetting, floor_db: np.ndarray,
              ) -> Callable[[Theta], np.ndarray]:
     """``θ -> features`` of the record ``setting`` describes (quantity, channels, segment);
     ``memo`` holds features already computed (by ``θ``, 10⁻⁷ decades), e.g. the linear
-    start's runs."""
+    start's runs.
+
+    A spall deeper than the rolling element ever sinks into it is no run at all: when two
+    runs that differ only in the depth (the first parameter) give bit-identical line levels
+    (before the floor), no ball touched the spall's bottom in either
+    (:func:`_saturated_depth`), and every deeper spall gives that same response: its
+    features are taken from the shallower run instead of being simulated."""
+    spall = bool(setting.parameters) and setting.parameters[0].endswith("_spall_depth_m") \
+        and not setting.mean_position
+    raw: dict[tuple[float, ...], np.ndarray] = {}  # line levels before the floor, by θ
 
     def run(theta: Theta) -> np.ndarray:
         key = _theta_key(theta)
         if memo is not None and key in memo:
+            return memo[key]
+        same = _saturated_depth(key, raw) if spall else None
+        if same is not None and memo is not None and same in memo:
+            memo[key] = memo[same]
             return memo[key]
         x = simulated_record(setting, theta).samples
         if setting.mean_position:
@@ -854,9 +893,31 @@ def _forward(setting: FitSetting, floor_db: np.ndarray,
         out = floor_limited(line, floor_db)
         if memo is not None:
             memo[key] = out
+            if spall:
+                raw[key] = line
         return out
 
     return run
+
+
+def _saturated_depth(key: tuple[float, ...], raw: dict[tuple[float, ...], np.ndarray]
+                     ) -> tuple[float, ...] | None:
+    """The run that stands for a spall of depth ``key[0]`` (log10 m) with the other
+    parameters ``key[1:]``: the shallowest run ``k`` of those parameters, at most as deep, whose
+    raw line levels are bit-identical to a deeper run's; None when there is none.
+
+    Why that is exact: the spall subtracts its depth from the race profile of a ball inside
+    it (rotor_sim_node/_kernels.py, ``_subtract_inside``) and a Hertz contact carries load
+    only where the profile is reached (``δ > 0``). Identical responses at two depths mean
+    that no ball inside the spall touched its bottom in either run (any contact force
+    would differ with the depth); a deeper spall is further still from every ball of that
+    same trajectory, so it carries no contact either and gives the identical response (the
+    static equilibrium, the step control and every force are the same numbers)."""
+    for k in sorted(k for k in raw if k[1:] == key[1:] and k[0] <= key[0]):
+        if any(q[1:] == key[1:] and q[0] > k[0] and np.array_equal(raw[k], raw[q])
+               for q in raw):
+            return k
+    return None
 
 
 def simulated_record(setting: FitSetting, theta: Theta) -> VibrationBlock:

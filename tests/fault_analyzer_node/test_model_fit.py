@@ -9,7 +9,9 @@ import pytest
 
 from fault_analyzer_node.model_fit import (
     INTERVAL_Z,
+    LOCAL_XTOL_DECADES,
     FitError,
+    LocalSearch,
     SizeParameter,
     balance_grade,
     fit_size,
@@ -245,3 +247,53 @@ def test_a_guess_finds_a_basin_the_grid_steps_over():
     guided = fit_sizes(forward, m, [par], grid_points=9, guesses=[2.1e-6])[0]
     assert abs(alone.value / truth - 1.0) > 0.2 and alone.misfit > 1.0  # missed
     assert guided.value == pytest.approx(truth, rel=0.02) and guided.misfit < 0.1
+
+
+def _interfering(theta):
+    """Four line levels of a fault line added to healthy lines (a phasor sum: the level dips
+    where the fault cancels a healthy line), as the waviness fits see them (dB)."""
+    t = theta[0]
+    healthy = np.array([2e-7, 5e-8, 1e-8, 0.0])
+    gain = np.array([0.4, 1.0, 2.5, 0.05])
+    phase = np.array([2.6, 0.4, 1.2, 0.0])
+    amp = np.abs(healthy + gain * t * np.exp(1j * phase))
+    return 20.0 * np.log10(np.maximum(amp, 1e-15))
+
+
+@pytest.mark.parametrize("truth", [4e-8, 6.3e-7, 8e-6])
+def test_gauss_newton_finds_the_brent_minimum_in_fewer_runs(truth):
+    """The secant Gauss–Newton search reaches the minimum the bounded Brent search finds
+    (within twice the common tolerance) in fewer forward runs: it steps on the residual
+    vector's own Gauss–Newton model instead of narrowing a bracket of the scalar misfit."""
+    rng = np.random.default_rng(int(truth * 1e10))
+    measured = _interfering([truth]) + rng.normal(0.0, 0.3, 4)
+    gn = fit_sizes(_interfering, measured, [P], grid_points=9)[0]
+    br = fit_sizes(_interfering, measured, [P], grid_points=9,
+                   local_search=LocalSearch.BRENT)[0]
+    assert abs(math.log10(gn.value / br.value)) <= 2 * LOCAL_XTOL_DECADES, (gn, br)
+    assert gn.value == pytest.approx(truth, rel=0.1)
+    assert gn.misfit <= br.misfit + 0.01
+    assert gn.evaluations < br.evaluations, (gn.evaluations, br.evaluations)
+
+
+def test_gauss_newton_is_safeguarded_where_its_step_leaves_the_bracket():
+    """A residual that saturates away from the minimum (an arctangent: far from the truth
+    its slope vanishes, so the Gauss–Newton step there is decades long and leaves the
+    bracket) beside a gentle one: the safeguard (parabola through the bracket, else a
+    golden-section step) takes over and the search still converges to the minimum, the
+    same one the Brent search finds."""
+    truth = 2.26e-5
+
+    def saturating(theta):
+        u = math.log10(theta[0] / truth)
+        return np.array([5.0 * math.atan(30.0 * u), 0.5 * u + 0.1, -2.0 * math.atan(30.0 * u)])
+
+    par = SizeParameter("radial_gap_m", "m", 1e-6, 1e-3)
+    est = fit_sizes(saturating, np.zeros(3), [par], grid_points=9)[0]
+    u = np.linspace(-1.0, 1.0, 200_001)
+    cost = (29.0 * np.arctan(30.0 * u) ** 2 + (0.5 * u + 0.1) ** 2) / 3.0
+    best = truth * 10.0 ** u[int(np.argmin(cost))]
+    assert abs(math.log10(est.value / best)) < LOCAL_XTOL_DECADES, (est.value, best)
+    br = fit_sizes(saturating, np.zeros(3), [par], grid_points=9,
+                   local_search=LocalSearch.BRENT)[0]
+    assert abs(math.log10(est.value / br.value)) < 2 * LOCAL_XTOL_DECADES

@@ -401,3 +401,71 @@ def test_high_outer_waviness_order_is_read_from_the_raised_vc_harmonic():
     rpm, pmax = float(RNG.uniform(1200, 2400)), float(RNG.uniform(0.3e-6, 1e-6))
     o, *_ = _fit_outer_waviness_without_order(rpm, pmax, 34)
     assert o.size.misfit < 2.0
+
+
+def _fake_spall_record(calls, saturates_at_m):
+    """A forward record whose one line grows with the spall depth up to ``saturates_at_m``
+    and not beyond (the ball no longer reaches the bottom), and with the width."""
+    from types import SimpleNamespace
+
+    def record(setting, theta):
+        depth, width = (float(v) for v in theta)
+        calls.append((depth, width))
+        t = np.arange(4096) / FS
+        amp = 1e-3 * min(depth, saturates_at_m) / saturates_at_m * (1.0 + width)
+        return SimpleNamespace(samples=np.atleast_2d(amp * np.sin(2 * np.pi * 500.0 * t)))
+
+    return record
+
+
+def _spall_setting(parameters=("outer_spall_depth_m", "outer_spall_width_rad")):
+    from rotorcm.apps.fit import FitSetting
+
+    return FitSetting(SimParams.from_preset("jis6306"), parameters, Quantity.ACCELERATION,
+                      ("disc_x",), FS, 4096, 4096 / FS, 0.3, (500.0,))
+
+
+def test_a_spall_deeper_than_the_ball_reaches_is_not_simulated_again(monkeypatch):
+    """Two depths with bit-identical raw line levels: no ball touched the bottom, so every
+    deeper spall of the same width is that response, taken without a run; another width,
+    or levels that agree only at the floor, are simulated."""
+    import rotorcm.apps.fit as fit
+
+    calls: list[tuple[float, float]] = []
+    monkeypatch.setattr(fit, "simulated_record", _fake_spall_record(calls, 8e-6))
+    memo: dict = {}
+    run = fit._forward(_spall_setting(), np.full(1, -400.0), memo)
+    levels = {d: run([d, 0.05]) for d in (1e-6, 1e-5, 3e-5, 1e-4, 1e-3)}
+    assert [d for d, _ in calls] == [1e-6, 1e-5, 3e-5]  # 1e-5 = 3e-5: saturated
+    assert np.array_equal(levels[1e-4], levels[1e-5]) and levels[1e-6][0] < levels[1e-5][0]
+    run([1e-4, 0.08])  # another width: simulated
+    assert calls[-1] == (1e-4, 0.08)
+    # equal only after the floor (both runs far below it): no saturation is inferred
+    calls.clear()
+    low = fit._forward(_spall_setting(), np.full(1, 0.0), {})
+    first, second = low([1e-9, 0.05]), low([2e-9, 0.05])
+    assert np.array_equal(first, second)
+    low([1e-5, 0.05])
+    assert [d for d, _ in calls] == [1e-9, 2e-9, 1e-5]
+    # a size that is not a spall's depth is never taken from another run
+    calls.clear()
+    other = fit._forward(_spall_setting(("inner_waviness_pmax_m", "outer_spall_width_rad")),
+                         np.full(1, -400.0), {})
+    for d in (1e-5, 3e-5, 1e-4):
+        other([d, 0.05])
+    assert len(calls) == 3
+
+
+def test_the_forward_model_integrates_at_the_fits_tolerances():
+    """The fit's forward model runs with absolute tolerances of at least FORWARD_ATOL_* (the
+    evidence levels move by < 0.05 dB, docs/fault_size.md "Speed"); a machine file's looser
+    ones are kept, and nothing else of the machine changes."""
+    from rotorcm.apps.fit import FORWARD_ATOL_M, FORWARD_ATOL_M_PER_S, forward_machine
+
+    p = SimParams.from_preset("jis6306", eccentricity_m=2e-5)
+    f = forward_machine(p)
+    assert (f.integrator.atol_m, f.integrator.atol_m_per_s) == (FORWARD_ATOL_M,
+                                                                 FORWARD_ATOL_M_PER_S)
+    assert f.integrator.rtol == p.integrator.rtol and f.unbalance == p.unbalance
+    loose = forward_machine(p.with_updates(atol_m=1e-9))
+    assert loose.integrator.atol_m == 1e-9
