@@ -464,8 +464,9 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
     local_search : LocalSearch
         The one-parameter search after the grid (:class:`LocalSearch`; several parameters
         are always polished by ``least_squares``). Gauss–Newton (the default) starts from
-        the best point and from the best grid point, each in the bracket of its neighbours
-        among grid and guesses; Brent searches the best grid point's grid bracket and the
+        the best point and from the best grid point (the second only when the first ended
+        away from it), then from the better golden section of the best grid point's
+        bracket if that is better still; Brent searches the best grid point's grid bracket and the
         best guess' bracket.
 
     Returns
@@ -542,22 +543,42 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
     x0 = pts[i]
     on_grid = np.isin(merged, grid)
     j = int(np.flatnonzero(on_grid)[np.argmin(costs[on_grid])])
+    gj = int(np.searchsorted(grid, merged[j]))
+    grid_bracket = (float(grid[max(gj - 1, 0)]), float(grid[min(gj + 1, grid_points - 1)]))
     if p == 1 and local_search is LocalSearch.GAUSS_NEWTON:
-        # 1-D: the secant Gauss–Newton search (_secant_search) from the best point in the
-        # bracket of its neighbours among grid and guesses, and, when a guess is better
-        # than every grid point, from the best grid point in its bracket too (a guess never
-        # loses a basin the grid alone finds); the least cost is kept
-        for k in dict.fromkeys((i, j)):
-            a, b = merged[max(k - 1, 0)], merged[min(k + 1, merged.size - 1)]
-            u_k = _secant_search(lambda v: resid(np.array([v])), float(merged[k]), float(a),
-                                 float(b), h=CURVATURE_STEP_DECADES, xtol=LOCAL_XTOL_DECADES,
+        # 1-D: the secant Gauss–Newton search (_secant_search) from the best point (a guess:
+        # in the bracket of its neighbours among grid and guesses; a grid point: in its
+        # grid bracket); when a guess is better than every grid point, also from the best
+        # grid point in its grid bracket, unless the first search ended next to that point
+        # (between its neighbours among grid and guesses: the same basin). Then Brent's
+        # first two points, the golden sections of the best grid point's bracket, are
+        # evaluated, and a search is run from one that is better still (a basin between
+        # grid points that the local searches stepped past); the least cost is kept.
+        def search(u: float, a: float, b: float) -> None:
+            nonlocal x0
+            u_k = _secant_search(lambda v: resid(np.array([v])), u, a, b,
+                                 h=CURVATURE_STEP_DECADES, xtol=LOCAL_XTOL_DECADES,
                                  max_steps=min(LOCAL_MAX_STEPS, max_evaluations))
             if cost(np.array([u_k])) <= cost(x0):
                 x0 = np.array([u_k])
+
+        if on_grid[i]:
+            search(float(merged[i]), *grid_bracket)
+        else:
+            search(float(merged[i]), float(merged[max(i - 1, 0)]),
+                   float(merged[min(i + 1, merged.size - 1)]))
+            if not merged[max(j - 1, 0)] <= x0[0] <= merged[min(j + 1, merged.size - 1)]:
+                search(float(merged[j]), *grid_bracket)
+        a, b = grid_bracket
+        golden = [a + _GOLDEN * (b - a), b - _GOLDEN * (b - a)]
+        c_best = cost(x0)
+        c_gold = [cost(np.array([g])) for g in golden]
+        k = int(np.argmin(c_gold))
+        if c_gold[k] < c_best:
+            search(golden[k], a, b)
     elif p == 1:  # 1-D, Brent: bounded Brent in the best grid point's bracket (and, when a
         # guess is better still, in the guess' bracket among grid and guesses), the best kept
-        gi = int(np.searchsorted(grid, merged[j]))
-        brackets = [(grid[max(gi - 1, 0)], grid[min(gi + 1, grid_points - 1)])]
+        brackets = [grid_bracket]
         if not on_grid[i]:
             brackets.append((merged[max(i - 1, 0)], merged[min(i + 1, merged.size - 1)]))
         for a, b in brackets:
@@ -591,9 +612,30 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
 
     x_hat = x0
     if p > 1:  # joint polish (1-D: the secant search's minimum is the polish)
+        last: dict[str, np.ndarray | int] = {}
+
+        def jac_broyden(u: np.ndarray) -> np.ndarray:
+            """The search's Jacobian: forward differences (p runs), then Broyden's rank-one
+            update from one accepted point to the next (no run; Nocedal & Wright §11.1),
+            refreshed by differences every BROYDEN_REFRESH accepted steps."""
+            f = fun(u)
+            n_upd = int(last.get("updates", BROYDEN_REFRESH))
+            if "J" in last and n_upd < BROYDEN_REFRESH:
+                du = u - last["u"]  # type: ignore[operator]
+                dd = float(du @ du)
+                if dd > 0.0:
+                    J_old = np.asarray(last["J"])
+                    J_new = J_old + np.outer(f - last["f"] - J_old @ du, du) / dd  # type: ignore[operator]
+                    last.update(u=u.copy(), f=f, J=J_new, updates=n_upd + 1)
+                    return J_new
+            J_new = jac(u)
+            last.update(u=u.copy(), f=f, J=J_new, updates=0)
+            return J_new
+
         try:
             # tolerances: 10⁻³ relative in u is < 0.5 % of θ, far inside any interval
-            ls = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale=0.1,
+            ls = least_squares(fun, x0, jac=jac_broyden, bounds=(lo, hi), method="trf",
+                               x_scale=0.1,
                                xtol=1e-3, ftol=1e-4,
                                max_nfev=max(1, max_evaluations // (p + 1)))
             if cost(ls.x) <= cost(x0):
@@ -660,6 +702,9 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
 LOCAL_XTOL_DECADES = 0.005
 #: ... or after this many steps (forward runs beside the first derivative's two)
 LOCAL_MAX_STEPS = 10
+#: accepted steps of the joint least-squares polish between two finite-difference Jacobians
+#: (Broyden updates in between: each saves p forward runs)
+BROYDEN_REFRESH = 2
 #: golden-section fraction of the safeguard step (:func:`_secant_search`)
 _GOLDEN = 0.381966
 
