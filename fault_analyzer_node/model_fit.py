@@ -25,6 +25,7 @@ the line-level accuracy and grows when no size of this fault can.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -616,6 +617,52 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
                                  identifiable=identifiable, evaluations=len(cache),
                                  infeasible=sum(r is None for r in cache.values())))
     return ests
+
+
+def replicate_factor(search_cost: float, replicate_cost: float, n: int, p: int) -> float:
+    """Widening of a Gauss–Newton interval by an out-of-sample residual variance (≥ 1).
+
+    The interval of :func:`fit_sizes` scales with ``√ŝ²``, the residual variance of the
+    search's own forward runs at the estimate. That variance is measured where the search
+    put the estimate: where the forward model's levels jitter with incidental details (the
+    phase of a spall's impacts against the samples, the transient kept; several dB on the
+    journal accelerations, a rough misfit surface in the width), the minimum of the misfit
+    over many runs is also where the jitter happens to agree with the measurement, so the
+    in-sample ``ŝ²`` is biased low. A replicate run at the same estimate with other
+    incidental details (the settled run of :func:`rotorcm.apps.fit`: another transient and
+    segment) is not selected by the search: its mean squared residual ``replicate_cost``
+    estimates the same variance without that bias. The factor is
+    ``√(max(1, S_rep n/(n−p)) / max(1, S_search n/(n−p)))`` (both floored at σ as in
+    :func:`fit_sizes`), never below 1: the estimate itself came from the search's runs, so
+    their scatter applies where the replicate happens to fit better (a slowly settling torus).
+
+    Parameters
+    ----------
+    search_cost, replicate_cost : float
+        ``mean r²`` (σ units) of the search's run and of the replicate at the estimate.
+    n, p : int
+        Residuals and fitted parameters.
+    """
+    dof = max(n - p, 1)
+    a = max(1.0, float(search_cost) * n / dof)
+    b = max(1.0, float(replicate_cost) * n / dof)
+    return math.sqrt(b / a) if b > a and math.isfinite(b) else 1.0
+
+
+def widened(est: SizeEstimate, parameter: SizeParameter, factor: float) -> SizeEstimate:
+    """``est`` with its interval widened by ``factor`` about the estimate in ``log10 θ``
+    (:func:`replicate_factor`), clipped to the parameter's bounds; a one-sided bound (not
+    identifiable) is returned as it is. An interval that then reaches a bound or exceeds
+    :data:`IDENTIFIABLE_DECADES` of half-width is no longer identifiable, as in
+    :func:`fit_sizes`."""
+    if not est.identifiable or factor <= 1.0:
+        return est
+    u, lo_b, hi_b = math.log10(est.value), math.log10(parameter.low), math.log10(parameter.high)
+    lo = u - factor * (u - math.log10(est.low))
+    hi = u + factor * (math.log10(est.high) - u)
+    ok = 0.5 * (hi - lo) < IDENTIFIABLE_DECADES and lo > lo_b and hi < hi_b
+    return dataclasses.replace(est, low=10.0 ** max(lo, lo_b), high=10.0 ** min(hi, hi_b),
+                               identifiable=bool(ok))
 
 
 #: ISO 21940-11 balance quality grades G (mm/s)
