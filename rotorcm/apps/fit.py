@@ -24,6 +24,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import median_filter
 
 from fault_analyzer_node.analysis import Diagnosis
 from fault_analyzer_node.classify import FaultType, Hypothesis
@@ -39,7 +40,10 @@ from fault_analyzer_node.model_fit import (
     line_levels_db,
     line_phasors,
     linear_size_guess,
+    replicate_factor,
+    widened,
 )
+from fault_analyzer_node.spectra import Window, amplitude_spectrum
 from rotor_sim_node.ball_rotor import CHANNEL_NAMES, simulate
 from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.models import model_param_specs
@@ -524,8 +528,9 @@ def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],
     # the wave-order search (up to six fits) only for the most confident hypothesis: a
     # secondary outer-race waviness without an order would double the fit's time
     twins: _Twins = {}  # one healthy forward record per layout, shared by the hypotheses
-    outcomes = [_fit_one(h, base, blocks, shaft_hz, order_search=(i == 0), twins=twins)
-                for i, h in enumerate(diagnosis.faults[:max_fitted])]
+    outcomes = [_inner_order_from_lines(
+        _fit_one(h, base, blocks, shaft_hz, order_search=(i == 0), twins=twins),
+        base, blocks, shaft_hz, twins) for i, h in enumerate(diagnosis.faults[:max_fitted])]
     return outcomes, []
 
 
@@ -574,6 +579,178 @@ def _fit_one(h: Hypothesis, base: SimParams, blocks: Sequence[VibrationBlock],
         if o.size is not None and o.size.misfit < best.size.misfit:
             best = o
     return best
+
+
+#: inner-race waviness: the most raised lines (over the healthy twin) that name candidate
+#: wave orders (:func:`inner_waviness_orders`)
+RAISED_LINES = 3
+#: a line is raised when it stands this far (dB) above both the healthy twin's level and the
+#: measured floor (10 dB: 3× the amplitude, far outside the ±1 dB line-level accuracy)
+RAISED_DB = 10.0
+#: harmonics of the ball pass (q) and of the order (n) that name orders from a raised line
+#: ``|q f_vc − n N f_s|``: the load zone's harmonics couple any q (the dominant one is
+#: q ≈ N/Nb, up to 5 for the highest orders of the analyzer's search, 4·Nb + 2), n ≤ 2
+NAMING_MAX_Q = 6
+NAMING_MAX_N = 2
+#: new candidate orders screened at most (each costs two forward runs)
+NAMED_ORDERS_MAX = 4
+
+
+def raised_lines(measured: np.ndarray, healthy: np.ndarray, rate_hz: float, nperseg: int,
+                 *, count: int = RAISED_LINES, min_db: float = RAISED_DB,
+                 fmax_hz: float | None = None) -> list[tuple[float, float]]:
+    """The lines a fault raised: ``(frequency (Hz), rise (dB))`` of the ``count`` local maxima
+    of ``L_meas − max(L_healthy, L_floor)`` (flat-top Welch levels of segment ``nperseg``,
+    the largest over the channels; the floor the median within ±20 bins), most raised
+    first, each at least ``min_db`` and ``min_db`` above the measured floor, in
+    (0, ``fmax_hz``] (default 0.45 × the rate), at least three bins apart.
+
+    A fault's own lines are the ones it raises over the machine without it; the strongest
+    lines of the record can be the healthy machine's (the torus of an unbalance with the
+    VC response), which is why the analyzer's order can be one the fault did not raise.
+
+    Raises
+    ------
+    ParameterError
+        Records of other channel counts, or a segment longer than a record.
+    """
+    a = np.atleast_2d(np.asarray(measured, dtype=np.float64))
+    b = np.atleast_2d(np.asarray(healthy, dtype=np.float64))
+    if a.shape[0] != b.shape[0]:
+        raise ParameterError("healthy", b.shape, f"{a.shape[0]} channels, as the record")
+    check = min(a.shape[1], b.shape[1])
+    if not 8 <= nperseg <= check:
+        raise ParameterError("nperseg", nperseg, f"8 … {check} samples")
+    sa = amplitude_spectrum(a, rate_hz, nperseg=nperseg, window=Window.FLATTOP)
+    sb = amplitude_spectrum(b, rate_hz, nperseg=nperseg, window=Window.FLATTOP)
+    tiny = np.finfo(np.float64).tiny
+    la = 20.0 * np.log10(np.maximum(np.atleast_2d(sa.amplitude), tiny))
+    lb = 20.0 * np.log10(np.maximum(np.atleast_2d(sb.amplitude), tiny))
+    floor = median_filter(la, size=(1, 41), mode="nearest")
+    ok = (la - floor) >= min_db
+    rise = np.where(ok, la - np.maximum(lb, floor), -np.inf).max(axis=0)
+    f = np.asarray(sa.freq)
+    top = 0.45 * rate_hz if fmax_hz is None else fmax_hz
+    rise[(f <= 0.0) | (f > top)] = -np.inf
+    out: list[tuple[float, float]] = []
+    taken: list[int] = []
+    for i in np.argsort(-rise, kind="stable"):
+        if len(out) >= count or not rise[i] >= min_db:
+            break
+        if any(abs(int(i) - j) < 3 for j in taken):
+            continue
+        taken.append(int(i))
+        out.append((float(f[i]), float(rise[i])))
+    return out
+
+
+def inner_waviness_orders(lines_hz: Sequence[float], shaft_hz: float, vc_hz: float,
+                          tol_hz: float, *, max_q: int = NAMING_MAX_Q,
+                          max_n: int = NAMING_MAX_N, n_max: int = 500) -> list[int]:
+    """Inner-race wave orders ``N`` (2 … ``n_max``) that have a line at each frequency of
+    ``lines_hz`` (in that order, first harmonic first): ``f = |q f_vc − n N f_s|`` within
+    ``tol_hz`` for some ``q`` = 0 … ``max_q``, ``n`` = 1 … ``max_n`` (docs/model.md §4.2: the
+    inner race turns at f_s under balls passing at f_vc; the load zone's harmonics couple
+    every q)."""
+    out: list[int] = []
+    for f in lines_hz:
+        for n in range(1, max_n + 1):
+            for q in range(max_q + 1):
+                for nn in (q * vc_hz + f, q * vc_hz - f):  # n N f_s = q f_vc ± f
+                    order = round(nn / (n * shaft_hz))
+                    if 2 <= order <= n_max and order not in out \
+                            and abs(abs(q * vc_hz - n * order * shaft_hz) - f) <= tol_hz:
+                        out.append(order)
+    return out
+
+
+def _inner_order_from_lines(outcome: FitOutcome, base: SimParams,
+                            blocks: Sequence[VibrationBlock], shaft_hz: float,
+                            twins: _Twins) -> FitOutcome:
+    """Check the wave order of an inner-race waviness fit against the lines the fault raised.
+
+    The analyzer names the order whose line family holds the most line energy; beside an
+    unbalance the strongest lines can be the healthy machine's torus (``5X − VC`` of a
+    4770 rpm machine whose order-22 waviness raised ``22X − 3VC`` 38 dB over the healthy
+    twin): the fit of that order then finds no size at its lines (1e-8 m, a misfit near 1)
+    however large the fault. So when the line most raised over the healthy twin
+    (:func:`raised_lines`) is not a line of the fitted order, or the fit leaves a misfit
+    above :data:`ORDER_RETRY_MISFIT`, the orders that have a line at the most raised lines
+    (:func:`inner_waviness_orders`) are screened against the fitted one(s) on one common
+    set of lines, the union of every candidate's evidence lines (so the misfits compare:
+    each order's own lines would favour an order that raises none of them), each at its
+    linear estimate (two forward runs; the fitted order at its estimate, one run). A
+    candidate that screens better than the fitted order is fitted and replaces it."""
+    h, o = outcome.hypothesis, outcome
+    recipe = RECIPES.get(h.type)
+    if h.type is not FaultType.INNER_RACE_WAVINESS or recipe is None or o.size is None \
+            or o.setting is None or o.order is None:
+        return outcome
+    block = next((b for q in recipe.quantities for b in blocks if b.quantity is q), None)
+    if block is None:
+        return outcome
+    st = o.setting
+    rate, nseg = st.sample_rate_hz, st.nperseg
+    b = base.bearing
+    vc = b.frequencies(shaft_hz).vc_hz
+    tol = 1.5 * rate / nseg
+    try:
+        first = _prepare(h, recipe, base, block, shaft_hz, o.order, twins, screen=False)
+        if isinstance(first, FitOutcome):
+            return outcome
+        healthy = _healthy(first.setting, twins)
+        top = raised_lines(block.samples, healthy, rate, nseg)
+    except RotorcmError:
+        return outcome
+    if not top:
+        return outcome
+    own = np.asarray(first.setting.lines_hz)
+    misses = own.size == 0 or float(np.min(np.abs(own - top[0][0]))) > tol
+    if not misses and o.size.misfit <= ORDER_RETRY_MISFIT:
+        return outcome
+    named = [n for n in inner_waviness_orders([f for f, _ in top], shaft_hz, vc, tol)
+             if n != o.order][:NAMED_ORDERS_MAX]
+    if not named:
+        return outcome
+    common = sorted({f for n in (o.order, *named)
+                     for f in recipe.lines(shaft_hz, b, n) if 0.0 < f < 0.45 * rate})
+    try:
+        m_line, m_floor = line_levels_db(block.samples, rate, common, nperseg=nseg)
+        measured = floor_limited(m_line, m_floor)
+
+        def misfit(order: int, size: float) -> float:
+            x = simulated_record(_order_setting(first.setting, order, common), [size]).samples
+            r = floor_limited(line_levels_db(x, rate, common, nperseg=nseg)[0], m_floor) \
+                - measured
+            return float(np.sqrt(np.mean(r * r))) / LINE_LEVEL_SIGMA_DB
+
+        fitted = misfit(o.order, o.size.value)
+    except RotorcmError:
+        return outcome
+    probe = LINEAR_PROBE[recipe.parameter]
+    scores: list[tuple[float, int]] = []
+    for n in named:
+        try:
+            setting = _order_setting(first.setting, n, common)
+            x1 = simulated_record(setting, [probe]).samples
+            c1, bins = line_phasors(x1, rate, common)
+            c0, _ = line_phasors(_healthy(setting, twins), rate, common, bins=bins)
+            guess, _ = linear_size_guess(c0, 0.0, c1, probe, measured, m_floor,
+                                         first.searched[0])
+            scores.append((misfit(n, guess), n))
+        except RotorcmError:
+            continue
+    if not scores or min(scores)[0] >= fitted:
+        return outcome
+    o2 = _fit_order(h, recipe, base, block, shaft_hz, min(scores)[1], twins)
+    return o2 if o2.size is not None else outcome
+
+
+def _order_setting(setting: FitSetting, order: int, lines_hz: Sequence[float]) -> FitSetting:
+    """``setting`` with the wave order and the evidence lines replaced."""
+    key = RECIPES[FaultType.INNER_RACE_WAVINESS].order_key or ""
+    return dataclasses.replace(setting, model=setting.model.with_updates(**{key: order}),
+                               lines_hz=tuple(lines_hz))
 
 
 def outer_waviness_orders(n_balls: int, harmonics: Sequence[int] = ORDER_CANDIDATE_Q
@@ -778,7 +955,12 @@ def _complete(prep: _Prepared) -> FitOutcome:
     try:
         r = (settled(np.array([e.value for e in est])) - prep.measured) / LINE_LEVEL_SIGMA_DB
         misfit = float(np.sqrt(np.mean(r * r)))
-        est = [dataclasses.replace(e, misfit=misfit, residual_db=misfit * LINE_LEVEL_SIGMA_DB)
+        # the settled run is a replicate the search did not select: its residual variance
+        # widens the intervals where it exceeds the search's (replicate_factor)
+        factor = replicate_factor(est[0].misfit ** 2, misfit * misfit, r.size, len(est))
+        bounds = {q.name: q for q in prep.searched}
+        est = [dataclasses.replace(widened(e, bounds[e.parameter], factor), misfit=misfit,
+                                   residual_db=misfit * LINE_LEVEL_SIGMA_DB)
                for e in est]
     except RotorcmError:  # keep the search's misfit
         pass
