@@ -565,37 +565,62 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
                 x_hat = np.asarray(ls.x, dtype=np.float64)
         except (ValueError, np.linalg.LinAlgError):  # a degenerate Jacobian: keep x0
             pass
-    r_hat = fun(x_hat)
-    s_hat = float(np.mean(r_hat * r_hat))
-    J = jac(x_hat, central=True)
-    s2 = max(float(np.sum(r_hat * r_hat)) / max(n - p, 1), 1.0) * n / n_groups
-    try:
-        cov = s2 * np.linalg.pinv(J.T @ J)
-        sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-        sd = np.where(np.diag(J.T @ J) > 0.0, sd, np.inf)
-    except np.linalg.LinAlgError:
-        sd = np.full(p, np.inf)
-    # profile of the first parameter over the evaluated points with the others at the
-    # estimate's: the set whose cost exceeds S_min by the z-level of one parameter bounds
-    # θ_1 where the curvature does not (a response that saturates)
-    limit = s_hat + INTERVAL_Z**2 * s2 / n
+    def assess(x: np.ndarray) -> tuple[float, float, np.ndarray, float, np.ndarray,
+                                        np.ndarray, float, float]:
+        """At the estimate ``x``: S, ŝ², the GN standard deviations, the profile limit, the
+        evaluated points outside it below / above ``x[0]`` and the bounds they set."""
+        r_x = fun(x)
+        s_x = float(np.mean(r_x * r_x))
+        J = jac(x, central=True)
+        s2_x = max(float(np.sum(r_x * r_x)) / max(n - p, 1), 1.0) * n / n_groups
+        try:
+            cov = s2_x * np.linalg.pinv(J.T @ J)
+            sd_x = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+            sd_x = np.where(np.diag(J.T @ J) > 0.0, sd_x, np.inf)
+        except np.linalg.LinAlgError:
+            sd_x = np.full(p, np.inf)
+        # profile of the first parameter over the evaluated points with the others at the
+        # estimate's: the set whose cost exceeds S_min by the z-level of one parameter
+        # bounds θ_1 where the curvature does not (a response that saturates)
+        lim = s_x + INTERVAL_Z**2 * s2_x / n
 
-    def profile() -> tuple[np.ndarray, np.ndarray]:
-        keys = [k for k, r in cache.items()
-                if r is not None and np.allclose(k[1:], x_hat[1:], rtol=0.0, atol=1e-9)]
-        us = np.array([k[0] for k in keys])
-        cs = np.array([float(np.mean(cache[k] ** 2)) for k in keys])  # type: ignore[operator]
-        out_u = us[cs > limit]
-        return out_u[out_u < x_hat[0]], out_u[out_u > x_hat[0]]
+        def profile() -> tuple[np.ndarray, np.ndarray]:
+            keys = [k for k, r in cache.items()
+                    if r is not None and np.allclose(k[1:], x[1:], rtol=0.0, atol=1e-9)]
+            us = np.array([k[0] for k in keys])
+            cs = np.array([float(np.mean(cache[k] ** 2)) for k in keys])  # type: ignore[operator]
+            out_u = us[cs > lim]
+            return out_u[out_u < x[0]], out_u[out_u > x[0]]
 
-    below, above = profile()
-    if p > 1 and not (below.size and above.size) \
-            and not (np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES):
-        for v in grid:  # the grid again with the nuisance at the estimate (saturation)
-            cost(np.concatenate([[v], x_hat[1:]]))
-        below, above = profile()
-    p_low = float(below.max()) if below.size else float(lo[0])
-    p_high = float(above.min()) if above.size else float(hi[0])
+        lo_pts, hi_pts = profile()
+        if p > 1 and not (lo_pts.size and hi_pts.size) \
+                and not (np.isfinite(sd_x[0]) and INTERVAL_Z * sd_x[0] < IDENTIFIABLE_DECADES):
+            for v in grid:  # the grid again with the nuisance at the estimate (saturation)
+                cost(np.concatenate([[v], x[1:]]))
+            lo_pts, hi_pts = profile()
+        return (s_x, s2_x, sd_x, lim, lo_pts, hi_pts,
+                float(lo_pts.max()) if lo_pts.size else float(lo[0]),
+                float(hi_pts.min()) if hi_pts.size else float(hi[0]))
+
+    s_hat, _, sd, limit, below, above, p_low, p_high = assess(x_hat)
+    # two parameters (a spall: depth first, width second): the width's interval is the
+    # profile-likelihood one over the depth's feasible range (_depth_profile)
+    slices: list[tuple[float, float, float, float]] = []
+    if p == 2:
+        slices = _depth_profile(fun, x_hat, s_hat, sd, below, above, p_low, p_high, lo, hi)
+        # a point of the ridge lower by more than the limit's margin (the estimate is then
+        # outside that point's own interval: a significantly better fit, not a ripple of a
+        # rough misfit) becomes the estimate, once its forward run confirms it
+        # (a depth bounded on one side only: the polish stalled on the plateau of the
+        # saturated depth, where the misfit has no gradient toward the ridge; an
+        # identified depth had one, and a lower slice there is a ripple, not a basin)
+        best = min(slices, key=lambda t: t[2], default=None)
+        one_sided = not (np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES)
+        if best is not None and one_sided and best[2] < 2.0 * s_hat - limit:
+            x_new = np.array([best[0], best[1]])
+            if cost(x_new) < 2.0 * s_hat - limit:
+                x_hat = x_new
+                s_hat, _, sd, limit, below, above, p_low, p_high = assess(x_hat)
     ests = []
     for k, q in enumerate(params):
         u_hat = float(x_hat[k])
@@ -603,6 +628,13 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         u_low, u_high = max(u_hat - half, lo[k]), min(u_hat + half, hi[k])
         if k == 0:
             u_low, u_high = max(u_low, p_low), min(u_high, p_high)
+        elif k == 1 and np.isfinite(sd[k]):  # the hull over the depth slices inside the limit
+            for _, u_w, s_w, curv in slices:
+                if s_w <= limit and curv > 0.0 and abs(u_w - u_hat) < IDENTIFIABLE_DECADES:
+                    a = math.sqrt((limit - s_w) * n / curv)
+                    u_low = max(min(u_low, u_w - a), lo[k])
+                    u_high = min(max(u_high, u_w + a), hi[k])
+            half = max(u_hat - u_low, u_high - u_hat)
         identifiable = bool(np.isfinite(sd[k]) and half < IDENTIFIABLE_DECADES
                             and u_low > lo[k] and u_high < hi[k])
         if k == 0 and not identifiable:
@@ -617,6 +649,73 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
                                  identifiable=identifiable, evaluations=len(cache),
                                  infeasible=sum(r is None for r in cache.values())))
     return ests
+
+
+#: depth slices of a spall's profile (:func:`_depth_profile`) and their spacing (decades)
+PROFILE_SLICES = 4
+PROFILE_STEP_DECADES = 0.15
+#: largest width step (decades) of a slice's Gauss–Newton step from the previous slice's width
+PROFILE_MAX_STEP_DECADES = 0.2
+
+
+def _depth_profile(fun: Callable[[np.ndarray], np.ndarray], x_hat: np.ndarray, s_hat: float,
+                   sd: np.ndarray, below: np.ndarray, above: np.ndarray, p_low: float,
+                   p_high: float, lo: np.ndarray, hi: np.ndarray
+                   ) -> list[tuple[float, float, float, float]]:
+    """The profile of the second parameter (a spall's width, ``u_w``) over the first (its
+    depth, ``u_d``) within the depth's feasible range: slices ``(u_d, û_w(u_d), S(u_d),
+    JᵀJ)``, ``S`` the least cost at that depth and ``JᵀJ`` the width's curvature there.
+
+    Why a profile and not the joint Gauss–Newton covariance: that one marginalizes the
+    depth by the linearization at the estimate, and a spall's depth is often a one-sided
+    bound (the ball drops fully into the spall, so the levels stop depending on the depth):
+    at a saturated estimate the depth's Jacobian column is zero and the covariance is the
+    width's conditional one, while across the depth's transition (3–10 µm, the loaded
+    deflection varying along the load zone) the best width shifts by 20–50 % (inner-race
+    spall, 0.0491 rad, 4.35 µm: best width 0.063 at 3.16 µm, 0.049 at 4.35 µm, 0.040 at
+    ≥ 10 µm). The profile likelihood ``{w : min_d S(w, d) ≤ S_min + z² ŝ²/n}`` (χ²₁: one
+    parameter of interest, the nuisance profiled out; Venzon & Moolgavkar, Appl. Stat. 37
+    (1988) 87–94) holds that shift; the width's interval is its hull over the slices.
+
+    Slices: a depth bounded below only (``≥``) gets :data:`PROFILE_SLICES` depths above the
+    bound ``p_low``, :data:`PROFILE_STEP_DECADES` apart (the transition; beyond it the
+    response no longer changes); bounded above only, as many below ``p_high``; an identified
+    depth the two ends of its Gauss–Newton interval. Each slice costs two forward runs: the
+    width of the previous slice (the estimate's for the first) and a step of
+    :data:`CURVATURE_STEP_DECADES` in the width; one Gauss–Newton step (at most
+    :data:`PROFILE_MAX_STEP_DECADES`) gives ``û_w`` and ``S``.
+    """
+    u_d, u_w = float(x_hat[0]), float(x_hat[1])
+    two_sided = bool(np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES)
+    if two_sided:
+        half = INTERVAL_Z * float(sd[0])
+        depths = [max(u_d - half, p_low), min(u_d + half, p_high)]
+    elif below.size and not above.size:
+        depths = [p_low + PROFILE_STEP_DECADES * j for j in range(1, PROFILE_SLICES + 1)]
+    elif above.size and not below.size:
+        depths = [p_high - PROFILE_STEP_DECADES * j for j in range(1, PROFILE_SLICES + 1)]
+    else:
+        return []
+    h = CURVATURE_STEP_DECADES
+    out: list[tuple[float, float, float, float]] = []
+    for d in depths:
+        d = float(np.clip(d, lo[0], hi[0]))
+        if abs(d - u_d) < 0.5 * PROFILE_STEP_DECADES:
+            continue  # the estimate's own depth
+        w_c = out[-1][1] if out and not two_sided else u_w  # one-sided: walk the ridge
+        step = h if w_c + h <= hi[1] else -h
+        r0 = fun(np.array([d, w_c]))
+        r1 = fun(np.array([d, w_c + step]))
+        jw = (r1 - r0) / step
+        curv = float(jw @ jw)
+        if not curv > 0.0:
+            continue
+        dw = float(np.clip(-(jw @ r0) / curv, -PROFILE_MAX_STEP_DECADES,
+                           PROFILE_MAX_STEP_DECADES))
+        dw = float(np.clip(w_c + dw, lo[1], hi[1])) - w_c
+        r = r0 + jw * dw
+        out.append((d, w_c + dw, float(np.mean(r * r)), curv))
+    return out
 
 
 def replicate_factor(search_cost: float, replicate_cost: float, n: int, p: int) -> float:
