@@ -607,7 +607,7 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
     # profile-likelihood one over the depth's feasible range (_depth_profile)
     slices: list[tuple[float, float, float, float]] = []
     if p == 2:
-        slices = _depth_profile(fun, x_hat, s_hat, sd, below, above, p_low, p_high, lo, hi)
+        slices = _depth_profile(fun, x_hat, limit, sd, below, above, p_low, p_high, lo, hi)
         # a point of the ridge lower by more than the limit's margin (the estimate is then
         # outside that point's own interval: a significantly better fit, not a ripple of a
         # rough misfit) becomes the estimate, once its forward run confirms it
@@ -658,7 +658,7 @@ PROFILE_STEP_DECADES = 0.15
 PROFILE_MAX_STEP_DECADES = 0.2
 
 
-def _depth_profile(fun: Callable[[np.ndarray], np.ndarray], x_hat: np.ndarray, s_hat: float,
+def _depth_profile(fun: Callable[[np.ndarray], np.ndarray], x_hat: np.ndarray, limit: float,
                    sd: np.ndarray, below: np.ndarray, above: np.ndarray, p_low: float,
                    p_high: float, lo: np.ndarray, hi: np.ndarray
                    ) -> list[tuple[float, float, float, float]]:
@@ -679,42 +679,66 @@ def _depth_profile(fun: Callable[[np.ndarray], np.ndarray], x_hat: np.ndarray, s
 
     Slices: a depth bounded below only (``≥``) gets :data:`PROFILE_SLICES` depths above the
     bound ``p_low``, :data:`PROFILE_STEP_DECADES` apart (the transition; beyond it the
-    response no longer changes); bounded above only, as many below ``p_high``; an identified
-    depth the two ends of its Gauss–Newton interval. Each slice costs two forward runs: the
-    width of the previous slice (the estimate's for the first) and a step of
-    :data:`CURVATURE_STEP_DECADES` in the width; one Gauss–Newton step (at most
-    :data:`PROFILE_MAX_STEP_DECADES`) gives ``û_w`` and ``S``.
+    response no longer changes), then depths below it (``p_low`` was set with the width held
+    at the estimate's, the ridge goes on beyond it) while the last slice stays inside
+    ``limit``, at most :data:`PROFILE_SLICES` of them; bounded above only, the same mirrored
+    below ``p_high``; an identified depth the two ends of its Gauss–Newton interval. Each
+    slice costs two forward runs: the width of the previous slice along the walk (the
+    estimate's for the first) and a step of :data:`CURVATURE_STEP_DECADES` in the width; one
+    Gauss–Newton step (at most :data:`PROFILE_MAX_STEP_DECADES`) gives ``û_w`` and ``S``.
     """
     u_d, u_w = float(x_hat[0]), float(x_hat[1])
     two_sided = bool(np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES)
-    if two_sided:
-        half = INTERVAL_Z * float(sd[0])
-        depths = [max(u_d - half, p_low), min(u_d + half, p_high)]
-    elif below.size and not above.size:
-        depths = [p_low + PROFILE_STEP_DECADES * j for j in range(1, PROFILE_SLICES + 1)]
-    elif above.size and not below.size:
-        depths = [p_high - PROFILE_STEP_DECADES * j for j in range(1, PROFILE_SLICES + 1)]
-    else:
-        return []
     h = CURVATURE_STEP_DECADES
-    out: list[tuple[float, float, float, float]] = []
-    for d in depths:
-        d = float(np.clip(d, lo[0], hi[0]))
-        if abs(d - u_d) < 0.5 * PROFILE_STEP_DECADES:
-            continue  # the estimate's own depth
-        w_c = out[-1][1] if out and not two_sided else u_w  # one-sided: walk the ridge
+
+    def slice_at(d: float, w_c: float) -> tuple[float, float, float, float] | None:
         step = h if w_c + h <= hi[1] else -h
         r0 = fun(np.array([d, w_c]))
         r1 = fun(np.array([d, w_c + step]))
         jw = (r1 - r0) / step
         curv = float(jw @ jw)
         if not curv > 0.0:
-            continue
+            return None
         dw = float(np.clip(-(jw @ r0) / curv, -PROFILE_MAX_STEP_DECADES,
                            PROFILE_MAX_STEP_DECADES))
         dw = float(np.clip(w_c + dw, lo[1], hi[1])) - w_c
         r = r0 + jw * dw
-        out.append((d, w_c + dw, float(np.mean(r * r)), curv))
+        return d, w_c + dw, float(np.mean(r * r)), curv
+
+    out: list[tuple[float, float, float, float]] = []
+    if two_sided:
+        half = INTERVAL_Z * float(sd[0])
+        for d in (max(u_d - half, p_low), min(u_d + half, p_high)):
+            d = float(np.clip(d, lo[0], hi[0]))
+            if abs(d - u_d) >= 0.5 * PROFILE_STEP_DECADES:
+                t = slice_at(d, u_w)
+                if t is not None:
+                    out.append(t)
+        return out
+    if below.size and not above.size:
+        edge, sign = p_low, 1.0  # toward the plateau: deeper
+    elif above.size and not below.size:
+        edge, sign = p_high, -1.0
+    else:
+        return []
+    w_c = u_w
+    for j in range(PROFILE_SLICES, 0, -1):  # from the plateau's side to the edge
+        d = float(np.clip(edge + sign * PROFILE_STEP_DECADES * j, lo[0], hi[0]))
+        if abs(d - u_d) < 0.5 * PROFILE_STEP_DECADES:
+            continue  # the estimate's own depth
+        t = slice_at(d, w_c)
+        if t is not None:
+            out.append(t)
+            w_c = t[1]
+    for j in range(PROFILE_SLICES):  # beyond the edge while the ridge stays inside
+        d = edge - sign * PROFILE_STEP_DECADES * j
+        if not lo[0] <= d <= hi[0] or (out and out[-1][2] > limit):
+            break
+        t = slice_at(d, w_c)
+        if t is None:
+            break
+        out.append(t)
+        w_c = t[1]
     return out
 
 

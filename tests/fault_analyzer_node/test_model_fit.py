@@ -245,3 +245,41 @@ def test_a_guess_finds_a_basin_the_grid_steps_over():
     guided = fit_sizes(forward, m, [par], grid_points=9, guesses=[2.1e-6])[0]
     assert abs(alone.value / truth - 1.0) > 0.2 and alone.misfit > 1.0  # missed
     assert guided.value == pytest.approx(truth, rel=0.02) and guided.misfit < 0.1
+
+
+#: depth (m) beyond which the synthetic spall saturates (the ball leaves the race); off the
+#: depth grid's points (two per 0.67 decade over Q's bounds), which lie on the plateau or below
+D_SAT = 6e-6
+
+
+def _saturating_spall(theta):
+    """Twelve lines of a spall whose levels stop depending on the depth beyond ``D_SAT``
+    (``x = log10(d/D_SAT) ≥ 0``) and whose width trades against the depth below it: the
+    levels depend on ``log10 w + 0.3·max(−x, 0)`` (a shallower spall acts wider, 20–40 dB
+    per decade of width, as the lines of a pulse whose duration is the width) plus a small
+    depth-only term ``b·x²`` for x < 0 (10 dB at a decade). Along the ridge
+    ``log10 w + 0.3·(−x) = const`` the misfit changes only through that term."""
+    d, w = theta
+    m = min(math.log10(d / D_SAT), 0.0)
+    a = np.linspace(20.0, 40.0, 12)
+    return a * (math.log10(w) - 0.3 * m) + 10.0 * m * m
+
+
+def test_a_saturating_depth_widens_the_width_interval_by_its_profile():
+    """A spall inside the transition (depth 0.63 D_SAT, x = −0.2): the search starts on
+    the plateau (width at the plateau's best), where the depth has no gradient, so the
+    polish stays there, 15 % wider than the truth; the old interval, the width's conditional
+    one at the plateau (±5 %), missed the truth. The profile over the depth's feasible range
+    (the ridge down to where the depth term leaves the limit) holds it. Noise-free: the
+    truth's misfit is 0; on the plateau the width absorbs most of the 0.4 dB depth term."""
+    truth = (D_SAT * 10 ** -0.2, 0.05)
+    plateau_w = truth[1] * 10 ** 0.06
+    est = fit_sizes(_saturating_spall, _saturating_spall(truth), Q,
+                    start=[1e-4, plateau_w])
+    d, w = est
+    assert w.identifiable and w.low <= truth[1] <= w.high, (w, d)
+    assert w.value == pytest.approx(truth[1], rel=0.2)
+    # the depth stays a lower bound consistent with the truth (or an interval holding it)
+    assert d.low <= truth[0] <= d.high
+    # not inflated: the interval stays within the ridge's extent (a factor 2 of the truth)
+    assert w.high / w.low < 2.0
