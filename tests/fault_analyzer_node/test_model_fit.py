@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -18,6 +19,8 @@ from fault_analyzer_node.model_fit import (
     line_levels_db,
     line_phasors,
     linear_size_guess,
+    replicate_factor,
+    widened,
 )
 from rotorcm.errors import ParameterError, RotorcmError
 
@@ -283,3 +286,22 @@ def test_a_saturating_depth_widens_the_width_interval_by_its_profile():
     assert d.low <= truth[0] <= d.high
     # not inflated: the interval stays within the ridge's extent (a factor 2 of the truth)
     assert w.high / w.low < 2.0
+
+
+def test_a_replicate_with_a_larger_residual_widens_the_interval_about_the_estimate():
+    """replicate_factor: √(max(1, S_rep n/(n−p)) / max(1, S n/(n−p))), never below 1;
+    widened: the half-widths in log10 θ scale by it, one-sided bounds are kept."""
+    assert replicate_factor(0.5, 4.0, 12, 2) == pytest.approx(math.sqrt(4.0 * 12 / 10), rel=1e-9)
+    assert replicate_factor(2.0, 8.0, 12, 2) == pytest.approx(2.0)
+    assert replicate_factor(4.0, 1.0, 12, 2) == 1.0  # the search's scatter applies
+    assert replicate_factor(0.2, 0.5, 12, 2) == 1.0  # both under σ: the floor
+    est = fit_size(_power_law, _power_law(2.2e-6) + 0.5, P)
+    wide = widened(est, P, 2.0)
+    u = math.log10(est.value)
+    assert math.log10(wide.high) - u == pytest.approx(2.0 * (math.log10(est.high) - u))
+    assert u - math.log10(wide.low) == pytest.approx(2.0 * (u - math.log10(est.low)))
+    assert wide.value == est.value and wide.misfit == est.misfit and wide.identifiable
+    huge = widened(est, P, 1e4)  # beyond the bounds: clipped, no longer identifiable
+    assert huge.low == P.low and huge.high == P.high and not huge.identifiable
+    bound = dataclasses.replace(est, identifiable=False, low=est.value)
+    assert widened(bound, P, 3.0) is bound

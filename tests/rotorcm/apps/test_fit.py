@@ -16,7 +16,14 @@ from fault_analyzer_node.offline import rotor_from_custom_data
 from rotor_sim_node.ball_rotor import simulate
 from rotor_sim_node.chunk import chunk_to_records
 from rotor_sim_node.params import SimParams
-from rotorcm.apps.fit import fit_diagnosis, fit_weight, machine_from_custom_data, ranked
+from rotorcm.apps.fit import (
+    fit_diagnosis,
+    fit_weight,
+    inner_waviness_orders,
+    machine_from_custom_data,
+    raised_lines,
+    ranked,
+)
 from rotorcm.bearings import load_preset
 from rotorcm.errors import ParameterError
 from rotorcm.paths import shared_dir
@@ -401,3 +408,51 @@ def test_high_outer_waviness_order_is_read_from_the_raised_vc_harmonic():
     rpm, pmax = float(RNG.uniform(1200, 2400)), float(RNG.uniform(0.3e-6, 1e-6))
     o, *_ = _fit_outer_waviness_without_order(rpm, pmax, 34)
     assert o.size.misfit < 2.0
+
+
+def test_inner_waviness_orders_name_the_order_of_a_raised_line():
+    """``|q f_vc − n N f_s|``: the line 22X − 3VC of a 4770 rpm JIS 6306 names order 22 (and
+    11, whose second harmonic n = 2 lies there), not the torus line's order 5."""
+    fs = 4770.0 / 60.0
+    vc = load_preset("jis6306").frequencies(fs).vc_hz
+    raised = abs(3 * vc - 22 * fs)
+    named = inner_waviness_orders([raised], fs, vc, tol_hz=1.5)
+    assert 22 in named and 11 in named and 5 not in named
+    assert inner_waviness_orders([5 * fs - vc], fs, vc, tol_hz=1.5)[0] == 5
+    assert inner_waviness_orders([0.37 * fs], fs, vc, tol_hz=0.1) == []  # no order there
+
+
+def test_raised_lines_are_the_faults_lines_not_the_strongest_ones():
+    """A strong line present in the healthy twin too is not raised; a weaker new line is."""
+    t = np.arange(40_000) / FS
+    rng = np.random.default_rng(5)
+    healthy = np.atleast_2d(1e-5 * np.sin(2 * np.pi * 152.3 * t)
+                            + 1e-9 * rng.standard_normal(t.size))
+    measured = healthy + 1e-7 * np.sin(2 * np.pi * 1013.2 * t)
+    top = raised_lines(measured, healthy, FS, 8192)
+    assert top and top[0][0] == pytest.approx(1013.2, abs=2 * FS / 8192)
+    assert all(abs(f - 152.3) > 5.0 for f, _ in top)
+    assert top[0][1] > 30.0  # 1e-7 over a 1e-9 floor
+    with pytest.raises(ParameterError, match="healthy"):
+        raised_lines(measured, np.vstack([healthy, healthy]), FS, 8192)
+
+
+def test_an_inner_waviness_order_the_analyzer_misnamed_is_read_from_the_raised_lines():
+    """The size benchmark's case (seed 352268708, #0): order-22 inner-race waviness of
+    0.25 µm at 4770 rpm beside a 7.5 µm unbalance, which the analyzer called order 5 (the
+    healthy machine's torus line 5X − VC is the record's strongest). Fitted as order 5 the
+    size went to the 10 nm bound at misfit 1.3 (order 5's lines are not raised, so no size
+    of order 5 is wrong there); the line raised most over the healthy twin, 22X − 3VC,
+    names order 22, which screens better on the common lines and is fitted. Tolerance 20 %
+    (the benchmark's), the truth inside the 90 % interval."""
+    pmax = 2.45e-7
+    p = SimParams.from_preset("jis6306", shaft_speed_hz=4770.0 / 60, inner_waviness_pmax_m=pmax,
+                              inner_waviness_order=22, inner_waviness_phase_rad=2.23,
+                              eccentricity_m=7.5e-6)
+    d, blocks, custom = _diagnose(p)
+    d = _as_hypothesis(d, FaultType.INNER_RACE_WAVINESS, 5)
+    (o,), notes = fit_diagnosis(d, blocks, custom)
+    assert notes == [] and o.size is not None, o.reason
+    assert o.order == 22, (o.order, o.size)
+    assert o.size.value == pytest.approx(pmax, rel=0.2), o.size
+    assert o.size.low <= pmax <= o.size.high, o.size
