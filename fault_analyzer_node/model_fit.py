@@ -25,6 +25,7 @@ the line-level accuracy and grows when no size of this fault can.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 from collections.abc import Callable, Sequence
@@ -642,37 +643,62 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
                 x_hat = np.asarray(ls.x, dtype=np.float64)
         except (ValueError, np.linalg.LinAlgError):  # a degenerate Jacobian: keep x0
             pass
-    r_hat = fun(x_hat)
-    s_hat = float(np.mean(r_hat * r_hat))
-    J = jac(x_hat, central=True)
-    s2 = max(float(np.sum(r_hat * r_hat)) / max(n - p, 1), 1.0) * n / n_groups
-    try:
-        cov = s2 * np.linalg.pinv(J.T @ J)
-        sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-        sd = np.where(np.diag(J.T @ J) > 0.0, sd, np.inf)
-    except np.linalg.LinAlgError:
-        sd = np.full(p, np.inf)
-    # profile of the first parameter over the evaluated points with the others at the
-    # estimate's: the set whose cost exceeds S_min by the z-level of one parameter bounds
-    # θ_1 where the curvature does not (a response that saturates)
-    limit = s_hat + INTERVAL_Z**2 * s2 / n
+    def assess(x: np.ndarray) -> tuple[float, float, np.ndarray, float, np.ndarray,
+                                        np.ndarray, float, float]:
+        """At the estimate ``x``: S, ŝ², the GN standard deviations, the profile limit, the
+        evaluated points outside it below / above ``x[0]`` and the bounds they set."""
+        r_x = fun(x)
+        s_x = float(np.mean(r_x * r_x))
+        J = jac(x, central=True)
+        s2_x = max(float(np.sum(r_x * r_x)) / max(n - p, 1), 1.0) * n / n_groups
+        try:
+            cov = s2_x * np.linalg.pinv(J.T @ J)
+            sd_x = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+            sd_x = np.where(np.diag(J.T @ J) > 0.0, sd_x, np.inf)
+        except np.linalg.LinAlgError:
+            sd_x = np.full(p, np.inf)
+        # profile of the first parameter over the evaluated points with the others at the
+        # estimate's: the set whose cost exceeds S_min by the z-level of one parameter
+        # bounds θ_1 where the curvature does not (a response that saturates)
+        lim = s_x + INTERVAL_Z**2 * s2_x / n
 
-    def profile() -> tuple[np.ndarray, np.ndarray]:
-        keys = [k for k, r in cache.items()
-                if r is not None and np.allclose(k[1:], x_hat[1:], rtol=0.0, atol=1e-9)]
-        us = np.array([k[0] for k in keys])
-        cs = np.array([float(np.mean(cache[k] ** 2)) for k in keys])  # type: ignore[operator]
-        out_u = us[cs > limit]
-        return out_u[out_u < x_hat[0]], out_u[out_u > x_hat[0]]
+        def profile() -> tuple[np.ndarray, np.ndarray]:
+            keys = [k for k, r in cache.items()
+                    if r is not None and np.allclose(k[1:], x[1:], rtol=0.0, atol=1e-9)]
+            us = np.array([k[0] for k in keys])
+            cs = np.array([float(np.mean(cache[k] ** 2)) for k in keys])  # type: ignore[operator]
+            out_u = us[cs > lim]
+            return out_u[out_u < x[0]], out_u[out_u > x[0]]
 
-    below, above = profile()
-    if p > 1 and not (below.size and above.size) \
-            and not (np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES):
-        for v in grid:  # the grid again with the nuisance at the estimate (saturation)
-            cost(np.concatenate([[v], x_hat[1:]]))
-        below, above = profile()
-    p_low = float(below.max()) if below.size else float(lo[0])
-    p_high = float(above.min()) if above.size else float(hi[0])
+        lo_pts, hi_pts = profile()
+        if p > 1 and not (lo_pts.size and hi_pts.size) \
+                and not (np.isfinite(sd_x[0]) and INTERVAL_Z * sd_x[0] < IDENTIFIABLE_DECADES):
+            for v in grid:  # the grid again with the nuisance at the estimate (saturation)
+                cost(np.concatenate([[v], x[1:]]))
+            lo_pts, hi_pts = profile()
+        return (s_x, s2_x, sd_x, lim, lo_pts, hi_pts,
+                float(lo_pts.max()) if lo_pts.size else float(lo[0]),
+                float(hi_pts.min()) if hi_pts.size else float(hi[0]))
+
+    s_hat, _, sd, limit, below, above, p_low, p_high = assess(x_hat)
+    # two parameters (a spall: depth first, width second): the width's interval is the
+    # profile-likelihood one over the depth's feasible range (_depth_profile)
+    slices: list[tuple[float, float, float, float]] = []
+    if p == 2:
+        slices = _depth_profile(fun, x_hat, limit, sd, below, above, p_low, p_high, lo, hi)
+        # a point of the ridge lower by more than the limit's margin (the estimate is then
+        # outside that point's own interval: a significantly better fit, not a ripple of a
+        # rough misfit) becomes the estimate, once its forward run confirms it
+        # (a depth bounded on one side only: the polish stalled on the plateau of the
+        # saturated depth, where the misfit has no gradient toward the ridge; an
+        # identified depth had one, and a lower slice there is a ripple, not a basin)
+        best = min(slices, key=lambda t: t[2], default=None)
+        one_sided = not (np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES)
+        if best is not None and one_sided and best[2] < 2.0 * s_hat - limit:
+            x_new = np.array([best[0], best[1]])
+            if cost(x_new) < 2.0 * s_hat - limit:
+                x_hat = x_new
+                s_hat, _, sd, limit, below, above, p_low, p_high = assess(x_hat)
     ests = []
     for k, q in enumerate(params):
         u_hat = float(x_hat[k])
@@ -680,6 +706,13 @@ def fit_sizes(forward: Callable[[np.ndarray], np.ndarray], measured_db: np.ndarr
         u_low, u_high = max(u_hat - half, lo[k]), min(u_hat + half, hi[k])
         if k == 0:
             u_low, u_high = max(u_low, p_low), min(u_high, p_high)
+        elif k == 1 and np.isfinite(sd[k]):  # the hull over the depth slices inside the limit
+            for _, u_w, s_w, curv in slices:
+                if s_w <= limit and curv > 0.0 and abs(u_w - u_hat) < IDENTIFIABLE_DECADES:
+                    a = math.sqrt((limit - s_w) * n / curv)
+                    u_low = max(min(u_low, u_w - a), lo[k])
+                    u_high = min(max(u_high, u_w + a), hi[k])
+            half = max(u_hat - u_low, u_high - u_hat)
         identifiable = bool(np.isfinite(sd[k]) and half < IDENTIFIABLE_DECADES
                             and u_low > lo[k] and u_high < hi[k])
         if k == 0 and not identifiable:
@@ -798,6 +831,144 @@ def _parabola_vertex(xa: float, fa: float, xb: float, fb: float, xc: float, fc: 
     p = (xb - xa) ** 2 * (fb - fc) - (xb - xc) ** 2 * (fb - fa)
     q = (xb - xa) * (fb - fc) - (xb - xc) * (fb - fa)
     return xb - 0.5 * p / q
+
+
+#: depth slices of a spall's profile (:func:`_depth_profile`) and their spacing (decades)
+PROFILE_SLICES = 4
+PROFILE_STEP_DECADES = 0.15
+#: largest width step (decades) of a slice's Gauss–Newton step from the previous slice's width
+PROFILE_MAX_STEP_DECADES = 0.2
+
+
+def _depth_profile(fun: Callable[[np.ndarray], np.ndarray], x_hat: np.ndarray, limit: float,
+                   sd: np.ndarray, below: np.ndarray, above: np.ndarray, p_low: float,
+                   p_high: float, lo: np.ndarray, hi: np.ndarray
+                   ) -> list[tuple[float, float, float, float]]:
+    """The profile of the second parameter (a spall's width, ``u_w``) over the first (its
+    depth, ``u_d``) within the depth's feasible range: slices ``(u_d, û_w(u_d), S(u_d),
+    JᵀJ)``, ``S`` the least cost at that depth and ``JᵀJ`` the width's curvature there.
+
+    Why a profile and not the joint Gauss–Newton covariance: that one marginalizes the
+    depth by the linearization at the estimate, and a spall's depth is often a one-sided
+    bound (the ball drops fully into the spall, so the levels stop depending on the depth):
+    at a saturated estimate the depth's Jacobian column is zero and the covariance is the
+    width's conditional one, while across the depth's transition (3–10 µm, the loaded
+    deflection varying along the load zone) the best width shifts by 20–50 % (inner-race
+    spall, 0.0491 rad, 4.35 µm: best width 0.063 at 3.16 µm, 0.049 at 4.35 µm, 0.040 at
+    ≥ 10 µm). The profile likelihood ``{w : min_d S(w, d) ≤ S_min + z² ŝ²/n}`` (χ²₁: one
+    parameter of interest, the nuisance profiled out; Venzon & Moolgavkar, Appl. Stat. 37
+    (1988) 87–94) holds that shift; the width's interval is its hull over the slices.
+
+    Slices: a depth bounded below only (``≥``) gets :data:`PROFILE_SLICES` depths above the
+    bound ``p_low``, :data:`PROFILE_STEP_DECADES` apart (the transition; beyond it the
+    response no longer changes), then depths below it (``p_low`` was set with the width held
+    at the estimate's, the ridge goes on beyond it) while the last slice stays inside
+    ``limit``, at most :data:`PROFILE_SLICES` of them; bounded above only, the same mirrored
+    below ``p_high``; an identified depth the two ends of its Gauss–Newton interval. Each
+    slice costs two forward runs: the width of the previous slice along the walk (the
+    estimate's for the first) and a step of :data:`CURVATURE_STEP_DECADES` in the width; one
+    Gauss–Newton step (at most :data:`PROFILE_MAX_STEP_DECADES`) gives ``û_w`` and ``S``.
+    """
+    u_d, u_w = float(x_hat[0]), float(x_hat[1])
+    two_sided = bool(np.isfinite(sd[0]) and INTERVAL_Z * sd[0] < IDENTIFIABLE_DECADES)
+    h = CURVATURE_STEP_DECADES
+
+    def slice_at(d: float, w_c: float) -> tuple[float, float, float, float] | None:
+        step = h if w_c + h <= hi[1] else -h
+        r0 = fun(np.array([d, w_c]))
+        r1 = fun(np.array([d, w_c + step]))
+        jw = (r1 - r0) / step
+        curv = float(jw @ jw)
+        if not curv > 0.0:
+            return None
+        dw = float(np.clip(-(jw @ r0) / curv, -PROFILE_MAX_STEP_DECADES,
+                           PROFILE_MAX_STEP_DECADES))
+        dw = float(np.clip(w_c + dw, lo[1], hi[1])) - w_c
+        r = r0 + jw * dw
+        return d, w_c + dw, float(np.mean(r * r)), curv
+
+    out: list[tuple[float, float, float, float]] = []
+    if two_sided:
+        half = INTERVAL_Z * float(sd[0])
+        for d in (max(u_d - half, p_low), min(u_d + half, p_high)):
+            d = float(np.clip(d, lo[0], hi[0]))
+            if abs(d - u_d) >= 0.5 * PROFILE_STEP_DECADES:
+                t = slice_at(d, u_w)
+                if t is not None:
+                    out.append(t)
+        return out
+    if below.size and not above.size:
+        edge, sign = p_low, 1.0  # toward the plateau: deeper
+    elif above.size and not below.size:
+        edge, sign = p_high, -1.0
+    else:
+        return []
+    w_c = u_w
+    for j in range(PROFILE_SLICES, 0, -1):  # from the plateau's side to the edge
+        d = float(np.clip(edge + sign * PROFILE_STEP_DECADES * j, lo[0], hi[0]))
+        if abs(d - u_d) < 0.5 * PROFILE_STEP_DECADES:
+            continue  # the estimate's own depth
+        t = slice_at(d, w_c)
+        if t is not None:
+            out.append(t)
+            w_c = t[1]
+    for j in range(PROFILE_SLICES):  # beyond the edge while the ridge stays inside
+        d = edge - sign * PROFILE_STEP_DECADES * j
+        if not lo[0] <= d <= hi[0] or (out and out[-1][2] > limit):
+            break
+        t = slice_at(d, w_c)
+        if t is None:
+            break
+        out.append(t)
+        w_c = t[1]
+    return out
+
+
+def replicate_factor(search_cost: float, replicate_cost: float, n: int, p: int) -> float:
+    """Widening of a Gauss–Newton interval by an out-of-sample residual variance (≥ 1).
+
+    The interval of :func:`fit_sizes` scales with ``√ŝ²``, the residual variance of the
+    search's own forward runs at the estimate. That variance is measured where the search
+    put the estimate: where the forward model's levels jitter with incidental details (the
+    phase of a spall's impacts against the samples, the transient kept; several dB on the
+    journal accelerations, a rough misfit surface in the width), the minimum of the misfit
+    over many runs is also where the jitter happens to agree with the measurement, so the
+    in-sample ``ŝ²`` is biased low. A replicate run at the same estimate with other
+    incidental details (the settled run of :func:`rotorcm.apps.fit`: another transient and
+    segment) is not selected by the search: its mean squared residual ``replicate_cost``
+    estimates the same variance without that bias. The factor is
+    ``√(max(1, S_rep n/(n−p)) / max(1, S_search n/(n−p)))`` (both floored at σ as in
+    :func:`fit_sizes`), never below 1: the estimate itself came from the search's runs, so
+    their scatter applies where the replicate happens to fit better (a slowly settling torus).
+
+    Parameters
+    ----------
+    search_cost, replicate_cost : float
+        ``mean r²`` (σ units) of the search's run and of the replicate at the estimate.
+    n, p : int
+        Residuals and fitted parameters.
+    """
+    dof = max(n - p, 1)
+    a = max(1.0, float(search_cost) * n / dof)
+    b = max(1.0, float(replicate_cost) * n / dof)
+    return math.sqrt(b / a) if b > a and math.isfinite(b) else 1.0
+
+
+def widened(est: SizeEstimate, parameter: SizeParameter, factor: float) -> SizeEstimate:
+    """``est`` with its interval widened by ``factor`` about the estimate in ``log10 θ``
+    (:func:`replicate_factor`), clipped to the parameter's bounds; a one-sided bound (not
+    identifiable) is returned as it is. An interval that then reaches a bound or exceeds
+    :data:`IDENTIFIABLE_DECADES` of half-width is no longer identifiable, as in
+    :func:`fit_sizes`."""
+    if not est.identifiable or factor <= 1.0:
+        return est
+    u, lo_b, hi_b = math.log10(est.value), math.log10(parameter.low), math.log10(parameter.high)
+    lo = u - factor * (u - math.log10(est.low))
+    hi = u + factor * (math.log10(est.high) - u)
+    ok = 0.5 * (hi - lo) < IDENTIFIABLE_DECADES and lo > lo_b and hi < hi_b
+    return dataclasses.replace(est, low=10.0 ** max(lo, lo_b), high=10.0 ** min(hi, hi_b),
+                               identifiable=bool(ok))
+
 
 #: ISO 21940-11 balance quality grades G (mm/s)
 BALANCE_GRADES_MM_S = (0.4, 1.0, 2.5, 6.3, 16.0, 40.0, 100.0, 250.0, 630.0, 1600.0, 4000.0)

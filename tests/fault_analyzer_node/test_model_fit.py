@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -20,6 +21,8 @@ from fault_analyzer_node.model_fit import (
     line_levels_db,
     line_phasors,
     linear_size_guess,
+    replicate_factor,
+    widened,
 )
 from rotorcm.errors import ParameterError, RotorcmError
 
@@ -297,3 +300,60 @@ def test_gauss_newton_is_safeguarded_where_its_step_leaves_the_bracket():
     br = fit_sizes(saturating, np.zeros(3), [par], grid_points=9,
                    local_search=LocalSearch.BRENT)[0]
     assert abs(math.log10(est.value / br.value)) < 2 * LOCAL_XTOL_DECADES
+
+
+#: depth (m) beyond which the synthetic spall saturates (the ball leaves the race); off the
+#: depth grid's points (two per 0.67 decade over Q's bounds), which lie on the plateau or below
+D_SAT = 6e-6
+
+
+def _saturating_spall(theta):
+    """Twelve lines of a spall whose levels stop depending on the depth beyond ``D_SAT``
+    (``x = log10(d/D_SAT) ≥ 0``) and whose width trades against the depth below it: the
+    levels depend on ``log10 w + 0.3·max(−x, 0)`` (a shallower spall acts wider, 20–40 dB
+    per decade of width, as the lines of a pulse whose duration is the width) plus a small
+    depth-only term ``b·x²`` for x < 0 (10 dB at a decade). Along the ridge
+    ``log10 w + 0.3·(−x) = const`` the misfit changes only through that term."""
+    d, w = theta
+    m = min(math.log10(d / D_SAT), 0.0)
+    a = np.linspace(20.0, 40.0, 12)
+    return a * (math.log10(w) - 0.3 * m) + 10.0 * m * m
+
+
+def test_a_saturating_depth_widens_the_width_interval_by_its_profile():
+    """A spall inside the transition (depth 0.63 D_SAT, x = −0.2): the search starts on
+    the plateau (width at the plateau's best), where the depth has no gradient, so the
+    polish stays there, 15 % wider than the truth; the old interval, the width's conditional
+    one at the plateau (±5 %), missed the truth. The profile over the depth's feasible range
+    (the ridge down to where the depth term leaves the limit) holds it. Noise-free: the
+    truth's misfit is 0; on the plateau the width absorbs most of the 0.4 dB depth term."""
+    truth = (D_SAT * 10 ** -0.2, 0.05)
+    plateau_w = truth[1] * 10 ** 0.06
+    est = fit_sizes(_saturating_spall, _saturating_spall(truth), Q,
+                    start=[1e-4, plateau_w])
+    d, w = est
+    assert w.identifiable and w.low <= truth[1] <= w.high, (w, d)
+    assert w.value == pytest.approx(truth[1], rel=0.2)
+    # the depth stays a lower bound consistent with the truth (or an interval holding it)
+    assert d.low <= truth[0] <= d.high
+    # not inflated: the interval stays within the ridge's extent (a factor 2 of the truth)
+    assert w.high / w.low < 2.0
+
+
+def test_a_replicate_with_a_larger_residual_widens_the_interval_about_the_estimate():
+    """replicate_factor: √(max(1, S_rep n/(n−p)) / max(1, S n/(n−p))), never below 1;
+    widened: the half-widths in log10 θ scale by it, one-sided bounds are kept."""
+    assert replicate_factor(0.5, 4.0, 12, 2) == pytest.approx(math.sqrt(4.0 * 12 / 10), rel=1e-9)
+    assert replicate_factor(2.0, 8.0, 12, 2) == pytest.approx(2.0)
+    assert replicate_factor(4.0, 1.0, 12, 2) == 1.0  # the search's scatter applies
+    assert replicate_factor(0.2, 0.5, 12, 2) == 1.0  # both under σ: the floor
+    est = fit_size(_power_law, _power_law(2.2e-6) + 0.5, P)
+    wide = widened(est, P, 2.0)
+    u = math.log10(est.value)
+    assert math.log10(wide.high) - u == pytest.approx(2.0 * (math.log10(est.high) - u))
+    assert u - math.log10(wide.low) == pytest.approx(2.0 * (u - math.log10(est.low)))
+    assert wide.value == est.value and wide.misfit == est.misfit and wide.identifiable
+    huge = widened(est, P, 1e4)  # beyond the bounds: clipped, no longer identifiable
+    assert huge.low == P.low and huge.high == P.high and not huge.identifiable
+    bound = dataclasses.replace(est, identifiable=False, low=est.value)
+    assert widened(bound, P, 3.0) is bound
