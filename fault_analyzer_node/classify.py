@@ -310,10 +310,13 @@ class ClassifierThresholds:
     # --- h3: ball spall against ball waviness (issue 15) -------------------------------
     spall_comb_min_orders: int = _c(
         3, "A ball comb occupying 3 or more even orders of BSF, 2·BSF among them, is a pulse "
-           "train whatever its decay (a spall's harmonics are flat up to π/w orders of "
-           "2·BSF, and the displacement's 1/f² transfer makes them fall): the m-th order of "
-           "an N = 2 waviness is an m-th power product of its amplitude over the Hertz "
-           "deflection, so its comb reaches 4·BSF and rarely 6·BSF.")
+           "train when it falls no faster than a pulse train can: a spall's harmonics are "
+           "flat up to π/w orders of 2·BSF and at most fall as a step's 1/h beyond, and the "
+           "rotor's mass line adds 1/f² in displacement (1/f in velocity), so 2·BSF may "
+           "exceed its strongest higher order h·BSF by spall_comb_max_decay_db + 20·(1 + p)·"
+           "log10(h/2) dB (p = 2, 1, 0); the m-th order of an N = 2 waviness is an m-th power "
+           "product of its amplitude over the Hertz deflection, far weaker (the 1 µm example "
+           "bag: 2·BSF 44 dB over 4·BSF).")
     # --- h4: inner-race spalls from the line spectrum (issue 15) -----------------------
     inner_spall_max_sideband: int = _c(
         4, "An inner spall turns with the shaft through the load zone, an arc of ±60–90° of "

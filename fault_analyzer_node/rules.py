@@ -726,6 +726,16 @@ def _more_confident(*hs: Hypothesis | None) -> Hypothesis | None:
     return max((h for h in hs if h is not None), key=lambda h: h.confidence, default=None)
 
 
+def _pulse_train_decay_db(quantity: Quantity | None, order: int,
+                          th: ClassifierThresholds) -> float:
+    """Largest level of 2·BSF over the comb order ``order``·BSF a ball spall's pulse train
+    can show (dB): ``spall_comb_max_decay_db + 20·(1 + p)·log10(order/2)``, a step's 1/h
+    times the mass line's 1/f^p of the measured quantity (p = 2 displacement or unknown,
+    1 velocity, 0 acceleration)."""
+    p = {Quantity.VELOCITY: 1, Quantity.ACCELERATION: 0}.get(quantity, 2)  # type: ignore[arg-type]
+    return th.spall_comb_max_decay_db + 20.0 * (1 + p) * math.log10(order / 2.0)
+
+
 def _ball_spall_from_peaks(ev: DistributedEvidence, th: ClassifierThresholds
                            ) -> Hypothesis | None:
     """Ball spall from the line spectrum (h4, h3): a broad cage-modulated comb over even
@@ -742,8 +752,9 @@ def _ball_spall_from_peaks(ev: DistributedEvidence, th: ClassifierThresholds
     function may raise the higher orders near a resonance, never a smooth wave's weak
     harmonics to its fundamental's level); or the comb occupies
     ``spall_comb_min_orders`` even orders or more, a cage-modulated 2·BSF among them, with
-    no common divisor beyond 2, whatever its decay (displacement falls as 1/f² above the
-    rotor's modes; an N = 2 waviness' m-th order is an m-th power product and dies out).
+    no common divisor beyond 2, falling no faster than a pulse train seen through the
+    rotor's mass line (:func:`_pulse_train_decay_db`: displacement falls as 1/f² above the
+    rotor's modes; an N = 2 waviness' m-th order is an m-th power product, far weaker).
     Where the run has an envelope analysis (``ev.envelope_in_run``) the comb is counted in
     the velocity (or acceleration) record only (h5): the displacement's receptance rolls the
     high orders off (1/f² above the rotor's modes), so there a spall shows 2·BSF and its
@@ -760,7 +771,8 @@ def _ball_spall_from_peaks(ev: DistributedEvidence, th: ClassifierThresholds
     pe = ev.comb_peaks
     combs = _BallCombs.of(ev, th)
     # h3: a comb over spall_comb_min_orders occupied orders with a cage-modulated 2·BSF is
-    # a pulse train whatever its decay (an N = 2 waviness' products die out by 6·BSF)
+    # a pulse train when it falls no faster than one (an N = 2 waviness' products are far
+    # weaker and die out by 6·BSF)
     touched = combs.touched
     wide = (2 in combs.orders and len(touched) >= th.spall_comb_min_orders
             and math.gcd(*touched) == 2)
@@ -770,6 +782,14 @@ def _ball_spall_from_peaks(ev: DistributedEvidence, th: ClassifierThresholds
     e2 = combs.order_energy(2)
     top = max(higher, key=combs.order_energy)
     decay = 10 * math.log10(e2 / combs.order_energy(top))
+    # a pulse train falls at most as a step's 1/h, seen through the rotor's mass line
+    # (1/f² in displacement, 1/f in velocity): a comb none of whose higher orders is within
+    # that reach of 2·BSF is a waviness' weak products
+    if wide and not any(10 * math.log10(e2 / combs.order_energy(n))
+                        <= _pulse_train_decay_db(ev.quantity, n, th) for n in higher):
+        wide = False
+        if not combs.broad:
+            return None
     breadth = len(touched)
     frac = sum(combs.order_energy(n) for n in touched) / pe.total
     excess = (10 * math.log10(1 + th.waviness_fraction_gain * frac)

@@ -518,12 +518,15 @@ def test_ball_comb_confinement_counts_every_occupied_order():
     assert not two.confined(2) and not two.broad
 
 
-def test_a_ball_comb_reaching_three_orders_is_a_spall_whatever_its_decay():
+def test_a_ball_comb_reaching_three_orders_is_a_spall_when_it_falls_as_a_pulse_train():
     """h3: displacement falls as 1/f² above the rotor's modes, so a spall's flat comb reads
     2·BSF 10–27 dB over 4·BSF there (simulated displacement-only spalls, 6305 / 6205 at
     1240–4204 rpm: occupied orders 2, 4, 6 (8, 12), all called ball waviness 1.00); an
     N = 2 waviness' products die out by 6·BSF. Occupying spall_comb_min_orders = 3 even
-    orders, 2·BSF cage-modulated among them, is a spall; two orders so falling are not."""
+    orders, 2·BSF cage-modulated among them, is a spall; two orders so falling are not.
+    A comb falling faster than a step's 1/h through the mass line (1/h³ in displacement:
+    6 + 18 dB at 4·BSF, 6 + 29 dB at 6·BSF) is a waviness' products, whatever its breadth
+    (the 1 µm N = 2 example bag: 2·BSF 44 dB over 4·BSF, was called ball defect 0.72)."""
     from fault_analyzer_node.rules import rule_ball_spall_comb, rule_ball_waviness
 
     full = (-2, -1, 0, 1, 2)
@@ -536,6 +539,13 @@ def test_a_ball_comb_reaching_three_orders_is_a_spall_whatever_its_decay():
     assert rule_ball_spall_comb(_ball_evidence([(2, 0.1, full), (4, 0.01, (-1, 0))]),
                                 TH) is None
     assert rule_ball_spall_comb(dataclasses.replace(ev, envelope_in_run=True), TH) is None
+    steep = _ball_evidence([(2, 0.1, full), (4, 0.0006, (-1, 0)), (6, 0.0003, (0, 1))])
+    assert rule_ball_spall_comb(steep, TH) is None  # 44 and 50 dB: beyond 24 and 35 dB
+    assert rule_ball_waviness(steep, TH) is not None
+    # velocity sees one power of f less of the mass line: 2·BSF 24 dB over 4·BSF is too
+    # steep there (6 + 12 dB), and as steep in displacement a pulse train's
+    vel = dataclasses.replace(ev, envelope_in_run=True, quantity=Quantity.VELOCITY)
+    assert rule_ball_spall_comb(vel, TH) is None
     with pytest.raises(ParameterError, match="spall_comb_min_orders"):
         ClassifierThresholds(spall_comb_min_orders=1)
 
