@@ -24,7 +24,8 @@ decided in one place, :func:`arbitrate`:
    yields only to a race defect's score (a wavy ball that loses contact strikes too);
 4. an outer-race defect yields ``1 − c_clearance`` to a *measured* excessive clearance
    (journal position or excursion): a loose bearing's balls strike the outer race as they
-   enter the load zone, at f_vc = BPFO;
+   enter the load zone, at f_vc = BPFO; an inner-race waviness yields to it likewise: the
+   loose contact's combination lines fill the dense inner-race families by coincidence;
 5. outer-race waviness, seen only as VC harmonics changed from the baseline, is the
    explanation of last resort: scaled by ``1 − c_other·s_other`` of the other fault that
    explains most, ``s`` being the share of a VC change that fault can explain (1, except a
@@ -1243,6 +1244,17 @@ def arbitrate(groups: Sequence[Sequence[Hypothesis]], th: ClassifierThresholds, 
         best[FaultType.OUTER_RACE_DEFECT] = _yield_to(
             spall, clear.confidence, "a measured excessive clearance makes load-zone impacts "
                                      "at BPFO = f_vc")
+    inner = best.get(FaultType.INNER_RACE_WAVINESS)
+    if clear is not None and inner is not None and clear.measured:
+        # h6: a loose bearing's contact mixes its VC response, its sub-harmonics and its own
+        # slow modulation into combination lines spaced by f_vc/2 and f_vc; the inner-race
+        # families |q·f_vc − N·f_s| (every q, some 40 orders) are dense enough to catch such
+        # a comb by coincidence (a 2.5 × gap at 2624 rpm: the pairs ±17.4 Hz about VC/2 and
+        # 3VC/2 read as order 34 at q = 11…14, its load-zone line q = 5 beyond the band): an
+        # inner-race waviness yields 1 − c to a measured excessive clearance
+        best[FaultType.INNER_RACE_WAVINESS] = _yield_to(
+            inner, clear.confidence, "a measured excessive clearance's nonlinear contact "
+                                     "makes combination lines that fill the inner-race families")
     outer = best.get(FaultType.OUTER_RACE_WAVINESS)
     other = max((h for t, h in best.items() if t is not FaultType.OUTER_RACE_WAVINESS),
                 key=lambda h: h.confidence * h.vc_share, default=None)

@@ -699,3 +699,51 @@ def test_measured_unbalance_keeps_its_margin_beside_a_bearing_fault_s_lines():
     # from the lines alone (no force balance) the share of the line energy still rules
     inferred = rule_unbalance(dataclasses.replace(ev, eccentricity_m=None), TH)
     assert inferred is not None and inferred.confidence < TH.report_confidence
+
+
+# ------------------------------------------------------------------ h6 (second pass): a
+# measured loose bearing's combination lines
+
+
+def test_inner_race_waviness_yields_to_a_measured_clearance_only():
+    """A measured loose bearing's nonlinear contact makes dense combination lines that the
+    inner-race families catch by coincidence: the waviness yields 1 − c to a measured
+    excessive clearance, not to one inferred from the spectrum (which an inner race's own
+    lines beside a 1X line can raise)."""
+    iw, ec = FaultType.INNER_RACE_WAVINESS, FaultType.EXCESSIVE_CLEARANCE
+    kept = {h.type: h.confidence
+            for h in arbitrate([[_h(iw, 1.0), _h(ec, 0.9, measured=True)]], TH, keep_all=True)}
+    assert kept[iw] == pytest.approx(0.1) and kept[ec] == pytest.approx(0.9)
+    inferred = {h.type: h.confidence for h in arbitrate([[_h(iw, 1.0), _h(ec, 0.9)]], TH)}
+    assert inferred[iw] == pytest.approx(1.0)
+
+
+def test_a_loose_bearing_s_comb_about_vc_2_is_no_inner_race_order():
+    """Pairs of lines ±x about the sub-harmonics VC/2 and 3VC/2 (a loose contact's period
+    doubling, modulated) sum to multiples of f_vc, as any two lines of one inner-race order
+    on opposite branches do, so they fit some order N by coincidence (here N = 30 at
+    q = 9…12, far from its load-zone line q ≈ N/Nb): with the journals measuring 3 × the
+    nominal gap the waviness yields to the clearance; without them it stands (the lines
+    alone cannot tell)."""
+    fs = 25.0
+    jis, fr, lines = _lines_at(fs)
+    f_vc = fr.vc_hz
+    comb = sorted(abs(q * f_vc - 30 * fs) for q in (9, 10, 11, 12))
+    # the premise: pairs symmetric about VC/2 and about 3VC/2
+    assert comb[0] + comb[1] == pytest.approx(f_vc)
+    assert comb[1] + comb[3] == pytest.approx(3 * f_vc)
+    pk = [LabelledPeak(f_vc, 2.0, 1e4, "VC", lines["VC"]),
+          LabelledPeak(f_vc / 2, 1.0, 1e4, "VC/2", lines["VC/2"])]
+    pk += [LabelledPeak(f, 0.3, 300.0, "") for f in comb]
+    kw = {"shaft_hz": fs, "bearing": jis, "resolution_hz": 0.1, "slip": 0.0,
+          "motion": Motion(MotionKind.PERIODIC, 2), "th": TH}
+
+    def reported(**extra):
+        return {h.type: h for h in arbitrate([classify_distributed(pk, **kw, **extra)], TH)}
+
+    alone = reported()
+    assert FaultType.INNER_RACE_WAVINESS in alone
+    assert alone[FaultType.INNER_RACE_WAVINESS].wave_order == 30
+    loose = reported(journal_excursion_m=3.0 * jis.radial_gap_m)
+    assert loose[FaultType.EXCESSIVE_CLEARANCE].measured
+    assert FaultType.INNER_RACE_WAVINESS not in loose
