@@ -27,13 +27,19 @@ FS, F_S, N = 2000.0, 25.0, 200
 def _samples(k0: int, n_blocks: int, kind: str = "fault") -> np.ndarray:
     t = (k0 * N + np.arange(n_blocks * N)) / FS
     rng = np.random.default_rng(k0)
-    x = (1e-6 * np.cos(2 * np.pi * F_S * t) + 2e-7 * np.cos(2 * np.pi * 3.0846154 * F_S * t)
-         + 1e-9 * rng.standard_normal(t.size))
+
+    def tones(tt: np.ndarray) -> np.ndarray:
+        return (1e-6 * np.cos(2 * np.pi * F_S * tt)
+                + 2e-7 * np.cos(2 * np.pi * 3.0846154 * F_S * tt))
+
+    # the second channel lags by 5 samples, continuously across blocks (a per-block roll put
+    # a step at every block start: a 10 Hz impulse comb the comb rules read as a ball fault)
+    x = np.vstack([tones(t), tones(t - 5 / FS)]) + 1e-9 * rng.standard_normal((2, t.size))
     if kind == "flat":
-        x = np.zeros_like(t)
+        x = np.zeros_like(x)
     elif kind == "nan":
-        x = np.full_like(t, np.nan)
-    return np.vstack([x, np.roll(x, 5)])
+        x = np.full_like(x, np.nan)
+    return x
 
 
 def _block(k: int, kind: str = "fault", names=("disc_x", "disc_y")) -> VibrationBlock:
