@@ -371,10 +371,9 @@ def nonsynchronous_line_share(
             slip_r = 0.0
         else:
             f_vc, slip_r = vc_hz, slip
-        q = np.arange(0, int((fk.max() + torus_max_m * shaft_hz) / f_vc) + 2)
-        m = np.arange(-torus_max_m, torus_max_m + 1)
-        torus = np.abs(q[:, None] * f_vc + m[None, :] * shaft_hz).ravel()
-        tol_t = res + slip_r * np.repeat(q * f_vc, m.size)
+        q_max = int((fk.max() + torus_max_m * shaft_hz) / f_vc) + 1
+        torus = _torus_hz(f_vc, shaft_hz, q_max, torus_max_m).ravel()
+        tol_t = res + slip_r * np.repeat(np.arange(q_max + 1) * f_vc, 2 * torus_max_m + 1)
         d_t = np.min(np.abs(fk[:, None] - torus[None, :]) - tol_t[None, :], axis=1)
         harm = np.abs(fk - np.round(fk / shaft_hz) * shaft_hz) <= res
         own = ~(harm | (d_t <= 0))
@@ -522,13 +521,21 @@ class LatticeEvidence:
         return self._breadth(self.null_sides)
 
 
+def _torus_hz(vc_hz: float, shaft_hz: float, q_max: int, torus_max_m: int) -> np.ndarray:
+    """The unbalance torus ``|q·f_vc + m·f_s|`` (Hz), shape (q_max + 1, 2·torus_max_m + 1):
+    q = 0 … ``q_max`` (m = 0: the VC harmonics; q = 0: the shaft's), |m| ≤ ``torus_max_m``
+    (docs/model.md §4.2)."""
+    q = np.arange(0, int(q_max) + 1)
+    m = np.arange(-torus_max_m, torus_max_m + 1)
+    return np.abs(q[:, None] * vc_hz + m[None, :] * shaft_hz)
+
+
 def _machine_lines_hz(shaft_hz: float, vc_hz: float, top_hz: float, torus_max_m: int
                       ) -> np.ndarray:
     """The machine's own lines up to ``top_hz``: shaft harmonics ``n·f_s``, VC harmonics and
     the unbalance torus ``|q·f_vc ± m·f_s|``, m ≤ ``torus_max_m`` (Hz)."""
-    q = np.arange(0, int(top_hz / vc_hz) + 2) if vc_hz > 0 else np.zeros(1)
-    m = np.arange(-torus_max_m, torus_max_m + 1)
-    torus = np.abs(q[:, None] * vc_hz + m[None, :] * shaft_hz).ravel()
+    torus = _torus_hz(vc_hz, shaft_hz, int(top_hz / vc_hz) + 1 if vc_hz > 0 else 0,
+                      torus_max_m).ravel()
     shaft = np.arange(1, int(top_hz / shaft_hz) + 2) * shaft_hz
     return np.unique(np.concatenate([torus, shaft]))
 
