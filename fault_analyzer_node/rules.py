@@ -733,7 +733,7 @@ def _pulse_train_decay_db(quantity: Quantity | None, order: int,
     can show (dB): ``spall_comb_max_decay_db + 20·(1 + p)·log10(order/2)``, a step's 1/h
     times the mass line's 1/f^p of the measured quantity (p = 2 displacement or unknown,
     1 velocity, 0 acceleration)."""
-    p = {Quantity.VELOCITY: 1, Quantity.ACCELERATION: 0}.get(quantity, 2)  # type: ignore[arg-type]
+    p = 1 if quantity is Quantity.VELOCITY else 0 if quantity is Quantity.ACCELERATION else 2
     return th.spall_comb_max_decay_db + 20.0 * (1 + p) * math.log10(order / 2.0)
 
 
