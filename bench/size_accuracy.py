@@ -57,6 +57,8 @@ PARTNER = {
 }
 #: relative error counted as recovered
 TOLERANCE = 0.2
+#: slowest fits listed (the tail that sets fit_s_p95)
+SLOWEST = 5
 
 
 @dataclass
@@ -196,6 +198,7 @@ def summarize(outcomes: list) -> tuple[list[str], dict[str, float]]:
     scored size counts, a spall's width included whatever its depth."""
     scored: list[Scored] = []
     fit_s: list[float] = []
+    timed: list[tuple[float, str]] = []  # (fit CPU s, scenario) of the scored fits
     per_type: dict[str, list[Scored]] = defaultdict(list)
     time_type: dict[str, list[float]] = defaultdict(list)
     conf: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
@@ -213,6 +216,7 @@ def summarize(outcomes: list) -> tuple[list[str], dict[str, float]]:
         if not o.type_right or o.declinable:
             continue
         fit_s.append(r.fit_s)
+        timed.append((r.fit_s, o.scenario.describe()))
         time_type[o.scenario.primary].append(r.fit_s)
         for sz in r.scored:
             scored.append(sz)
@@ -241,6 +245,8 @@ def summarize(outcomes: list) -> tuple[list[str], dict[str, float]]:
         lines.append(f"  {t:22s} {len(rows):3d} ({nb})  "
                      f"{_rate([sz.within for sz in rows]):.2f}  "
                      f"{_rate([sz.covered for sz in rows]):.2f}  {p95:.2f}")
+    lines.append(f"slowest fits (CPU s, of {len(timed)} timed):")
+    lines += [f"  {t:6.2f}  {d}" for t, d in sorted(timed, reverse=True)[:SLOWEST]] or ["  none"]
     lines.append("misfit ranking on the issue-15 confusions (truth and partner both listed):")
     if not conf:
         lines.append("  none in this draw")
