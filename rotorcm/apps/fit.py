@@ -63,6 +63,15 @@ NOISE_KEYS = ("noise_displacement_m", "noise_velocity_m_per_s", "noise_accelerat
 #: Welch segment of the fit: at least this many shaft turns (the analyzer's default
 #: resolution, 0.013 f_s, parts VC from 3X) and at least 1 s
 SEGMENT_TURNS = 75
+#: ... and at most this long (s): the cost of a fit is forward runs × simulated seconds, so
+#: a turn-based segment, which grows as 1/speed below 2650 rpm (75 turns in 1.7 s), made the
+#: low-speed fits the slow tail (3.3 s segments at 700 rpm after the power-of-two floor,
+#: 2-3× the cost of one at 3000 rpm). Measured and simulated records pass through the same
+#: segment, so lines closer than its resolution merge alike in both; at 600 rpm 1.7 s
+#: still spans 17 turns (bins 0.06 f_s apart: a wave order's lines one f_s apart stay
+#: parted). Measured: docs/fault_size.md "Speed" (the time halved at low speed, accuracy
+#: and coverage kept)
+SEGMENT_MAX_S = 1.7
 #: simulated response per calibration evaluation (rotorcm/apps/calibrate.py): this many
 #: Welch segments (50 % overlap: 3 averages), after DISCARD_TURNS turns (at least 0.5 s)
 SEGMENTS = 2
@@ -506,8 +515,8 @@ def spall_arc_length_m(parameter: str, width_rad: float,
 
 def segment_samples(rate_hz: float, shaft_hz: float, n: int) -> int:
     """Welch segment of the fit (samples): a power of two of at least :data:`SEGMENT_TURNS`
-    turns and 1 s, at most half the record, at least 256."""
-    want = max(1.0, SEGMENT_TURNS / shaft_hz) * rate_hz
+    turns and 1 s, at most :data:`SEGMENT_MAX_S` and half the record, at least 256."""
+    want = min(max(1.0, SEGMENT_TURNS / shaft_hz), SEGMENT_MAX_S) * rate_hz
     seg = 1 << int(math.floor(math.log2(min(want, n / 2))))
     return max(seg, 256)
 
