@@ -63,15 +63,20 @@ NOISE_KEYS = ("noise_displacement_m", "noise_velocity_m_per_s", "noise_accelerat
 #: Welch segment of the fit: at least this many shaft turns (the analyzer's default
 #: resolution, 0.013 f_s, parts VC from 3X) and at least 1 s
 SEGMENT_TURNS = 75
-#: ... and at most this long (s): the cost of a fit is forward runs × simulated seconds, so
-#: a turn-based segment, which grows as 1/speed below 2650 rpm (75 turns in 1.7 s), made the
-#: low-speed fits the slow tail (3.3 s segments at 700 rpm after the power-of-two floor,
-#: 2-3× the cost of one at 3000 rpm). Measured and simulated records pass through the same
-#: segment, so lines closer than its resolution merge alike in both; at 600 rpm 1.7 s
-#: still spans 17 turns (bins 0.06 f_s apart: a wave order's lines one f_s apart stay
-#: parted). Measured: docs/fault_size.md "Speed" (the time halved at low speed, accuracy
-#: and coverage kept)
+#: ... and at most this long (s): the cost of a fit is forward runs × simulated seconds, and
+#: a turn-based segment grows as 1/speed below 2650 rpm (75 turns in 1.7 s): the low-speed
+#: fits were the slow tail (3.3 s segments at 700-1000 rpm after the power-of-two floor,
+#: 2-4× the cost of one at 3000 rpm)
 SEGMENT_MAX_S = 1.7
+#: ... but at least this many turns, whatever the cap: two lines a cage frequency apart
+#: (f_c ≈ 0.4 f_s, the sidebands of every bearing family) are read independently only when
+#: their flat-top main lobes (±5 bins) do not overlap, 10 bins ≤ 0.4 f_s. A merged pair is
+#: not merged alike in both records: the measured Welch average adds the two lines'
+#: powers, the one-segment forward record their phasors. (Measured: 17 turns at 620 rpm lost
+#: two of 47 sizes on the size benchmark, docs/fault_size.md "Speed")
+SEGMENT_MIN_TURNS = 25
+#: a segment lengthened to SEGMENT_MIN_TURNS is a multiple of this many samples (a fast FFT)
+SEGMENT_QUANTUM = 1024
 #: simulated response per calibration evaluation (rotorcm/apps/calibrate.py): this many
 #: Welch segments (50 % overlap: 3 averages), after DISCARD_TURNS turns (at least 0.5 s)
 SEGMENTS = 2
@@ -515,9 +520,16 @@ def spall_arc_length_m(parameter: str, width_rad: float,
 
 def segment_samples(rate_hz: float, shaft_hz: float, n: int) -> int:
     """Welch segment of the fit (samples): a power of two of at least :data:`SEGMENT_TURNS`
-    turns and 1 s, at most :data:`SEGMENT_MAX_S` and half the record, at least 256."""
+    turns and 1 s, at most :data:`SEGMENT_MAX_S`; where that is shorter than
+    :data:`SEGMENT_MIN_TURNS` turns, those turns rounded up to :data:`SEGMENT_QUANTUM`.
+    At most half the record, at least 256."""
+    half = n / 2
     want = min(max(1.0, SEGMENT_TURNS / shaft_hz), SEGMENT_MAX_S) * rate_hz
-    seg = 1 << int(math.floor(math.log2(min(want, n / 2))))
+    seg = 1 << int(math.floor(math.log2(max(min(want, half), 1.0))))
+    least = SEGMENT_MIN_TURNS / shaft_hz * rate_hz
+    if seg < least:
+        seg = min(SEGMENT_QUANTUM * math.ceil(least / SEGMENT_QUANTUM),
+                  SEGMENT_QUANTUM * int(half // SEGMENT_QUANTUM))
     return max(seg, 256)
 
 
