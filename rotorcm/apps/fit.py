@@ -74,7 +74,7 @@ SEGMENT_MAX_S = 1.7
 #: not merged alike in both records: the measured Welch average adds the two lines'
 #: powers, the one-segment forward record their phasors. (Measured: 17 turns at 620 rpm lost
 #: two of 47 sizes on the size benchmark, docs/fault_size.md "Speed")
-SEGMENT_MIN_TURNS = 25
+SEGMENT_MIN_TURNS = 34
 #: a segment lengthened to SEGMENT_MIN_TURNS is a multiple of this many samples (a fast FFT)
 SEGMENT_QUANTUM = 1024
 #: simulated response per calibration evaluation (rotorcm/apps/calibrate.py): this many
