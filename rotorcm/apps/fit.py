@@ -68,12 +68,15 @@ SEGMENT_TURNS = 75
 #: fits were the slow tail (3.3 s segments at 700-1000 rpm after the power-of-two floor,
 #: 2-4× the cost of one at 3000 rpm)
 SEGMENT_MAX_S = 1.7
-#: ... but at least this many turns, whatever the cap: two lines a cage frequency apart
-#: (f_c ≈ 0.4 f_s, the sidebands of every bearing family) are read independently only when
-#: their flat-top main lobes (±5 bins) do not overlap, 10 bins ≤ 0.4 f_s. A merged pair is
-#: not merged alike in both records: the measured Welch average adds the two lines'
-#: powers, the one-segment forward record their phasors. (Measured: 17 turns at 620 rpm lost
-#: two of 47 sizes on the size benchmark, docs/fault_size.md "Speed")
+#: ... but at least this many turns, whatever the cap. Lines closer than the segment's
+#: resolution do not merge alike in both records (the measured Welch average adds their
+#: powers, the one-segment forward record their phasors), so a shorter segment is a cost of
+#: accuracy, not only of time. The least is the window's: two lines a cage frequency apart
+#: (f_c ≈ 0.4 f_s, the sidebands of every bearing family) need 25 turns for flat-top main lobes
+#: (±5 bins) that do not overlap; measured, 25 turns lost three sizes below 700 rpm on four
+#: seeds of the size benchmark, so the floor is the 34 turns these speeds had been fitted and
+#: benchmarked with before the cap (2^16 samples at 20 kHz, 600-660 rpm; docs/fault_size.md
+#: "A segment capped in seconds")
 SEGMENT_MIN_TURNS = 34
 #: a segment lengthened to SEGMENT_MIN_TURNS is a multiple of this many samples (a fast FFT)
 SEGMENT_QUANTUM = 1024

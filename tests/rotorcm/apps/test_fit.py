@@ -526,10 +526,11 @@ def test_an_inner_waviness_order_the_analyzer_misnamed_is_read_from_the_raised_l
     assert o.size.low <= pmax <= o.size.high, o.size
 
 
-def test_the_fit_segment_spans_75_turns_at_speed_at_most_1_7_s_and_25_turns_below():
+def test_the_fit_segment_spans_75_turns_at_speed_at_most_1_7_s_and_34_turns_below():
     """segment_samples: a power of two of ≥ 75 turns and ≥ 1 s where that fits in
-    SEGMENT_MAX_S; below, the cap, but never fewer than SEGMENT_MIN_TURNS turns (the flat-top
-    lobes of two lines a cage frequency apart must not overlap); at most half the record."""
+    SEGMENT_MAX_S; below, the cap, but never fewer than SEGMENT_MIN_TURNS turns (lines closer
+    than the resolution merge unlike in the measured and the forward record); at most half
+    the record."""
     from rotorcm.apps.fit import SEGMENT_MAX_S, SEGMENT_MIN_TURNS, segment_samples
     rate, long = 20_000.0, 10**7
     for rpm in (600.0, 700.0, 887.0, 1000.0, 1800.0, 2650.0, 3000.0, 6000.0):
@@ -541,6 +542,6 @@ def test_the_fit_segment_spans_75_turns_at_speed_at_most_1_7_s_and_25_turns_belo
             assert seg & (seg - 1) == 0
             want_s = min(max(1.0, 75.0 / shaft_hz), SEGMENT_MAX_S)
             assert want_s / 2 < seg / rate <= want_s
-    assert segment_samples(rate, 600.0 / 60.0, long) / rate < 3.0  # was 2**16 samples, 3.3 s
+    assert segment_samples(rate, 887.0 / 60.0, long) / rate < 2.4  # was 2**16 samples, 3.3 s
     assert segment_samples(rate, 10.0, 40_000) <= 20_000  # half the record at most
     assert segment_samples(rate, 10.0, 300) == 256
