@@ -21,6 +21,7 @@ misfit; ``rotorcm analyze --machine machine.toml --fit`` then sizes faults of th
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 import tomllib
 from collections.abc import Callable, Sequence
@@ -277,7 +278,10 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
     vc = machine.bearing.frequencies(shaft_hz).vc_hz
     freqs = [f for f in (shaft_hz, *(q * vc for q in range(1, VC_HARMONICS + 1)))
              if f < 0.45 * rate]
-    nperseg = segment_samples(rate, shaft_hz, block.samples.shape[1])
+    # the turn-based segment, not the fit's capped one: a calibration runs once per machine,
+    # has no time target, and its weakly identified journal damping was validated at it
+    nperseg = segment_samples(rate, shaft_hz, block.samples.shape[1], max_s=math.inf,
+                              min_turns=0.0)
     _, floor_db = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
     n_ch = len(rows)
 

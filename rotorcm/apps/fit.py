@@ -521,15 +521,17 @@ def spall_arc_length_m(parameter: str, width_rad: float,
     return None if radius is None else float(width_rad) * radius
 
 
-def segment_samples(rate_hz: float, shaft_hz: float, n: int) -> int:
+def segment_samples(rate_hz: float, shaft_hz: float, n: int, *,
+                    max_s: float = SEGMENT_MAX_S, min_turns: float = SEGMENT_MIN_TURNS) -> int:
     """Welch segment of the fit (samples): a power of two of at least :data:`SEGMENT_TURNS`
-    turns and 1 s, at most :data:`SEGMENT_MAX_S`; where that is shorter than
-    :data:`SEGMENT_MIN_TURNS` turns, those turns rounded up to :data:`SEGMENT_QUANTUM`.
-    At most half the record, at least 256."""
+    turns and 1 s, at most ``max_s`` (:data:`SEGMENT_MAX_S`); where that is shorter than
+    ``min_turns`` (:data:`SEGMENT_MIN_TURNS`) turns, those turns rounded up to
+    :data:`SEGMENT_QUANTUM`. At most half the record, at least 256. ``max_s = inf,
+    min_turns = 0``: the turn-based segment alone (the calibration's)."""
     half = n / 2
-    want = min(max(1.0, SEGMENT_TURNS / shaft_hz), SEGMENT_MAX_S) * rate_hz
+    want = min(max(1.0, SEGMENT_TURNS / shaft_hz), max_s) * rate_hz
     seg = 1 << int(math.floor(math.log2(max(min(want, half), 1.0))))
-    least = SEGMENT_MIN_TURNS / shaft_hz * rate_hz
+    least = min_turns / shaft_hz * rate_hz
     if seg < least:
         seg = min(SEGMENT_QUANTUM * math.ceil(least / SEGMENT_QUANTUM),
                   SEGMENT_QUANTUM * int(half // SEGMENT_QUANTUM))

@@ -545,3 +545,6 @@ def test_the_fit_segment_spans_75_turns_at_speed_at_most_1_7_s_and_34_turns_belo
     assert segment_samples(rate, 887.0 / 60.0, long) / rate < 2.4  # was 2**16 samples, 3.3 s
     assert segment_samples(rate, 10.0, 40_000) <= 20_000  # half the record at most
     assert segment_samples(rate, 10.0, 300) == 256
+    for shaft_hz in (10.0, 14.8, 50.0):  # the calibration's: the turn-based power of two alone
+        old = 1 << int(math.floor(math.log2(min(max(1.0, 75.0 / shaft_hz) * rate, long / 2))))
+        assert segment_samples(rate, shaft_hz, long, max_s=math.inf, min_turns=0.0) == old
