@@ -280,8 +280,7 @@ def calibrate_machine(block: VibrationBlock, shaft_hz: float, start: SimParams, 
              if f < 0.45 * rate]
     # the turn-based segment, not the fit's capped one: a calibration runs once per machine,
     # has no time target, and its weakly identified journal damping was validated at it
-    nperseg = segment_samples(rate, shaft_hz, block.samples.shape[1], max_s=math.inf,
-                              min_turns=0.0)
+    nperseg = segment_samples(rate, shaft_hz, block.samples.shape[1], max_s=math.inf)
     _, floor_db = line_levels_db(block.samples, rate, freqs, nperseg=nperseg)
     n_ch = len(rows)
 

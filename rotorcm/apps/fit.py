@@ -523,19 +523,23 @@ def spall_arc_length_m(parameter: str, width_rad: float,
 
 def segment_samples(rate_hz: float, shaft_hz: float, n: int, *,
                     max_s: float = SEGMENT_MAX_S, min_turns: float = SEGMENT_MIN_TURNS) -> int:
-    """Welch segment of the fit (samples): a power of two of at least :data:`SEGMENT_TURNS`
-    turns and 1 s, at most ``max_s`` (:data:`SEGMENT_MAX_S`); where that is shorter than
-    ``min_turns`` (:data:`SEGMENT_MIN_TURNS`) turns, those turns rounded up to
-    :data:`SEGMENT_QUANTUM`. At most half the record, at least 256. ``max_s = inf,
-    min_turns = 0``: the turn-based segment alone (the calibration's)."""
+    """Welch segment of the fit (samples). The turn-based segment is the power of two of at
+    least :data:`SEGMENT_TURNS` turns and 1 s, at most half the record, at least 256; the fit's
+    is that at most ``max_s`` (:data:`SEGMENT_MAX_S`) long, but where the cap leaves fewer
+    than ``min_turns`` (:data:`SEGMENT_MIN_TURNS`) turns, those turns rounded up to
+    :data:`SEGMENT_QUANTUM`: the cap only ever shortens the turn-based segment. ``max_s =
+    inf``: the turn-based segment (the calibration's)."""
     half = n / 2
-    want = min(max(1.0, SEGMENT_TURNS / shaft_hz), max_s) * rate_hz
-    seg = 1 << int(math.floor(math.log2(max(min(want, half), 1.0))))
+
+    def pow2(want_s: float) -> int:
+        return max(1 << int(math.floor(math.log2(max(min(want_s * rate_hz, half), 1.0)))), 256)
+
+    turn_based = pow2(max(1.0, SEGMENT_TURNS / shaft_hz))
+    seg = pow2(min(max(1.0, SEGMENT_TURNS / shaft_hz), max_s))
     least = min_turns / shaft_hz * rate_hz
     if seg < least:
-        seg = min(SEGMENT_QUANTUM * math.ceil(least / SEGMENT_QUANTUM),
-                  SEGMENT_QUANTUM * int(half // SEGMENT_QUANTUM))
-    return max(seg, 256)
+        seg = max(seg, min(SEGMENT_QUANTUM * math.ceil(least / SEGMENT_QUANTUM), turn_based))
+    return seg
 
 
 def fit_diagnosis(diagnosis: Diagnosis, blocks: Sequence[VibrationBlock],

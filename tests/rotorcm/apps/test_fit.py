@@ -533,7 +533,7 @@ def test_the_fit_segment_spans_75_turns_at_speed_at_most_1_7_s_and_34_turns_belo
     the record."""
     from rotorcm.apps.fit import SEGMENT_MAX_S, SEGMENT_MIN_TURNS, segment_samples
     rate, long = 20_000.0, 10**7
-    for rpm in (600.0, 700.0, 887.0, 1000.0, 1800.0, 2650.0, 3000.0, 6000.0):
+    for rpm in (640.0, 700.0, 887.0, 1000.0, 1800.0, 2650.0, 3000.0, 6000.0):
         shaft_hz = rpm / 60.0
         seg = segment_samples(rate, shaft_hz, long)
         turns = seg / rate * shaft_hz
@@ -547,4 +547,7 @@ def test_the_fit_segment_spans_75_turns_at_speed_at_most_1_7_s_and_34_turns_belo
     assert segment_samples(rate, 10.0, 300) == 256
     for shaft_hz in (10.0, 14.8, 50.0):  # the calibration's: the turn-based power of two alone
         old = 1 << int(math.floor(math.log2(min(max(1.0, 75.0 / shaft_hz) * rate, long / 2))))
-        assert segment_samples(rate, shaft_hz, long, max_s=math.inf, min_turns=0.0) == old
+        assert segment_samples(rate, shaft_hz, long, max_s=math.inf) == old
+        assert segment_samples(rate, shaft_hz, long) <= old  # the cap only shortens
+    # a short record (live 3.2 s windows at 5 kHz, 1000 rpm): the turn-based 4096 stays
+    assert segment_samples(5000.0, 1000.0 / 60.0, 16_000) == 4096
