@@ -253,9 +253,11 @@ class ClassifierThresholds:
         4, "Beside a 1X line inner-race orders below 4 are left to the unbalance torus, whose "
            "orders m ≤ 3 it fills.")
     torus_standout_db: float = _c(
-        6.0, "An inner-race order must stand 6 dB (a doubling) over the torus orders N ± 1: "
-             "shaft-synchronous mixing fills neighbouring orders alike, a race pattern only "
-             "its own.")
+        6.0, "An inner-race order must stand 6 dB (a doubling) over the torus orders N ± 1, "
+             "beside a 1X line over N ± (torus_max_m + 1), the first orders beyond its own "
+             "sidebands ±m·f_s of the rotating load: shaft-synchronous mixing fills "
+             "neighbouring orders alike with a smooth decay in m, a race pattern only its own; "
+             "the order reported is the most energetic of those standing out.")
     inner_orders_per_ball: int = _c(
         6, "Inner-race orders up to 6·Nb + 2 are searched: the strongest lines of order N, "
            "q·f_vc − N·f_s with q ≈ N/Nb, lie near N·(f_s − f_c), inside the analysed band "

@@ -847,8 +847,9 @@ def _single_ball_comb_hz(ev: DistributedEvidence, th: ClassifierThresholds, top_
 
 def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
                              ) -> Hypothesis | None:
-    """Inner-race waviness of order N: ``|q f_vc ∓ N f_s|`` not explained otherwise; beside
-    a 1X line the order must stand out of the unbalance torus orders N ± 1."""
+    """Inner-race waviness of order N: ``|q f_vc ∓ N f_s|`` not explained otherwise, the
+    order with most energy among those standing out of the torus orders N ± 1 (beside a 1X
+    line N ± (torus_max_m + 1), beyond the reach of its own unbalance sidebands)."""
     pe = ev.comb_peaks
     if not pe.strong:
         return None
@@ -867,7 +868,7 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
     # inner-race evidence (nearest family wins)
     f_ball = _single_ball_comb_hz(ev, th, max((p.freq_hz for p in cand), default=0.0))
     d_ball = {id(p): float(np.min(np.abs(f_ball - p.freq_hz))) for p in cand}
-    best: tuple[float, int, list[LabelledPeak], list[LabelledPeak]] = (0.0, 0, [], [])
+    combs: list[tuple[float, int, list[LabelledPeak], list[LabelledPeak]]] = []
     orders: list[int] = []  # every order with ≥ 2 lines (breadth of the comb)
     m_side = np.arange(1, th.torus_max_m + 1) if pe.a1x > 0 else np.zeros(0, dtype=int)
     for order in range(inner.n_min, inner.n_max + 1):
@@ -890,25 +891,54 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
         # of them, counted once (the neighbour orders they fall on stay a torus contrast)
         if len(hit) + bool(side) >= th.min_comb_lines:
             orders.append(order)
-            if _sum2(hit) > best[0]:
-                best = (_sum2(hit), order, hit, side)
-    energy, order, hit, side = best
-    if not order:
+            combs.append((_sum2(hit), order, hit, side))
+    if not combs:
         return None
+    # any shaft-synchronous mixing with the VC response (an unbalance, a loose bearing's
+    # nonlinear contact) is a torus of bases f_s and f_vc whose combination lines
+    # |q·f_vc ± m·f_s| fill every order m, with a smooth decay in m; a race pattern fixed to
+    # the shaft forces only multiples of N·f_s, so order N must stand out of its neighbours.
+    # Beside a 1X line the rotating load puts the order's own sidebands ±m·f_s (m ≤
+    # torus_max_m) on orders N ± m: the neighbours judged are then the first orders beyond
+    # that reach, N ± (torus_max_m + 1), which only the torus' decay fills (h7); an order
+    # whose lower neighbour would be order 0, the VC response the unbalance modulates, lies
+    # inside the reach of the unbalance's own sidebands and cannot stand out of them
+    reach = th.torus_max_m + 1 if pe.a1x > 0 else 1
+
+    def below_own(order: int, m: int) -> int | None:
+        # a neighbour m's Hertz harmonic n·m = N is order N's fundamental (N = 8, m = 4),
+        # no torus line of m: its family is taken up to the harmonic below
+        n = order // m
+        return n - 1 if order % m == 0 and n <= inner.harmonics else None
+
+    def standout_db(energy: float, order: int, hit: list[LabelledPeak]) -> float:
+        if order - reach < 1:
+            return -math.inf
+        e_nb = max(_sum2([p for p in _hits_within(pe.strong, *inner.family(
+                              pe, f_s, m, harmonics=below_own(order, m)))
+                          if p not in hit])
+                   for m in (order - reach, order + reach))
+        return 10 * math.log10(energy / e_nb) if e_nb > 0 else math.inf
+
+    # the order reported is the one with most energy among those that stand out (h7): the
+    # families of ~40 orders overlap and a torus order beside them (orders 4–8 of an
+    # unbalance) can hold more energy than the race's own lines without standing out; when
+    # none stands out, the most energetic order is reported with its (failing) contrast
+    # and an order chosen over a more energetic one needs a comb of its own lines
+    # (min_comb_lines): one own line and its sideband ±m·f_s fit orders N and N ± m alike
+    combs.sort(key=lambda x: x[0], reverse=True)
+    rated = [(standout_db(*comb[:3]), comb) for comb in combs]
+    contrast, (energy, order, hit, side) = next(
+        (r for i, r in enumerate(rated) if r[0] >= th.torus_standout_db
+         and (i == 0 or len(r[1][2]) >= th.min_comb_lines)), rated[0])
     frac = energy / pe.total
     n = len(hit) + bool(side)
     c_lines = th.db_per_extra_line * (n - 1)
-    # any shaft-synchronous mixing with the VC response (an unbalance, a loose bearing's
-    # nonlinear contact) is a torus of bases f_s and f_vc whose combination lines
-    # |q·f_vc ± m·f_s| fill every order m; a race pattern fixed to the shaft forces only
-    # multiples of N·f_s, so order N must stand out of its neighbours N ± 1
-    e_nb = max(_sum2([p for p in _hits_within(pe.strong, *inner.family(pe, f_s, m))
-                      if p not in hit])
-               for m in (order - 1, order + 1))
-    contrast = 10 * math.log10(energy / e_nb) if e_nb > 0 else math.inf
     c_lines = min(c_lines, contrast - th.torus_standout_db)
-    standout = (f"; {contrast:+.1f} dB over the torus orders N ± 1"
-                if math.isfinite(contrast) else "; no torus lines at orders N ± 1")
+    neighbours = "N ± 1" if reach == 1 else f"N ± {reach}"
+    standout = (f"; {contrast:+.1f} dB over the torus orders {neighbours}"
+                if math.isfinite(contrast) else f"; no torus lines at orders {neighbours}"
+                if contrast > 0 else "; within the reach of the unbalance's own sidebands")
     nx = [p for p in pe.strong if p.kind is LineKind.SHAFT_HARMONIC and p.harmonic == order]
     return Hypothesis(
         FaultType.INNER_RACE_WAVINESS,

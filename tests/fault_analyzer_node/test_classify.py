@@ -301,18 +301,25 @@ def _torus(fs: float, amps: dict[int, float]):
 
 
 @pytest.mark.parametrize(("amps", "wavy"), [
-    ({3: 0.1, 4: 0.1, 5: 0.1}, False),   # an unbalance torus: order 4 is one of many
-    ({3: 0.02, 4: 0.1, 5: 0.02}, True),  # order 4 stands 14 dB over its neighbours
+    # an unbalance torus filling every order alike: order 12 is one of many
+    ({m: 0.1 for m in range(1, 17)}, False),
+    # the unbalance's own orders m ≤ 3, and order 12 with its rotating-load sidebands 11
+    # and 13, standing 11 dB over orders 8 and 16 (h7: beyond the sideband reach)
+    ({1: 0.1, 2: 0.1, 3: 0.1, 8: 0.02, 11: 0.05, 12: 0.1, 13: 0.05, 16: 0.02}, True),
 ])
 def test_inner_waviness_beside_unbalance_must_stand_out_of_the_torus(amps, wavy):
     """With a 1X line every order m of |q·f_vc − m·f_s| is a combination tone of the
-    unbalance torus; only an order standing out of its neighbours m ± 1 is a race pattern."""
+    unbalance torus, and the rotating load puts an order's own sidebands on orders N ± m,
+    m ≤ 3: only an order standing out of the orders N ± 4 beyond them is a race pattern
+    (h7; N ± 1 before, which held the order's own sidebands)."""
     h = classify_distributed(_torus(16.667, amps), shaft_hz=16.667, bearing=JIS,
                              resolution_hz=0.1, slip=0.0, motion=QP, th=TH)
-    w = [x for x in h if x.type is FaultType.INNER_RACE_WAVINESS and x.wave_order == 4]
-    assert w, "the order-4 lines must be scored"
+    w = [x for x in h if x.type is FaultType.INNER_RACE_WAVINESS]
+    assert w, "the torus lines must be scored"
     assert (w[0].confidence >= TH.report_confidence) is wavy, w[0]
-    assert "torus orders N ± 1" in w[0].evidence
+    assert "orders N ± 4" in w[0].evidence or "within the reach" in w[0].evidence
+    if wavy:
+        assert w[0].wave_order == 12, w[0]
 
 
 def test_lines_of_the_healthy_baseline_are_no_waviness_evidence():

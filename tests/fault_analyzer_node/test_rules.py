@@ -154,6 +154,35 @@ def test_torus_orders_without_a_1x_line_are_no_inner_race_waviness():
     assert found and found[0].wave_order == 4
 
 
+def test_beside_1x_an_order_with_its_sidebands_stands_out_of_a_smooth_torus():
+    """h7: beside a 1X line the unbalance torus |q·f_vc − m·f_s| decays smoothly in m from
+    its own lines m ≤ 3, so no order stands out of its neighbours N ± 4 (the lower one is
+    always the stronger);
+    an inner-race order N = 20 modulated by the rotating load (sidebands at orders 19 and
+    21, the first orders N ± 1, 0.8 of the carrier) stands out of orders 16 and 24 and is
+    reported with its order, though the torus orders 4–9 hold more energy and its own
+    sidebands fail the old stand-out over N ± 1."""
+    fs = 16.667
+    jis, fr, lines = _lines_at(fs)
+    kw = {"shaft_hz": fs, "bearing": jis, "resolution_hz": 0.1, "slip": 0.0,
+          "motion": Motion(MotionKind.QUASI_PERIODIC), "th": TH}
+    torus = [LabelledPeak(fs, 1.0, 1e4, "1X", lines["1X"]),
+             LabelledPeak(fr.vc_hz, 2.0, 1e4, "VC", lines["VC"])]
+    torus += [LabelledPeak(abs(q * fr.vc_hz - m * fs), 0.3 * 0.6 ** (m - 1), 300.0, "")
+              for m in range(1, 10) for q in (1, 2, 3)]
+    race = [LabelledPeak(abs(q * fr.vc_hz - m * fs), a, 300.0, "")
+            for q in (2, 3) for m, a in ((20, 0.03), (19, 0.024), (21, 0.024))]
+
+    def inner(pk):
+        return [h for h in classify_distributed(pk, **kw)
+                if h.type is FaultType.INNER_RACE_WAVINESS and h.confidence >= TH.report_confidence]
+
+    assert not inner(torus), inner(torus)[0].evidence
+    found = inner(torus + race)
+    assert found and found[0].wave_order == 20, [h.evidence for h in found]
+    assert "orders N ± 4" in found[0].evidence
+
+
 def test_subharmonic_lines_are_no_waviness_evidence():
     """A line matched as a sub-harmonic (period doubling of a loose contact) is explained as
     such, even where it lies on an inner-race family: with it one of two lines, no waviness
@@ -314,14 +343,14 @@ def test_inner_race_line_with_its_second_harmonic_is_one_order():
 def test_inner_race_line_with_unbalance_sidebands_is_a_comb():
     """Beside a 1X line the rotating load modulates each line at f_s: 4·BPFI of order
     32 = 4·Nb with its sidebands ±1X is an inner-race comb (simulated order 36 on 9 balls at
-    5771 rpm: 4·BPFI ± 1X were its only lines above the noise); a sideband pair without its
-    carrier standing out of its neighbours is not."""
+    5771 rpm: 4·BPFI ± 1X were its only lines above the noise); lines filling the orders
+    alike beyond the sideband reach (N ± 4, h7: a torus, not one order and its modulation)
+    are not."""
     bpfi4 = 32 - 4 * 3.0846154
     w = _of(_wavy(20.0, 0.05, [(bpfi4, 1.0, ""), (bpfi4 - 1, 0.3, ""), (bpfi4 + 1, 0.3, "")],
                   one_x=5.0), FaultType.INNER_RACE_WAVINESS)
     assert w and w[0].wave_order == 32 and "sidebands" in w[0].evidence
-    flat = _wavy(20.0, 0.05, [(bpfi4, 1.0, ""), (bpfi4 - 1, 1.0, ""), (bpfi4 + 1, 1.0, "")],
-                 one_x=5.0)
+    flat = _wavy(20.0, 0.05, [(bpfi4 + k, 1.0, "") for k in range(-4, 5)], one_x=5.0)
     assert not _of(flat, FaultType.INNER_RACE_WAVINESS)
 
 
