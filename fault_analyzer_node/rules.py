@@ -926,11 +926,18 @@ def rule_inner_race_waviness(ev: DistributedEvidence, th: ClassifierThresholds
     # none stands out, the most energetic order is reported with its (failing) contrast
     # and an order chosen over a more energetic one needs a comb of its own lines
     # (min_comb_lines): one own line and its sideband ±m·f_s fit orders N and N ± m alike
+    # (the contrasts are computed in order of energy up to the first that stands out)
     combs.sort(key=lambda x: x[0], reverse=True)
-    rated = [(standout_db(*comb[:3]), comb) for comb in combs]
-    contrast, (energy, order, hit, side) = next(
-        (r for i, r in enumerate(rated) if r[0] >= th.torus_standout_db
-         and (i == 0 or len(r[1][2]) >= th.min_comb_lines)), rated[0])
+    chosen = (standout_db(*combs[0][:3]), combs[0])
+    if chosen[0] < th.torus_standout_db:
+        for comb in combs[1:]:
+            if len(comb[2]) < th.min_comb_lines:
+                continue
+            c = standout_db(*comb[:3])
+            if c >= th.torus_standout_db:
+                chosen = (c, comb)
+                break
+    contrast, (energy, order, hit, side) = chosen
     frac = energy / pe.total
     n = len(hit) + bool(side)
     c_lines = th.db_per_extra_line * (n - 1)

@@ -534,8 +534,9 @@ def segment_samples(rate_hz: float, shaft_hz: float, n: int, *,
     def pow2(want_s: float) -> int:
         return max(1 << int(math.floor(math.log2(max(min(want_s * rate_hz, half), 1.0)))), 256)
 
-    turn_based = pow2(max(1.0, SEGMENT_TURNS / shaft_hz))
-    seg = pow2(min(max(1.0, SEGMENT_TURNS / shaft_hz), max_s))
+    turns_s = max(1.0, SEGMENT_TURNS / shaft_hz)
+    turn_based = pow2(turns_s)
+    seg = pow2(min(turns_s, max_s))
     least = min_turns / shaft_hz * rate_hz
     if seg < least:
         seg = max(seg, min(SEGMENT_QUANTUM * math.ceil(least / SEGMENT_QUANTUM), turn_based))

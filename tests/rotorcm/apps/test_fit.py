@@ -531,14 +531,19 @@ def test_the_fit_segment_spans_75_turns_at_speed_at_most_1_7_s_and_34_turns_belo
     SEGMENT_MAX_S; below, the cap, but never fewer than SEGMENT_MIN_TURNS turns (lines closer
     than the resolution merge unlike in the measured and the forward record); at most half
     the record."""
-    from rotorcm.apps.fit import SEGMENT_MAX_S, SEGMENT_MIN_TURNS, segment_samples
+    from rotorcm.apps.fit import (
+        SEGMENT_MAX_S,
+        SEGMENT_MIN_TURNS,
+        SEGMENT_QUANTUM,
+        segment_samples,
+    )
     rate, long = 20_000.0, 10**7
     for rpm in (640.0, 700.0, 887.0, 1000.0, 1800.0, 2650.0, 3000.0, 6000.0):
         shaft_hz = rpm / 60.0
         seg = segment_samples(rate, shaft_hz, long)
         turns = seg / rate * shaft_hz
         assert turns >= SEGMENT_MIN_TURNS
-        if turns >= SEGMENT_MIN_TURNS + 1024 / rate * shaft_hz:  # not lengthened: a power of 2
+        if turns >= SEGMENT_MIN_TURNS + SEGMENT_QUANTUM / rate * shaft_hz:  # not lengthened
             assert seg & (seg - 1) == 0
             want_s = min(max(1.0, 75.0 / shaft_hz), SEGMENT_MAX_S)
             assert want_s / 2 < seg / rate <= want_s
